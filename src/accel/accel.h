@@ -1,0 +1,66 @@
+// Ray queries against a scene: closest hit and shadow transmittance. The only door to
+// Embree; nothing outside src/accel/ sees its types.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/color.h"
+#include "core/vec.h"
+#include "scene/scene.h"
+
+namespace rowtrace {
+
+struct Ray {
+  Vec3f org;
+  Vec3f dir;  // need not be unit length; t is measured in units of |dir|
+  float tnear = 0;
+  float tfar = INFINITY;
+};
+
+constexpr uint32_t kNoObject = 0xffffffffu;
+
+// Objects are numbered spheres first, then cones, then one number per mesh: the identity
+// the interpolation's similarity test compares.
+struct Hit {
+  float t = INFINITY;
+  uint32_t object = kNoObject;
+  uint32_t primitive = 0;  // triangle index inside a mesh; 0 otherwise
+  MaterialId material = 0;
+  float u = 0, v = 0;      // barycentrics of a triangle hit
+  Vec3f geometric_normal;  // unnormalised, as the intersector reports it
+  bool valid() const { return object != kNoObject; }
+};
+
+// Up to this many rays go to Embree as one packet.
+constexpr int kPacketSize = 8;
+
+class Accel {
+ public:
+  explicit Accel(const Scene& scene);
+  ~Accel();
+  Accel(const Accel&) = delete;
+  Accel& operator=(const Accel&) = delete;
+
+  bool Intersect(const Ray& ray, Hit* hit) const;
+  // Closest hits of up to kPacketSize rays at once (coherent primary rays).
+  void IntersectPacket(const Ray* rays, int count, Hit* hits) const;
+  // Fraction of light that reaches the far end of the ray: 0 when an opaque object is in
+  // the way, the product of the transmission colours of the transparent surfaces crossed
+  // otherwise (straight through: shadows do not refract).
+  RGB Transmittance(const Ray& ray) const;
+
+  const Scene& scene() const { return scene_; }
+  uint32_t ObjectCount() const;
+
+  static std::string EmbreeVersion();
+  static std::string EmbreeIsa();  // best ISA this CPU offers Embree
+
+ private:
+  struct Impl;
+  const Scene& scene_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rowtrace

@@ -1,0 +1,36 @@
+#include "cli/info.h"
+
+#include <png.h>
+#include <tbb/info.h>
+#include <tbb/version.h>
+
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include "accel/accel.h"
+#include "cluster/mpi_info.h"
+
+namespace rowtrace {
+
+void PrintInfo() {
+  std::printf("rowtrace  %s\n", ROWTRACE_VERSION);
+  std::printf("compiler  %s\n",
+#if defined(__clang__)
+              ("clang " + std::string(__clang_version__)).c_str()
+#elif defined(__GNUC__)
+              ("gcc " + std::string(__VERSION__)).c_str()
+#else
+              "unknown"
+#endif
+  );
+  std::printf("embree    %s\n", Accel::EmbreeVersion().c_str());
+  std::printf("isa       %s (best this CPU offers Embree)\n", Accel::EmbreeIsa().c_str());
+  std::printf("tbb       %s\n", TBB_VERSION_STRING);
+  std::printf("mpi       %s\n", MpiLibraryVersion().c_str());
+  std::printf("libpng    %s\n", PNG_LIBPNG_VER_STRING);
+  std::printf("threads   %d (hardware), %d (TBB default)\n", static_cast<int>(std::thread::hardware_concurrency()),
+              tbb::info::default_concurrency());
+}
+
+}  // namespace rowtrace

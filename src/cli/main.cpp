@@ -1,0 +1,59 @@
+// rowtrace: a ray tracer that renders one image across the ranks of an MPI job.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <thread>
+
+#include "accel/accel.h"
+#include "cli/render_command.h"
+#include "core/error.h"
+#include "scene/builtin_scenes.h"
+#include "cli/info.h"
+
+int main(int argc, char** argv) {
+  using namespace rowtrace;
+  CLI::App app{"rowtrace: renders one image across the ranks of an MPI job, tracing fewer pixels than it has"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("rowtrace ") + ROWTRACE_VERSION);
+
+  RenderOptions render;
+  CLI::App* render_cmd = app.add_subcommand("render", "Render a scene to an image");
+  AddRenderOptions(*render_cmd, render);
+  CLI::App* scenes_cmd = app.add_subcommand("scenes", "List the built-in scenes");
+  CLI::App* info_cmd = app.add_subcommand("info", "Print library versions, the CPU ISA and thread count");
+
+  try {
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+      return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+      std::fprintf(stderr, "error: %s (see rowtrace --help)\n", e.what());
+      return 2;
+    }
+    if (render_cmd->parsed()) return RunRender(render);
+    if (scenes_cmd->parsed()) {
+      for (const auto& s : BuiltinScenes()) std::printf("%-12s %s\n", s.name.c_str(), s.summary.c_str());
+      return 0;
+    }
+    if (info_cmd->parsed()) {
+      PrintInfo();
+      return 0;
+    }
+  } catch (const Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return e.exit_code();
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

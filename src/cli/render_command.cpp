@@ -1,0 +1,218 @@
+#include "cli/render_command.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include "accel/accel.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "image/image_io.h"
+#include "scene/load_scene.h"
+
+namespace rowtrace {
+
+void ParseSize(const std::string& text, int* width, int* height) {
+  const size_t x = text.find_first_of("xX");
+  auto parse = [&](const std::string& part) {
+    if (part.empty() || part.size() > 6 || part.find_first_not_of("0123456789") != std::string::npos)
+      throw UsageError("--size: expected WIDTHxHEIGHT such as 800x600, not '" + text + "'");
+    return std::stoi(part);
+  };
+  if (x == std::string::npos)
+    throw UsageError("--size: expected WIDTHxHEIGHT such as 800x600, not '" + text + "'");
+  *width = parse(text.substr(0, x));
+  *height = parse(text.substr(x + 1));
+  if (*width < 1 || *height < 1 || *width > 32768 || *height > 32768)
+    throw UsageError("--size: each side must be from 1 to 32768 pixels, not '" + text + "'");
+}
+
+void AddRenderOptions(CLI::App& app, RenderOptions& o) {
+  app.add_option("scene", o.scene, "Built-in scene name (see `rowtrace scenes`) or a .json, .nff or .obj file")
+      ->capture_default_str();
+  app.add_option("-o,--output", o.output, "Image file to write: .png, .ppm, .pfm or .exr");
+  app.add_option("--size", o.size, "Image size WIDTHxHEIGHT (default: the scene's own)");
+  app.add_option("--aa", o.aa, "Samples per pixel, a perfect square (1, 4, 9, 16, ...)")->capture_default_str();
+  app.add_option("--depth", o.depth, "Maximum ray depth; the primary ray is 1 (default: the scene's, usually 5)");
+  app.add_option("--seed", o.seed, "Seed of the sample jitter")->capture_default_str();
+  app.add_option("--threads", o.threads, "Threads per process (default: cores per rank on the host)");
+  app.add_option("--report", o.report, "Write a JSON report of the run to this file");
+  app.add_flag("-q,--quiet", o.quiet, "No progress display and no summary on stderr");
+  app.add_option("--step", o.step, "Interpolation step: trace every K-th pixel (1..16; 1 traces all)")
+      ->capture_default_str();
+  app.add_option("--koef", o.koef, "Largest per-channel difference (0..255, 8-bit units) that allows interpolation")
+      ->capture_default_str();
+  app.add_option("--interp", o.interp, "Interpolation along rows or over KxK blocks: row|block")->capture_default_str();
+  app.add_option("--similar", o.similar, "Similarity test: color (the paper's) or object")->capture_default_str();
+  app.add_option("--thin-guard", o.thin_guard, "Guard against losing thin objects: on|off|auto (auto: on with object)")
+      ->capture_default_str();
+  app.add_option("--traced-map", o.traced_map, "PNG showing traced (white), interpolated (black), retraced (red) pixels");
+  app.add_flag("--check-lost", o.check_lost, "Also trace every pixel and count objects the interpolation lost");
+  app.add_option("--schedule", o.schedule, "Work split across MPI ranks: paper|interleaved|dynamic")
+      ->capture_default_str();
+  app.add_option("--checkpoint", o.checkpoint, "Journal finished rows to this file as they arrive");
+  app.add_flag("--resume", o.resume, "Continue the render journalled in --checkpoint");
+  app.add_option("--profile", o.profile, "Write each band's render time to this CSV file");
+}
+
+namespace {
+
+struct ResolvedRender {
+  RenderSettings render;
+  InterpSettings interp;
+  RunOptions run;
+};
+
+// Checks every option against the others and the scene before any work starts.
+ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
+  ResolvedRender r;
+  r.render.width = scene.width;
+  r.render.height = scene.height;
+  if (!o.size.empty()) ParseSize(o.size, &r.render.width, &r.render.height);
+  if (o.aa < 1 || o.aa > 1024) throw UsageError("--aa: samples per pixel must be from 1 to 1024, not " + std::to_string(o.aa));
+  const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(o.aa))));
+  if (root * root != o.aa)
+    throw UsageError("--aa: samples per pixel must be a perfect square (1, 4, 9, 16, ...), not " + std::to_string(o.aa));
+  r.render.samples_per_pixel = o.aa;
+  if (o.depth == 0 || o.depth < -1 || o.depth > 64)
+    throw UsageError("--depth: must be from 1 to 64, not " + std::to_string(o.depth));
+  r.render.max_depth = o.depth > 0 ? o.depth : scene.max_depth;
+  r.render.seed = o.seed;
+  if (o.threads < 0 || o.threads > 4096) throw UsageError("--threads: must be from 1 to 4096, not " + std::to_string(o.threads));
+
+  if (o.step < 1 || o.step > 16) throw UsageError("--step: must be from 1 to 16, not " + std::to_string(o.step));
+  if (o.koef < 0 || o.koef > 255) throw UsageError("--koef: must be from 0 to 255, not " + std::to_string(o.koef));
+  r.interp.step = o.step;
+  r.interp.koef = o.koef;
+  if (o.interp == "row") r.interp.mode = InterpMode::kRow;
+  else if (o.interp == "block") r.interp.mode = InterpMode::kBlock;
+  else throw UsageError("--interp: expected row or block, not '" + o.interp + "'");
+  if (o.similar == "color" || o.similar == "colour") r.interp.similar = Similarity::kColor;
+  else if (o.similar == "object") r.interp.similar = Similarity::kObject;
+  else throw UsageError("--similar: expected color or object, not '" + o.similar + "'");
+  if (o.thin_guard == "auto") r.interp.thin_guard = r.interp.similar == Similarity::kObject;
+  else if (o.thin_guard == "on") r.interp.thin_guard = true;
+  else if (o.thin_guard == "off") r.interp.thin_guard = false;
+  else throw UsageError("--thin-guard: expected on, off or auto, not '" + o.thin_guard + "'");
+
+  if (o.schedule == "paper") r.run.schedule = Schedule::kPaper;
+  else if (o.schedule == "interleaved") r.run.schedule = Schedule::kInterleaved;
+  else if (o.schedule == "dynamic") r.run.schedule = Schedule::kDynamic;
+  else throw UsageError("--schedule: expected paper, interleaved or dynamic, not '" + o.schedule + "'");
+  if (o.resume && o.checkpoint.empty()) throw UsageError("--resume needs --checkpoint FILE naming the journal");
+  r.run.checkpoint = o.checkpoint;
+  r.run.resume = o.resume;
+  r.run.threads = o.threads;
+  r.run.progress = !o.quiet;
+  r.run.keep_origins = !o.traced_map.empty();
+  r.run.profile_bands = !o.profile.empty();
+  return r;
+}
+
+Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height) {
+  Image map(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      switch (origins[static_cast<size_t>(y) * width + x]) {
+        case PixelOrigin::kTraced: map.at(x, y) = RGB(1); break;
+        case PixelOrigin::kInterpolated: map.at(x, y) = RGB(0); break;
+        case PixelOrigin::kTracedAfterTest: map.at(x, y) = RGB(1, 0, 0); break;
+      }
+    }
+  return map;
+}
+
+}  // namespace
+
+int RunRender(const RenderOptions& o) {
+  const double t_start = WallSeconds();
+  // Output paths are checked first, so a bad one costs no render.
+  if (!o.output.empty()) {
+    FormatFromPath(o.output);
+    CheckOutputPath(o.output);
+  }
+  if (!o.traced_map.empty()) {
+    if (FormatFromPath(o.traced_map) != ImageFormat::kPng) throw UsageError("--traced-map: must be a .png file");
+    CheckOutputPath(o.traced_map);
+  }
+  if (!o.report.empty()) CheckOutputPath(o.report);
+  if (!o.profile.empty()) CheckOutputPath(o.profile);
+
+  SceneFiles files;
+  const Scene scene = LoadScene(o.scene, files);
+  const ResolvedRender settings = Resolve(o, scene);
+  const Accel accel(scene);
+  const double t_loaded = WallSeconds();
+
+  FloatModeGuard float_mode;
+  const Renderer renderer(scene, accel, settings.render);
+  const BandRenderer bands(renderer, settings.interp);
+  const FrameResult frame = RenderFrameLocal(bands, settings.run, settings.run.threads);
+  const double t_rendered = WallSeconds();
+
+  if (!o.output.empty()) WriteImage(o.output, frame.image);
+  if (!o.traced_map.empty())
+    WriteImage(o.traced_map, OriginMap(frame.origins, frame.image.width(), frame.image.height()));
+  if (!o.profile.empty()) {
+    std::string csv = "band,first_row,rows,seconds\n";
+    for (int b = 0; b < bands.BandCount(); ++b)
+      csv += std::to_string(b) + "," + std::to_string(bands.FirstRow(b)) + "," +
+             std::to_string(bands.RowsIn(b)) + "," + std::to_string(frame.band_seconds[b]) + "\n";
+    WriteFileAtomically(o.profile, csv);
+  }
+  const double t_written = WallSeconds();
+
+  const uint64_t rays = frame.stats.rays.Total();
+  const double render_s = frame.render_seconds;
+  if (!o.report.empty()) {
+    nlohmann::ordered_json j;
+    j["scene"] = o.scene;
+    j["width"] = settings.render.width;
+    j["height"] = settings.render.height;
+    j["aa"] = settings.render.samples_per_pixel;
+    j["depth"] = settings.render.max_depth;
+    j["seed"] = settings.render.seed;
+    j["threads"] = frame.per_rank.empty() ? 1 : frame.per_rank[0].threads;
+    j["seconds"] = {{"total", t_written - t_start},
+                    {"load", t_loaded - t_start},
+                    {"render", render_s},
+                    {"write", t_written - t_rendered}};
+    j["pixels"] = static_cast<uint64_t>(settings.render.width) * settings.render.height;
+    j["primary_samples"] = frame.stats.rays.primary;
+    j["rays"] = rays;
+    j["shadow_rays"] = frame.stats.rays.shadow;
+    j["secondary_rays"] = frame.stats.rays.secondary;
+    j["rays_per_second"] = render_s > 0 ? static_cast<double>(rays) / render_s : 0.0;
+    j["step"] = settings.interp.step;
+    j["koef"] = settings.interp.koef;
+    j["interp"] = ToString(settings.interp.mode);
+    j["similar"] = ToString(settings.interp.similar);
+    j["thin_guard"] = settings.interp.thin_guard;
+    j["traced_pixels"] = frame.stats.traced_pixels;
+    j["interpolated_pixels"] = frame.stats.interpolated_pixels;
+    j["non_finite_samples"] = renderer.NonFiniteSamples();
+    j["ranks"] = frame.ranks;
+    j["schedule"] = ToString(frame.schedule);
+    j["messages"] = frame.messages;
+    j["bytes_sent"] = frame.bytes_sent;
+    nlohmann::ordered_json per_rank = nlohmann::ordered_json::array();
+    for (const RankStats& r : frame.per_rank)
+      per_rank.push_back({{"rank", r.rank}, {"host", r.host}, {"threads", r.threads}, {"rows", r.rows},
+                          {"traced_pixels", r.traced_pixels}, {"busy_seconds", r.busy_seconds},
+                          {"idle_seconds", r.idle_seconds}, {"finish_seconds", r.finish_seconds}});
+    j["per_rank"] = per_rank;
+    WriteFileAtomically(o.report, j.dump(2) + "\n");
+  }
+  if (!o.quiet) {
+    std::fprintf(stderr, "rendered %s at %dx%d, %d spp in %.3f s (%.2f Mrays/s)\n", o.scene.c_str(),
+                 settings.render.width, settings.render.height, settings.render.samples_per_pixel, render_s,
+                 render_s > 0 ? static_cast<double>(rays) / render_s / 1e6 : 0.0);
+    if (!o.output.empty()) std::fprintf(stderr, "image written to %s\n", o.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace rowtrace

@@ -1,0 +1,55 @@
+// Renders a whole frame: in this process with threads, or across the ranks of an MPI job
+// under a schedule. Rendering itself never learns how the image was split.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "interp/band_renderer.h"
+
+namespace rowtrace {
+
+enum class Schedule { kPaper, kInterleaved, kDynamic };
+std::string ToString(Schedule schedule);
+
+struct RunOptions {
+  Schedule schedule = Schedule::kDynamic;
+  int threads = 0;         // per rank; 0 picks the host's cores divided by its ranks
+  bool progress = true;    // false with --quiet
+  std::string checkpoint;  // journal of finished rows, empty for none
+  bool resume = false;
+  bool keep_origins = false;   // gather the traced-pixel map
+  bool profile_bands = false;  // record each band's render time
+};
+
+struct RankStats {
+  int rank = 0;
+  std::string host;
+  int threads = 1;
+  int64_t rows = 0;
+  uint64_t traced_pixels = 0;
+  double busy_seconds = 0;
+  double idle_seconds = 0;
+  double finish_seconds = 0;  // since the render started
+};
+
+struct FrameResult {
+  bool is_root = true;  // only the root holds the image
+  Image image;
+  std::vector<PixelOrigin> origins;  // when RunOptions::keep_origins
+  std::vector<double> band_seconds;  // when RunOptions::profile_bands
+  BandStats stats;                   // summed over all ranks
+  double render_seconds = 0;
+  int ranks = 1;
+  Schedule schedule = Schedule::kDynamic;
+  uint64_t messages = 0;
+  uint64_t bytes_sent = 0;
+  std::vector<RankStats> per_rank;
+};
+
+// Renders all bands in this process with `threads` TBB threads (0 = all cores).
+FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& options, int threads);
+
+}  // namespace rowtrace

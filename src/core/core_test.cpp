@@ -1,0 +1,113 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "core/color.h"
+#include "core/hash_rng.h"
+#include "core/progress.h"
+#include "core/vec.h"
+
+namespace rowtrace {
+namespace {
+
+TEST(Vec3f, Basics) {
+  const Vec3f a(1, 2, 3), b(4, -5, 6);
+  EXPECT_EQ(a + b, Vec3f(5, -3, 9));
+  EXPECT_EQ(a - b, Vec3f(-3, 7, -3));
+  EXPECT_EQ(a * 2.0f, Vec3f(2, 4, 6));
+  EXPECT_FLOAT_EQ(Dot(a, b), 4 - 10 + 18);
+  EXPECT_EQ(Cross(Vec3f(1, 0, 0), Vec3f(0, 1, 0)), Vec3f(0, 0, 1));
+  EXPECT_FLOAT_EQ(Length(Normalize(b)), 1.0f);
+}
+
+TEST(Refraction, SnellsLaw) {
+  // 45 degrees into glass (n = 1.5): sin(t) = sin(45) / 1.5.
+  const Vec3f d = Normalize(Vec3f(1, -1, 0));
+  Vec3f t;
+  ASSERT_TRUE(Refract(d, Vec3f(0, 1, 0), 1.0f / 1.5f, &t));
+  EXPECT_NEAR(Length(t), 1.0f, 1e-6f);
+  EXPECT_NEAR(t.x, std::sin(kPi / 4) / 1.5f, 1e-6f);
+  EXPECT_LT(t.y, 0);
+}
+
+TEST(Refraction, TotalInternalReflection) {
+  // From glass to air beyond the critical angle (41.8 degrees) nothing is transmitted.
+  const Vec3f d = Normalize(Vec3f(std::sin(0.8f), -std::cos(0.8f), 0));  // 45.8 degrees
+  Vec3f t;
+  EXPECT_FALSE(Refract(d, Vec3f(0, 1, 0), 1.5f, &t));
+  EXPECT_FLOAT_EQ(FresnelDielectric(std::cos(0.8f), 1.5f, 1.0f), 1.0f);
+  const Vec3f d2 = Normalize(Vec3f(std::sin(0.7f), -std::cos(0.7f), 0));  // 40.1 degrees
+  EXPECT_TRUE(Refract(d2, Vec3f(0, 1, 0), 1.5f, &t));
+}
+
+TEST(Fresnel, NormalIncidenceAndEnergy) {
+  // ((n1 - n2) / (n1 + n2))^2 = 0.04 for air to glass, the same in both directions.
+  EXPECT_NEAR(FresnelDielectric(1.0f, 1.0f, 1.5f), 0.04f, 1e-6f);
+  EXPECT_NEAR(FresnelDielectric(1.0f, 1.5f, 1.0f), 0.04f, 1e-6f);
+  for (float c = 0.05f; c <= 1.0f; c += 0.05f) {
+    const float f = FresnelDielectric(c, 1.0f, 1.5f);
+    EXPECT_GE(f, 0.0f);
+    EXPECT_LE(f, 1.0f);
+  }
+  // Grazing incidence reflects (almost) everything.
+  EXPECT_GT(FresnelDielectric(0.001f, 1.0f, 1.5f), 0.98f);
+}
+
+TEST(Display8, RoundTripsEveryCode) {
+  for (int i = 0; i < 256; ++i) EXPECT_EQ(EncodeDisplay8(DecodeDisplay8(static_cast<uint8_t>(i))), i);
+  EXPECT_EQ(EncodeDisplay8(-1.0f), 0);
+  EXPECT_EQ(EncodeDisplay8(NAN), 0);
+  EXPECT_EQ(EncodeDisplay8(7.0f), 255);
+  EXPECT_EQ(EncodeDisplay8(0.5f), static_cast<int>(std::lround(LinearToSrgb(0.5f) * 255)));
+}
+
+TEST(HashRng, DependsOnEveryCoordinate) {
+  const uint64_t h = HashCoords(3, 4, 5, 6, 0);
+  EXPECT_EQ(h, HashCoords(3, 4, 5, 6, 0));
+  EXPECT_NE(h, HashCoords(4, 4, 5, 6, 0));
+  EXPECT_NE(h, HashCoords(3, 5, 5, 6, 0));
+  EXPECT_NE(h, HashCoords(3, 4, 6, 6, 0));
+  EXPECT_NE(h, HashCoords(3, 4, 5, 7, 0));
+  EXPECT_NE(h, HashCoords(3, 4, 5, 6, 1));
+}
+
+TEST(HashRng, UniformOverManyCounters) {
+  int bins[10] = {};
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    const float u = HashToUnitFloat(HashCoords(static_cast<uint32_t>(i), 0, 0, 0, 0));
+    ASSERT_GE(u, 0.0f);
+    ASSERT_LT(u, 1.0f);
+    ++bins[static_cast<int>(u * 10)];
+  }
+  for (int b : bins) EXPECT_NEAR(b, n / 10, n / 100);  // within 10 % of the expectation
+}
+
+TEST(StratifiedSample, OneSamplePerCell) {
+  for (uint32_t grid : {2u, 3u, 4u}) {
+    std::set<std::pair<int, int>> cells;
+    for (uint32_t s = 0; s < grid * grid; ++s) {
+      const SampleOffset o = StratifiedSample(17, 29, s, grid, 42);
+      ASSERT_GE(o.dx, 0.0f);
+      ASSERT_LT(o.dx, 1.0f);
+      cells.insert({static_cast<int>(o.dx * grid), static_cast<int>(o.dy * grid)});
+    }
+    EXPECT_EQ(cells.size(), grid * grid) << "grid " << grid;
+  }
+  const SampleOffset c = StratifiedSample(1, 2, 0, 1, 7);
+  EXPECT_EQ(c.dx, 0.5f);
+  EXPECT_EQ(c.dy, 0.5f);
+}
+
+TEST(Progress, FormatShowsRowsRateAndEta) {
+  const std::string line = Progress::Format("render", 150, 600, 3000000, 2.0, 20);
+  EXPECT_NE(line.find("150/600 rows"), std::string::npos) << line;
+  EXPECT_NE(line.find("1.50 Mrays/s"), std::string::npos) << line;
+  EXPECT_NE(line.find("ETA 6.0s"), std::string::npos) << line;
+  EXPECT_NE(line.find("[#####               ]"), std::string::npos) << line;
+  EXPECT_EQ(Progress::Format("render", 600, 600, 0, 1.0, 0).find("ETA"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rowtrace

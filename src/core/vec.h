@@ -1,0 +1,84 @@
+// Small value types for 3D geometry: points, directions and normals share Vec3f.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace rowtrace {
+
+struct Vec3f {
+  float x = 0, y = 0, z = 0;
+
+  constexpr Vec3f() = default;
+  constexpr Vec3f(float x_, float y_, float z_) : x(x_), y(y_), z(z_) {}
+
+  constexpr float operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+  constexpr Vec3f operator-() const { return {-x, -y, -z}; }
+  constexpr Vec3f& operator+=(const Vec3f& o) { x += o.x; y += o.y; z += o.z; return *this; }
+  constexpr Vec3f& operator-=(const Vec3f& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
+  constexpr Vec3f& operator*=(float s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr bool operator==(const Vec3f&) const = default;
+};
+
+constexpr Vec3f operator+(Vec3f a, const Vec3f& b) { return a += b; }
+constexpr Vec3f operator-(Vec3f a, const Vec3f& b) { return a -= b; }
+constexpr Vec3f operator*(Vec3f a, float s) { return a *= s; }
+constexpr Vec3f operator*(float s, Vec3f a) { return a *= s; }
+constexpr Vec3f operator/(const Vec3f& a, float s) { return {a.x / s, a.y / s, a.z / s}; }
+
+constexpr float Dot(const Vec3f& a, const Vec3f& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr Vec3f Cross(const Vec3f& a, const Vec3f& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline float Length(const Vec3f& v) { return std::sqrt(Dot(v, v)); }
+inline Vec3f Normalize(const Vec3f& v) { return v / Length(v); }
+inline Vec3f Min(const Vec3f& a, const Vec3f& b) {
+  return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)};
+}
+inline Vec3f Max(const Vec3f& a, const Vec3f& b) {
+  return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)};
+}
+inline bool IsFinite(const Vec3f& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+// Mirror direction d about the normal n (both unit length).
+inline Vec3f Reflect(const Vec3f& d, const Vec3f& n) { return d - n * (2.0f * Dot(d, n)); }
+
+// Refracts unit direction d through a surface with unit normal n facing against d,
+// with eta = n_from / n_to. Returns false on total internal reflection.
+inline bool Refract(const Vec3f& d, const Vec3f& n, float eta, Vec3f* out) {
+  const float cos_i = -Dot(d, n);
+  const float sin2_t = eta * eta * (1.0f - cos_i * cos_i);
+  if (sin2_t > 1.0f) return false;
+  const float cos_t = std::sqrt(1.0f - sin2_t);
+  *out = d * eta + n * (eta * cos_i - cos_t);
+  return true;
+}
+
+// Unpolarised Fresnel reflectance of a dielectric interface; cos_i > 0 on the incident side.
+inline float FresnelDielectric(float cos_i, float eta_i, float eta_t) {
+  cos_i = std::clamp(cos_i, 0.0f, 1.0f);
+  const float sin_t = eta_i / eta_t * std::sqrt(std::max(0.0f, 1.0f - cos_i * cos_i));
+  if (sin_t >= 1.0f) return 1.0f;
+  const float cos_t = std::sqrt(std::max(0.0f, 1.0f - sin_t * sin_t));
+  const float r_par = (eta_t * cos_i - eta_i * cos_t) / (eta_t * cos_i + eta_i * cos_t);
+  const float r_perp = (eta_i * cos_i - eta_t * cos_t) / (eta_i * cos_i + eta_t * cos_t);
+  return 0.5f * (r_par * r_par + r_perp * r_perp);
+}
+
+struct Bounds3f {
+  Vec3f lo{INFINITY, INFINITY, INFINITY};
+  Vec3f hi{-INFINITY, -INFINITY, -INFINITY};
+
+  void Extend(const Vec3f& p) { lo = Min(lo, p); hi = Max(hi, p); }
+  void Extend(const Bounds3f& b) { lo = Min(lo, b.lo); hi = Max(hi, b.hi); }
+  bool Empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
+  Vec3f Center() const { return (lo + hi) * 0.5f; }
+  Vec3f Diagonal() const { return hi - lo; }
+};
+
+constexpr float kPi = 3.14159265358979323846f;
+
+}  // namespace rowtrace

@@ -1,0 +1,27 @@
+// Pinhole camera: maps a position on the film (in pixels, y down) to a primary ray.
+#pragma once
+
+#include "accel/accel.h"
+#include "scene/scene.h"
+
+namespace rowtrace {
+
+class PinholeCamera {
+ public:
+  PinholeCamera(const Camera& camera, int width, int height);
+
+  // (fx, fy) in pixel units: (0, 0) is the top-left corner of the image, (x + 0.5, y + 0.5)
+  // the centre of pixel (x, y). The direction is not normalised.
+  Ray GenerateRay(float fx, float fy) const {
+    const float sx = (fx - half_width_) * pixel_size_;
+    const float sy = (half_height_ - fy) * pixel_size_;
+    return Ray{eye_, forward_ + right_ * sx + up_ * sy, 0.0f, INFINITY};
+  }
+
+ private:
+  Vec3f eye_, forward_, right_, up_;
+  float pixel_size_;  // width of one pixel on the image plane at distance 1
+  float half_width_, half_height_;
+};
+
+}  // namespace rowtrace

@@ -1,0 +1,89 @@
+// Whitted ray tracing of single pixels: camera rays, antialiasing, shading.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "accel/accel.h"
+#include "core/color.h"
+#include "render/camera.h"
+#include "scene/scene.h"
+
+namespace rowtrace {
+
+struct RenderSettings {
+  int width = 600;
+  int height = 600;
+  int samples_per_pixel = 1;  // a perfect square: n x n stratified, jittered samples
+  int max_depth = 5;          // the primary ray is depth 1
+  uint64_t seed = 0;
+};
+
+struct RayStats {
+  uint64_t primary = 0;
+  uint64_t shadow = 0;
+  uint64_t secondary = 0;  // reflected and refracted
+
+  uint64_t Total() const { return primary + shadow + secondary; }
+  RayStats& operator+=(const RayStats& o) {
+    primary += o.primary;
+    shadow += o.shadow;
+    secondary += o.secondary;
+    return *this;
+  }
+};
+
+// What a traced pixel saw: its colour, and what the similarity test of the interpolation
+// compares. `signature` hashes the objects first hit by the primary ray and by every
+// reflected and refracted ray below it; pixels whose samples disagree get kMixedSignature.
+struct PixelResult {
+  RGB color;
+  uint32_t object = kNoObject;  // first sample's primary hit
+  MaterialId material = 0;
+  Vec3f normal;                 // shading normal of that hit, facing the viewer
+  uint64_t signature = 0;
+};
+constexpr uint64_t kMixedSignature = ~uint64_t{0};
+
+class Renderer {
+ public:
+  Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings);
+
+  const RenderSettings& settings() const { return settings_; }
+  const Scene& scene() const { return scene_; }
+
+  // Traces pixels (xs[i], y), i < count, with all their samples; primary rays go to the
+  // intersector in packets. The result of each pixel does not depend on its companions.
+  void TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const;
+  PixelResult TracePixel(int x, int y, RayStats* stats) const;
+
+  // Number of non-finite samples met so far (each was replaced by black).
+  uint64_t NonFiniteSamples() const { return non_finite_.load(); }
+
+ private:
+  RGB Shade(const Ray& ray, const Hit& hit, int depth, uint64_t* signature, RayStats* stats) const;
+  RGB Trace(const Ray& ray, int depth, uint64_t* signature, RayStats* stats) const;
+  RGB SanitizeSample(RGB c, int x, int y) const;
+
+  const Scene& scene_;
+  const Accel& accel_;
+  RenderSettings settings_;
+  PinholeCamera camera_;
+  int grid_;  // sqrt(samples_per_pixel)
+  float scene_epsilon_;
+  mutable std::atomic<uint64_t> non_finite_{0};
+};
+
+// Sets flush-to-zero and denormals-are-zero in every thread TBB runs our work on (Embree
+// asks for both), for as long as the guard lives.
+class FloatModeGuard {
+ public:
+  FloatModeGuard();
+  ~FloatModeGuard();
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+}  // namespace rowtrace

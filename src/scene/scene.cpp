@@ -1,0 +1,93 @@
+#include "scene/scene.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace rowtrace {
+
+size_t Scene::TriangleCount() const {
+  size_t n = 0;
+  for (const auto& m : meshes) n += m.TriangleCount();
+  return n;
+}
+
+Bounds3f Scene::Bounds() const {
+  Bounds3f b;
+  for (const auto& s : spheres) {
+    const float r = std::abs(s.radius);
+    b.Extend(s.center - Vec3f(r, r, r));
+    b.Extend(s.center + Vec3f(r, r, r));
+  }
+  for (const auto& c : cones) {
+    const float r = std::max(std::abs(c.base_radius), std::abs(c.apex_radius));
+    b.Extend(c.base - Vec3f(r, r, r));
+    b.Extend(c.base + Vec3f(r, r, r));
+    b.Extend(c.apex - Vec3f(r, r, r));
+    b.Extend(c.apex + Vec3f(r, r, r));
+  }
+  for (const auto& m : meshes)
+    for (const auto& p : m.positions) b.Extend(p);
+  return b;
+}
+
+namespace {
+
+void Check(bool ok, const std::string& what) {
+  if (!ok) throw InputError("scene '" + what + "'");
+}
+
+bool Finite(float v) { return std::isfinite(v); }
+
+}  // namespace
+
+void Scene::Validate() const {
+  const size_t nmat = materials.size();
+  Check(nmat > 0 || (spheres.empty() && cones.empty() && meshes.empty()),
+        name + "': objects but no material");
+  Check(IsFinite(camera.eye) && IsFinite(camera.look_at) && IsFinite(camera.up),
+        name + "': camera has a non-finite coordinate");
+  Check(Length(camera.look_at - camera.eye) > 0, name + "': camera eye equals look_at");
+  Check(Length(Cross(camera.look_at - camera.eye, camera.up)) > 0,
+        name + "': camera up is parallel to the view direction");
+  Check(camera.fov_degrees > 0 && camera.fov_degrees < 180,
+        name + "': field of view must be in (0, 180) degrees");
+  for (size_t i = 0; i < spheres.size(); ++i) {
+    const auto& s = spheres[i];
+    Check(IsFinite(s.center) && Finite(s.radius) && s.radius > 0,
+          name + "': sphere " + std::to_string(i) + " has a bad centre or radius");
+    Check(s.material < nmat, name + "': sphere " + std::to_string(i) + " material out of range");
+  }
+  for (size_t i = 0; i < cones.size(); ++i) {
+    const auto& c = cones[i];
+    Check(IsFinite(c.base) && IsFinite(c.apex) && Finite(c.base_radius) &&
+              Finite(c.apex_radius) && c.base_radius >= 0 && c.apex_radius >= 0 &&
+              (c.base_radius > 0 || c.apex_radius > 0) && Length(c.apex - c.base) > 0,
+          name + "': cone " + std::to_string(i) + " is degenerate");
+    Check(c.material < nmat, name + "': cone " + std::to_string(i) + " material out of range");
+  }
+  for (const auto& m : meshes) {
+    Check(m.indices.size() % 3 == 0, name + "': mesh '" + m.name + "' index count not a multiple of 3");
+    Check(m.normals.empty() || m.normals.size() == m.positions.size(),
+          name + "': mesh '" + m.name + "' needs one normal per vertex");
+    Check(m.face_materials.empty() || m.face_materials.size() == m.TriangleCount(),
+          name + "': mesh '" + m.name + "' needs one material per triangle");
+    for (const auto& p : m.positions)
+      Check(IsFinite(p), name + "': mesh '" + m.name + "' has a non-finite vertex");
+    for (const auto& n : m.normals)
+      Check(IsFinite(n), name + "': mesh '" + m.name + "' has a non-finite normal");
+    for (uint32_t idx : m.indices)
+      Check(idx < m.positions.size(), name + "': mesh '" + m.name + "' index out of range");
+    Check(m.material < nmat || !m.face_materials.empty(),
+          name + "': mesh '" + m.name + "' material out of range");
+    for (MaterialId id : m.face_materials)
+      Check(id < nmat, name + "': mesh '" + m.name + "' material out of range");
+  }
+  for (const auto& l : lights)
+    Check(IsFinite(l.position) && l.color.IsFinite(), name + "': light has a non-finite value");
+  for (const auto& mat : materials)
+    Check(mat.ior > 0 && Finite(mat.ior) && Finite(mat.shininess),
+          name + "': material '" + mat.name + "' has a bad ior or shininess");
+}
+
+}  // namespace rowtrace

@@ -1,0 +1,120 @@
+// The scene model: what is in the world, independent of how it is loaded or rendered.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/color.h"
+#include "core/vec.h"
+
+namespace rowtrace {
+
+struct Camera {
+  Vec3f eye{0, 0, 0};
+  Vec3f look_at{0, 0, 1};
+  Vec3f up{0, 1, 0};
+  float fov_degrees = 45;  // vertical field of view
+  // How the angle is measured: between the outer edges of the image (the usual pinhole
+  // convention), or between the centres of the first and last pixel rows (NFF's).
+  bool fov_between_pixel_centres = false;
+  // Left-handed (POV-Ray's frame: +x right, +y up, looking down +z) or right-handed.
+  bool left_handed = true;
+};
+
+struct PointLight {
+  Vec3f position;
+  RGB color{1, 1, 1};  // no fall-off with distance
+};
+
+// A solid colour, or a 3D checker of two colours with cubic cells of side `cell`.
+struct Pigment {
+  RGB color{1, 1, 1};
+  std::optional<RGB> checker_other;
+  float cell = 1;
+};
+
+// Whitted's shading model with POV-Ray's names:
+//   ambient * scene ambient * colour
+//   + sum over visible lights of light * (diffuse * colour * N.L + specular * (R.L)^shininess)
+//   + reflection * reflected ray + transmission * refracted ray.
+// With `fresnel`, the reflected weight is max(reflection, F) and the transmitted weight
+// (1 - that) * transmission, F being the dielectric Fresnel reflectance for `ior`.
+struct Material {
+  std::string name;
+  Pigment pigment;
+  float ambient = 0.1f;
+  float diffuse = 0.7f;
+  float specular = 0;   // Phong highlight weight
+  float shininess = 1;  // Phong exponent
+  RGB reflection{0, 0, 0};
+  RGB transmission{0, 0, 0};
+  float ior = 1;
+  bool fresnel = false;
+
+  bool Transmissive() const { return !transmission.IsBlack(); }
+};
+
+using MaterialId = uint32_t;
+
+struct Sphere {
+  Vec3f center;
+  float radius = 1;
+  MaterialId material = 0;
+  bool inside_only = false;  // only the inner surface is visible (NFF's negative radius)
+};
+
+// An open cylinder or truncated cone between two centres (NFF's `c`): no end caps.
+struct Cone {
+  Vec3f base;
+  float base_radius = 1;
+  Vec3f apex;
+  float apex_radius = 1;
+  MaterialId material = 0;
+  bool inside_only = false;
+};
+
+// Triangles sharing vertices. `normals`, when present, has one normal per vertex and the
+// surface is shaded smoothly; `face_materials`, when present, has one entry per triangle.
+struct TriangleMesh {
+  std::string name;
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> normals;
+  std::vector<uint32_t> indices;  // 3 per triangle
+  MaterialId material = 0;
+  std::vector<MaterialId> face_materials;
+
+  size_t TriangleCount() const { return indices.size() / 3; }
+  MaterialId MaterialOf(size_t triangle) const {
+    return face_materials.empty() ? material : face_materials[triangle];
+  }
+};
+
+struct Scene {
+  std::string name;
+  Camera camera;
+  RGB background{0, 0, 0};
+  RGB ambient{1, 1, 1};  // multiplied by each material's `ambient`
+  std::vector<PointLight> lights;
+  std::vector<Material> materials;
+  std::vector<Sphere> spheres;
+  std::vector<Cone> cones;
+  std::vector<TriangleMesh> meshes;
+  // Defaults the command line may override.
+  int width = 600;
+  int height = 600;
+  int max_depth = 5;  // the primary ray counts as depth 1
+
+  MaterialId AddMaterial(Material m) {
+    materials.push_back(std::move(m));
+    return static_cast<MaterialId>(materials.size() - 1);
+  }
+  size_t TriangleCount() const;
+  Bounds3f Bounds() const;
+  // Throws InputError naming the first inconsistency (a material id out of range, an index
+  // past the vertex array, a non-finite coordinate, a non-positive radius...).
+  void Validate() const;
+};
+
+}  // namespace rowtrace

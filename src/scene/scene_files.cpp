@@ -1,0 +1,30 @@
+#include "scene/scene_files.h"
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace rowtrace {
+
+const std::string& SceneFiles::Read(const std::string& path, const std::string& referenced_from) {
+  auto it = files_.find(path);
+  if (it != files_.end()) return it->second;
+  const std::string where = referenced_from.empty() ? path : referenced_from + ": " + path;
+  if (!disk_allowed_) throw InputError(where + ": file was not sent with the scene");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(where + ": is a folder, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(where + ": cannot open: " + std::strerror(errno));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > (uint64_t{4} << 30)) throw InputError(where + ": file larger than 4 GiB");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(where + ": read error");
+  return files_.emplace(path, ss.str()).first->second;
+}
+
+}  // namespace rowtrace
