@@ -340,6 +340,26 @@ void FillRayHit(const Ray& ray, RTCRayHit* rh) {
   rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
 }
 
+// Embree's float sphere test loses the radius against the distance when the ray starts far
+// away (|org - centre|^2 swamps r^2). The hit it reports is near the true root; one double
+// precision solve puts the point back on the surface.
+void RefineSphereHit(const Sphere& s, const Ray& ray, Hit* hit) {
+  const double ox = ray.org.x - s.center.x, oy = ray.org.y - s.center.y, oz = ray.org.z - s.center.z;
+  const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
+  const double a = dx * dx + dy * dy + dz * dz;
+  const double b = ox * dx + oy * dy + oz * dz;
+  // Distance from the centre to the ray's line, squared, computed without cancellation.
+  const double px = ox - b / a * dx, py = oy - b / a * dy, pz = oz - b / a * dz;
+  const double r = s.radius;
+  const double h = r * r - (px * px + py * py + pz * pz);
+  if (h < 0) return;  // grazing: keep Embree's answer
+  const double half = std::sqrt(h * a) / a;
+  const double t_mid = -b / a;
+  const double t1 = t_mid - half, t2 = t_mid + half;
+  const double t = std::abs(t1 - hit->t) <= std::abs(t2 - hit->t) ? t1 : t2;
+  if (t > ray.tnear && t < ray.tfar) hit->t = static_cast<float>(t);
+}
+
 }  // namespace
 
 bool Accel::Intersect(const Ray& ray, Hit* hit) const {
@@ -360,6 +380,7 @@ bool Accel::Intersect(const Ray& ray, Hit* hit) const {
   hit->u = rh.hit.u;
   hit->v = rh.hit.v;
   hit->geometric_normal = Vec3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+  if (info.kind == GeomKind::kSpheres) RefineSphereHit(scene_.spheres[hit->object], ray, hit);
   return true;
 }
 
@@ -403,6 +424,7 @@ void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
     hit.u = rh.hit.u[i];
     hit.v = rh.hit.v[i];
     hit.geometric_normal = Vec3f(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+    if (info.kind == GeomKind::kSpheres) RefineSphereHit(scene_.spheres[hit.object], rays[i], &hit);
   }
 }
 

@@ -75,7 +75,7 @@ RGB Renderer::Shade(const Ray& ray, const Hit& hit, int depth, uint64_t* signatu
 
   const Material& m = scene_.materials[hit.material];
   const Vec3f dir = Normalize(ray.dir);
-  const Vec3f p = ray.org + ray.dir * hit.t;
+  Vec3f p = ray.org + ray.dir * hit.t;
 
   // Geometric normal, and the shading normal (smooth for spheres and normal-carrying meshes).
   Vec3f ng = Normalize(hit.geometric_normal);
@@ -84,8 +84,9 @@ RGB Renderer::Shade(const Ray& ray, const Hit& hit, int depth, uint64_t* signatu
   const uint32_t mesh_base = nspheres + static_cast<uint32_t>(scene_.cones.size());
   if (hit.object < nspheres) {
     const Sphere& s = scene_.spheres[hit.object];
-    n = (p - s.center) * (1.0f / s.radius);
+    n = Normalize(p - s.center);
     ng = n;
+    p = s.center + n * s.radius;  // back onto the surface: far rays carry float error in t
   } else if (hit.object >= mesh_base) {
     const TriangleMesh& mesh = scene_.meshes[hit.object - mesh_base];
     if (!mesh.normals.empty()) {
@@ -102,7 +103,9 @@ RGB Renderer::Shade(const Ray& ray, const Hit& hit, int depth, uint64_t* signatu
 
   const RGB pigment = PigmentAt(m.pigment, p);
   RGB color = m.ambient * scene_.ambient * pigment;
-  const Vec3f off_front = p + ng * scene_epsilon_;
+  // The hit point's error grows with the distance travelled; so does the offset.
+  const float epsilon = scene_epsilon_ + 1e-6f * hit.t * Length(ray.dir);
+  const Vec3f off_front = p + ng * epsilon;
   const Vec3f view = -dir;
 
   for (const PointLight& light : scene_.lights) {
@@ -113,7 +116,7 @@ RGB Renderer::Shade(const Ray& ray, const Hit& hit, int depth, uint64_t* signatu
     // No shadow ray where the surface faces away from the light (the SPD protocol).
     if (n_dot_l <= 0 || Dot(ng, to_light) <= 0) continue;
     ++stats->shadow;
-    const RGB passed = accel_.Transmittance(Ray{off_front, to_light, 0.0f, dist - scene_epsilon_});
+    const RGB passed = accel_.Transmittance(Ray{off_front, to_light, 0.0f, dist - epsilon});
     if (passed.IsBlack()) continue;
     RGB local = (m.diffuse * n_dot_l) * pigment;
     if (m.specular > 0) {
@@ -154,7 +157,7 @@ RGB Renderer::Shade(const Ray& ray, const Hit& hit, int depth, uint64_t* signatu
   if (!kt.IsBlack() && has_refraction) {
     ++stats->secondary;
     uint64_t sig = *signature;
-    const Vec3f off_back = p - ng * scene_epsilon_;
+    const Vec3f off_back = p - ng * epsilon;
     color += kt * Trace(Ray{off_back, refracted, 0.0f, INFINITY}, depth + 1, &sig, stats);
     *signature = MixSignature(sig, 0x52465241u, static_cast<uint32_t>(depth));  // "RFRA"
   }

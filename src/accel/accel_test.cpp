@@ -1,0 +1,177 @@
+#include "accel/accel.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace rowtrace {
+namespace {
+
+Scene OneSphere(bool inside_only = false) {
+  Scene s;
+  s.AddMaterial(Material{});
+  s.spheres.push_back(Sphere{{0, 0, 5}, 1, 0, inside_only});
+  return s;
+}
+
+TEST(AccelSphere, HitsFrontSurfaceFromOutside) {
+  const Scene s = OneSphere();
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 4.0f, 1e-4f);
+  EXPECT_EQ(hit.object, 0u);
+  EXPECT_LT(Dot(hit.geometric_normal, Vec3f(0, 0, 1)), 0);  // faces the ray
+}
+
+TEST(AccelSphere, Misses) {
+  const Scene s = OneSphere();
+  const Accel accel(s);
+  Hit hit;
+  EXPECT_FALSE(accel.Intersect(Ray{{0, 0, 0}, {0, 1, 0}}, &hit));
+  EXPECT_FALSE(accel.Intersect(Ray{{1.01f, 0, 0}, {0, 0, 1}}, &hit));  // passes just outside
+  EXPECT_FALSE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}, 0, 3.9f}, &hit));  // stops short
+  EXPECT_FALSE(hit.valid());
+}
+
+TEST(AccelSphere, GrazingRayJustInsideHits) {
+  const Scene s = OneSphere();
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0.999f, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 5.0f, 0.05f);
+}
+
+TEST(AccelSphere, FromInsideHitsFarSide) {
+  const Scene s = OneSphere();
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 5}, {1, 0, 0}, 1e-4f}, &hit));
+  EXPECT_NEAR(hit.t, 1.0f, 1e-4f);
+  EXPECT_GT(Dot(hit.geometric_normal, Vec3f(1, 0, 0)), 0);  // outward normal, along the ray
+}
+
+TEST(AccelSphere, InsideOnlyIgnoresOutsideHits) {
+  const Scene s = OneSphere(true);
+  const Accel accel(s);
+  Hit hit;
+  // From outside the ray passes the near surface and meets the inner side of the far one.
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 6.0f, 1e-4f);
+}
+
+TEST(AccelCone, CylinderHitMissAndOpenEnds) {
+  Scene s;
+  s.AddMaterial(Material{});
+  s.cones.push_back(Cone{{0, -1, 5}, 0.5f, {0, 1, 5}, 0.5f, 0, false});
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 4.5f, 1e-5f);
+  EXPECT_EQ(hit.object, 0u);
+  EXPECT_NEAR(Normalize(hit.geometric_normal).z, -1.0f, 1e-5f);
+  EXPECT_FALSE(accel.Intersect(Ray{{0, 1.5f, 0}, {0, 0, 1}}, &hit));  // above the top end
+  // Looking down the axis through the open end: the ray meets no side.
+  EXPECT_FALSE(accel.Intersect(Ray{{0, 5, 5}, {0, -1, 0}}, &hit));
+  // From inside, the far wall.
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 5}, {1, 0, 0}}, &hit));
+  EXPECT_NEAR(hit.t, 0.5f, 1e-5f);
+}
+
+TEST(AccelCone, ConeRadiusVariesAlongAxis) {
+  Scene s;
+  s.AddMaterial(Material{});
+  s.cones.push_back(Cone{{0, 0, 5}, 1.0f, {0, 2, 5}, 0.0f, 0, false});  // radius 1 - y/2
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 1, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 4.5f, 1e-5f);  // radius 0.5 at y = 1
+  const Vec3f n = Normalize(hit.geometric_normal);
+  EXPECT_GT(n.y, 0.3f);  // the side leans towards the apex
+  EXPECT_LT(n.z, -0.8f);
+}
+
+TEST(AccelCone, InsideOnlySeesOnlyTheInnerWall) {
+  Scene s;
+  s.AddMaterial(Material{});
+  s.cones.push_back(Cone{{0, -1, 5}, 0.5f, {0, 1, 5}, 0.5f, 0, true});
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 5.5f, 1e-5f);
+  EXPECT_GT(Dot(hit.geometric_normal, Vec3f(0, 0, -1)), 0);  // inward, facing the ray
+}
+
+TEST(AccelMesh, TriangleHitBarycentricsAndMiss) {
+  Scene s;
+  s.AddMaterial(Material{});
+  TriangleMesh m;
+  m.positions = {{-1, -1, 3}, {1, -1, 3}, {0, 1, 3}};
+  m.indices = {0, 1, 2};
+  s.meshes.push_back(m);
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 3.0f, 1e-5f);
+  EXPECT_EQ(hit.primitive, 0u);
+  EXPECT_NEAR(hit.u, 0.25f, 1e-5f);
+  EXPECT_NEAR(hit.v, 0.5f, 1e-5f);
+  EXPECT_FALSE(accel.Intersect(Ray{{0.9f, 0.9f, 0}, {0, 0, 1}}, &hit));
+  // Seen from behind, a triangle is still hit (surfaces are two-sided).
+  EXPECT_TRUE(accel.Intersect(Ray{{0, 0, 6}, {0, 0, -1}}, &hit));
+}
+
+TEST(AccelMesh, ObjectIdsNumberSpheresConesThenMeshes) {
+  Scene s;
+  s.AddMaterial(Material{});
+  s.spheres.push_back(Sphere{{0, 0, 50}, 1, 0, false});
+  s.cones.push_back(Cone{{0, -1, 60}, 0.5f, {0, 1, 60}, 0.5f, 0, false});
+  TriangleMesh m;
+  m.positions = {{-1, -1, 3}, {1, -1, 3}, {0, 1, 3}};
+  m.indices = {0, 1, 2};
+  s.meshes.push_back(m);
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_EQ(hit.object, 2u);
+  EXPECT_EQ(accel.ObjectCount(), 3u);
+}
+
+TEST(AccelPacket, MatchesSingleRays) {
+  const Scene s = OneSphere();
+  const Accel accel(s);
+  Ray rays[kPacketSize];
+  for (int i = 0; i < kPacketSize; ++i) rays[i] = Ray{{-1.4f + 0.4f * i, 0.1f, 0}, {0, 0, 1}};
+  Hit packet[kPacketSize];
+  accel.IntersectPacket(rays, 6, packet);
+  for (int i = 0; i < 6; ++i) {
+    Hit single;
+    const bool h = accel.Intersect(rays[i], &single);
+    EXPECT_EQ(packet[i].valid(), h) << i;
+    if (h) EXPECT_EQ(packet[i].t, single.t) << i;
+  }
+}
+
+TEST(AccelShadow, OpaqueBlocksTransparentFilters) {
+  Scene s;
+  Material opaque;
+  Material glass;
+  glass.transmission = RGB(0.5f, 0.8f, 1.0f);
+  s.AddMaterial(opaque);
+  s.AddMaterial(glass);
+  s.spheres.push_back(Sphere{{0, 0, 5}, 1, 1, false});   // glass, crossed twice
+  s.spheres.push_back(Sphere{{5, 0, 5}, 1, 0, false});   // opaque
+  const Accel accel(s);
+  const RGB through = accel.Transmittance(Ray{{0, 0, 0}, {0, 0, 1}, 0, 10});
+  EXPECT_NEAR(through.r, 0.25f, 1e-6f);
+  EXPECT_NEAR(through.g, 0.64f, 1e-6f);
+  EXPECT_NEAR(through.b, 1.0f, 1e-6f);
+  EXPECT_TRUE(accel.Transmittance(Ray{{5, 0, 0}, {0, 0, 1}, 0, 10}).IsBlack());
+  const RGB clear = accel.Transmittance(Ray{{0, 0, 0}, {0, 1, 0}, 0, 10});
+  EXPECT_EQ(clear, RGB(1));
+  // A shadow ray that ends before the object is not shadowed by it.
+  EXPECT_EQ(accel.Transmittance(Ray{{5, 0, 0}, {0, 0, 1}, 0, 3.5f}), RGB(1));
+}
+
+}  // namespace
+}  // namespace rowtrace

@@ -1,0 +1,202 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "accel/accel.h"
+#include "cluster/frame.h"
+#include "image/image_io.h"
+#include "interp/band_renderer.h"
+#include "render/camera.h"
+#include "render/renderer.h"
+#include "scene/builtin_scenes.h"
+
+namespace rowtrace {
+namespace {
+
+Image RenderScene(const Scene& scene, int w, int h, int spp, int threads) {
+  const Accel accel(scene);
+  RenderSettings rs;
+  rs.width = w;
+  rs.height = h;
+  rs.samples_per_pixel = spp;
+  rs.max_depth = scene.max_depth;
+  const Renderer renderer(scene, accel, rs);
+  const BandRenderer bands(renderer, InterpSettings{});
+  RunOptions run;
+  run.progress = false;
+  return RenderFrameLocal(bands, run, threads).image;
+}
+
+TEST(Camera, CentrePixelLooksAtLookAt) {
+  const Scene s = MakeWhittedScene();
+  for (auto [w, h] : {std::pair{600, 600}, std::pair{1800, 1200}, std::pair{7, 5}}) {
+    const PinholeCamera cam(s.camera, w, h);
+    const Ray r = cam.GenerateRay(0.5f * w, 0.5f * h);
+    const Vec3f want = Normalize(s.camera.look_at - s.camera.eye);
+    const Vec3f got = Normalize(r.dir);
+    EXPECT_NEAR(Dot(want, got), 1.0f, 1e-6f) << w << "x" << h;
+    EXPECT_EQ(r.org, s.camera.eye);
+  }
+}
+
+TEST(Camera, VerticalFieldOfViewAndHandedness) {
+  Camera c;
+  c.eye = {0, 0, 0};
+  c.look_at = {0, 0, 1};
+  c.up = {0, 1, 0};
+  c.fov_degrees = 90;
+  const PinholeCamera left(c, 200, 100);
+  // Top edge of the image is 45 degrees up; the right edge is +x in a left-handed frame.
+  const Vec3f top = Normalize(left.GenerateRay(100, 0).dir);
+  EXPECT_NEAR(top.y, std::sin(kPi / 4), 1e-6f);
+  EXPECT_GT(left.GenerateRay(200, 50).dir.x, 0);
+  c.left_handed = false;
+  const PinholeCamera right(c, 200, 100);
+  EXPECT_LT(right.GenerateRay(200, 50).dir.x, 0);
+  // NFF's convention: the angle spans the centres of the first and last rows.
+  c.fov_between_pixel_centres = true;
+  const PinholeCamera nff(c, 100, 100);
+  EXPECT_NEAR(Normalize(nff.GenerateRay(50, 0.5f).dir).y, std::sin(kPi / 4), 1e-6f);
+}
+
+// A white Lambertian sphere lit from the eye: radiance N.L, whose mean over the disc seen
+// from far away is the mean of cos(theta) over the projected disc, 2/3.
+TEST(Render, AnalyticDiffuseSphere) {
+  Scene s;
+  s.camera = Camera{{0, 0, -1000}, {0, 0, 0}, {0, 1, 0}, 0.1f, false, true};
+  s.background = RGB(0);
+  s.ambient = RGB(0);
+  s.lights = {{{0, 0, -1000}, RGB(1)}};
+  Material m;
+  m.ambient = 0;
+  m.diffuse = 1;
+  s.AddMaterial(m);
+  s.spheres.push_back(Sphere{{0, 0, 0}, 0.5f, 0, false});  // fills 0.5 / (1000 tan 0.05 deg) of the height
+  const Accel accel(s);
+  RenderSettings rs;
+  rs.width = rs.height = 200;
+  rs.samples_per_pixel = 1;
+  const Renderer renderer(s, accel, rs);
+  double sum = 0;
+  int n = 0;
+  RayStats stats;
+  for (int y = 0; y < rs.height; ++y)
+    for (int x = 0; x < rs.width; ++x) {
+      const PixelResult p = renderer.TracePixel(x, y, &stats);
+      if (p.object == 0) {
+        sum += p.color.r;
+        ++n;
+        EXPECT_EQ(p.color.r, p.color.g);
+      } else {
+        EXPECT_EQ(p.color, RGB(0));
+      }
+    }
+  ASSERT_GT(n, 1000);
+  EXPECT_NEAR(sum / n, 2.0 / 3.0, 0.01);
+  // The disc's share of the image: pi r^2 over the frame's area.
+  const double frame = 2 * 1000 * std::tan(0.05 * kPi / 180.0);
+  EXPECT_NEAR(static_cast<double>(n) / (rs.width * rs.height), kPi * 0.25 / (frame * frame), 0.01);
+  EXPECT_EQ(stats.primary, static_cast<uint64_t>(rs.width) * rs.height);
+  EXPECT_EQ(stats.shadow, static_cast<uint64_t>(n));
+}
+
+TEST(Render, MirrorReflectsBackgroundScaled) {
+  // Camera looking at a mirror plane (reflection 0.5, no diffuse): every pixel shows half
+  // the background colour.
+  Scene s;
+  s.camera = Camera{{0, 0, -5}, {0, 0, 0}, {0, 1, 0}, 30, false, true};
+  s.background = RGB(0.2f, 0.4f, 0.6f);
+  s.ambient = RGB(0);
+  Material m;
+  m.ambient = 0;
+  m.diffuse = 0;
+  m.reflection = RGB(0.5f);
+  s.AddMaterial(m);
+  TriangleMesh quad;
+  quad.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+  quad.indices = {0, 1, 2, 0, 2, 3};
+  s.meshes.push_back(quad);
+  const Image img = RenderScene(s, 16, 16, 1, 1);
+  for (const RGB& c : img.pixels()) {
+    EXPECT_NEAR(c.r, 0.1f, 1e-6f);
+    EXPECT_NEAR(c.g, 0.2f, 1e-6f);
+    EXPECT_NEAR(c.b, 0.3f, 1e-6f);
+  }
+}
+
+TEST(Render, GlassSlabConservesEnergyWithFresnel) {
+  // A glass sphere in front of a uniform background, no lights: what is not reflected is
+  // transmitted, so no pixel may exceed the background, and the sphere barely dims it.
+  Scene s;
+  s.camera = Camera{{0, 0, -6}, {0, 0, 0}, {0, 1, 0}, 30, false, true};
+  s.background = RGB(1);
+  s.ambient = RGB(0);
+  Material glass;
+  glass.ambient = 0;
+  glass.diffuse = 0;
+  glass.transmission = RGB(1);
+  glass.ior = 1.5f;
+  glass.fresnel = true;
+  s.AddMaterial(glass);
+  s.spheres.push_back(Sphere{{0, 0, 0}, 1, 0, false});
+  s.max_depth = 12;
+  const Image img = RenderScene(s, 32, 32, 1, 1);
+  for (const RGB& c : img.pixels()) {
+    EXPECT_LE(c.r, 1.0f + 1e-5f);
+    EXPECT_GT(c.r, 0.5f);  // a dark pixel would mean energy lost at an interface
+  }
+}
+
+TEST(Render, ThreadCountDoesNotChangeTheImage) {
+  const Scene s = MakeWhittedScene();
+  const Image one = RenderScene(s, 120, 90, 4, 1);
+  const Image two = RenderScene(s, 120, 90, 4, 2);
+  ASSERT_EQ(one.pixels().size(), two.pixels().size());
+  for (size_t i = 0; i < one.pixels().size(); ++i) ASSERT_EQ(one.pixels()[i], two.pixels()[i]) << "pixel " << i;
+}
+
+TEST(Render, SeedChangesOnlyTheJitter) {
+  const Scene s = MakeWhittedScene();
+  const Accel accel(s);
+  RenderSettings a;
+  a.width = a.height = 64;
+  a.samples_per_pixel = 4;
+  RenderSettings b = a;
+  b.seed = 99;
+  const Renderer ra(s, accel, a), rb(s, accel, b);
+  RayStats st;
+  int differ = 0;
+  for (int x = 0; x < 64; ++x) differ += !(ra.TracePixel(x, 40, &st).color == rb.TracePixel(x, 40, &st).color);
+  EXPECT_GT(differ, 0);
+  EXPECT_EQ(ra.TracePixel(5, 5, &st).color, ra.TracePixel(5, 5, &st).color);
+}
+
+// The committed reference was rendered by this renderer and checked by eye against the
+// scene's specification; the tolerance absorbs rounding differences between CPUs (Embree
+// picks its SIMD width at run time) but not a change of shading.
+TEST(Render, WhittedMatchesReference) {
+  const Image ref = ReadImage(std::string(ROWTRACE_SOURCE_DIR) + "/tests/data/whitted-160x120-aa4.png");
+  const Image img = RenderScene(MakeWhittedScene(), 160, 120, 4, 2);
+  ASSERT_EQ(ref.width(), img.width());
+  ASSERT_EQ(ref.height(), img.height());
+  double se = 0;
+  int off_by_more = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) {
+      const Display8 a = ToDisplay8(ref.at(x, y)), b = ToDisplay8(img.at(x, y));
+      const int d[3] = {a.r - b.r, a.g - b.g, a.b - b.b};
+      int worst = 0;
+      for (int c : d) {
+        se += c * c;
+        worst = std::max(worst, std::abs(c));
+      }
+      off_by_more += worst > 8;
+    }
+  const double mse = se / (3.0 * img.width() * img.height());
+  const double psnr = mse == 0 ? 99 : 10 * std::log10(255.0 * 255.0 / mse);
+  EXPECT_GE(psnr, 45.0);
+  EXPECT_LE(off_by_more, 20);  // a few edge pixels may flip
+}
+
+}  // namespace
+}  // namespace rowtrace

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Bad input gets one plain line on stderr, exit code 2, and no output file; good input
+# keeps stdout clean.
+set -u
+rowtrace=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+
+expect_usage_error() {  # description, pattern the message must contain, args...
+  local what=$1 pattern=$2
+  shift 2
+  "$rowtrace" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  local rc=$?
+  local lines
+  lines=$(wc -l <"$tmp/stderr")
+  if [[ $rc -ne 2 ]]; then echo "FAIL $what: exit $rc, want 2"; fail=1; fi
+  if [[ $lines -ne 1 ]]; then echo "FAIL $what: $lines lines on stderr, want 1:"; cat "$tmp/stderr"; fail=1; fi
+  if ! grep -q -- "$pattern" "$tmp/stderr"; then echo "FAIL $what: message lacks '$pattern':"; cat "$tmp/stderr"; fail=1; fi
+  if [[ -s $tmp/stdout ]]; then echo "FAIL $what: wrote to stdout"; fail=1; fi
+  if compgen -G "$tmp/out*" >/dev/null; then echo "FAIL $what: left an output file:"; ls "$tmp"; fail=1; fi
+}
+
+expect_usage_error "aa not square" "perfect square" render whitted --aa 3 -o "$tmp/out.png"
+expect_usage_error "zero size" "--size" render whitted --size 0x10 -o "$tmp/out.png"
+expect_usage_error "huge size" "32768" render whitted --size 40000x10 -o "$tmp/out.png"
+expect_usage_error "garbage size" "--size" render whitted --size 10by10 -o "$tmp/out.png"
+expect_usage_error "negative depth" "--depth" render whitted --depth -3 -o "$tmp/out.png"
+expect_usage_error "unknown option" "--frobnicate" render whitted --frobnicate -o "$tmp/out.png"
+expect_usage_error "missing folder" "does not exist" render whitted -o "$tmp/nowhere/out.png"
+expect_usage_error "unknown extension" "unknown image extension" render whitted -o "$tmp/out.jpg"
+expect_usage_error "unknown scene" "unknown scene" render nosuchscene -o "$tmp/out.png"
+expect_usage_error "missing file" "missing.nff" render "$tmp/missing.nff" -o "$tmp/out.png"
+expect_usage_error "bad step" "--step" render whitted --step 40 -o "$tmp/out.png"
+expect_usage_error "bad koef" "--koef" render whitted --koef 300 -o "$tmp/out.png"
+expect_usage_error "bad interp" "--interp" render whitted --interp diagonal -o "$tmp/out.png"
+expect_usage_error "bad schedule" "--schedule" render whitted --schedule nonsense -o "$tmp/out.png"
+expect_usage_error "resume without journal" "--checkpoint" render whitted --resume -o "$tmp/out.png"
+expect_usage_error "sphereflake depth" "depth" render sphereflake:x -o "$tmp/out.png"
+expect_usage_error "no subcommand" "subcommand" 
+echo '{"camera": ' >"$tmp/broken.json"
+expect_usage_error "malformed json" "broken.json:" render "$tmp/broken.json" -o "$tmp/out.png"
+
+# Good runs: stdout carries only what was asked for.
+if ! "$rowtrace" render whitted --size 32x24 --quiet -o "$tmp/ok.png" >"$tmp/stdout" 2>"$tmp/stderr"; then
+  echo "FAIL small render"; cat "$tmp/stderr"; fail=1
+fi
+[[ -s $tmp/stdout || -s $tmp/stderr ]] && { echo "FAIL --quiet render printed something"; fail=1; }
+[[ -s $tmp/ok.png ]] || { echo "FAIL no image written"; fail=1; }
+"$rowtrace" scenes | grep -q '^whitted ' || { echo "FAIL scenes lacks whitted"; fail=1; }
+[[ $("$rowtrace" scenes | wc -l) -ge 4 ]] || { echo "FAIL scenes lists fewer than 4"; fail=1; }
+"$rowtrace" info | grep -q '^embree *3\.' || { echo "FAIL info lacks embree version"; fail=1; }
+"$rowtrace" render --help | grep -q -- '--aa' || { echo "FAIL render --help lacks --aa"; fail=1; }
+
+((fail == 0)) && echo "cli usage: all checks passed"
+exit $fail
