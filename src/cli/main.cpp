@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "accel/accel.h"
+#include "cli/compare_command.h"
 #include "cli/render_command.h"
 #include "core/error.h"
 #include "scene/builtin_scenes.h"
@@ -22,6 +23,9 @@ int main(int argc, char** argv) {
   AddRenderOptions(*render_cmd, render);
   CLI::App* scenes_cmd = app.add_subcommand("scenes", "List the built-in scenes");
   CLI::App* info_cmd = app.add_subcommand("info", "Print library versions, the CPU ISA and thread count");
+  CompareOptions compare;
+  CLI::App* compare_cmd = app.add_subcommand("compare", "Compare image B against reference A: PSNR, SSIM, differences");
+  AddCompareOptions(*compare_cmd, compare);
 
   try {
     try {
@@ -37,6 +41,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (render_cmd->parsed()) return RunRender(render);
+    if (compare_cmd->parsed()) return RunCompare(compare);
     if (scenes_cmd->parsed()) {
       for (const auto& s : BuiltinScenes()) std::printf("%-12s %s\n", s.name.c_str(), s.summary.c_str());
       return 0;
