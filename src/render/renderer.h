@@ -51,6 +51,7 @@ class Renderer {
 
   const RenderSettings& settings() const { return settings_; }
   const Scene& scene() const { return scene_; }
+  const Accel& accel() const { return accel_; }
 
   // Traces pixels (xs[i], y), i < count, with all their samples; primary rays go to the
   // intersector in packets. The result of each pixel does not depend on its companions.
@@ -61,8 +62,11 @@ class Renderer {
   uint64_t NonFiniteSamples() const { return non_finite_.load(); }
 
  private:
-  RGB Shade(const Ray& ray, const Hit& hit, int depth, uint64_t* signature, RayStats* stats) const;
-  RGB Trace(const Ray& ray, int depth, uint64_t* signature, RayStats* stats) const;
+  // Shades `count` (<= kPacketSize) hits of rays at `depth`: direct light through packets of
+  // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
+  // colour and signature depend on that lane alone.
+  void ShadePacket(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
+                   RGB* colors, RayStats* stats) const;
   RGB SanitizeSample(RGB c, int x, int y) const;
 
   const Scene& scene_;
