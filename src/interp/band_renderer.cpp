@@ -4,16 +4,331 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/hash_rng.h"
+#include "interp/similarity.h"
 
 namespace rowtrace {
 
 std::string ToString(InterpMode mode) { return mode == InterpMode::kRow ? "row" : "block"; }
 std::string ToString(Similarity s) { return s == Similarity::kColor ? "color" : "object"; }
 
+// ---- the renderer as a pixel source ----
+
+namespace {
+uint32_t GridOf(int spp) {
+  uint32_t n = 1;
+  while ((n + 1) * (n + 1) <= static_cast<uint32_t>(spp)) ++n;
+  return n;
+}
+}  // namespace
+
+RendererSource::RendererSource(const Renderer& renderer)
+    : renderer_(renderer),
+      camera_(renderer.scene().camera, renderer.settings().width, renderer.settings().height),
+      grid_(GridOf(renderer.settings().samples_per_pixel)) {}
+
+void RendererSource::Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const {
+  renderer_.TracePixels(y, xs, count, out, stats);
+}
+
+void RendererSource::Probe(int y, const int* xs, int count, uint32_t* objects) const {
+  // The ray of sample 0, built exactly as Renderer::TracePixels builds it.
+  Ray rays[kPacketSize];
+  Hit hits[kPacketSize];
+  const uint64_t seed = renderer_.settings().seed;
+  for (int i0 = 0; i0 < count; i0 += kPacketSize) {
+    const int n = std::min(kPacketSize, count - i0);
+    for (int k = 0; k < n; ++k) {
+      const int x = xs[i0 + k];
+      const SampleOffset o = StratifiedSample(static_cast<uint32_t>(x), static_cast<uint32_t>(y), 0, grid_, seed);
+      rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
+    }
+    renderer_.accel().IntersectPacket(rays, n, hits);
+    for (int k = 0; k < n; ++k) objects[i0 + k] = hits[k].object;
+  }
+}
+
+// ---- key columns ----
+
+int KeyCount(int width, int step) { return (width - 1) / step + 1 + ((width - 1) % step != 0 ? 1 : 0); }
+
+int KeyColumns(int width, int step, int* keys) {
+  int n = 0;
+  for (int x = 0; x < width; x += step) keys[n++] = x;
+  if (keys[n - 1] != width - 1) keys[n++] = width - 1;
+  return n;
+}
+
+// ---- the band ----
+
+namespace {
+
+enum CellState : uint8_t { kUnknown = 0, kKey = 1, kInterp = 2, kRetraced = 3 };
+
+// A run of cells between two known ends: a + stride * i for i = 1..inner.
+struct Segment {
+  uint32_t a;
+  int32_t stride;
+  int32_t inner;
+  uint32_t b() const { return a + static_cast<uint32_t>(stride * (inner + 1)); }
+};
+
+// A block [x0, x1] x [r0, r1] (rows relative to the band's first row) with known borders.
+struct Rect {
+  int x0, x1, r0, r1;
+  bool HasInterior() const { return x1 - x0 > 1 && r1 - r0 > 1; }
+};
+
+constexpr int kBatch = 64;
+
+}  // namespace
+
+struct BandRenderer::Scratch {
+  std::vector<PixelResult> cells;  // grid rows x width
+  std::vector<uint8_t> state;
+  std::vector<uint32_t> probe;     // probed object of each cell
+  std::vector<uint32_t> to_trace, to_probe;
+  std::vector<Segment> segments, seg_candidates;
+  std::vector<Rect> rects, next_rects, rect_candidates, splits;
+  std::vector<int> keys;
+
+  void Reset(size_t n) {
+    if (cells.size() < n) {
+      cells.resize(n);
+      state.resize(n);
+      probe.resize(n);
+    }
+    std::fill(state.begin(), state.begin() + static_cast<long>(n), kUnknown);
+  }
+};
+
+namespace {
+
+// One band's interpolation over the cells of a scratch grid. Decisions are taken in
+// stages; each stage gathers the pixels it must trace or probe and sends them to the
+// source row by row, so gaps go to the packet tracer together.
+class BandJob {
+ public:
+  BandJob(const PixelSource& source, const InterpSettings& settings, bool guard, int width, int y0,
+          BandRenderer::Scratch& s, BandStats* stats)
+      : source_(source), settings_(settings), guard_(guard), w_(width), y0_(y0), s_(s), stats_(stats) {}
+
+  uint32_t Cell(int x, int r) const { return static_cast<uint32_t>(r) * w_ + x; }
+
+  void RequestTrace(uint32_t c, CellState why) {
+    s_.state[c] = why;
+    s_.to_trace.push_back(c);
+  }
+
+  void FlushTraces() {
+    Flush(s_.to_trace, [&](int y, const int* xs, int n, uint32_t first_cell_of_row) {
+      PixelResult out[kBatch];
+      source_.Trace(y, xs, n, out, &stats_->rays);
+      for (int i = 0; i < n; ++i) s_.cells[first_cell_of_row + xs[i]] = out[i];
+    });
+  }
+
+  void FlushProbes() {
+    Flush(s_.to_probe, [&](int y, const int* xs, int n, uint32_t first_cell_of_row) {
+      uint32_t out[kBatch];
+      source_.Probe(y, xs, n, out);
+      stats_->probe_rays += static_cast<uint64_t>(n);
+      for (int i = 0; i < n; ++i) s_.probe[first_cell_of_row + xs[i]] = out[i];
+    });
+  }
+
+  // Segments: interpolate those whose ends are similar (and pass the guard), trace the rest.
+  void ProcessSegments(const std::vector<Segment>& segments) {
+    s_.seg_candidates.clear();
+    for (const Segment& g : segments) {
+      if (g.inner <= 0) continue;
+      if (!EndsSimilar(s_.cells[g.a], s_.cells[g.b()], settings_)) {
+        TraceSegment(g);
+      } else if (guard_) {
+        for (int i = 1; i <= g.inner; ++i) s_.to_probe.push_back(g.a + g.stride * i);
+        s_.seg_candidates.push_back(g);
+      } else {
+        FillSegment(g);
+      }
+    }
+    if (guard_) {
+      FlushProbes();
+      for (const Segment& g : s_.seg_candidates) {
+        const uint32_t oa = s_.cells[g.a].object, ob = s_.cells[g.b()].object;
+        bool ok = true;
+        for (int i = 1; i <= g.inner && ok; ++i) {
+          const uint32_t o = s_.probe[g.a + g.stride * i];
+          ok = o == oa || o == ob;
+        }
+        if (ok) FillSegment(g);
+        else TraceSegment(g);
+      }
+    }
+    FlushTraces();
+  }
+
+  // Blocks: bilinear where the corners are similar (and pass the guard); otherwise traced
+  // when too small to split, or split in four around a traced centre, level by level.
+  void ProcessRects() {
+    while (!s_.rects.empty()) {
+      s_.next_rects.clear();
+      s_.rect_candidates.clear();
+      s_.splits.clear();
+      for (const Rect& q : s_.rects) {
+        if (!q.HasInterior()) continue;
+        const PixelResult* corners[4];
+        Corners(q, corners);
+        if (!EndsSimilar(corners, 4, settings_)) {
+          FailRect(q);
+        } else if (guard_) {
+          for (int r = q.r0 + 1; r < q.r1; ++r)
+            for (int x = q.x0 + 1; x < q.x1; ++x) s_.to_probe.push_back(Cell(x, r));
+          s_.rect_candidates.push_back(q);
+        } else {
+          FillRect(q);
+        }
+      }
+      if (guard_) {
+        FlushProbes();
+        for (const Rect& q : s_.rect_candidates) {
+          const PixelResult* corners[4];
+          Corners(q, corners);
+          bool ok = true;
+          for (int r = q.r0 + 1; r < q.r1 && ok; ++r)
+            for (int x = q.x0 + 1; x < q.x1 && ok; ++x) {
+              const uint32_t o = s_.probe[Cell(x, r)];
+              ok = o == corners[0]->object || o == corners[1]->object || o == corners[2]->object ||
+                   o == corners[3]->object;
+            }
+          if (ok) FillRect(q);
+          else FailRect(q);
+        }
+      }
+      FlushTraces();  // centres of the split blocks and interiors of small ones
+      s_.segments.clear();
+      for (const Rect& q : s_.splits) {
+        const int mx = (q.x0 + q.x1) / 2, mr = (q.r0 + q.r1) / 2;
+        const int32_t w = w_;
+        s_.segments.push_back({Cell(mx, q.r0), w, mr - q.r0 - 1});
+        s_.segments.push_back({Cell(mx, mr), w, q.r1 - mr - 1});
+        s_.segments.push_back({Cell(q.x0, mr), 1, mx - q.x0 - 1});
+        s_.segments.push_back({Cell(mx, mr), 1, q.x1 - mx - 1});
+        s_.next_rects.push_back({q.x0, mx, q.r0, mr});
+        s_.next_rects.push_back({mx, q.x1, q.r0, mr});
+        s_.next_rects.push_back({q.x0, mx, mr, q.r1});
+        s_.next_rects.push_back({mx, q.x1, mr, q.r1});
+      }
+      ProcessSegments(s_.segments);
+      std::swap(s_.rects, s_.next_rects);
+    }
+  }
+
+ private:
+  template <typename Send>
+  void Flush(std::vector<uint32_t>& cells, Send send) {
+    std::sort(cells.begin(), cells.end());
+    int xs[kBatch];
+    size_t i = 0;
+    while (i < cells.size()) {
+      const uint32_t r = cells[i] / static_cast<uint32_t>(w_);
+      const uint32_t row_cell = r * static_cast<uint32_t>(w_);
+      int n = 0;
+      while (i < cells.size() && cells[i] / static_cast<uint32_t>(w_) == r && n < kBatch)
+        xs[n++] = static_cast<int>(cells[i++] - row_cell);
+      send(y0_ + static_cast<int>(r), xs, n, row_cell);
+    }
+    cells.clear();
+  }
+
+  void TraceSegment(const Segment& g) {
+    for (int i = 1; i <= g.inner; ++i) RequestTrace(g.a + g.stride * i, kRetraced);
+  }
+
+  // What an interpolated cell stands for when it is itself an end of a later test.
+  void Blend(PixelResult& out, uint32_t cell, RGB color, const PixelResult& near,
+             const PixelResult* const* ends, int count) {
+    out.color = color;
+    out.object = guard_ ? s_.probe[cell] : near.object;
+    out.material = near.material;
+    Vec3f n;
+    uint64_t sig = ends[0]->signature;
+    for (int i = 0; i < count; ++i) {
+      n = n + ends[i]->normal;
+      if (ends[i]->signature != sig) sig = kMixedSignature;
+    }
+    const float len = Length(n);
+    out.normal = len > 0 ? n * (1.0f / len) : near.normal;
+    out.signature = sig;
+    s_.state[cell] = kInterp;
+  }
+
+  void FillSegment(const Segment& g) {
+    const PixelResult& a = s_.cells[g.a];
+    const PixelResult& b = s_.cells[g.b()];
+    const PixelResult* ends[2] = {&a, &b};
+    const float inv = 1.0f / static_cast<float>(g.inner + 1);
+    for (int i = 1; i <= g.inner; ++i) {
+      const uint32_t c = g.a + g.stride * i;
+      const float t = static_cast<float>(i) * inv;
+      Blend(s_.cells[c], c, Lerp(a.color, b.color, t), 2 * i <= g.inner + 1 ? a : b, ends, 2);
+    }
+  }
+
+  void Corners(const Rect& q, const PixelResult** corners) const {
+    corners[0] = &s_.cells[Cell(q.x0, q.r0)];
+    corners[1] = &s_.cells[Cell(q.x1, q.r0)];
+    corners[2] = &s_.cells[Cell(q.x0, q.r1)];
+    corners[3] = &s_.cells[Cell(q.x1, q.r1)];
+  }
+
+  void FillRect(const Rect& q) {
+    const PixelResult* c[4];
+    Corners(q, c);
+    const float iw = 1.0f / static_cast<float>(q.x1 - q.x0);
+    const float ih = 1.0f / static_cast<float>(q.r1 - q.r0);
+    for (int r = q.r0 + 1; r < q.r1; ++r) {
+      const float ty = static_cast<float>(r - q.r0) * ih;
+      for (int x = q.x0 + 1; x < q.x1; ++x) {
+        const float tx = static_cast<float>(x - q.x0) * iw;
+        const RGB top = Lerp(c[0]->color, c[1]->color, tx);
+        const RGB bottom = Lerp(c[2]->color, c[3]->color, tx);
+        const int nearest = (2 * ty > 1 ? 2 : 0) + (2 * tx > 1 ? 1 : 0);
+        const uint32_t cell = Cell(x, r);
+        Blend(s_.cells[cell], cell, Lerp(top, bottom, ty), *c[nearest], c, 4);
+      }
+    }
+  }
+
+  void FailRect(const Rect& q) {
+    if (q.x1 - q.x0 <= 2 || q.r1 - q.r0 <= 2) {
+      for (int r = q.r0 + 1; r < q.r1; ++r)
+        for (int x = q.x0 + 1; x < q.x1; ++x) RequestTrace(Cell(x, r), kRetraced);
+      return;
+    }
+    RequestTrace(Cell((q.x0 + q.x1) / 2, (q.r0 + q.r1) / 2), kRetraced);
+    s_.splits.push_back(q);
+  }
+
+  const PixelSource& source_;
+  const InterpSettings& settings_;
+  bool guard_;
+  int w_, y0_;
+  BandRenderer::Scratch& s_;
+  BandStats* stats_;
+};
+
+}  // namespace
+
 BandRenderer::BandRenderer(const Renderer& renderer, const InterpSettings& settings)
-    : renderer_(renderer), settings_(settings), width_(renderer.settings().width),
-      height_(renderer.settings().height),
-      band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1) {}
+    : BandRenderer(std::make_shared<RendererSource>(renderer), renderer.settings().width,
+                   renderer.settings().height, settings) {}
+
+BandRenderer::BandRenderer(std::shared_ptr<const PixelSource> source, int width, int height,
+                           const InterpSettings& settings)
+    : source_(std::move(source)), settings_(settings), width_(width), height_(height),
+      band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1) {
+  if (settings.step < 1) throw UsageError("--step: must be at least 1");
+}
 
 int BandRenderer::RowsIn(int band) const {
   return std::min(band_height_, height_ - FirstRow(band));
@@ -21,13 +336,12 @@ int BandRenderer::RowsIn(int band) const {
 
 void BandRenderer::RenderRowTraced(int y, RGB* pixels, PixelOrigin* origins,
                                    BandStats* stats) const {
-  constexpr int kBatch = 64;
   int xs[kBatch];
   PixelResult results[kBatch];
   for (int x0 = 0; x0 < width_; x0 += kBatch) {
     const int n = std::min(kBatch, width_ - x0);
     for (int i = 0; i < n; ++i) xs[i] = x0 + i;
-    renderer_.TracePixels(y, xs, n, results, &stats->rays);
+    source_->Trace(y, xs, n, results, &stats->rays);
     for (int i = 0; i < n; ++i) {
       pixels[x0 + i] = results[i].color;
       if (origins) origins[x0 + i] = PixelOrigin::kTraced;
@@ -45,7 +359,55 @@ void BandRenderer::RenderBand(int band, RGB* pixels, PixelOrigin* origins, BandS
                       origins ? origins + static_cast<size_t>(r) * width_ : nullptr, stats);
     return;
   }
-  throw UsageError("--step above 1 is not available yet");
+  Interpolate(band, pixels, origins, stats);
+}
+
+void BandRenderer::Interpolate(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const {
+  static thread_local Scratch s;
+  const int y0 = FirstRow(band);
+  const int rows = RowsIn(band);
+  const int k = settings_.step;
+  // A block band also needs the key row that closes its blocks from below: the next
+  // band's first row, or the image's last row. It works that row out again for itself.
+  const int last = settings_.mode == InterpMode::kBlock ? std::min(y0 + k, height_ - 1) - y0 : 0;
+  const int grid_rows = last + 1;
+  s.Reset(static_cast<size_t>(grid_rows) * width_);
+  s.keys.resize(static_cast<size_t>(KeyCount(width_, k)));
+  const int nkeys = KeyColumns(width_, k, s.keys.data());
+
+  BandJob job(*source_, settings_, GuardOn(), width_, y0, s, stats);
+  const int key_rows[2] = {0, last};
+  const int n_key_rows = last == 0 ? 1 : 2;
+  for (int i = 0; i < n_key_rows; ++i)
+    for (int j = 0; j < nkeys; ++j) job.RequestTrace(job.Cell(s.keys[j], key_rows[i]), kKey);
+  job.FlushTraces();
+
+  s.segments.clear();
+  for (int i = 0; i < n_key_rows; ++i)
+    for (int j = 0; j + 1 < nkeys; ++j)
+      s.segments.push_back({job.Cell(s.keys[j], key_rows[i]), 1, s.keys[j + 1] - s.keys[j] - 1});
+  if (last > 0)
+    for (int j = 0; j < nkeys; ++j)
+      s.segments.push_back({job.Cell(s.keys[j], 0), static_cast<int32_t>(width_), last - 1});
+  job.ProcessSegments(s.segments);
+
+  s.rects.clear();
+  if (last > 1)
+    for (int j = 0; j + 1 < nkeys; ++j) s.rects.push_back({s.keys[j], s.keys[j + 1], 0, last});
+  job.ProcessRects();
+
+  for (int r = 0; r < rows; ++r)
+    for (int x = 0; x < width_; ++x) {
+      const uint32_t c = job.Cell(x, r);
+      pixels[static_cast<size_t>(r) * width_ + x] = s.cells[c].color;
+      const uint8_t st = s.state[c];
+      if (st == kInterp) ++stats->interpolated_pixels;
+      else ++stats->traced_pixels;
+      if (origins)
+        origins[static_cast<size_t>(r) * width_ + x] =
+            st == kKey ? PixelOrigin::kTraced
+                       : (st == kInterp ? PixelOrigin::kInterpolated : PixelOrigin::kTracedAfterTest);
+    }
 }
 
 }  // namespace rowtrace

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "core/color.h"
+#include "render/camera.h"
 #include "render/renderer.h"
 
 namespace rowtrace {
@@ -36,18 +38,47 @@ struct BandStats {
   RayStats rays;
   uint64_t traced_pixels = 0;
   uint64_t interpolated_pixels = 0;
+  uint64_t probe_rays = 0;  // the thin-object guard's primary rays, not in `rays`
 
   BandStats& operator+=(const BandStats& o) {
     rays += o.rays;
     traced_pixels += o.traced_pixels;
     interpolated_pixels += o.interpolated_pixels;
+    probe_rays += o.probe_rays;
     return *this;
   }
+};
+
+// Where the interpolation gets its pixels from: the renderer, or a synthetic image in tests.
+class PixelSource {
+ public:
+  virtual ~PixelSource() = default;
+  // Traces pixels (xs[i], y) with all their samples, as Renderer::TracePixels.
+  virtual void Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const = 0;
+  // The object that the first sample ray of pixel (xs[i], y) hits first: the same ray, and
+  // so the same object, as PixelResult::object of a full trace, without any shading.
+  virtual void Probe(int y, const int* xs, int count, uint32_t* objects) const = 0;
+};
+
+// The renderer as a PixelSource; probes go to the intersector in packets.
+class RendererSource : public PixelSource {
+ public:
+  explicit RendererSource(const Renderer& renderer);
+  void Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const override;
+  void Probe(int y, const int* xs, int count, uint32_t* objects) const override;
+
+ private:
+  const Renderer& renderer_;
+  PinholeCamera camera_;
+  uint32_t grid_;
 };
 
 class BandRenderer {
  public:
   BandRenderer(const Renderer& renderer, const InterpSettings& settings);
+  // Interpolates pixels of `source`, an image of width x height.
+  BandRenderer(std::shared_ptr<const PixelSource> source, int width, int height,
+               const InterpSettings& settings);
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -55,18 +86,30 @@ class BandRenderer {
   int BandCount() const { return (height_ + band_height_ - 1) / band_height_; }
   int FirstRow(int band) const { return band * band_height_; }
   int RowsIn(int band) const;
+  const InterpSettings& settings() const { return settings_; }
+  const PixelSource& source() const { return *source_; }
+  bool GuardOn() const { return settings_.thin_guard && settings_.step > 1; }
 
   // Renders band `band` into `pixels` (RowsIn(band) rows of width() pixels, row-major) and
-  // `origins` (the same layout; may be null).
+  // `origins` (the same layout; may be null). Allocates nothing once a thread has rendered
+  // its first band.
   void RenderBand(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const;
+
+ struct Scratch;  // per-thread working memory of Interpolate
 
  private:
   void RenderRowTraced(int y, RGB* pixels, PixelOrigin* origins, BandStats* stats) const;
+  void Interpolate(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const;
 
-  const Renderer& renderer_;
+  std::shared_ptr<const PixelSource> source_;
   InterpSettings settings_;
   int width_, height_;
   int band_height_;
 };
+
+// Key pixel columns of a row of `width` at step `step`: 0, step, 2 step, ... and width - 1.
+// Writes them to `keys` (room for KeyCount) and returns how many there are.
+int KeyCount(int width, int step);
+int KeyColumns(int width, int step, int* keys);
 
 }  // namespace rowtrace

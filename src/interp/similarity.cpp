@@ -1,0 +1,44 @@
+#include "interp/similarity.h"
+
+#include <algorithm>
+
+namespace rowtrace {
+
+namespace {
+const float kMinNormalCos = std::cos(kMaxNormalAngleDegrees * 3.14159265358979f / 180.0f);
+}
+
+bool ColorsSimilar(const PixelResult* const* ends, int count, int koef) {
+  int lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
+  for (int i = 0; i < count; ++i) {
+    const Display8 d = ToDisplay8(ends[i]->color);
+    const int v[3] = {d.r, d.g, d.b};
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], v[c]);
+      hi[c] = std::max(hi[c], v[c]);
+    }
+  }
+  return hi[0] - lo[0] <= koef && hi[1] - lo[1] <= koef && hi[2] - lo[2] <= koef;
+}
+
+bool SurfacesSimilar(const PixelResult* const* ends, int count) {
+  const PixelResult& first = *ends[0];
+  for (int i = 0; i < count; ++i) {
+    const PixelResult& e = *ends[i];
+    if (e.object != first.object || e.material != first.material) return false;
+    if (e.signature == kMixedSignature || e.signature != first.signature) return false;
+  }
+  // The background has no normal; one object with one signature is all it can share.
+  if (first.object == kNoObject) return true;
+  for (int i = 0; i < count; ++i)
+    for (int j = i + 1; j < count; ++j)
+      if (Dot(ends[i]->normal, ends[j]->normal) < kMinNormalCos) return false;
+  return true;
+}
+
+bool EndsSimilar(const PixelResult* const* ends, int count, const InterpSettings& settings) {
+  if (!ColorsSimilar(ends, count, settings.koef)) return false;
+  return settings.similar == Similarity::kColor || SurfacesSimilar(ends, count);
+}
+
+}  // namespace rowtrace
