@@ -1,11 +1,885 @@
+// JSON scenes. nlohmann-json does the lexing and syntax checks through its SAX interface;
+// the handler here builds a compact tree that remembers where each value starts, so that
+// every error, semantic ones included, can name its line and column.
+#include "scene/json_loader.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string_view>
+
 #include "core/error.h"
+#include "core/transform.h"
 #include "scene/load_scene.h"
+#include "scene/mesh_import.h"
 
 namespace rowtrace {
 
+namespace {
+
+// Deeper nesting than any scene needs; the limit keeps hostile input from exhausting
+// memory or the stack.
+constexpr size_t kMaxDepth = 64;
+
+enum class Kind : uint8_t { kNull, kBool, kNumber, kString, kArray, kObject, kKey };
+
+// One JSON value (or object key), stored in document order: a container's descendants
+// follow it, up to index `end`.
+struct Node {
+  uint64_t offset = 0;  // byte offset of the value's first character
+  double number = 0;    // numbers; booleans as 0 or 1
+  float number_f = 0;   // numbers rounded once from their decimal text
+  uint32_t end = 0;     // one past the last node inside this one
+  uint32_t aux = 0;     // arrays: elements; objects: members; strings, keys: index in strings
+  Kind kind = Kind::kNull;
+  bool integer = false;  // the number was written without fraction or exponent
+};
+
+struct Document {
+  std::vector<Node> nodes;
+  std::vector<std::string> strings;
+};
+
+bool IsJsonSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+bool IsNumberChar(char c) {
+  return (c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' || c == 'e' || c == 'E';
+}
+
+// Builds the Document from nlohmann's SAX events. Events arrive in token order and every
+// token but ':' and ',' yields one, so each value's start is found by skipping blanks and
+// separators from the end of the previous token.
+class TreeBuilder final : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  TreeBuilder(const std::string& text, Document* doc) : text_(text), doc_(doc) {
+    if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // nlohmann skips a BOM too
+  }
+
+  bool null() override { return Scalar(Kind::kNull, 0, 4); }
+  bool boolean(bool v) override { return Scalar(Kind::kBool, v ? 1 : 0, v ? 4 : 5); }
+  bool number_integer(number_integer_t v) override { return Number(static_cast<double>(v), true); }
+  bool number_unsigned(number_unsigned_t v) override { return Number(static_cast<double>(v), true); }
+  bool number_float(number_float_t v, const string_t&) override { return Number(v, false); }
+  bool string(string_t& v) override { return Text(Kind::kString, v); }
+  bool binary(binary_t&) override { return false; }  // never produced by JSON text
+  bool key(string_t& v) override { return Text(Kind::kKey, v); }
+  bool start_object(std::size_t) override { return Open(Kind::kObject); }
+  bool start_array(std::size_t) override { return Open(Kind::kArray); }
+  bool end_object() override { return Close(); }
+  bool end_array() override { return Close(); }
+
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& ex) override {
+    // Inside a string nlohmann's position is the precise one (`position` counts the
+    // characters read, the offending one included); elsewhere it lies past a lookahead
+    // character, and the start of the bad token is what a reader wants to see.
+    const std::string what = ex.what();
+    const bool in_string = what.find("invalid string") != std::string::npos;
+    error_offset_ = in_string && position > 0 ? position - 1 : TokenStart();
+    const size_t column = what.find("column ");
+    const size_t colon = what.find(": ", column == std::string::npos ? 0 : column);
+    if (ex.id == 406) {
+      error_ = "number " + last_token + " is out of range";
+    } else {
+      std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
+      // Outside strings nlohmann's "last read" may hold earlier tokens too; the location says enough.
+      const size_t last_read = detail.find("; last read:");
+      if (!in_string && last_read != std::string::npos) detail.erase(last_read);
+      error_ = detail.rfind("syntax error", 0) == 0 ? detail : "syntax error: " + detail;
+    }
+    return false;
+  }
+
+  const std::string& error() const { return error_; }
+  uint64_t error_offset() const { return error_offset_; }
+
+ private:
+  // Skips blanks, at most one separator, blanks: so that in "[1,,2]" an error points at
+  // the second comma.
+  size_t TokenStart() const {
+    size_t i = pos_;
+    while (i < text_.size() && IsJsonSpace(text_[i])) ++i;
+    if (i < text_.size() && (text_[i] == ',' || text_[i] == ':')) ++i;
+    while (i < text_.size() && IsJsonSpace(text_[i])) ++i;
+    return i;
+  }
+
+  bool Fail(uint64_t offset, std::string message) {
+    error_offset_ = offset;
+    error_ = std::move(message);
+    return false;
+  }
+
+  // Appends a node starting at the next token; counts it in its container.
+  bool Push(Kind kind, size_t start) {
+    if (doc_->nodes.size() >= std::numeric_limits<uint32_t>::max() - 1)
+      return Fail(start, "too many values in one file");
+    if (!stack_.empty()) {
+      Node& parent = doc_->nodes[stack_.back()];
+      if (parent.kind == Kind::kArray || kind == Kind::kKey) ++parent.aux;
+    }
+    Node n;
+    n.offset = start;
+    n.kind = kind;
+    n.end = static_cast<uint32_t>(doc_->nodes.size() + 1);
+    doc_->nodes.push_back(n);
+    return true;
+  }
+
+  bool Scalar(Kind kind, double value, size_t length) {
+    const size_t start = TokenStart();
+    if (!Push(kind, start)) return false;
+    doc_->nodes.back().number = value;
+    pos_ = start + length;
+    return true;
+  }
+
+  bool Number(double value, bool integer) {
+    const size_t start = TokenStart();
+    size_t end = start;
+    while (end < text_.size() && IsNumberChar(text_[end])) ++end;
+    if (!Push(Kind::kNumber, start)) return false;
+    Node& n = doc_->nodes.back();
+    n.number = value;
+    n.integer = integer;
+    // Rounding the decimal text straight to float, not through double, gives the value a
+    // C++ float literal with the same digits has.
+    float f = 0;
+    const auto r = std::from_chars(text_.data() + start, text_.data() + end, f);
+    n.number_f = r.ec == std::errc() ? f : (std::abs(value) > 1 ? INFINITY : 0.0f);
+    if (value < 0 && r.ec != std::errc()) n.number_f = -n.number_f;
+    pos_ = end;
+    return true;
+  }
+
+  bool Text(Kind kind, string_t& value) {
+    const size_t start = TokenStart();
+    size_t i = start + 1;
+    while (i < text_.size() && text_[i] != '"') i += text_[i] == '\\' ? 2 : 1;
+    if (!Push(kind, start)) return false;
+    doc_->nodes.back().aux = static_cast<uint32_t>(doc_->strings.size());
+    doc_->strings.push_back(std::move(value));
+    pos_ = i + 1;
+    return true;
+  }
+
+  bool Open(Kind kind) {
+    const size_t start = TokenStart();
+    if (stack_.size() >= kMaxDepth)
+      return Fail(start, "nesting deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (!Push(kind, start)) return false;
+    stack_.push_back(static_cast<uint32_t>(doc_->nodes.size() - 1));
+    pos_ = start + 1;
+    return true;
+  }
+
+  bool Close() {
+    pos_ = TokenStart() + 1;
+    doc_->nodes[stack_.back()].end = static_cast<uint32_t>(doc_->nodes.size());
+    stack_.pop_back();
+    return true;
+  }
+
+  const std::string& text_;
+  Document* doc_;
+  size_t pos_ = 0;  // just past the previous token
+  std::vector<uint32_t> stack_;
+  std::string error_;
+  uint64_t error_offset_ = 0;
+};
+
+const char* KindName(Kind k) {
+  switch (k) {
+    case Kind::kNull: return "null";
+    case Kind::kBool: return "a boolean";
+    case Kind::kNumber: return "a number";
+    case Kind::kString: case Kind::kKey: return "a string";
+    case Kind::kArray: return "an array";
+    case Kind::kObject: return "an object";
+  }
+  return "a value";
+}
+
+std::string Quote(std::string_view s) { return "'" + std::string(s) + "'"; }
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// "; did you mean 'x'?" when one candidate is close to `word`, else "".
+std::string Suggest(std::string_view word, const std::vector<std::string>& candidates) {
+  if (word.size() > 64) return "";
+  const std::string* best = nullptr;
+  size_t best_d = 3;
+  for (const auto& c : candidates) {
+    const size_t d = EditDistance(word, c);
+    if (d < best_d) best_d = d, best = &c;
+  }
+  return best ? "; did you mean " + Quote(*best) + "?" : "";
+}
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+struct Range {
+  double lo = -INFINITY, hi = INFINITY;
+  bool lo_open = false, hi_open = false;
+
+  bool Contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string Describe() const {
+    if (std::isinf(hi)) return (lo_open ? "greater than " : "at least ") + FormatNumber(lo);
+    if (lo_open && hi_open) return "between " + FormatNumber(lo) + " and " + FormatNumber(hi) + " (exclusive)";
+    if (lo_open) return "greater than " + FormatNumber(lo) + " and at most " + FormatNumber(hi);
+    return "from " + FormatNumber(lo) + " to " + FormatNumber(hi);
+  }
+};
+constexpr Range kAny{};
+constexpr Range kNonNegative{0, INFINITY, false, false};
+constexpr Range kPositive{0, INFINITY, true, false};
+constexpr Range kUnit{0, 1, false, false};
+
+const std::vector<JsonObjectKeys> kSchema = {
+    {"scene", {"name", "width", "height", "max_depth", "camera", "background", "ambient", "lights",
+               "materials", "objects"}},
+    {"camera", {"eye", "look_at", "up", "fov", "fov_between", "handedness"}},
+    {"light", {"position", "color"}},
+    {"material", {"name", "color", "checker", "ambient", "diffuse", "specular", "shininess",
+                  "reflection", "transmission", "ior", "fresnel"}},
+    {"checker", {"color", "cell"}},
+    {"sphere", {"type", "center", "radius", "material", "inside_only"}},
+    {"cylinder", {"type", "base", "apex", "radius", "material", "inside_only"}},
+    {"cone", {"type", "base", "base_radius", "apex", "apex_radius", "material", "inside_only"}},
+    {"mesh", {"type", "name", "vertices", "normals", "faces", "material", "face_materials"}},
+    {"polygon", {"type", "name", "vertices", "normals", "material"}},
+    {"include", {"type", "file", "transform", "lights"}},
+    {"transform", {"translate", "scale", "rotate", "matrix"}},
+    {"rotate", {"axis", "degrees"}},
+};
+
+const std::vector<std::string>& KeysOf(std::string_view kind) {
+  for (const auto& k : kSchema)
+    if (k.kind == kind) return k.keys;
+  static const std::vector<std::string> none;
+  return none;
+}
+
+const std::vector<std::string> kObjectTypes = {"sphere", "cylinder", "cone", "mesh", "polygon", "include"};
+
+class Loader {
+ public:
+  Loader(const std::string& path, const std::string& text, const Document& doc, SceneFiles& files,
+         std::set<std::string>* used)
+      : path_(path), text_(text), doc_(doc), files_(files), used_(used) {}
+
+  Scene Load();
+
+ private:
+  // The members of one JSON object, looked up by key.
+  class Members {
+   public:
+    Members(const Loader& l, uint32_t node, std::string_view what) : l_(l), node_(node) {
+      l.Expect(node, Kind::kObject, what);
+      std::map<std::string_view, uint32_t> seen;
+      for (uint32_t i = node + 1; i < l.doc_.nodes[node].end; i = l.doc_.nodes[i + 1].end) {
+        const std::string_view key = l.Str(i);
+        const auto [it, fresh] = seen.emplace(key, i);
+        if (!fresh)
+          l.Fail(i, "duplicate key " + Quote(key) + " (first at " + l.LineCol(it->second) + ")");
+        members_.emplace_back(i, i + 1);
+      }
+    }
+
+    // Rejects every key `kind` does not have; later lookups are recorded as `kind.key`.
+    void Check(std::string_view kind) {
+      kind_ = kind;
+      const auto& keys = KeysOf(kind);
+      for (const auto& [k, v] : members_) {
+        const std::string_view key = l_.Str(k);
+        if (key == "comment") {
+          l_.Expect(v, Kind::kString, "'comment'");
+          l_.Record("*.comment");
+          continue;
+        }
+        if (std::find(keys.begin(), keys.end(), key) == keys.end())
+          l_.Fail(k, "unknown key " + Quote(key) + " in " + std::string(kind) + Suggest(key, keys) +
+                         " (known: " + Join(keys) + ")");
+      }
+    }
+
+    std::optional<uint32_t> Get(std::string_view key) const {
+      for (const auto& [k, v] : members_)
+        if (l_.Str(k) == key) {
+          if (!kind_.empty()) l_.Record(kind_ + "." + std::string(key));
+          return v;
+        }
+      return std::nullopt;
+    }
+
+    uint32_t Require(std::string_view key) const {
+      if (auto v = Get(key)) return *v;
+      l_.Fail(node_, (kind_.empty() ? std::string("object") : kind_) + ": missing required key " + Quote(key));
+    }
+
+    // Key nodes other than comments, in document order.
+    std::vector<uint32_t> Keys() const {
+      std::vector<uint32_t> out;
+      for (const auto& [k, v] : members_)
+        if (l_.Str(k) != "comment") out.push_back(k);
+      return out;
+    }
+
+    uint32_t node() const { return node_; }
+
+   private:
+    const Loader& l_;
+    uint32_t node_;
+    std::string kind_;
+    std::vector<std::pair<uint32_t, uint32_t>> members_;  // key node, value node
+  };
+
+  // ---- locations and errors ----
+
+  FileLoc Loc(uint32_t node) const {
+    const uint64_t offset = std::min<uint64_t>(doc_.nodes[node].offset, text_.size());
+    return LocAt(path_, text_, offset);
+  }
+
+ public:
+  static FileLoc LocAt(const std::string& path, const std::string& text, uint64_t offset) {
+    offset = std::min<uint64_t>(offset, text.size());
+    FileLoc loc{path, 1, 1};
+    for (uint64_t i = 0; i < offset; ++i) {
+      const unsigned char c = static_cast<unsigned char>(text[i]);
+      if (c == '\n') {
+        ++loc.line;
+        loc.column = 1;
+      } else if ((c & 0xC0) != 0x80) {  // columns count characters, not UTF-8 bytes
+        ++loc.column;
+      }
+    }
+    return loc;
+  }
+
+ private:
+  std::string LineCol(uint32_t node) const {
+    const FileLoc loc = Loc(node);
+    return std::to_string(loc.line) + ":" + std::to_string(loc.column);
+  }
+
+  [[noreturn]] void Fail(uint32_t node, const std::string& message) const {
+    throw InputError(Loc(node), message);
+  }
+
+  void Record(const std::string& key) const {
+    if (used_) used_->insert(key);
+  }
+
+  const Node& N(uint32_t node) const { return doc_.nodes[node]; }
+  std::string_view Str(uint32_t node) const { return doc_.strings[N(node).aux]; }
+
+  // The value as written, for messages.
+  std::string Source(uint32_t node) const {
+    const Node& n = N(node);
+    if (n.kind == Kind::kNumber) {
+      size_t end = n.offset;
+      while (end < text_.size() && IsNumberChar(text_[end]) && end - n.offset < 40) ++end;
+      return text_.substr(n.offset, end - n.offset);
+    }
+    if (n.kind == Kind::kString) return Quote(Str(node));
+    return KindName(n.kind);
+  }
+
+  void Expect(uint32_t node, Kind kind, std::string_view what) const {
+    if (N(node).kind != kind)
+      Fail(node, std::string(what) + ": expected " + KindName(kind) + ", found " + KindName(N(node).kind));
+  }
+
+  template <class F>
+  void ForEach(uint32_t array, F&& f) const {
+    size_t index = 0;
+    for (uint32_t i = array + 1; i < N(array).end; i = N(i).end) f(i, index++);
+  }
+
+  // ---- values ----
+
+  float Float(uint32_t node, const std::string& what, const Range& range = kAny) const {
+    Expect(node, Kind::kNumber, what);
+    const float v = N(node).number_f;
+    if (!std::isfinite(v)) Fail(node, what + ": " + Source(node) + " is out of range of a 32-bit float");
+    if (!range.Contains(v)) Fail(node, what + " must be " + range.Describe() + ", not " + Source(node));
+    return v;
+  }
+
+  double Double(uint32_t node, const std::string& what) const {
+    Expect(node, Kind::kNumber, what);
+    return N(node).number;
+  }
+
+  int Int(uint32_t node, const std::string& what, int lo, int hi) const {
+    Expect(node, Kind::kNumber, what);
+    const double v = N(node).number;
+    if (!N(node).integer) Fail(node, what + ": expected an integer, found " + Source(node));
+    if (v < lo || v > hi)
+      Fail(node, what + " must be from " + std::to_string(lo) + " to " + std::to_string(hi) + ", not " +
+                     Source(node));
+    return static_cast<int>(v);
+  }
+
+  bool Bool(uint32_t node, const std::string& what) const {
+    Expect(node, Kind::kBool, what);
+    return N(node).number != 0;
+  }
+
+  std::string String(uint32_t node, const std::string& what) const {
+    Expect(node, Kind::kString, what);
+    return std::string(Str(node));
+  }
+
+  // One of `choices`; aliases map further spellings to a choice.
+  std::string Choice(uint32_t node, const std::string& what, const std::vector<std::string>& choices) const {
+    const std::string s = String(node, what);
+    if (std::find(choices.begin(), choices.end(), s) == choices.end())
+      Fail(node, what + ": unknown value " + Quote(s) + Suggest(s, choices) + " (expected one of: " +
+                     Join(choices) + ")");
+    return s;
+  }
+
+  void ExpectCount(uint32_t node, const std::string& what, size_t count, const char* of) const {
+    Expect(node, Kind::kArray, what);
+    if (N(node).aux != count)
+      Fail(node, what + ": expected an array of " + std::to_string(count) + " " + of + ", found " +
+                     std::to_string(N(node).aux) + " element" + (N(node).aux == 1 ? "" : "s"));
+  }
+
+  Vec3f Vec3(uint32_t node, const std::string& what, const Range& range = kAny) const {
+    if (N(node).kind != Kind::kArray)
+      Fail(node, what + ": expected an array of 3 numbers, found " + KindName(N(node).kind));
+    ExpectCount(node, what, 3, "numbers");
+    float v[3];
+    ForEach(node, [&](uint32_t e, size_t i) { v[i] = Float(e, what + "[" + std::to_string(i) + "]", range); });
+    return Vec3f(v[0], v[1], v[2]);
+  }
+
+  // A grey level or an array of 3 channels.
+  RGB Color(uint32_t node, const std::string& what, const Range& range) const {
+    if (N(node).kind == Kind::kNumber) return RGB(Float(node, what, range));
+    if (N(node).kind != Kind::kArray)
+      Fail(node, what + ": expected a number or an array of 3 numbers, found " + KindName(N(node).kind));
+    const Vec3f v = Vec3(node, what, range);
+    return RGB(v.x, v.y, v.z);
+  }
+
+  std::vector<Vec3f> Points(uint32_t node, const std::string& what) const {
+    Expect(node, Kind::kArray, what);
+    std::vector<Vec3f> out;
+    out.reserve(N(node).aux);  // no more than the input holds: each element is a node
+    ForEach(node, [&](uint32_t e, size_t i) { out.push_back(Vec3(e, what + "[" + std::to_string(i) + "]")); });
+    return out;
+  }
+
+  MaterialId MaterialRef(uint32_t node, const std::string& what) const {
+    const std::string name = String(node, what);
+    auto it = material_ids_.find(name);
+    if (it == material_ids_.end()) {
+      std::vector<std::string> names;
+      for (const auto& [n, id] : material_ids_) names.push_back(n);
+      Fail(node, "unknown material " + Quote(name) + Suggest(name, names) +
+                     (names.empty() ? " (no materials are defined)" : " (defined: " + Join(names) + ")"));
+    }
+    return it->second;
+  }
+
+  // ---- parts of the scene ----
+
+  Camera ReadCamera(uint32_t node) const;
+  PointLight ReadLight(uint32_t node) const;
+  Material ReadMaterial(uint32_t node) const;
+  void ReadObject(uint32_t node, Scene& scene) const;
+  void ReadMesh(const Members& m, Scene& scene) const;
+  void ReadPolygon(const Members& m, Scene& scene) const;
+  void ReadInclude(const Members& m, Scene& scene) const;
+  Transform ReadTransform(uint32_t node) const;
+  Transform ReadTransformStep(uint32_t node) const;
+  // Fails at `node` unless the points are a planar, convex polygon of non-zero area.
+  void CheckPolygon(uint32_t node, const std::vector<Vec3f>& p, const uint32_t* index, size_t n,
+                    const std::string& what) const;
+
+  const std::string& path_;
+  const std::string& text_;
+  const Document& doc_;
+  SceneFiles& files_;
+  std::set<std::string>* used_;
+  std::map<std::string, MaterialId> material_ids_;
+};
+
+Camera Loader::ReadCamera(uint32_t node) const {
+  Members m(*this, node, "'camera'");
+  m.Check("camera");
+  Camera c;
+  c.eye = Vec3(m.Require("eye"), "eye");
+  const uint32_t look_at = m.Require("look_at");
+  c.look_at = Vec3(look_at, "look_at");
+  if (Length(c.look_at - c.eye) == 0) Fail(look_at, "camera 'look_at' equals 'eye'");
+  const auto up = m.Get("up");
+  if (up) c.up = Vec3(*up, "up");
+  if (!(Length(Cross(c.look_at - c.eye, c.up)) > 0))
+    Fail(up ? *up : node, up ? "camera 'up' is zero or parallel to the view direction"
+                             : "camera: the default 'up' [0, 1, 0] is parallel to the view direction; give 'up'");
+  if (auto v = m.Get("fov")) c.fov_degrees = Float(*v, "fov", Range{0, 180, true, true});
+  if (auto v = m.Get("fov_between"))
+    c.fov_between_pixel_centres =
+        Choice(*v, "fov_between", {"edges", "pixel_centres", "pixel_centers"}) != "edges";
+  if (auto v = m.Get("handedness")) c.left_handed = Choice(*v, "handedness", {"left", "right"}) == "left";
+  return c;
+}
+
+PointLight Loader::ReadLight(uint32_t node) const {
+  Members m(*this, node, "light");
+  m.Check("light");
+  PointLight l;
+  l.position = Vec3(m.Require("position"), "position");
+  if (auto v = m.Get("color")) l.color = Color(*v, "color", kNonNegative);
+  return l;
+}
+
+Material Loader::ReadMaterial(uint32_t node) const {
+  Members m(*this, node, "material");
+  m.Check("material");
+  Material mat;
+  const uint32_t name = m.Require("name");
+  mat.name = String(name, "name");
+  if (mat.name.empty()) Fail(name, "material name is empty");
+  if (auto v = m.Get("color")) mat.pigment.color = Color(*v, "color", kNonNegative);
+  if (auto v = m.Get("checker")) {
+    Members c(*this, *v, "'checker'");
+    c.Check("checker");
+    mat.pigment.checker_other = Color(c.Require("color"), "color", kNonNegative);
+    if (auto cell = c.Get("cell")) mat.pigment.cell = Float(*cell, "cell", kPositive);
+  }
+  if (auto v = m.Get("ambient")) mat.ambient = Float(*v, "ambient", kNonNegative);
+  if (auto v = m.Get("diffuse")) mat.diffuse = Float(*v, "diffuse", kNonNegative);
+  if (auto v = m.Get("specular")) mat.specular = Float(*v, "specular", kNonNegative);
+  if (auto v = m.Get("shininess")) mat.shininess = Float(*v, "shininess", kNonNegative);
+  if (auto v = m.Get("reflection")) mat.reflection = Color(*v, "reflection", kUnit);
+  if (auto v = m.Get("transmission")) mat.transmission = Color(*v, "transmission", kUnit);
+  if (auto v = m.Get("ior")) mat.ior = Float(*v, "ior", kPositive);
+  if (auto v = m.Get("fresnel")) mat.fresnel = Bool(*v, "fresnel");
+  return mat;
+}
+
+void Loader::CheckPolygon(uint32_t node, const std::vector<Vec3f>& p, const uint32_t* index, size_t n,
+                          const std::string& what) const {
+  auto at = [&](size_t i) -> const Vec3f& { return p[index ? index[i % n] : i % n]; };
+  // Newell's normal: the area vector of the polygon, robust for any planar polygon.
+  double nx = 0, ny = 0, nz = 0, extent = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3f& a = at(i);
+    const Vec3f& b = at(i + 1);
+    nx += (static_cast<double>(a.y) - b.y) * (static_cast<double>(a.z) + b.z);
+    ny += (static_cast<double>(a.z) - b.z) * (static_cast<double>(a.x) + b.x);
+    nz += (static_cast<double>(a.x) - b.x) * (static_cast<double>(a.y) + b.y);
+    extent = std::max(extent, static_cast<double>(Length(a - at(0))));
+  }
+  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  if (!(len > 0)) Fail(node, what + " has no area");
+  nx /= len, ny /= len, nz /= len;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3f d = at(i) - at(0);
+    if (std::abs(d.x * nx + d.y * ny + d.z * nz) > 1e-4 * extent) Fail(node, what + " is not planar");
+    const Vec3f e1 = at(i + 1) - at(i), e2 = at(i + 2) - at(i + 1);
+    const Vec3f turn = Cross(e1, e2);
+    if (turn.x * nx + turn.y * ny + turn.z * nz < -1e-6 * Length(e1) * Length(e2))
+      Fail(node, what + " is not convex");
+  }
+}
+
+void Loader::ReadMesh(const Members& m, Scene& scene) const {
+  TriangleMesh mesh;
+  if (auto v = m.Get("name")) mesh.name = String(*v, "name");
+  mesh.positions = Points(m.Require("vertices"), "vertices");
+  const auto nverts = mesh.positions.size();
+  if (auto v = m.Get("normals")) {
+    mesh.normals = Points(*v, "normals");
+    if (mesh.normals.size() != nverts)
+      Fail(*v, "'normals' has " + std::to_string(mesh.normals.size()) + " entries for " +
+                   std::to_string(nverts) + " vertices; give one normal per vertex");
+    ForEach(*v, [&](uint32_t e, size_t i) {
+      if (Length(mesh.normals[i]) == 0) Fail(e, "normal of zero length");
+    });
+  }
+  const uint32_t faces = m.Require("faces");
+  Expect(faces, Kind::kArray, "faces");
+  std::vector<uint32_t> triangles_per_face;
+  triangles_per_face.reserve(N(faces).aux);
+  std::vector<uint32_t> face;
+  ForEach(faces, [&](uint32_t f, size_t fi) {
+    const std::string what = "faces[" + std::to_string(fi) + "]";
+    Expect(f, Kind::kArray, what);
+    if (N(f).aux < 3) Fail(f, what + ": a face needs at least 3 vertex indices");
+    face.clear();
+    ForEach(f, [&](uint32_t e, size_t) {
+      const double limit = static_cast<double>(nverts) - 1;
+      Expect(e, Kind::kNumber, what);
+      if (!N(e).integer || N(e).number < 0 || N(e).number > limit)
+        Fail(e, what + ": vertex index " + Source(e) + " is not an integer from 0 to " +
+                    (nverts == 0 ? std::string("-1 (there are no vertices)") : FormatNumber(limit)));
+      face.push_back(static_cast<uint32_t>(N(e).number));
+    });
+    if (face.size() > 3) CheckPolygon(f, mesh.positions, face.data(), face.size(), what);
+    for (size_t k = 1; k + 1 < face.size(); ++k)
+      mesh.indices.insert(mesh.indices.end(), {face[0], face[k], face[k + 1]});
+    triangles_per_face.push_back(static_cast<uint32_t>(face.size() - 2));
+  });
+  const auto material = m.Get("material");
+  const auto face_materials = m.Get("face_materials");
+  if (material.has_value() == face_materials.has_value())
+    Fail(material ? *face_materials : m.node(), "mesh: give either 'material' or 'face_materials'");
+  if (material) mesh.material = MaterialRef(*material, "material");
+  if (face_materials) {
+    Expect(*face_materials, Kind::kArray, "face_materials");
+    if (N(*face_materials).aux != triangles_per_face.size())
+      Fail(*face_materials, "'face_materials' has " + std::to_string(N(*face_materials).aux) +
+                                " entries for " + std::to_string(triangles_per_face.size()) +
+                                " faces; give one material per face");
+    ForEach(*face_materials, [&](uint32_t e, size_t i) {
+      const MaterialId id = MaterialRef(e, "face_materials[" + std::to_string(i) + "]");
+      mesh.face_materials.insert(mesh.face_materials.end(), triangles_per_face[i], id);
+    });
+  }
+  scene.meshes.push_back(std::move(mesh));
+}
+
+void Loader::ReadPolygon(const Members& m, Scene& scene) const {
+  TriangleMesh mesh;
+  if (auto v = m.Get("name")) mesh.name = String(*v, "name");
+  const uint32_t vertices = m.Require("vertices");
+  mesh.positions = Points(vertices, "vertices");
+  const size_t n = mesh.positions.size();
+  if (n < 3) Fail(vertices, "a polygon needs at least 3 vertices, found " + std::to_string(n));
+  CheckPolygon(vertices, mesh.positions, nullptr, n, "polygon");
+  if (auto v = m.Get("normals")) {
+    mesh.normals = Points(*v, "normals");
+    if (mesh.normals.size() != n)
+      Fail(*v, "'normals' has " + std::to_string(mesh.normals.size()) + " entries for " + std::to_string(n) +
+                   " vertices; give one normal per vertex");
+    ForEach(*v, [&](uint32_t e, size_t i) {
+      if (Length(mesh.normals[i]) == 0) Fail(e, "normal of zero length");
+    });
+  }
+  // A fan from the first vertex, as the built-in scenes split their quads.
+  for (uint32_t k = 1; k + 1 < n; ++k) mesh.indices.insert(mesh.indices.end(), {0, k, k + 1});
+  mesh.material = MaterialRef(m.Require("material"), "material");
+  scene.meshes.push_back(std::move(mesh));
+}
+
+Transform Loader::ReadTransformStep(uint32_t node) const {
+  Members m(*this, node, "transform step");
+  m.Check("transform");
+  const std::vector<uint32_t> keys = m.Keys();
+  if (keys.empty()) Fail(node, "a transform step needs one of: " + Join(KeysOf("transform")));
+  if (keys.size() > 1)
+    Fail(keys[1], "one operation per transform step: put " + Quote(Str(keys[1])) +
+                      " in a step of its own (steps apply in array order)");
+  if (auto v = m.Get("translate")) return Transform::Translate(Vec3(*v, "translate"));
+  if (auto v = m.Get("scale")) {
+    Vec3f s;
+    if (N(*v).kind == Kind::kNumber) {
+      const float f = Float(*v, "scale");
+      s = Vec3f(f, f, f);
+    } else {
+      s = Vec3(*v, "scale");
+    }
+    if (s.x == 0 || s.y == 0 || s.z == 0) Fail(*v, "scale by zero flattens the model");
+    return N(*v).kind == Kind::kNumber ? Transform::Scale(s.x) : Transform::Scale(s);
+  }
+  if (auto v = m.Get("rotate")) {
+    Members r(*this, *v, "'rotate'");
+    r.Check("rotate");
+    const uint32_t axis_node = r.Require("axis");
+    const Vec3f axis = Vec3(axis_node, "axis");
+    if (Length(axis) == 0) Fail(axis_node, "rotation axis of zero length");
+    return Transform::Rotate(axis, Float(r.Require("degrees"), "degrees"));
+  }
+  const uint32_t matrix = *m.Get("matrix");
+  Expect(matrix, Kind::kArray, "matrix");
+  if (N(matrix).aux != 3 && N(matrix).aux != 4)
+    Fail(matrix, "matrix: expected 3 or 4 rows of 4 numbers, found " + std::to_string(N(matrix).aux) + " rows");
+  std::array<double, 16> v = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
+  ForEach(matrix, [&](uint32_t row, size_t r) {
+    ExpectCount(row, "matrix row " + std::to_string(r + 1), 4, "numbers");
+    ForEach(row, [&](uint32_t e, size_t c) {
+      v[4 * r + c] = Double(e, "matrix");
+      if (r == 3 && v[4 * r + c] != (c == 3 ? 1 : 0))
+        Fail(e, "matrix: the last row of an affine transform is [0, 0, 0, 1]");
+    });
+  });
+  const Transform t = Transform::FromRowMajor(v);
+  if (t.Determinant() == 0) Fail(matrix, "matrix is singular");
+  return t;
+}
+
+Transform Loader::ReadTransform(uint32_t node) const {
+  if (N(node).kind == Kind::kObject) return ReadTransformStep(node);
+  if (N(node).kind != Kind::kArray)
+    Fail(node, std::string("transform: expected a step object or an array of steps, found ") + KindName(N(node).kind));
+  Transform t;
+  ForEach(node, [&](uint32_t step, size_t) { t = ReadTransformStep(step) * t; });
+  if (!t.IsFinite() || t.Determinant() == 0) Fail(node, "transform is singular or not finite");
+  return t;
+}
+
+void Loader::ReadInclude(const Members& m, Scene& scene) const {
+  const uint32_t file = m.Require("file");
+  const std::string rel = String(file, "file");
+  std::string ext = std::filesystem::path(rel).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".nff" && ext != ".obj") Fail(file, "include: expected a .nff or .obj file, not " + Quote(rel));
+  const std::filesystem::path dir = std::filesystem::path(path_).parent_path();
+  const std::string resolved =
+      std::filesystem::path(rel).is_absolute() || dir.empty() ? rel : (dir / rel).string();
+  // Read here first, so that a missing file is reported where it was named.
+  files_.Read(resolved, Loc(file).ToString());
+  const Scene part = ImportMeshFile(resolved, files_);
+
+  Transform t;
+  const auto transform = m.Get("transform");
+  if (transform) t = ReadTransform(*transform);
+  bool lights = false;
+  if (auto v = m.Get("lights")) lights = Bool(*v, "lights");
+  try {
+    AppendScene(scene, part, t);
+    if (lights) AppendLights(scene, part, t);
+  } catch (const InputError& e) {
+    Fail(transform ? *transform : m.node(), e.what());
+  }
+}
+
+void Loader::ReadObject(uint32_t node, Scene& scene) const {
+  Members m(*this, node, "object");
+  const uint32_t type_node = m.Require("type");
+  const std::string type = Choice(type_node, "type", kObjectTypes);
+  m.Check(type);
+  m.Get("type");  // recorded as used
+  auto inside_only = [&]() {
+    const auto v = m.Get("inside_only");
+    return v ? Bool(*v, "inside_only") : false;
+  };
+  if (type == "sphere") {
+    Sphere s;
+    s.center = Vec3(m.Require("center"), "center");
+    s.radius = Float(m.Require("radius"), "radius", kPositive);
+    s.material = MaterialRef(m.Require("material"), "material");
+    s.inside_only = inside_only();
+    scene.spheres.push_back(s);
+  } else if (type == "cylinder" || type == "cone") {
+    Cone c;
+    c.base = Vec3(m.Require("base"), "base");
+    const uint32_t apex = m.Require("apex");
+    c.apex = Vec3(apex, "apex");
+    if (Length(c.apex - c.base) == 0) Fail(apex, type + ": 'apex' equals 'base'");
+    if (type == "cylinder") {
+      c.base_radius = c.apex_radius = Float(m.Require("radius"), "radius", kPositive);
+    } else {
+      c.base_radius = Float(m.Require("base_radius"), "base_radius", kNonNegative);
+      const uint32_t apex_radius = m.Require("apex_radius");
+      c.apex_radius = Float(apex_radius, "apex_radius", kNonNegative);
+      if (c.base_radius == 0 && c.apex_radius == 0) Fail(apex_radius, "cone: both radii are 0");
+    }
+    c.material = MaterialRef(m.Require("material"), "material");
+    c.inside_only = inside_only();
+    scene.cones.push_back(c);
+  } else if (type == "mesh") {
+    ReadMesh(m, scene);
+  } else if (type == "polygon") {
+    ReadPolygon(m, scene);
+  } else {
+    ReadInclude(m, scene);
+  }
+}
+
+Scene Loader::Load() {
+  Scene s;
+  s.name = std::filesystem::path(path_).stem().string();
+  if (N(0).kind != Kind::kObject)
+    Fail(0, std::string("a scene file holds one JSON object, not ") + KindName(N(0).kind));
+  Members top(*this, 0, "scene");
+  top.Check("scene");
+  if (auto v = top.Get("name")) s.name = String(*v, "name");
+  if (auto v = top.Get("width")) s.width = Int(*v, "width", 1, 32768);
+  if (auto v = top.Get("height")) s.height = Int(*v, "height", 1, 32768);
+  if (auto v = top.Get("max_depth")) s.max_depth = Int(*v, "max_depth", 1, 64);
+  s.camera = ReadCamera(top.Require("camera"));
+  if (auto v = top.Get("background")) s.background = Color(*v, "background", kNonNegative);
+  if (auto v = top.Get("ambient")) s.ambient = Color(*v, "ambient", kNonNegative);
+  if (auto v = top.Get("lights")) {
+    Expect(*v, Kind::kArray, "lights");
+    ForEach(*v, [&](uint32_t e, size_t) { s.lights.push_back(ReadLight(e)); });
+  }
+  // Materials first, wherever the key stands, so objects may name any of them.
+  if (auto v = top.Get("materials")) {
+    Expect(*v, Kind::kArray, "materials");
+    ForEach(*v, [&](uint32_t e, size_t) {
+      Material mat = ReadMaterial(e);
+      if (material_ids_.count(mat.name)) {
+        Members m(*this, e, "material");
+        Fail(*m.Get("name"), "duplicate material name " + Quote(mat.name));
+      }
+      const std::string name = mat.name;
+      material_ids_.emplace(name, s.AddMaterial(std::move(mat)));
+    });
+  }
+  if (auto v = top.Get("objects")) {
+    Expect(*v, Kind::kArray, "objects");
+    ForEach(*v, [&](uint32_t e, size_t) { ReadObject(e, s); });
+  }
+  return s;
+}
+
+}  // namespace
+
+const std::vector<JsonObjectKeys>& JsonSceneKeys() { return kSchema; }
+
+Scene LoadJsonScene(const std::string& path, SceneFiles& files, std::set<std::string>* keys_used) {
+  const std::string& text = files.Read(path);
+  Document doc;
+  TreeBuilder builder(text, &doc);
+  if (!nlohmann::json::sax_parse(text, &builder, nlohmann::json::input_format_t::json, true, false))
+    throw InputError(Loader::LocAt(path, text, builder.error_offset()), builder.error());
+  Loader loader(path, text, doc, files, keys_used);
+  return loader.Load();
+}
+
 Scene LoadJsonScene(const std::string& path, SceneFiles& files) {
-  files.Read(path);
-  throw InputError(path + ": JSON scenes are not read yet");
+  return LoadJsonScene(path, files, nullptr);
 }
 
 }  // namespace rowtrace
