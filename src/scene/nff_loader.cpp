@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <string_view>
@@ -137,8 +138,10 @@ class Tokenizer {
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     if (end != s.data() + s.size()) return std::nullopt;
     if (ec == std::errc::result_out_of_range) {
-      // Underflow is harmless (the value is about zero); overflow is reported as too large.
-      return std::abs(v) >= 1 ? std::numeric_limits<double>::infinity() : 0.0;
+      // from_chars leaves the value alone here; strtod tells overflow (reported as not
+      // finite) from underflow (harmless: about zero).
+      const std::string copy(s);
+      return std::strtod(copy.c_str(), nullptr);
     }
     if (ec != std::errc()) return std::nullopt;
     return v;
@@ -312,7 +315,9 @@ class NffParser {
     fill.shine = in_.Number("fill Shine");
     fill.t = in_.Number("fill T");
     fill.ior = in_.Number("fill index of refraction");
-    if (!(fill.ior > 0)) in_.Fail(f, "fill index of refraction must be positive");
+    // SPD writes an index of 0 for opaque surfaces, where it does not matter.
+    if (fill.t == 0 && !(fill.ior > 0)) fill.ior = 1;
+    if (!(fill.ior > 0)) in_.Fail(f, "fill index of refraction must be positive for a transparent fill");
     // Identical fills share one material, so that the polygons using them share a mesh.
     auto it = fills_.find(fill);
     if (it == fills_.end()) {
@@ -382,7 +387,7 @@ class NffParser {
     // Each vertex takes at least 3 (or 6) numbers of one byte and a separator each: a count
     // the rest of the file cannot hold is refused before anything is allocated.
     const size_t min_bytes = smooth ? 12 : 6;
-    if (static_cast<unsigned long long>(n) > in_.RemainingBytes() / min_bytes + 1)
+    if (static_cast<unsigned long long>(n) > (in_.RemainingBytes() + 1) / min_bytes)
       in_.Fail(count_token, std::string(smooth ? "patch" : "polygon") + " claims " +
                                 std::to_string(n) + " vertices, more than the " +
                                 std::to_string(in_.RemainingBytes()) +
