@@ -40,18 +40,26 @@ struct GeomInfo {
 // transmission of the transparent surfaces the ray crosses.
 struct ShadowContext {
   RTCIntersectContext base;
-  RGB transmittance{1, 1, 1};
+  // Per packet lane, indexed by the ray's id. Kept in double: the order in which Embree
+  // reports the surfaces depends on the traversal, and the product must not.
+  double transmittance[kPacketSize][3];
+  void Reset() {
+    for (auto& t : transmittance) t[0] = t[1] = t[2] = 1.0;
+  }
 };
 
 constexpr float kOpaqueEnough = 1e-4f;  // below this transmittance, a shadow is total
 
 // Returns true when the hit should stop the shadow ray (it is opaque enough); otherwise
 // folds the surface's transmission into the context and lets the ray go on.
-bool AbsorbShadowHit(const GeomInfo& info, uint32_t prim, ShadowContext* ctx) {
+bool AbsorbShadowHit(const GeomInfo& info, uint32_t prim, unsigned lane, ShadowContext* ctx) {
   const Material& m = info.scene->materials[info.MaterialOf(prim)];
   if (!m.Transmissive()) return true;
-  ctx->transmittance *= m.transmission;
-  return ctx->transmittance.MaxComponent() < kOpaqueEnough;
+  double* t = ctx->transmittance[lane];
+  t[0] *= m.transmission.r;
+  t[1] *= m.transmission.g;
+  t[2] *= m.transmission.b;
+  return std::max(t[0], std::max(t[1], t[2])) < kOpaqueEnough;
 }
 
 void OcclusionFilter(const RTCFilterFunctionNArguments* args) {
@@ -68,7 +76,8 @@ void OcclusionFilter(const RTCFilterFunctionNArguments* args) {
                         ngz * RTCRayN_dir_z(args->ray, args->N, i);
       if (dot < 0) { args->valid[i] = 0; continue; }
     }
-    if (!AbsorbShadowHit(*info, RTCHitN_primID(args->hit, args->N, i), ctx)) args->valid[i] = 0;
+    if (!AbsorbShadowHit(*info, RTCHitN_primID(args->hit, args->N, i), RTCRayN_id(args->ray, args->N, i), ctx))
+      args->valid[i] = 0;
   }
 }
 
@@ -193,7 +202,7 @@ void ConeOccluded(const RTCOccludedFunctionNArguments* args) {
       float t;
       Vec3f n;
       if (!IntersectCone(c, org, dir, tnear, tfar, &t, &n)) break;
-      if (AbsorbShadowHit(*info, args->primID, ctx)) {
+      if (AbsorbShadowHit(*info, args->primID, RTCRayN_id(args->ray, args->N, i), ctx)) {
         RTCRayN_tfar(args->ray, args->N, i) = -INFINITY;
         break;
       }
@@ -212,7 +221,6 @@ struct Accel::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<std::unique_ptr<GeomInfo>> geoms;  // indexed by Embree geometry id
-  bool any_transmissive = false;
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -236,34 +244,38 @@ Accel::Accel(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()
   rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
-  for (const auto& m : scene.materials) impl_->any_transmissive |= m.Transmissive();
 
   const uint32_t sphere_base = 0;
   const uint32_t cone_base = static_cast<uint32_t>(scene.spheres.size());
   const uint32_t mesh_base = cone_base + static_cast<uint32_t>(scene.cones.size());
 
-  // Spheres: Embree's native sphere points, split by visibility rule.
-  for (bool inside : {false, true}) {
+  // Spheres: Embree's native sphere points, in up to four geometries by visibility rule
+  // and by whether they let light through: only those need callbacks on shadow rays.
+  for (int group = 0; group < 4; ++group) {
+    const bool inside = group & 1, transmissive = group & 2;
     auto info = std::make_unique<GeomInfo>();
     info->kind = GeomKind::kSpheres;
     info->scene = &scene;
     info->object_base = sphere_base;
     info->inside_only = inside;
-    for (uint32_t i = 0; i < scene.spheres.size(); ++i)
-      if (scene.spheres[i].inside_only == inside) info->scene_index.push_back(i);
+    for (uint32_t i = 0; i < scene.spheres.size(); ++i) {
+      const Sphere& sp = scene.spheres[i];
+      if (sp.inside_only == inside && scene.materials[sp.material].Transmissive() == transmissive)
+        info->scene_index.push_back(i);
+    }
     if (info->scene_index.empty()) continue;
     RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
         g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), info->scene_index.size()));
     for (size_t k = 0; k < info->scene_index.size(); ++k) {
-      const Sphere& s = scene.spheres[info->scene_index[k]];
-      v[4 * k + 0] = s.center.x;
-      v[4 * k + 1] = s.center.y;
-      v[4 * k + 2] = s.center.z;
-      v[4 * k + 3] = s.radius;
+      const Sphere& sp = scene.spheres[info->scene_index[k]];
+      v[4 * k + 0] = sp.center.x;
+      v[4 * k + 1] = sp.center.y;
+      v[4 * k + 2] = sp.center.z;
+      v[4 * k + 3] = sp.radius;
     }
     if (inside) rtcSetGeometryIntersectFilterFunction(g, InsideOnlyFilter);
-    if (inside || impl_->any_transmissive) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
+    if (inside || transmissive) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
     impl_->Attach(g, std::move(info));
   }
 
@@ -323,27 +335,13 @@ uint32_t Accel::ObjectCount() const {
 
 namespace {
 
-void FillRayHit(const Ray& ray, RTCRayHit* rh) {
-  rh->ray.org_x = ray.org.x;
-  rh->ray.org_y = ray.org.y;
-  rh->ray.org_z = ray.org.z;
-  rh->ray.dir_x = ray.dir.x;
-  rh->ray.dir_y = ray.dir.y;
-  rh->ray.dir_z = ray.dir.z;
-  rh->ray.tnear = ray.tnear;
-  rh->ray.tfar = ray.tfar;
-  rh->ray.time = 0;
-  rh->ray.mask = 0xffffffffu;
-  rh->ray.id = 0;
-  rh->ray.flags = 0;
-  rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-}
-
 // Embree's float sphere test loses the radius against the distance when the ray starts far
 // away (|org - centre|^2 swamps r^2). The hit it reports is near the true root; one double
 // precision solve puts the point back on the surface.
 void RefineSphereHit(const Sphere& s, const Ray& ray, Hit* hit) {
+  const Vec3f rel = ray.org - s.center;
+  // Within a hundred radii, float keeps r^2 to better than 1e-3 of itself: enough.
+  if (Dot(rel, rel) < 1e4f * s.radius * s.radius) return;
   const double ox = ray.org.x - s.center.x, oy = ray.org.y - s.center.y, oz = ray.org.z - s.center.z;
   const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
   const double a = dx * dx + dy * dy + dz * dz;
@@ -363,31 +361,13 @@ void RefineSphereHit(const Sphere& s, const Ray& ray, Hit* hit) {
 }  // namespace
 
 bool Accel::Intersect(const Ray& ray, Hit* hit) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh;
-  FillRayHit(ray, &rh);
-  rtcIntersect1(impl_->scene, &ctx, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-    *hit = Hit{};
-    return false;
-  }
-  const GeomInfo& info = *impl_->geoms[rh.hit.geomID];
-  hit->t = rh.ray.tfar;
-  hit->object = info.ObjectOf(rh.hit.primID);
-  hit->primitive = info.kind == GeomKind::kMesh ? rh.hit.primID : 0;
-  hit->material = info.MaterialOf(rh.hit.primID);
-  hit->u = rh.hit.u;
-  hit->v = rh.hit.v;
-  hit->geometric_normal = Vec3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-  if (info.kind == GeomKind::kSpheres) RefineSphereHit(scene_.spheres[hit->object], ray, hit);
-  return true;
+  IntersectPacket(&ray, 1, hit);
+  return hit->valid();
 }
 
 void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(32) int valid[8];
   alignas(32) RTCRayHit8 rh;
   for (int i = 0; i < 8; ++i) {
@@ -429,24 +409,43 @@ void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
 }
 
 RGB Accel::Transmittance(const Ray& ray) const {
+  RGB out;
+  TransmittancePacket(&ray, 1, &out);
+  return out;
+}
+
+void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
   ShadowContext ctx;
   rtcInitIntersectContext(&ctx.base);
-  RTCRay r;
-  r.org_x = ray.org.x;
-  r.org_y = ray.org.y;
-  r.org_z = ray.org.z;
-  r.dir_x = ray.dir.x;
-  r.dir_y = ray.dir.y;
-  r.dir_z = ray.dir.z;
-  r.tnear = ray.tnear;
-  r.tfar = ray.tfar;
-  r.time = 0;
-  r.mask = 0xffffffffu;
-  r.id = 0;
-  r.flags = 0;
-  rtcOccluded1(impl_->scene, &ctx.base, &r);
-  if (r.tfar == -INFINITY) return RGB(0);
-  return ctx.transmittance;
+  ctx.Reset();
+  alignas(32) int valid[8];
+  alignas(32) RTCRay8 r;
+  for (int i = 0; i < 8; ++i) {
+    const bool on = i < count;
+    valid[i] = on ? -1 : 0;
+    const Ray& ray = rays[on ? i : 0];
+    r.org_x[i] = ray.org.x;
+    r.org_y[i] = ray.org.y;
+    r.org_z[i] = ray.org.z;
+    r.dir_x[i] = ray.dir.x;
+    r.dir_y[i] = ray.dir.y;
+    r.dir_z[i] = ray.dir.z;
+    r.tnear[i] = ray.tnear;
+    r.tfar[i] = ray.tfar;
+    r.time[i] = 0;
+    r.mask[i] = 0xffffffffu;
+    r.id[i] = static_cast<unsigned>(i);
+    r.flags[i] = 0;
+  }
+  rtcOccluded8(valid, impl_->scene, &ctx.base, &r);
+  for (int i = 0; i < count; ++i) {
+    if (r.tfar[i] == -INFINITY) {
+      out[i] = RGB(0);
+    } else {
+      const double* t = ctx.transmittance[i];
+      out[i] = RGB(static_cast<float>(t[0]), static_cast<float>(t[1]), static_cast<float>(t[2]));
+    }
+  }
 }
 
 std::string Accel::EmbreeVersion() { return RTC_VERSION_STRING; }

@@ -62,106 +62,153 @@ RGB Renderer::SanitizeSample(RGB c, int x, int y) const {
   return RGB(0);
 }
 
-RGB Renderer::Trace(const Ray& ray, int depth, uint64_t* signature, RayStats* stats) const {
-  Hit hit;
-  accel_.Intersect(ray, &hit);
-  return Shade(ray, hit, depth, signature, stats);
-}
+namespace {
 
-RGB Renderer::Shade(const Ray& ray, const Hit& hit, int depth, uint64_t* signature,
-                    RayStats* stats) const {
-  *signature = MixSignature(*signature, hit.object, static_cast<uint32_t>(depth));
-  if (!hit.valid()) return scene_.background;
+// A hit prepared for shading: the point, both normals facing the incoming ray.
+struct Surface {
+  Vec3f p, n, ng, dir;
+  bool entering;
+  float epsilon;
+  RGB pigment;
+};
 
-  const Material& m = scene_.materials[hit.material];
-  const Vec3f dir = Normalize(ray.dir);
-  Vec3f p = ray.org + ray.dir * hit.t;
+}  // namespace
 
-  // Geometric normal, and the shading normal (smooth for spheres and normal-carrying meshes).
-  Vec3f ng = Normalize(hit.geometric_normal);
-  Vec3f n = ng;
+void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
+                           RGB* colors, RayStats* stats) const {
+  Surface surf[kPacketSize];
   const uint32_t nspheres = static_cast<uint32_t>(scene_.spheres.size());
   const uint32_t mesh_base = nspheres + static_cast<uint32_t>(scene_.cones.size());
-  if (hit.object < nspheres) {
-    const Sphere& s = scene_.spheres[hit.object];
-    n = Normalize(p - s.center);
-    ng = n;
-    p = s.center + n * s.radius;  // back onto the surface: far rays carry float error in t
-  } else if (hit.object >= mesh_base) {
-    const TriangleMesh& mesh = scene_.meshes[hit.object - mesh_base];
-    if (!mesh.normals.empty()) {
-      const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
-      const float w = 1.0f - hit.u - hit.v;
-      n = Normalize(mesh.normals[tri[0]] * w + mesh.normals[tri[1]] * hit.u +
-                    mesh.normals[tri[2]] * hit.v);
+  for (int k = 0; k < count; ++k) {
+    const Hit& hit = hits[k];
+    signatures[k] = MixSignature(signatures[k], hit.object, static_cast<uint32_t>(depth));
+    if (!hit.valid()) {
+      colors[k] = scene_.background;
+      continue;
     }
+    const Material& m = scene_.materials[hit.material];
+    Surface& s = surf[k];
+    s.dir = Normalize(rays[k].dir);
+    s.p = rays[k].org + rays[k].dir * hit.t;
+    // Geometric normal, and the shading normal (smooth for spheres and normal-carrying meshes).
+    s.ng = Normalize(hit.geometric_normal);
+    s.n = s.ng;
+    if (hit.object < nspheres) {
+      const Sphere& sp = scene_.spheres[hit.object];
+      s.n = Normalize(s.p - sp.center);
+      s.ng = s.n;
+      s.p = sp.center + s.n * sp.radius;  // back onto the surface: far rays carry float error in t
+    } else if (hit.object >= mesh_base) {
+      const TriangleMesh& mesh = scene_.meshes[hit.object - mesh_base];
+      if (!mesh.normals.empty()) {
+        const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
+        const float w = 1.0f - hit.u - hit.v;
+        s.n = Normalize(mesh.normals[tri[0]] * w + mesh.normals[tri[1]] * hit.u + mesh.normals[tri[2]] * hit.v);
+      }
+    }
+    // Face both normals towards the incoming ray; remember which side we came from.
+    s.entering = Dot(s.dir, s.ng) < 0;
+    if (!s.entering) s.ng = -s.ng;
+    if (Dot(s.n, s.ng) < 0) s.n = -s.n;
+    // The hit point's error grows with the distance travelled; so does the offset.
+    s.epsilon = scene_epsilon_ + 1e-6f * hit.t * Length(rays[k].dir);
+    s.pigment = PigmentAt(m.pigment, s.p);
+    colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
-  // Face both normals towards the incoming ray; remember which side we came from.
-  const bool entering = Dot(dir, ng) < 0;
-  if (!entering) ng = -ng;
-  if (Dot(n, ng) < 0) n = -n;
 
-  const RGB pigment = PigmentAt(m.pigment, p);
-  RGB color = m.ambient * scene_.ambient * pigment;
-  // The hit point's error grows with the distance travelled; so does the offset.
-  const float epsilon = scene_epsilon_ + 1e-6f * hit.t * Length(ray.dir);
-  const Vec3f off_front = p + ng * epsilon;
-  const Vec3f view = -dir;
-
+  // Direct light: one packet of shadow rays per light.
   for (const PointLight& light : scene_.lights) {
-    Vec3f to_light = light.position - p;
-    const float dist = Length(to_light);
-    to_light = to_light * (1.0f / dist);
-    const float n_dot_l = Dot(n, to_light);
-    // No shadow ray where the surface faces away from the light (the SPD protocol).
-    if (n_dot_l <= 0 || Dot(ng, to_light) <= 0) continue;
-    ++stats->shadow;
-    const RGB passed = accel_.Transmittance(Ray{off_front, to_light, 0.0f, dist - epsilon});
-    if (passed.IsBlack()) continue;
-    RGB local = (m.diffuse * n_dot_l) * pigment;
-    if (m.specular > 0) {
-      const float r_dot_v = Dot(Reflect(-to_light, n), view);
-      if (r_dot_v > 0) local += RGB(m.specular * std::pow(r_dot_v, m.shininess));
+    Ray shadow[kPacketSize];
+    int lane[kPacketSize];
+    float n_dot_l[kPacketSize];
+    int n = 0;
+    for (int k = 0; k < count; ++k) {
+      if (!hits[k].valid()) continue;
+      const Surface& s = surf[k];
+      Vec3f to_light = light.position - s.p;
+      const float dist = Length(to_light);
+      to_light = to_light * (1.0f / dist);
+      const float ndl = Dot(s.n, to_light);
+      // No shadow ray where the surface faces away from the light (the SPD protocol).
+      if (ndl <= 0 || Dot(s.ng, to_light) <= 0) continue;
+      shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};
+      n_dot_l[n] = ndl;
+      lane[n++] = k;
     }
-    color += light.color * passed * local;
-  }
-
-  if (depth >= settings_.max_depth) return color;
-
-  RGB kr = m.reflection;
-  RGB kt = m.transmission;
-  Vec3f refracted;
-  bool has_refraction = false;
-  if (m.Transmissive()) {
-    const float eta_i = entering ? 1.0f : m.ior;
-    const float eta_t = entering ? m.ior : 1.0f;
-    has_refraction = Refract(dir, n, eta_i / eta_t, &refracted);
-    if (m.fresnel) {
-      const float f = has_refraction ? FresnelDielectric(-Dot(dir, n), eta_i, eta_t) : 1.0f;
-      kr = RGB(std::max(kr.r, f), std::max(kr.g, f), std::max(kr.b, f));
-      kt = kt * (RGB(1) - kr);
-    } else if (!has_refraction) {
-      kr += kt;  // total internal reflection: what would have been transmitted is reflected
+    if (n == 0) continue;
+    stats->shadow += static_cast<uint64_t>(n);
+    RGB passed[kPacketSize];
+    accel_.TransmittancePacket(shadow, n, passed);
+    for (int i = 0; i < n; ++i) {
+      if (passed[i].IsBlack()) continue;
+      const int k = lane[i];
+      const Material& m = scene_.materials[hits[k].material];
+      RGB local = (m.diffuse * n_dot_l[i]) * surf[k].pigment;
+      if (m.specular > 0) {
+        const float r_dot_v = -Dot(Reflect(-shadow[i].dir, surf[k].n), surf[k].dir);
+        if (r_dot_v > 0) local += RGB(m.specular * std::pow(r_dot_v, m.shininess));
+      }
+      colors[k] += light.color * passed[i] * local;
     }
-    if (!has_refraction) kt = RGB(0);
   }
+  if (depth >= settings_.max_depth) return;
 
-  if (!kr.IsBlack()) {
-    Vec3f rdir = Reflect(dir, n);
-    if (Dot(rdir, ng) <= 0) rdir = Reflect(dir, ng);  // smooth normals can point it inside
-    ++stats->secondary;
-    uint64_t sig = *signature;
-    color += kr * Trace(Ray{off_front, rdir, 0.0f, INFINITY}, depth + 1, &sig, stats);
-    *signature = MixSignature(sig, 0x5245464cu, static_cast<uint32_t>(depth));  // "REFL"
+  // Reflected and refracted rays, each kind in one packet, shaded one level deeper.
+  Ray reflected[kPacketSize], refracted[kPacketSize];
+  RGB kr_of[kPacketSize], kt_of[kPacketSize];
+  int refl_lane[kPacketSize], refr_lane[kPacketSize];
+  int nrefl = 0, nrefr = 0;
+  for (int k = 0; k < count; ++k) {
+    if (!hits[k].valid()) continue;
+    const Material& m = scene_.materials[hits[k].material];
+    const Surface& s = surf[k];
+    RGB kr = m.reflection;
+    RGB kt = m.transmission;
+    Vec3f tdir;
+    bool has_refraction = false;
+    if (m.Transmissive()) {
+      const float eta_i = s.entering ? 1.0f : m.ior;
+      const float eta_t = s.entering ? m.ior : 1.0f;
+      has_refraction = Refract(s.dir, s.n, eta_i / eta_t, &tdir);
+      if (m.fresnel) {
+        const float f = has_refraction ? FresnelDielectric(-Dot(s.dir, s.n), eta_i, eta_t) : 1.0f;
+        kr = RGB(std::max(kr.r, f), std::max(kr.g, f), std::max(kr.b, f));
+        kt = kt * (RGB(1) - kr);
+      } else if (!has_refraction) {
+        kr += kt;  // total internal reflection: what would have been transmitted is reflected
+      }
+      if (!has_refraction) kt = RGB(0);
+    }
+    if (!kr.IsBlack()) {
+      Vec3f rdir = Reflect(s.dir, s.n);
+      if (Dot(rdir, s.ng) <= 0) rdir = Reflect(s.dir, s.ng);  // smooth normals can point it inside
+      reflected[nrefl] = Ray{s.p + s.ng * s.epsilon, rdir, 0.0f, INFINITY};
+      kr_of[nrefl] = kr;
+      refl_lane[nrefl++] = k;
+    }
+    if (!kt.IsBlack() && has_refraction) {
+      refracted[nrefr] = Ray{s.p - s.ng * s.epsilon, tdir, 0.0f, INFINITY};
+      kt_of[nrefr] = kt;
+      refr_lane[nrefr++] = k;
+    }
   }
-  if (!kt.IsBlack() && has_refraction) {
-    ++stats->secondary;
-    uint64_t sig = *signature;
-    const Vec3f off_back = p - ng * epsilon;
-    color += kt * Trace(Ray{off_back, refracted, 0.0f, INFINITY}, depth + 1, &sig, stats);
-    *signature = MixSignature(sig, 0x52465241u, static_cast<uint32_t>(depth));  // "RFRA"
-  }
-  return color;
+  // Reflection before refraction for every lane, as a recursive tracer would add them.
+  auto follow = [&](const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag) {
+    if (n == 0) return;
+    stats->secondary += static_cast<uint64_t>(n);
+    Hit sub_hits[kPacketSize];
+    accel_.IntersectPacket(sub, n, sub_hits);
+    uint64_t sub_sig[kPacketSize];
+    RGB sub_color[kPacketSize];
+    for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
+    ShadePacket(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
+    for (int i = 0; i < n; ++i) {
+      colors[lanes[i]] += weight[i] * sub_color[i];
+      signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
+    }
+  };
+  follow(reflected, kr_of, refl_lane, nrefl, 0x5245464cu);  // "REFL"
+  follow(refracted, kt_of, refr_lane, nrefr, 0x52465241u);  // "RFRA"
 }
 
 void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out,
@@ -192,14 +239,16 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out,
     }
     accel_.IntersectPacket(rays, n, hits);
     stats->primary += static_cast<uint64_t>(n);
+    uint64_t sigs[kPacketSize] = {};
+    RGB colors[kPacketSize];
+    ShadePacket(rays, hits, n, 1, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
       const int s = static_cast<int>((next + k) % spp);
-      uint64_t sig = 0;
-      const RGB c = SanitizeSample(Shade(rays[k], hits[k], 1, &sig, stats), xs[owner[k]], y);
+      const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);
       if (s == 0) {
         px.color = c;
-        px.signature = sig;
+        px.signature = sigs[k];
         px.object = hits[k].object;
         px.material = hits[k].material;
         if (hits[k].valid()) {
@@ -209,7 +258,7 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out,
         }
       } else {
         px.color += c;
-        if (sig != px.signature) px.signature = kMixedSignature;
+        if (sigs[k] != px.signature) px.signature = kMixedSignature;
       }
     }
     next += n;
