@@ -5,9 +5,13 @@
 
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <thread>
 
 #include "accel/accel.h"
+#include "cluster/cluster.h"
+#include "cluster/scene_hash.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "image/image_io.h"
@@ -127,30 +131,73 @@ Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height) 
 
 }  // namespace
 
+// What every pixel depends on, one line, for the journal and for ranks to compare.
+std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "scene=%016llx size=%dx%d aa=%d depth=%d seed=%llu step=%d koef=%d interp=%s similar=%s thin_guard=%s",
+                static_cast<unsigned long long>(scene_hash), r.render.width, r.render.height,
+                r.render.samples_per_pixel, r.render.max_depth, static_cast<unsigned long long>(r.render.seed),
+                r.interp.step, r.interp.koef, ToString(r.interp.mode).c_str(), ToString(r.interp.similar).c_str(),
+                r.interp.thin_guard ? "on" : "off");
+  return line;
+}
+
 int RunRender(const RenderOptions& o) {
   const double t_start = WallSeconds();
-  // Output paths are checked first, so a bad one costs no render.
-  if (!o.output.empty()) {
-    FormatFromPath(o.output);
-    CheckOutputPath(o.output);
-  }
-  if (!o.traced_map.empty()) {
-    if (FormatFromPath(o.traced_map) != ImageFormat::kPng) throw UsageError("--traced-map: must be a .png file");
-    CheckOutputPath(o.traced_map);
-  }
-  if (!o.report.empty()) CheckOutputPath(o.report);
-  if (!o.profile.empty()) CheckOutputPath(o.profile);
-
+  Cluster cluster;  // joins the MPI job when an MPI launcher started this process
+  std::optional<Scene> loaded;
+  std::optional<ResolvedRender> resolved;
+  int failed = 0;
+  std::string why;
+  auto attempt = [&](auto step) {
+    try {
+      step();
+    } catch (const Error& e) {
+      failed = e.exit_code();
+      why = e.what();
+    }
+  };
+  // Rank 0 checks what it alone can (output paths, the scene's files on its disk); then the
+  // files' bytes go to every rank, which loads the scene from them.
   SceneFiles files;
-  const Scene scene = LoadScene(o.scene, files);
-  const ResolvedRender settings = Resolve(o, scene);
+  if (cluster.is_root()) attempt([&] {
+    // Output paths are checked first, so a bad one costs no render.
+    if (!o.output.empty()) {
+      FormatFromPath(o.output);
+      CheckOutputPath(o.output);
+    }
+    if (!o.traced_map.empty()) {
+      if (FormatFromPath(o.traced_map) != ImageFormat::kPng) throw UsageError("--traced-map: must be a .png file");
+      CheckOutputPath(o.traced_map);
+    }
+    if (!o.report.empty()) CheckOutputPath(o.report);
+    if (!o.profile.empty()) CheckOutputPath(o.profile);
+    loaded.emplace(LoadScene(o.scene, files));
+    resolved.emplace(Resolve(o, *loaded));
+  });
+  if (const int code = cluster.Agree(failed, why)) return code;
+  if (cluster.distributed()) {
+    std::map<std::string, std::string> shared = cluster.ShareFiles(files.files());
+    if (!cluster.is_root()) attempt([&] {
+      SceneFiles sent(std::move(shared));
+      loaded.emplace(LoadScene(o.scene, sent));
+      resolved.emplace(Resolve(o, *loaded));
+    });
+    if (const int code = cluster.Agree(failed, why)) return code;
+  }
+  const Scene& scene = *loaded;
+  ResolvedRender& settings = *resolved;
+  settings.run.scene_hash = HashScene(scene);
+  settings.run.settings = SettingsLine(settings, settings.run.scene_hash);
   const Accel accel(scene);
   const double t_loaded = WallSeconds();
 
   FloatModeGuard float_mode;
   const Renderer renderer(scene, accel, settings.render);
   const BandRenderer bands(renderer, settings.interp);
-  const FrameResult frame = RenderFrameLocal(bands, settings.run, settings.run.threads);
+  const FrameResult frame = RenderFrame(bands, settings.run, cluster);
+  if (!frame.is_root) return frame.exit_code;
   const double t_rendered = WallSeconds();
 
   if (!o.output.empty()) WriteImage(o.output, frame.image);
@@ -179,6 +226,7 @@ int RunRender(const RenderOptions& o) {
     j["seconds"] = {{"total", t_written - t_start},
                     {"load", t_loaded - t_start},
                     {"render", render_s},
+                    {"startup", frame.startup_seconds},
                     {"write", t_written - t_rendered}};
     j["pixels"] = static_cast<uint64_t>(settings.render.width) * settings.render.height;
     j["primary_samples"] = frame.stats.rays.primary;

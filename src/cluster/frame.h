@@ -22,6 +22,10 @@ struct RunOptions {
   bool resume = false;
   bool keep_origins = false;   // gather the traced-pixel map
   bool profile_bands = false;  // record each band's render time
+  // What every pixel depends on (scene hash, size, aa, depth, seed, interpolation), one
+  // line: the journal's header and the paper's job block carry it, and ranks compare it.
+  std::string settings;
+  uint64_t scene_hash = 0;
 };
 
 struct RankStats {
@@ -47,9 +51,22 @@ struct FrameResult {
   uint64_t messages = 0;
   uint64_t bytes_sent = 0;
   std::vector<RankStats> per_rank;
+  double startup_seconds = 0;  // MPI_Init and the set-up exchanges, before the render
+  int resumed_rows = 0;        // rows taken from the journal by --resume
+  // On a rank other than the root: the exit code when the job stopped before rendering
+  // (the root has thrown the error and prints it).
+  int exit_code = 0;
 };
 
+class Cluster;
+
 // Renders all bands in this process with `threads` TBB threads (0 = all cores).
+// With RunOptions::checkpoint, journals finished rows and, with resume, renders only the
+// missing ones.
 FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& options, int threads);
+
+// Renders the frame across the ranks of `cluster` under options.schedule; in this process
+// alone when the cluster is not distributed. Collective: every rank calls it.
+FrameResult RenderFrame(const BandRenderer& bands, const RunOptions& options, Cluster& cluster);
 
 }  // namespace rowtrace

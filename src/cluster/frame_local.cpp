@@ -2,12 +2,13 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
-#include <unistd.h>
 
 #include <cstring>
 #include <memory>
+#include <mutex>
 
-#include "cluster/frame.h"
+#include "cluster/cluster.h"
+#include "cluster/frame_internal.h"
 #include "core/progress.h"
 
 namespace rowtrace {
@@ -21,12 +22,48 @@ std::string ToString(Schedule schedule) {
   return "?";
 }
 
+std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOptions& options, Image* image,
+                                        std::vector<PixelOrigin>* origins, std::vector<int>* todo,
+                                        int* resumed_rows) {
+  todo->clear();
+  *resumed_rows = 0;
+  std::unique_ptr<Journal> journal;
+  std::vector<bool> have(bands.height(), false);
+  const int width = bands.width();
+  if (options.checkpoint.empty()) {
+  } else if (!options.resume) {
+    journal = Journal::Create(options.checkpoint, options.settings, width, bands.height());
+  } else {
+    JournalContents contents;
+    journal = Journal::Resume(options.checkpoint, options.settings, width, bands.height(), &contents);
+    for (const JournalRow& row : contents.rows) {
+      std::memcpy(image->row(row.row), row.colors.data(), sizeof(RGB) * width);
+      if (!origins->empty())
+        std::memcpy(origins->data() + static_cast<size_t>(row.row) * width, row.origins.data(), width);
+      if (!have[row.row]) ++*resumed_rows;
+      have[row.row] = true;
+    }
+  }
+  for (int band = 0; band < bands.BandCount(); ++band) {
+    bool done = true;
+    for (int y = bands.FirstRow(band); y < bands.FirstRow(band) + bands.RowsIn(band); ++y) done = done && have[y];
+    if (!done) todo->push_back(band);
+  }
+  return journal;
+}
+
 FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& options, int threads) {
   const int width = bands.width();
   FrameResult result;
   result.image = Image(width, bands.height());
-  if (options.keep_origins) result.origins.resize(static_cast<size_t>(width) * bands.height());
+  // The journal keeps how each pixel was made, so a resumed traced-pixel map is whole.
+  const bool need_origins = options.keep_origins || !options.checkpoint.empty();
+  if (need_origins) result.origins.resize(static_cast<size_t>(width) * bands.height());
   if (options.profile_bands) result.band_seconds.resize(bands.BandCount());
+  std::vector<int> todo;
+  std::unique_ptr<Journal> journal =
+      OpenCheckpoint(bands, options, &result.image, &result.origins, &todo, &result.resumed_rows);
+  std::mutex journal_mutex;
 
   std::unique_ptr<tbb::global_control> limit;
   if (threads > 0)
@@ -35,31 +72,37 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 
   Progress progress("render", bands.height(), options.progress);
+  progress.Add(result.resumed_rows, 0);
   tbb::enumerable_thread_specific<BandStats> per_thread;
   const double start = WallSeconds();
-  tbb::parallel_for(tbb::blocked_range<int>(0, bands.BandCount(), 1), [&](const tbb::blocked_range<int>& r) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
     BandStats& stats = per_thread.local();
-    for (int band = r.begin(); band != r.end(); ++band) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const int band = todo[i];
       const double t0 = options.profile_bands ? WallSeconds() : 0;
       const int y0 = bands.FirstRow(band);
       const uint64_t rays_before = stats.rays.Total();
-      bands.RenderBand(band, result.image.row(y0),
-                       options.keep_origins ? result.origins.data() + static_cast<size_t>(y0) * width : nullptr,
-                       &stats);
+      PixelOrigin* origins = need_origins ? result.origins.data() + static_cast<size_t>(y0) * width : nullptr;
+      bands.RenderBand(band, result.image.row(y0), origins, &stats);
       if (options.profile_bands) result.band_seconds[band] = WallSeconds() - t0;
+      if (journal) {
+        std::lock_guard<std::mutex> lock(journal_mutex);
+        for (int k = 0; k < bands.RowsIn(band); ++k)
+          journal->Append(y0 + k, result.image.row(y0 + k), origins + static_cast<size_t>(k) * width);
+      }
       progress.Add(bands.RowsIn(band), stats.rays.Total() - rays_before);
     }
   });
   result.render_seconds = WallSeconds() - start;
+  if (journal) journal->Sync();
   progress.Finish();
   for (const BandStats& s : per_thread) result.stats += s;
+  if (!options.keep_origins) result.origins = {};
 
   RankStats rank;
-  char host[256] = "localhost";
-  ::gethostname(host, sizeof host - 1);
-  rank.host = host;
+  rank.host = HostName();
   rank.threads = used_threads;
-  rank.rows = bands.height();
+  rank.rows = bands.height() - result.resumed_rows;
   rank.traced_pixels = result.stats.traced_pixels;
   rank.busy_seconds = result.render_seconds;
   rank.finish_seconds = result.render_seconds;

@@ -1,0 +1,152 @@
+#include "cluster/cluster.h"
+
+#include <mpi.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "cluster/launch.h"
+#include "core/error.h"
+#include "core/progress.h"
+
+namespace rowtrace {
+namespace {
+
+constexpr int kHostBytes = 256;
+constexpr int kTagAgree = 100;
+
+// MPI_Bcast counts are ints: send large buffers in slices.
+void BroadcastBytes(std::string* bytes, bool root) {
+  uint64_t size = root ? bytes->size() : 0;
+  MPI_Bcast(&size, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+  if (!root) bytes->assign(size, '\0');
+  constexpr uint64_t kSlice = 1u << 30;
+  for (uint64_t at = 0; at < size; at += kSlice) {
+    const int n = static_cast<int>(std::min(kSlice, size - at));
+    MPI_Bcast(bytes->data() + at, n, MPI_BYTE, 0, MPI_COMM_WORLD);
+  }
+}
+
+void PutU64(std::string* out, uint64_t v) { out->append(reinterpret_cast<const char*>(&v), sizeof v); }
+uint64_t GetU64(const std::string& in, size_t* at) {
+  if (in.size() - *at < 8) throw RuntimeFailure("malformed scene file message");
+  uint64_t v;
+  std::memcpy(&v, in.data() + *at, 8);
+  *at += 8;
+  return v;
+}
+
+}  // namespace
+
+std::string HostName() {
+  char host[kHostBytes] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) return "localhost";
+  return host;
+}
+
+Cluster::Cluster() : host_(HostName()) {
+  if (!LaunchedByMpirun()) return;
+  const double t0 = WallSeconds();
+  int provided = 0;
+  // Only the main thread talks MPI; rendering threads never do.
+  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+  distributed_ = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  MPI_Comm local;
+  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &local);
+  MPI_Comm_size(local, &ranks_on_host_);
+  MPI_Comm_free(&local);
+
+  char mine[kHostBytes] = {};
+  std::strncpy(mine, host_.c_str(), kHostBytes - 1);
+  std::vector<char> all(is_root() ? static_cast<size_t>(kHostBytes) * size_ : 0);
+  MPI_Gather(mine, kHostBytes, MPI_CHAR, all.data(), kHostBytes, MPI_CHAR, 0, MPI_COMM_WORLD);
+  if (is_root())
+    for (int r = 0; r < size_; ++r) hosts_.emplace_back(all.data() + static_cast<size_t>(r) * kHostBytes);
+  startup_seconds_ = WallSeconds() - t0;
+}
+
+Cluster::~Cluster() {
+  if (distributed_) MPI_Finalize();
+}
+
+const std::string& Cluster::HostOf(int rank) const {
+  if (is_root() && rank >= 0 && rank < static_cast<int>(hosts_.size())) return hosts_[rank];
+  return host_;
+}
+
+int Cluster::Agree(int exit_code, const std::string& message) {
+  if (!distributed_) {
+    if (exit_code != 0) throw Error(message, exit_code);
+    return 0;
+  }
+  std::vector<int> codes(is_root() ? size_ : 0);
+  MPI_Gather(&exit_code, 1, MPI_INT, codes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  int verdict[2] = {-1, 0};  // first failed rank, its exit code
+  if (is_root())
+    for (int r = 0; r < size_; ++r)
+      if (codes[r] != 0) {
+        verdict[0] = r;
+        verdict[1] = codes[r];
+        break;
+      }
+  MPI_Bcast(verdict, 2, MPI_INT, 0, MPI_COMM_WORLD);
+  if (verdict[0] < 0) return 0;
+  std::string text = message;
+  if (verdict[0] > 0) {
+    if (rank_ == verdict[0]) {
+      MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagAgree, MPI_COMM_WORLD);
+    } else if (is_root()) {
+      MPI_Status status;
+      MPI_Probe(verdict[0], kTagAgree, MPI_COMM_WORLD, &status);
+      int n = 0;
+      MPI_Get_count(&status, MPI_CHAR, &n);
+      text.assign(static_cast<size_t>(n), '\0');
+      MPI_Recv(text.data(), n, MPI_CHAR, verdict[0], kTagAgree, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      text = "rank " + std::to_string(verdict[0]) + " on " + HostOf(verdict[0]) + ": " + text;
+    }
+  }
+  if (is_root()) throw Error(text, verdict[1]);
+  return verdict[1];
+}
+
+std::map<std::string, std::string> Cluster::ShareFiles(const std::map<std::string, std::string>& root_files) {
+  if (!distributed_) return root_files;
+  std::string bytes;
+  if (is_root()) {
+    PutU64(&bytes, root_files.size());
+    for (const auto& [path, data] : root_files) {
+      PutU64(&bytes, path.size());
+      bytes += path;
+      PutU64(&bytes, data.size());
+      bytes += data;
+    }
+  }
+  BroadcastBytes(&bytes, is_root());
+  if (is_root()) return root_files;
+  std::map<std::string, std::string> files;
+  size_t at = 0;
+  const uint64_t count = GetU64(bytes, &at);
+  for (uint64_t i = 0; i < count; ++i) {
+    std::string parts[2];
+    for (std::string& part : parts) {
+      const uint64_t n = GetU64(bytes, &at);
+      if (bytes.size() - at < n) throw RuntimeFailure("malformed scene file message");
+      part = bytes.substr(at, n);
+      at += n;
+    }
+    files.emplace(std::move(parts[0]), std::move(parts[1]));
+  }
+  return files;
+}
+
+void Cluster::Abort(const std::string& line, int exit_code) {
+  std::fprintf(stderr, "error: %s\n", line.c_str());
+  std::fflush(stderr);
+  if (distributed_) MPI_Abort(MPI_COMM_WORLD, exit_code);
+  std::_Exit(exit_code);
+}
+
+}  // namespace rowtrace

@@ -1,0 +1,54 @@
+// The MPI job this process belongs to, if any. Started only when an MPI launcher started
+// the process, so a plain run never pays for MPI_Init. Everything MPI goes through here and
+// through RenderFrame; the rest of rowtrace never sees mpi.h.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace rowtrace {
+
+class Cluster {
+ public:
+  Cluster();   // MPI_Init_thread when LaunchedByMpirun()
+  ~Cluster();  // MPI_Finalize
+  Cluster(const Cluster&) = delete;
+  Cluster& operator=(const Cluster&) = delete;
+
+  bool distributed() const { return distributed_; }
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool is_root() const { return rank_ == 0; }
+  const std::string& host() const { return host_; }
+  int ranks_on_host() const { return ranks_on_host_; }
+  double startup_seconds() const { return startup_seconds_; }
+
+  // Collective. Every rank says whether its last step failed (exit code, message). If any
+  // did, the root throws Error naming the first failed rank and its host, and the others
+  // return that exit code, to leave quietly; otherwise returns 0.
+  int Agree(int exit_code, const std::string& message);
+
+  // Collective: the root's file map reaches every rank.
+  std::map<std::string, std::string> ShareFiles(const std::map<std::string, std::string>& root_files);
+
+  // Prints `line` on stderr and ends the whole job with `exit_code`, from any rank.
+  [[noreturn]] void Abort(const std::string& line, int exit_code);
+
+  // The host each rank runs on; known on the root only (others see their own).
+  const std::string& HostOf(int rank) const;
+
+ private:
+  bool distributed_ = false;
+  int rank_ = 0;
+  int size_ = 1;
+  int ranks_on_host_ = 1;
+  std::string host_;
+  double startup_seconds_ = 0;
+  std::vector<std::string> hosts_;
+};
+
+std::string HostName();
+
+}  // namespace rowtrace

@@ -1,0 +1,20 @@
+// Shared by the single-process and the MPI frame loops; not part of the public API.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "cluster/frame.h"
+#include "cluster/journal.h"
+
+namespace rowtrace {
+
+// Opens the journal named by options.checkpoint (none when empty): fresh, or for a resume,
+// in which case the rows it holds are copied into `image` and `origins` (when not empty).
+// `todo` gets the bands still to render, in order; `resumed_rows` how many rows were
+// journalled. Throws UsageError on a missing or mismatched journal.
+std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOptions& options, Image* image,
+                                        std::vector<PixelOrigin>* origins, std::vector<int>* todo,
+                                        int* resumed_rows);
+
+}  // namespace rowtrace

@@ -1,0 +1,15 @@
+// Whether this process was started by an MPI launcher, read from the environment so that a
+// plain run never pays for MPI_Init.
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace rowtrace {
+
+// True when mpirun (OpenMPI/PMIx), mpiexec (Hydra) or srun with PMIx started this
+// process. `getenv` is a parameter for tests.
+bool LaunchedByMpirun(const std::function<const char*(const char*)>& getenv);
+bool LaunchedByMpirun();
+
+}  // namespace rowtrace

@@ -1,0 +1,80 @@
+#include "cluster/scene_hash.h"
+
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace rowtrace {
+namespace {
+
+class Hasher {
+ public:
+  void Bytes(const void* data, size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) {
+      h_ ^= p[i];
+      h_ *= 1099511628211ull;
+    }
+  }
+  void F(float v) { Bytes(&v, sizeof v); }
+  void I(uint64_t v) { Bytes(&v, sizeof v); }
+  void B(bool v) { I(v ? 1 : 0); }
+  void V(const Vec3f& v) { F(v.x); F(v.y); F(v.z); }
+  void C(const RGB& c) { F(c.r); F(c.g); F(c.b); }
+  void S(const std::string& s) { I(s.size()); Bytes(s.data(), s.size()); }
+  template <typename T, typename Fn>
+  void List(const std::vector<T>& items, Fn each) {
+    I(items.size());
+    for (const T& item : items) each(item);
+  }
+  uint64_t value() const { return h_; }
+
+ private:
+  uint64_t h_ = 1469598103934665603ull;
+};
+
+}  // namespace
+
+uint64_t HashScene(const Scene& s) {
+  Hasher h;
+  h.S(s.name);
+  h.V(s.camera.eye);
+  h.V(s.camera.look_at);
+  h.V(s.camera.up);
+  h.F(s.camera.fov_degrees);
+  h.B(s.camera.fov_between_pixel_centres);
+  h.B(s.camera.left_handed);
+  h.C(s.background);
+  h.C(s.ambient);
+  h.List(s.lights, [&](const PointLight& l) { h.V(l.position); h.C(l.color); });
+  h.List(s.materials, [&](const Material& m) {
+    h.S(m.name);
+    h.C(m.pigment.color);
+    h.B(m.pigment.checker_other.has_value());
+    if (m.pigment.checker_other) h.C(*m.pigment.checker_other);
+    h.F(m.pigment.cell);
+    h.F(m.ambient); h.F(m.diffuse); h.F(m.specular); h.F(m.shininess);
+    h.C(m.reflection); h.C(m.transmission); h.F(m.ior); h.B(m.fresnel);
+  });
+  h.List(s.spheres, [&](const Sphere& sp) { h.V(sp.center); h.F(sp.radius); h.I(sp.material); h.B(sp.inside_only); });
+  h.List(s.cones, [&](const Cone& c) {
+    h.V(c.base); h.F(c.base_radius); h.V(c.apex); h.F(c.apex_radius); h.I(c.material); h.B(c.inside_only);
+  });
+  h.List(s.meshes, [&](const TriangleMesh& m) {
+    h.S(m.name);
+    h.List(m.positions, [&](const Vec3f& p) { h.V(p); });
+    h.List(m.normals, [&](const Vec3f& n) { h.V(n); });
+    h.I(m.indices.size());
+    h.Bytes(m.indices.data(), m.indices.size() * sizeof(uint32_t));
+    h.I(m.material);
+    h.I(m.face_materials.size());
+    h.Bytes(m.face_materials.data(), m.face_materials.size() * sizeof(MaterialId));
+  });
+  h.I(static_cast<uint64_t>(s.width));
+  h.I(static_cast<uint64_t>(s.height));
+  h.I(static_cast<uint64_t>(s.max_depth));
+  return h.value();
+}
+
+}  // namespace rowtrace

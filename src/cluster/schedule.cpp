@@ -1,0 +1,25 @@
+#include "cluster/schedule.h"
+
+#include <algorithm>
+
+namespace rowtrace {
+
+Span PaperBlock(int index, int workers, int count) {
+  const int base = count / workers;
+  const int extra = count % workers;
+  Span s;
+  s.begin = index * base + std::min(index, extra);
+  s.end = s.begin + base + (index < extra ? 1 : 0);
+  return s;
+}
+
+int DynamicChunk(int remaining, int threads, int total_threads) {
+  if (remaining <= 0) return 0;
+  threads = std::max(threads, 1);
+  total_threads = std::max(total_threads, threads);
+  const int64_t share = (static_cast<int64_t>(remaining) * threads + total_threads - 1) / total_threads;
+  const int64_t chunk = std::max<int64_t>((share + 1) / 2, threads);
+  return static_cast<int>(std::min<int64_t>(chunk, remaining));
+}
+
+}  // namespace rowtrace

@@ -1,0 +1,71 @@
+// The messages ranks exchange, as bytes. Fields are written in the host's byte order:
+// a job's ranks must share one (every MPI cluster rowtrace targets is little-endian x86
+// or ARM). Colours travel as the renderer's float bits, so no rounding can creep in.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/color.h"
+#include "interp/band_renderer.h"
+
+namespace rowtrace {
+
+enum WireTag : int {
+  kTagJob = 1,        // root -> worker: JobBlock (paper schedule)
+  kTagRequest = 2,    // worker -> root: wants a chunk (dynamic schedule); no payload
+  kTagChunk = 3,      // root -> worker: Span of positions; empty means no more work
+  kTagRow = 4,        // worker -> root: one finished row
+  kTagDone = 5,       // worker -> root: RankReport, after its last row
+  kTagFailed = 6,     // worker -> root: why it cannot go on, as text
+  kTagHeartbeat = 7,  // worker -> root: alive; no payload
+};
+
+// The paper's SendingBlock: the positions a worker renders, and what the pixels depend
+// on (size, antialiasing, step, threshold, scene), so that a worker started with other
+// settings refuses the job instead of rendering a different image.
+struct JobBlock {
+  int32_t begin = 0, end = 0;  // positions in the list of bands to render
+  int32_t first_row = 0, last_row = 0;
+  int32_t width = 0, height = 0;
+  uint64_t scene_hash = 0;
+  std::string settings;  // the settings line (aa, step, koef, ...), as in the journal
+};
+std::string EncodeJobBlock(const JobBlock& job);
+JobBlock DecodeJobBlock(const std::string& bytes);  // throws RuntimeFailure when malformed
+
+std::string EncodeSpan(int begin, int end);
+void DecodeSpan(const std::string& bytes, int* begin, int* end);
+
+// A finished row: row number, then the row's colours (and, when asked for, how each
+// pixel was made). The first row of a band also carries the band's rays and time.
+struct RowHeader {
+  int32_t row = 0;
+  uint32_t flags = 0;
+  uint64_t rays = 0;
+  double band_seconds = 0;
+};
+constexpr uint32_t kRowHasOrigins = 1;
+constexpr uint32_t kRowFirstOfBand = 2;
+constexpr size_t kRowHeaderBytes = 24;
+
+size_t RowMessageBytes(int width, bool origins);
+// Writes the message into `out` (RowMessageBytes long).
+void EncodeRow(const RowHeader& header, const RGB* colors, const PixelOrigin* origins, int width, char* out);
+// Reads a row message of `size` bytes for an image `width` wide; colours (and origins,
+// when present and `origins` is not null) go to the given rows. Throws when malformed.
+RowHeader DecodeRow(const char* bytes, size_t size, int width, RGB* colors, PixelOrigin* origins);
+
+// What a worker tells the root when it is done.
+struct RankReport {
+  int64_t rows = 0;
+  BandStats stats;
+  double busy_seconds = 0;  // per thread, averaged
+  uint64_t messages = 0;    // sent by this rank
+  uint64_t bytes_sent = 0;
+};
+std::string EncodeReport(const RankReport& report);
+RankReport DecodeReport(const std::string& bytes);
+
+}  // namespace rowtrace
