@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# The image must not depend on how it was split: mpirun with 1, 2 and 3 ranks, every
+# schedule, several thread counts and interpolation modes, compared byte for byte with
+# one process (no mpirun). Also the traced-pixel map and the report's MPI fields.
+set -u
+BIN=$1
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+command -v mpirun >/dev/null || { echo "skip: mpirun not installed"; exit 77; }
+MPIRUN=(mpirun --oversubscribe --bind-to none --mca pml ob1 --mca btl vader,self,tcp --mca mtl ^ofi)
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+fail=0
+SIZE=(--size 72x45 --aa 4)
+
+# Interpolation modes: plain tracing, the paper's row interpolation, block interpolation.
+MODES=("--step 1" "--step 3 --koef 3 --similar color" "--step 2 --interp block")
+for m in "${!MODES[@]}"; do
+  mode=${MODES[$m]}
+  # shellcheck disable=SC2086
+  "$BIN" render whitted "${SIZE[@]}" $mode -q -o "$WORK/ref$m.pfm" --traced-map "$WORK/ref$m-map.png" \
+    || { echo "FAIL: single-process render ($mode)"; exit 1; }
+done
+
+run() {  # label, expected image, then rowtrace render arguments
+  local label=$1 ref=$2
+  shift 2
+  if ! timeout 120 "${MPIRUN[@]}" "$@" >"$WORK/log" 2>&1; then
+    echo "FAIL: $label: mpirun exited non-zero"; sed 's/^/  | /' "$WORK/log" | tail -20; fail=1; return
+  fi
+  if ! cmp -s "$WORK/out.pfm" "$ref"; then echo "FAIL: $label: image differs from one process"; fail=1; return; fi
+  echo "ok: $label"
+}
+
+for sched in paper interleaved dynamic; do
+  for np in 1 2 3; do
+    for m in "${!MODES[@]}"; do
+      # shellcheck disable=SC2086
+      run "$sched -np $np ${MODES[$m]}" "$WORK/ref$m.pfm" -np $np "$BIN" render whitted "${SIZE[@]}" ${MODES[$m]} \
+        --schedule $sched --threads 1 -q -o "$WORK/out.pfm"
+    done
+  done
+  # Hybrid: two threads per rank.
+  run "$sched -np 2 --threads 2 step 3" "$WORK/ref1.pfm" -np 2 "$BIN" render whitted "${SIZE[@]}" --step 3 --koef 3 \
+    --similar color --schedule $sched --threads 2 -q -o "$WORK/out.pfm"
+done
+
+# The traced-pixel map and the report travel too.
+run "dynamic -np 3 traced map" "$WORK/ref2.pfm" -np 3 "$BIN" render whitted "${SIZE[@]}" --step 2 --interp block \
+  --threads 1 -q -o "$WORK/out.pfm" --traced-map "$WORK/map.png" --report "$WORK/report.json"
+cmp -s "$WORK/map.png" "$WORK/ref2-map.png" || { echo "FAIL: traced-pixel map differs across ranks"; fail=1; }
+python3 - "$WORK/report.json" <<'PY' || fail=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+problems = []
+if j.get("ranks") != 3: problems.append("ranks %r" % j.get("ranks"))
+if j.get("schedule") != "dynamic": problems.append("schedule %r" % j.get("schedule"))
+if not j.get("messages") or not j.get("bytes_sent"): problems.append("no messages counted")
+ranks = j.get("per_rank", [])
+if [r["rank"] for r in ranks] != [0, 1, 2]: problems.append("per_rank %r" % ranks)
+elif sum(r["rows"] for r in ranks) != j["height"]: problems.append("rows do not add up to the height")
+for r in ranks:
+  for k in ("host", "threads", "traced_pixels", "busy_seconds", "idle_seconds", "finish_seconds"):
+    if k not in r: problems.append("per_rank lacks " + k)
+if problems: print("FAIL: report: " + "; ".join(problems)); sys.exit(1)
+print("ok: report has ranks, schedule, messages, bytes_sent, per_rank")
+PY
+
+# Rank 0 prints a line per rank when it finishes; rank 0 renders nothing under paper.
+timeout 120 "${MPIRUN[@]}" -np 3 "$BIN" render whitted "${SIZE[@]}" --schedule paper --threads 1 \
+  -o "$WORK/out.pfm" >"$WORK/log" 2>&1
+if [ "$(grep -c '^rank [12] (.*finished at' "$WORK/log")" != 2 ] || grep -q '^rank 0 (' "$WORK/log"; then
+  echo "FAIL: paper schedule: expected finish lines for ranks 1 and 2 only"; sed 's/^/  | /' "$WORK/log"; fail=1
+else
+  echo "ok: paper finish lines"
+fi
+exit $fail
