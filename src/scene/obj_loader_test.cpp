@@ -1,0 +1,231 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "core/error.h"
+#include "scene/load_scene.h"
+#include "scene/mesh_import.h"
+
+namespace rowtrace {
+namespace {
+
+Scene ImportFromMap(std::map<std::string, std::string> files_map, const std::string& path,
+                    std::vector<std::string>* warnings = nullptr) {
+  SceneFiles files(std::move(files_map));
+  ImportOptions options;
+  options.warnings = warnings;
+  return ImportObj(path, files, options);
+}
+
+std::string ErrorOf(std::map<std::string, std::string> files_map, const std::string& path = "m.obj") {
+  try {
+    ImportFromMap(std::move(files_map), path);
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.exit_code(), 2);
+    return e.what();
+  }
+  ADD_FAILURE() << "no error";
+  return "";
+}
+
+const char* kCube =
+    "# unit cube, quads, with a material library\n"
+    "mtllib cube.mtl\n"
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+    "o cube\n"
+    "usemtl red\n"
+    "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\n"
+    "usemtl glass\n"
+    "f 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+
+const char* kCubeMtl =
+    "newmtl red\nKa 0.1 0.1 0.1\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nNs 50\nillum 2\n"
+    "newmtl glass\nKd 1 1 1\nKs 0.1 0.1 0.1\nNs 200\nNi 1.5\nd 0.2\nTf 0.9 1 0.9\nillum 7\n";
+
+TEST(ObjLoader, QuadsWithMtl) {
+  const Scene s = ImportFromMap({{"dir/cube.obj", kCube}, {"dir/cube.mtl", kCubeMtl}}, "dir/cube.obj");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const TriangleMesh& m = s.meshes[0];
+  EXPECT_EQ(m.name, "cube");
+  EXPECT_EQ(m.TriangleCount(), 12u);
+  EXPECT_EQ(m.positions.size(), 8u);  // shared corners stay shared
+  EXPECT_TRUE(m.normals.empty());
+  ASSERT_EQ(m.face_materials.size(), 12u);
+  ASSERT_EQ(s.materials.size(), 2u);
+  const Material& red = s.materials[m.face_materials[0]];
+  const Material& glass = s.materials[m.face_materials[11]];
+  EXPECT_EQ(red.name, "red");
+  EXPECT_EQ(red.pigment.color, RGB(0.8f, 0.1f, 0.1f));
+  EXPECT_FLOAT_EQ(red.ambient, 0.1f);
+  EXPECT_FLOAT_EQ(red.diffuse, 1);
+  EXPECT_FLOAT_EQ(red.specular, 0.5f);
+  EXPECT_FLOAT_EQ(red.shininess, 50);
+  EXPECT_TRUE(red.reflection.IsBlack());  // illum 2: highlight only
+  EXPECT_TRUE(red.transmission.IsBlack());
+  EXPECT_EQ(glass.name, "glass");
+  EXPECT_FLOAT_EQ(glass.ior, 1.5f);
+  EXPECT_TRUE(glass.fresnel);  // illum 7
+  EXPECT_EQ(glass.reflection, RGB(0.1f));
+  EXPECT_NEAR(glass.transmission.r, 0.8f * 0.9f, 1e-6f);
+  EXPECT_NEAR(glass.transmission.g, 0.8f, 1e-6f);
+  EXPECT_NEAR(glass.diffuse, 0.2f, 1e-6f);
+  s.Validate();
+}
+
+TEST(ObjLoader, IllumModelsAndDefaults) {
+  const char* mtl =
+      "newmtl flat\nKd 0.5 0.5 0.5\nillum 0\n"
+      "newmtl matte\nKd 0.5 0.5 0.5\nKs 1 1 1\nillum 1\n"
+      "newmtl mirror\nKd 0.1 0.1 0.1\nKs 0.9 0.8 0.7\nillum 3\n"
+      "newmtl unsaid\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\nNs 0\nNi 0\n";
+  std::string obj = "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  for (const char* name : {"flat", "matte", "mirror", "unsaid"}) obj += std::string("usemtl ") + name + "\nf 1 2 3\n";
+  const Scene s = ImportFromMap({{"a.obj", obj}, {"a.mtl", mtl}}, "a.obj");
+  ASSERT_EQ(s.materials.size(), 4u);
+  const Material& flat = s.materials[0];
+  EXPECT_FLOAT_EQ(flat.ambient, 1);
+  EXPECT_FLOAT_EQ(flat.diffuse, 0);
+  const Material& matte = s.materials[1];
+  EXPECT_FLOAT_EQ(matte.specular, 0);
+  const Material& mirror = s.materials[2];
+  EXPECT_EQ(mirror.reflection, RGB(0.9f, 0.8f, 0.7f));
+  const Material& unsaid = s.materials[3];  // no illum: read as 2
+  EXPECT_FLOAT_EQ(unsaid.specular, 0.3f);
+  EXPECT_FLOAT_EQ(unsaid.shininess, 1);  // Ns 0 raised to 1
+  EXPECT_FLOAT_EQ(unsaid.ior, 1);        // Ni 0 read as 1
+  EXPECT_TRUE(unsaid.reflection.IsBlack());
+  s.Validate();
+}
+
+TEST(ObjLoader, NgonsAndNegativeIndices) {
+  const std::string obj =
+      "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 2 2 0\nv 0 2 0\nv -1 1 0\n"
+      "f 1 2 3 4 5 6\n"           // hexagon: four triangles
+      "v 0 0 1\nv 1 0 1\nv 0 1 1\n"
+      "f -3 -2 -1\n";             // relative indices: the last three vertices
+  const Scene s = ImportFromMap({{"n.obj", obj}}, "n.obj");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.meshes[0].TriangleCount(), 5u);
+  EXPECT_EQ(s.materials.size(), 1u);  // the default
+  s.Validate();
+}
+
+TEST(ObjLoader, VertexNormalsMakeASmoothMesh) {
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nvn 0 1 1\nvt 0 0\n"
+      "f 1//1 2//2 3//1\nf 1/1/1 3/1/1 2/1/1\n";
+  const Scene s = ImportFromMap({{"s.obj", obj}}, "s.obj");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const TriangleMesh& m = s.meshes[0];
+  EXPECT_EQ(m.TriangleCount(), 2u);
+  ASSERT_EQ(m.normals.size(), m.positions.size());
+  EXPECT_EQ(m.positions.size(), 4u);  // vertex 2 with two different normals is split
+  EXPECT_EQ(m.normals[0], Vec3f(0, 0, 1));
+  s.Validate();
+}
+
+TEST(ObjLoader, GroupsAndObjectsBecomeMeshes) {
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+      "o first\nf 1 2 3\ng second\nf 1 2 4\nf 1 3 4\n";
+  const Scene s = ImportFromMap({{"g.obj", obj}}, "g.obj");
+  ASSERT_EQ(s.meshes.size(), 2u);
+  EXPECT_EQ(s.meshes[0].name, "first");
+  EXPECT_EQ(s.meshes[0].TriangleCount(), 1u);
+  EXPECT_EQ(s.meshes[1].name, "second");
+  EXPECT_EQ(s.meshes[1].TriangleCount(), 2u);
+}
+
+TEST(ObjLoader, DegenerateFacesSkippedWithOneWarning) {
+  std::vector<std::string> warnings;
+  const Scene s = ImportFromMap({{"d.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 4\nf 1 2 4\n"}},
+                                "d.obj", &warnings);
+  EXPECT_EQ(s.TriangleCount(), 1u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0], "d.obj: skipped 2 triangles of zero area");
+}
+
+TEST(ObjLoader, ErrorIndexOutOfRangeHasLine) {
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n"}}),
+            "m.obj:5: face vertex index 4 is out of range (the file has 3)");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\nv 0 1 0\n"}}),
+            "m.obj:3: face vertex index -3 reaches before the first (2 defined so far)");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"}}),
+            "m.obj:4: face vertex index 0 (OBJ counts from 1)");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//2 3//1\n"}}),
+            "m.obj:5: face normal index 2 is out of range (the file has 1)");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/5 2/5 3/5\n"}}),
+            "m.obj:4: face texture coordinate index 5 is out of range (the file has 0)");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999\n"}}),
+            "m.obj:4: face vertex index 99999999999 is out of range");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n"}}),
+            "m.obj:4: face has a bad vertex index 'x'");
+}
+
+TEST(ObjLoader, ErrorMissingMtl) {
+  const std::string msg = ErrorOf({{"m.obj", "# x\nmtllib nothere.mtl\nv 0 0 0\n"}});
+  EXPECT_EQ(msg, "m.obj:2: nothere.mtl: file was not sent with the scene");
+  SceneFiles disk;
+  EXPECT_THROW(ImportObj("/nonexistent/dir/x.obj", disk), InputError);
+}
+
+TEST(ObjLoader, ErrorUnknownMaterial) {
+  EXPECT_EQ(ErrorOf({{"m.obj", "mtllib a.mtl\nv 0 0 0\nusemtl nope\n"}, {"a.mtl", "newmtl yes\nKd 1 1 1\n"}}),
+            "m.obj:3: usemtl 'nope': no such material in the mtllib files");
+}
+
+TEST(ObjLoader, ErrorNonFiniteValues) {
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"}}),
+            "m.obj:2: vertex has a non-finite coordinate");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nvn 0 0 0\n"}}), "m.obj:2: normal is zero or not finite");
+  EXPECT_EQ(ErrorOf({{"m.obj", "mtllib a.mtl\n"}, {"a.mtl", "# lib\nnewmtl bad\nKd 1e999 0 0\n"}}),
+            "a.mtl:2: material 'bad' has a non-finite value");
+}
+
+TEST(ObjLoader, ErrorTooManyFaceCorners) {
+  std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
+  for (int i = 0; i < 300; ++i) obj += " " + std::to_string(i % 3 + 1);
+  EXPECT_EQ(ErrorOf({{"m.obj", obj + "\n"}}), "m.obj:4: face has 300 vertices; at most 255 are supported");
+}
+
+TEST(ObjLoader, BinaryGarbageDoesNotCrash) {
+  std::string garbage;
+  for (int i = 0; i < 4096; ++i) garbage += static_cast<char>((i * 7919 + 13) & 0xff);
+  SceneFiles files({{"g.obj", garbage}});
+  try {
+    std::vector<std::string> warnings;
+    ImportOptions o;
+    o.warnings = &warnings;
+    ImportObj("g.obj", files, o).Validate();
+  } catch (const InputError&) {
+  }
+}
+
+TEST(ObjLoader, BareObjGetsCameraLightAndWarning) {
+  const auto dir = std::filesystem::temp_directory_path() / ("rowtrace_obj_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "tri.obj").string();
+  std::ofstream(path) << "v 10 0 0\nv 12 0 0\nv 10 2 0\nf 1 2 3\n";
+  SceneFiles files;
+  testing::internal::CaptureStderr();
+  const Scene s = LoadScene(path, files);
+  const std::string err = testing::internal::GetCapturedStderr();
+  std::filesystem::remove_all(dir);
+  EXPECT_NE(err.find("warning: " + path + ": OBJ has no camera or lights"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1);
+  ASSERT_EQ(s.lights.size(), 1u);
+  EXPECT_NEAR(Length(s.camera.look_at - Vec3f(11, 1, 0)), 0, 1e-5f);
+  // Everything lies inside the field of view.
+  const Vec3f fwd = Normalize(s.camera.look_at - s.camera.eye);
+  for (const Vec3f& p : s.meshes[0].positions) {
+    const float cos_angle = Dot(Normalize(p - s.camera.eye), fwd);
+    EXPECT_GT(cos_angle, std::cos(0.5f * s.camera.fov_degrees * kPi / 180.0f));
+  }
+}
+
+}  // namespace
+}  // namespace rowtrace
