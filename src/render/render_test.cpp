@@ -171,6 +171,27 @@ TEST(Render, SeedChangesOnlyTheJitter) {
   EXPECT_EQ(ra.TracePixel(5, 5, &st).color, ra.TracePixel(5, 5, &st).color);
 }
 
+TEST(Render, NonFiniteRadianceBecomesBlackAndIsCounted) {
+  // Two lights near float's maximum overflow to infinity when their light is added up.
+  Scene s;
+  s.camera = Camera{{0, 0, -5}, {0, 0, 0}, {0, 1, 0}, 10, false, true};
+  s.ambient = RGB(0);
+  s.lights = {{{0, 0, -5}, RGB(3e38f)}, {{0, 0.1f, -5}, RGB(3e38f)}};
+  Material m;
+  m.ambient = 0;
+  m.diffuse = 1;
+  s.AddMaterial(m);
+  s.spheres.push_back(Sphere{{0, 0, 0}, 0.5f, 0, false});
+  const Accel accel(s);
+  RenderSettings rs;
+  rs.width = rs.height = 8;
+  const Renderer renderer(s, accel, rs);
+  RayStats stats;
+  const PixelResult centre = renderer.TracePixel(4, 4, &stats);
+  EXPECT_EQ(centre.color, RGB(0));
+  EXPECT_EQ(renderer.NonFiniteSamples(), 1u);
+}
+
 // The committed reference was rendered by this renderer and checked by eye against the
 // scene's specification; the tolerance absorbs rounding differences between CPUs (Embree
 // picks its SIMD width at run time) but not a change of shading.

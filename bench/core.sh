@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Render time of the built-in scenes on one thread and on all threads: the table of
+# docs/bench/core.md. Usage: bench/core.sh BUILD_DIR [RUNS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROWTRACE=$1/rowtrace
+RUNS=${2:-5}
+source bench/lib.sh
+out=docs/bench/core.md
+threads=$(nproc)
+{
+  echo "## Render time, single process"
+  echo
+  echo "Machine: $(bench_machine). Median of $RUNS runs each; render time from the"
+  echo "report (\`seconds.render\`: tracing only, no start-up or file writing), \`--aa 4\`."
+  echo "Produced by \`bench/core.sh\` on $(date -u +%Y-%m-%d)."
+  echo
+  echo "| scene | size | threads | median s | runs (s) | Mrays/s |"
+  echo "| --- | --- | ---: | ---: | --- | ---: |"
+  for scene in whitted sphereflake; do
+    for size in 600x600 1800x1200; do
+      for t in 1 "$threads"; do
+        times=$(bench_render_seconds "$RUNS" "$scene" --size "$size" --aa 4 --threads "$t")
+        med=$(bench_median $times)
+        report=$(mktemp --suffix=.json)
+        "$ROWTRACE" render "$scene" --size "$size" --aa 4 --threads "$t" --quiet --report "$report"
+        rays=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["rays"])' "$report")
+        rm -f "$report"
+        mrays=$(python3 -c "print('%.1f' % ($rays / $med / 1e6))")
+        echo "| $scene | $size | $t | $med | $times | $mrays |"
+      done
+    done
+  done
+  echo
+  echo "The 2013 paper took 47.7 s for \`whitted\`-like 600x600 with 4x antialiasing on one"
+  echo "Xeon 3.2 GHz process, 98.7 s for 1800x1200."
+} >"$out.tmp"
+mv "$out.tmp" "$out"
+cat "$out"
