@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "image/image_io.h"
+#include "interp/lost_objects.h"
 #include "scene/load_scene.h"
 
 namespace rowtrace {
@@ -111,7 +112,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.run.resume = o.resume;
   r.run.threads = o.threads;
   r.run.progress = !o.quiet;
-  r.run.keep_origins = !o.traced_map.empty();
+  r.run.keep_origins = !o.traced_map.empty() || o.check_lost;  // --check-lost reads the map
   r.run.profile_bands = !o.profile.empty();
   return r;
 }
@@ -199,6 +200,8 @@ int RunRender(const RenderOptions& o) {
   const FrameResult frame = RenderFrame(bands, settings.run, cluster);
   if (!frame.is_root) return frame.exit_code;
   const double t_rendered = WallSeconds();
+  LostObjects lost;
+  if (o.check_lost) lost = CountLostObjects(bands.source(), bands.width(), bands.height(), bands.BandHeight(), frame.origins);
 
   if (!o.output.empty()) WriteImage(o.output, frame.image);
   if (!o.traced_map.empty())
@@ -241,6 +244,14 @@ int RunRender(const RenderOptions& o) {
     j["thin_guard"] = settings.interp.thin_guard;
     j["traced_pixels"] = frame.stats.traced_pixels;
     j["interpolated_pixels"] = frame.stats.interpolated_pixels;
+    j["probe_rays"] = frame.stats.probe_rays;
+    if (o.check_lost) {
+      j["objects_seen"] = lost.seen;
+      j["lost_objects"] = lost.lost;
+      j["lost_object_ids"] = lost.lost_ids;
+      j["lost_in_bands"] = lost.lost_band_pairs;
+      j["object_bands"] = lost.band_pairs;
+    }
     j["non_finite_samples"] = renderer.NonFiniteSamples();
     j["ranks"] = frame.ranks;
     j["schedule"] = ToString(frame.schedule);
@@ -258,6 +269,10 @@ int RunRender(const RenderOptions& o) {
     std::fprintf(stderr, "rendered %s at %dx%d, %d spp in %.3f s (%.2f Mrays/s)\n", o.scene.c_str(),
                  settings.render.width, settings.render.height, settings.render.samples_per_pixel, render_s,
                  render_s > 0 ? static_cast<double>(rays) / render_s / 1e6 : 0.0);
+    if (o.check_lost)
+      std::fprintf(stderr, "lost objects: %llu of %llu seen in the full trace (lost in %llu of %llu object-bands)\n",
+                   static_cast<unsigned long long>(lost.lost), static_cast<unsigned long long>(lost.seen),
+                   static_cast<unsigned long long>(lost.lost_band_pairs), static_cast<unsigned long long>(lost.band_pairs));
     if (!o.output.empty()) std::fprintf(stderr, "image written to %s\n", o.output.c_str());
   }
   return 0;
