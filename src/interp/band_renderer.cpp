@@ -1,6 +1,7 @@
 #include "interp/band_renderer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "core/error.h"
@@ -31,7 +32,20 @@ void RendererSource::Trace(int y, const int* xs, int count, PixelResult* out, Ra
   renderer_.TracePixels(y, xs, count, out, stats);
 }
 
-void RendererSource::Probe(int y, const int* xs, int count, uint32_t* objects) const {
+namespace {
+// Which of a checker pigment's two colours lies at `pos`: the renderer's own rule.
+uint32_t CheckerParity(const Pigment& p, const Vec3f& pos) {
+  if (!p.checker_other) return 0;
+  constexpr float kBias = 1e-4f;
+  const float inv = 1.0f / p.cell;
+  const long long cx = static_cast<long long>(std::floor(pos.x * inv + kBias));
+  const long long cy = static_cast<long long>(std::floor(pos.y * inv + kBias));
+  const long long cz = static_cast<long long>(std::floor(pos.z * inv + kBias));
+  return static_cast<uint32_t>((cx + cy + cz) & 1);
+}
+}  // namespace
+
+void RendererSource::Probe(int y, const int* xs, int count, ProbeHit* out) const {
   // The ray of sample 0, built exactly as Renderer::TracePixels builds it.
   Ray rays[kPacketSize];
   Hit hits[kPacketSize];
@@ -44,7 +58,19 @@ void RendererSource::Probe(int y, const int* xs, int count, uint32_t* objects) c
       rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
     }
     renderer_.accel().IntersectPacket(rays, n, hits);
-    for (int k = 0; k < n; ++k) objects[i0 + k] = hits[k].object;
+    const Scene& scene = renderer_.scene();
+    for (int k = 0; k < n; ++k) {
+      ProbeHit& p = out[i0 + k];
+      p.object = hits[k].object;
+      if (!hits[k].valid()) {
+        p.surface = static_cast<uint32_t>(Mix64(kNoObject));
+        continue;
+      }
+      const Vec3f pos = rays[k].org + rays[k].dir * hits[k].t;
+      const uint32_t parity = CheckerParity(scene.materials[hits[k].material].pigment, pos);
+      p.surface = static_cast<uint32_t>(
+          Mix64((static_cast<uint64_t>(hits[k].object) << 32) ^ (static_cast<uint64_t>(hits[k].material) << 1) ^ parity));
+    }
   }
 }
 
@@ -86,7 +112,7 @@ constexpr int kBatch = 64;
 struct BandRenderer::Scratch {
   std::vector<PixelResult> cells;  // grid rows x width
   std::vector<uint8_t> state;
-  std::vector<uint32_t> probe;     // probed object of each cell
+  std::vector<ProbeHit> probe;     // what each cell's probe ray saw
   std::vector<uint32_t> to_trace, to_probe;
   std::vector<Segment> segments, seg_candidates;
   std::vector<Rect> rects, next_rects, rect_candidates, splits;
@@ -121,6 +147,11 @@ class BandJob {
   }
 
   void FlushTraces() {
+    // Traced cells are ends of later tests; the guard compares probes with theirs.
+    if (guard_) {
+      s_.to_probe.insert(s_.to_probe.end(), s_.to_trace.begin(), s_.to_trace.end());
+      FlushProbes();
+    }
     Flush(s_.to_trace, [&](int y, const int* xs, int n, uint32_t first_cell_of_row) {
       PixelResult out[kBatch];
       source_.Trace(y, xs, n, out, &stats_->rays);
@@ -130,7 +161,7 @@ class BandJob {
 
   void FlushProbes() {
     Flush(s_.to_probe, [&](int y, const int* xs, int n, uint32_t first_cell_of_row) {
-      uint32_t out[kBatch];
+      ProbeHit out[kBatch];
       source_.Probe(y, xs, n, out);
       stats_->probe_rays += static_cast<uint64_t>(n);
       for (int i = 0; i < n; ++i) s_.probe[first_cell_of_row + xs[i]] = out[i];
@@ -154,11 +185,11 @@ class BandJob {
     if (guard_) {
       FlushProbes();
       for (const Segment& g : s_.seg_candidates) {
-        const uint32_t oa = s_.cells[g.a].object, ob = s_.cells[g.b()].object;
+        const uint32_t sa = s_.probe[g.a].surface, sb = s_.probe[g.b()].surface;
         bool ok = true;
         for (int i = 1; i <= g.inner && ok; ++i) {
-          const uint32_t o = s_.probe[g.a + g.stride * i];
-          ok = o == oa || o == ob;
+          const uint32_t o = s_.probe[g.a + g.stride * i].surface;
+          ok = o == sa || o == sb;
         }
         if (ok) FillSegment(g);
         else TraceSegment(g);
@@ -191,14 +222,13 @@ class BandJob {
       if (guard_) {
         FlushProbes();
         for (const Rect& q : s_.rect_candidates) {
-          const PixelResult* corners[4];
-          Corners(q, corners);
+          const uint32_t c0 = s_.probe[Cell(q.x0, q.r0)].surface, c1 = s_.probe[Cell(q.x1, q.r0)].surface;
+          const uint32_t c2 = s_.probe[Cell(q.x0, q.r1)].surface, c3 = s_.probe[Cell(q.x1, q.r1)].surface;
           bool ok = true;
           for (int r = q.r0 + 1; r < q.r1 && ok; ++r)
             for (int x = q.x0 + 1; x < q.x1 && ok; ++x) {
-              const uint32_t o = s_.probe[Cell(x, r)];
-              ok = o == corners[0]->object || o == corners[1]->object || o == corners[2]->object ||
-                   o == corners[3]->object;
+              const uint32_t o = s_.probe[Cell(x, r)].surface;
+              ok = o == c0 || o == c1 || o == c2 || o == c3;
             }
           if (ok) FillRect(q);
           else FailRect(q);
@@ -248,7 +278,7 @@ class BandJob {
   void Blend(PixelResult& out, uint32_t cell, RGB color, const PixelResult& near,
              const PixelResult* const* ends, int count) {
     out.color = color;
-    out.object = guard_ ? s_.probe[cell] : near.object;
+    out.object = guard_ ? s_.probe[cell].object : near.object;
     out.material = near.material;
     Vec3f n;
     uint64_t sig = ends[0]->signature;

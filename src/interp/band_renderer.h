@@ -49,15 +49,23 @@ struct BandStats {
   }
 };
 
+// What one probe ray saw: the object its first hit belongs to, and a key of the surface
+// there (object, material and which colour of a checker pigment), equal for two hits
+// exactly when they lie on the same object, material and pigment colour.
+struct ProbeHit {
+  uint32_t object = kNoObject;
+  uint32_t surface = 0;
+};
+
 // Where the interpolation gets its pixels from: the renderer, or a synthetic image in tests.
 class PixelSource {
  public:
   virtual ~PixelSource() = default;
   // Traces pixels (xs[i], y) with all their samples, as Renderer::TracePixels.
   virtual void Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const = 0;
-  // The object that the first sample ray of pixel (xs[i], y) hits first: the same ray, and
-  // so the same object, as PixelResult::object of a full trace, without any shading.
-  virtual void Probe(int y, const int* xs, int count, uint32_t* objects) const = 0;
+  // What the first sample ray of pixel (xs[i], y) hits first: the same ray, and so the same
+  // object, as PixelResult::object of a full trace, without any shading.
+  virtual void Probe(int y, const int* xs, int count, ProbeHit* out) const = 0;
 };
 
 // The renderer as a PixelSource; probes go to the intersector in packets.
@@ -65,7 +73,7 @@ class RendererSource : public PixelSource {
  public:
   explicit RendererSource(const Renderer& renderer);
   void Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const override;
-  void Probe(int y, const int* xs, int count, uint32_t* objects) const override;
+  void Probe(int y, const int* xs, int count, ProbeHit* out) const override;
 
  private:
   const Renderer& renderer_;
