@@ -77,3 +77,9 @@ if(benchmark_FOUND)
     target_link_libraries(${name} PRIVATE rowtrace_lib benchmark::benchmark)
   endforeach()
 endif()
+
+# libFuzzer harnesses for the loaders (clang only); `make fuzz` builds and runs them.
+option(ROWTRACE_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)
+if(ROWTRACE_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -36,5 +36,23 @@ bench: build
 	@scripts/install-deps.sh bench
 	@bench/run-benchmarks.sh $(BUILD)
 
+# Each harness runs FUZZ_SECONDS on one core, seeded with fuzz/seeds and the SPD scenes;
+# new inputs go to build-fuzz/corpus, crashes to build-fuzz/crash-*.
+FUZZ_SECONDS ?= 60
+FUZZ_HARNESSES ?= nff obj json
+fuzz:
+	@scripts/install-deps.sh fuzz
+	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	  -DROWTRACE_NATIVE=OFF -DROWTRACE_FUZZ=ON >/dev/null
+	@cmake --build build-fuzz -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_HARNESSES))
+	@set -e; for h in $(FUZZ_HARNESSES); do \
+	  mkdir -p build-fuzz/corpus/$$h; \
+	  seeds="fuzz/seeds/$$h"; if [ $$h = nff ] && [ -d ../shared/scenes/spd ]; then seeds="$$seeds ../shared/scenes/spd"; fi; \
+	  echo "fuzz_$$h: $(FUZZ_SECONDS) s"; \
+	  build-fuzz/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	    -max_len=262144 -print_final_stats=1 -artifact_prefix=build-fuzz/crash-$$h- \
+	    build-fuzz/corpus/$$h $$seeds; \
+	done
+
 clean:
-	rm -rf $(BUILD) build-sanitize
+	rm -rf $(BUILD) build-sanitize build-fuzz
