@@ -1,0 +1,225 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "cluster/journal.h"
+#include "cluster/launch.h"
+#include "cluster/schedule.h"
+#include "cluster/wire.h"
+#include "core/error.h"
+
+namespace rowtrace {
+namespace {
+
+TEST(ClusterLaunch, DetectsMpirunFromEnvironment) {
+  std::map<std::string, std::string> env;
+  auto get = [&](const char* name) -> const char* {
+    auto it = env.find(name);
+    return it == env.end() ? nullptr : it->second.c_str();
+  };
+  EXPECT_FALSE(LaunchedByMpirun(get));
+  env["OMPI_COMM_WORLD_SIZE"] = "";
+  EXPECT_FALSE(LaunchedByMpirun(get));
+  env["OMPI_COMM_WORLD_SIZE"] = "2";
+  EXPECT_TRUE(LaunchedByMpirun(get));
+  env.clear();
+  env["PMIX_RANK"] = "0";
+  EXPECT_TRUE(LaunchedByMpirun(get));
+}
+
+TEST(ClusterSchedule, PaperBlocksCoverEveryPositionOnce) {
+  for (int workers = 1; workers <= 7; ++workers)
+    for (int count = 0; count <= 40; ++count) {
+      int next = 0;
+      for (int w = 0; w < workers; ++w) {
+        const Span s = PaperBlock(w, workers, count);
+        EXPECT_EQ(s.begin, next);
+        EXPECT_GE(s.size(), count / workers);
+        EXPECT_LE(s.size(), count / workers + 1);
+        next = s.end;
+      }
+      EXPECT_EQ(next, count);
+    }
+  EXPECT_EQ(PaperBlock(0, 2, 600).end, 300);
+  EXPECT_EQ(PaperBlock(1, 3, 10).begin, 4);  // 4, 3, 3
+}
+
+TEST(ClusterSchedule, InterleavedIsTachyonsModulo) {
+  EXPECT_TRUE(InterleavedOwns(0, 0, 3));
+  EXPECT_TRUE(InterleavedOwns(4, 1, 3));
+  EXPECT_FALSE(InterleavedOwns(4, 2, 3));
+}
+
+TEST(ClusterSchedule, DynamicChunksShrinkAndCoverTheWork) {
+  // Two ranks of one thread on 1200 rows: half the fair share first, then less and less.
+  EXPECT_EQ(DynamicChunk(1200, 1, 2), 300);
+  EXPECT_EQ(DynamicChunk(900, 1, 2), 225);
+  EXPECT_EQ(DynamicChunk(1, 1, 2), 1);
+  EXPECT_EQ(DynamicChunk(0, 1, 2), 0);
+  // Never less than one band per thread, never more than is left.
+  EXPECT_EQ(DynamicChunk(3, 4, 8), 3);
+  EXPECT_EQ(DynamicChunk(10, 4, 8), 4);
+  // A rank with more threads gets a bigger share.
+  EXPECT_GT(DynamicChunk(1000, 4, 6), DynamicChunk(1000, 2, 6));
+  int remaining = 1800, chunks = 0, last = 1 << 30;
+  while (remaining > 0) {
+    const int c = DynamicChunk(remaining, 1, 3);
+    ASSERT_GT(c, 0);
+    EXPECT_LE(c, last);
+    last = c;
+    remaining -= c;
+    ++chunks;
+  }
+  EXPECT_EQ(remaining, 0);
+  EXPECT_LT(chunks, 60);  // guided: logarithmic in the work, not one message a row
+  EXPECT_EQ(RequestAheadThreshold(2), 2);
+}
+
+TEST(ClusterWire, RowRoundTripsBitForBit) {
+  const int width = 5;
+  RGB colors[width] = {{1, 2, 3}, {0.1f, 0.2f, 0.3f}, {-0.0f, 1e-30f, 7}, {4, 5, 6}, {8, 9, 10}};
+  PixelOrigin origins[width] = {PixelOrigin::kTraced, PixelOrigin::kInterpolated, PixelOrigin::kTracedAfterTest,
+                                PixelOrigin::kTraced, PixelOrigin::kInterpolated};
+  RowHeader h;
+  h.row = 42;
+  h.flags = kRowFirstOfBand;
+  h.rays = 123456789012ull;
+  h.band_seconds = 0.25;
+  std::string msg(RowMessageBytes(width, true), '\0');
+  EXPECT_EQ(msg.size(), kRowHeaderBytes + width * 13u);
+  EncodeRow(h, colors, origins, width, msg.data());
+  RGB back[width];
+  PixelOrigin back_origins[width];
+  const RowHeader got = DecodeRow(msg.data(), msg.size(), width, back, back_origins);
+  EXPECT_EQ(got.row, 42);
+  EXPECT_EQ(got.flags, kRowFirstOfBand | kRowHasOrigins);
+  EXPECT_EQ(got.rays, 123456789012ull);
+  EXPECT_EQ(got.band_seconds, 0.25);
+  EXPECT_EQ(std::memcmp(back, colors, sizeof colors), 0);
+  EXPECT_EQ(std::memcmp(back_origins, origins, sizeof origins), 0);
+  // Without origins, and malformed sizes.
+  std::string plain(RowMessageBytes(width, false), '\0');
+  EncodeRow(h, colors, nullptr, width, plain.data());
+  EXPECT_EQ(DecodeRow(plain.data(), plain.size(), width, back, back_origins).flags & kRowHasOrigins, 0u);
+  EXPECT_THROW(DecodeRow(plain.data(), plain.size() - 1, width, back, nullptr), RuntimeFailure);
+  EXPECT_THROW(DecodeRow(plain.data(), 10, width, back, nullptr), RuntimeFailure);
+  EXPECT_THROW(DecodeRow(plain.data(), plain.size(), width + 1, back, nullptr), RuntimeFailure);
+}
+
+TEST(ClusterWire, JobBlockSpanAndReportRoundTrip) {
+  JobBlock job;
+  job.begin = 3;
+  job.end = 300;
+  job.first_row = 3;
+  job.last_row = 299;
+  job.width = 1800;
+  job.height = 1200;
+  job.scene_hash = 0x0123456789abcdefull;
+  job.settings = "aa=4 step=3 koef=3";
+  const JobBlock back = DecodeJobBlock(EncodeJobBlock(job));
+  EXPECT_EQ(back.begin, 3);
+  EXPECT_EQ(back.end, 300);
+  EXPECT_EQ(back.last_row, 299);
+  EXPECT_EQ(back.width, 1800);
+  EXPECT_EQ(back.scene_hash, job.scene_hash);
+  EXPECT_EQ(back.settings, job.settings);
+  std::string cut = EncodeJobBlock(job);
+  cut.pop_back();
+  EXPECT_THROW(DecodeJobBlock(cut), RuntimeFailure);
+  EXPECT_THROW(DecodeJobBlock(EncodeJobBlock(job) + "x"), RuntimeFailure);
+
+  int b = -1, e = -1;
+  DecodeSpan(EncodeSpan(7, 19), &b, &e);
+  EXPECT_EQ(b, 7);
+  EXPECT_EQ(e, 19);
+  EXPECT_THROW(DecodeSpan(EncodeSpan(9, 2), &b, &e), RuntimeFailure);
+
+  RankReport r;
+  r.rows = 600;
+  r.stats.rays.primary = 1;
+  r.stats.rays.shadow = 2;
+  r.stats.rays.secondary = 3;
+  r.stats.traced_pixels = 4;
+  r.stats.interpolated_pixels = 5;
+  r.busy_seconds = 1.5;
+  r.messages = 601;
+  r.bytes_sent = 12345;
+  const RankReport rb = DecodeReport(EncodeReport(r));
+  EXPECT_EQ(rb.rows, 600);
+  EXPECT_EQ(rb.stats.rays.Total(), 6u);
+  EXPECT_EQ(rb.stats.interpolated_pixels, 5u);
+  EXPECT_EQ(rb.busy_seconds, 1.5);
+  EXPECT_EQ(rb.bytes_sent, 12345u);
+}
+
+TEST(ClusterJournal, ParsesRowsAndStopsAtATornRecord) {
+  const int width = 3;
+  RGB a[width] = {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}};
+  RGB b[width] = {{0.5f, 0, 0}, {0, 0.5f, 0}, {0, 0, 0.5f}};
+  PixelOrigin o[width] = {PixelOrigin::kTraced, PixelOrigin::kInterpolated, PixelOrigin::kTraced};
+  const std::string header = JournalHeader("scene=ab size=3x4 aa=4", width, 4);
+  EXPECT_EQ(header, "rowtrace-journal 1\nwidth=3 height=4\nsettings=scene=ab size=3x4 aa=4\n");
+  const std::string rec1 = JournalRecord(2, a, o, width), rec2 = JournalRecord(0, b, nullptr, width);
+  std::string bytes = header + rec1 + rec2;
+  JournalContents c = ParseJournal(bytes, "j");
+  EXPECT_EQ(c.width, 3);
+  EXPECT_EQ(c.height, 4);
+  EXPECT_EQ(c.settings, "scene=ab size=3x4 aa=4");
+  ASSERT_EQ(c.rows.size(), 2u);
+  EXPECT_EQ(c.rows[0].row, 2);
+  EXPECT_EQ(std::memcmp(c.rows[0].colors.data(), a, sizeof a), 0);
+  EXPECT_EQ(c.rows[0].origins[1], PixelOrigin::kInterpolated);
+  EXPECT_EQ(c.rows[1].row, 0);
+  EXPECT_EQ(c.valid_bytes, bytes.size());
+
+  // The process died while writing the second record: only the first counts.
+  c = ParseJournal(header + rec1 + rec2.substr(0, rec2.size() - 5), "j");
+  EXPECT_EQ(c.rows.size(), 1u);
+  EXPECT_EQ(c.valid_bytes, header.size() + rec1.size());
+  // A flipped byte fails the checksum.
+  std::string flipped = header + rec1 + rec2;
+  flipped[header.size() + rec1.size() + 20] ^= 1;
+  EXPECT_EQ(ParseJournal(flipped, "j").rows.size(), 1u);
+  // A row outside the image ends it too.
+  EXPECT_EQ(ParseJournal(header + JournalRecord(4, a, o, width), "j").rows.size(), 0u);
+
+  EXPECT_THROW(ParseJournal("", "j"), UsageError);
+  EXPECT_THROW(ParseJournal("rowtrace-journal 2\nwidth=3 height=4\nsettings=x\n", "j"), UsageError);
+  EXPECT_THROW(ParseJournal("rowtrace-journal 1\nwidth=0 height=4\nsettings=x\n", "j"), UsageError);
+  EXPECT_THROW(ParseJournal("rowtrace-journal 1\nwidth=3 height=4\n", "j"), UsageError);
+}
+
+TEST(ClusterJournal, ResumeChecksSettingsAndAppendsAfterTheLastGoodRow) {
+  const std::string path = ::testing::TempDir() + "/rowtrace_cluster_test.journal";
+  const int width = 2;
+  RGB row[width] = {{1, 1, 1}, {2, 2, 2}};
+  PixelOrigin o[width] = {};
+  {
+    auto j = Journal::Create(path, "s1", width, 3);
+    j->Append(1, row, o);
+  }
+  {  // a torn record at the end, as after a crash
+    std::ofstream(path, std::ios::app) << "ROW1xx";
+  }
+  JournalContents c;
+  EXPECT_THROW(Journal::Resume(path, "s2", width, 3, &c), UsageError);
+  EXPECT_THROW(Journal::Resume(path, "s1", width, 4, &c), UsageError);
+  EXPECT_THROW(Journal::Resume(path + ".missing", "s1", width, 3, &c), UsageError);
+  {
+    auto j = Journal::Resume(path, "s1", width, 3, &c);
+    ASSERT_EQ(c.rows.size(), 1u);
+    j->Append(2, row, o);
+  }
+  auto j = Journal::Resume(path, "s1", width, 3, &c);
+  ASSERT_EQ(c.rows.size(), 2u);
+  EXPECT_EQ(c.rows[1].row, 2);
+  j.reset();
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace rowtrace
