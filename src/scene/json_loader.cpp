@@ -464,7 +464,7 @@ class Loader {
     return std::string(Str(node));
   }
 
-  // One of `choices`; aliases map further spellings to a choice.
+  // A string that must be one of `choices`.
   std::string Choice(uint32_t node, const std::string& what, const std::vector<std::string>& choices) const {
     const std::string s = String(node, what);
     if (std::find(choices.begin(), choices.end(), s) == choices.end())

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include "accel/accel.h"
 #include "cluster/frame.h"
 #include "core/error.h"
@@ -341,6 +343,22 @@ TEST(JsonInclude, ErrorsPointAtTheInclude) {
   EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "t.obj", "transform": {"matrix": [[1,0,0,0],[0,1,0,0],[0,0,0,0]]}})"),
                     {{"dir/t.obj", kTriangleObj}}),
             "dir/scene.json:1:157: matrix is singular");
+}
+
+TEST(JsonInclude, MissingFileOnDiskIsNamedWhereItWasNamed) {
+  const fs::path dir = fs::temp_directory_path() / ("rowtrace_json_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "s.json").string();
+  std::ofstream(path) << "{" << kCam << ",\n \"objects\": [{\"type\": \"include\", \"file\": \"gone.obj\"}]}";
+  SceneFiles files;
+  std::string message;
+  try {
+    LoadScene(path, files);
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  fs::remove_all(dir);
+  EXPECT_EQ(message, path + ":2:42: " + (dir / "gone.obj").string() + ": cannot open: No such file or directory");
 }
 
 // ---- errors, with their exact locations ----
