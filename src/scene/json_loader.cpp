@@ -207,7 +207,20 @@ const char* KindName(Kind k) {
   return "a value";
 }
 
-std::string Quote(std::string_view s) { return "'" + std::string(s) + "'"; }
+// Control characters (legal in JSON strings as escapes) are escaped again for messages.
+std::string Quote(std::string_view s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
 
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
