@@ -139,6 +139,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     stats->shadow += static_cast<uint64_t>(n);
     RGB passed[kPacketSize];
     accel_.TransmittancePacket(shadow, n, passed);
+    if (log_) log_->Add(RayLog::kShadow, shadow, n);
     for (int i = 0; i < n; ++i) {
       if (passed[i].IsBlack()) continue;
       const int k = lane[i];
@@ -198,6 +199,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     stats->secondary += static_cast<uint64_t>(n);
     Hit sub_hits[kPacketSize];
     accel_.IntersectPacket(sub, n, sub_hits);
+    if (log_) log_->Add(RayLog::kClosest, sub, n);
     uint64_t sub_sig[kPacketSize];
     RGB sub_color[kPacketSize];
     for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
@@ -238,6 +240,7 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out,
       owner[k] = pi;
     }
     accel_.IntersectPacket(rays, n, hits);
+    if (log_) log_->Add(RayLog::kClosest, rays, n);
     stats->primary += static_cast<uint64_t>(n);
     uint64_t sigs[kPacketSize] = {};
     RGB colors[kPacketSize];

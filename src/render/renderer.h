@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <vector>
 
 #include "accel/accel.h"
 #include "core/color.h"
@@ -10,6 +11,23 @@
 #include "scene/scene.h"
 
 namespace rowtrace {
+
+// Every packet of rays a render sends to the intersector, in order, for replaying the same
+// queries through Embree alone (bench/). Recording is for one thread only.
+struct RayLog {
+  enum Kind : uint8_t { kClosest, kShadow };
+  struct Packet {
+    Kind kind;
+    uint8_t count;
+    uint32_t first;  // index into rays
+  };
+  std::vector<Ray> rays;
+  std::vector<Packet> packets;
+  void Add(Kind kind, const Ray* r, int n) {
+    packets.push_back({kind, static_cast<uint8_t>(n), static_cast<uint32_t>(rays.size())});
+    rays.insert(rays.end(), r, r + n);
+  }
+};
 
 struct RenderSettings {
   int width = 600;
@@ -58,6 +76,9 @@ class Renderer {
   void TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const;
   PixelResult TracePixel(int x, int y, RayStats* stats) const;
 
+  // Records every ray packet into `log` from now on (nullptr stops); single thread only.
+  void RecordRays(RayLog* log) { log_ = log; }
+
   // Number of non-finite samples met so far (each was replaced by black).
   uint64_t NonFiniteSamples() const { return non_finite_.load(); }
 
@@ -76,6 +97,7 @@ class Renderer {
   int grid_;  // sqrt(samples_per_pixel)
   float scene_epsilon_;
   mutable std::atomic<uint64_t> non_finite_{0};
+  RayLog* log_ = nullptr;
 };
 
 // Sets flush-to-zero and denormals-are-zero in every thread TBB runs our work on (Embree
