@@ -8,6 +8,7 @@
 #include "accel/accel.h"
 #include "cli/compare_command.h"
 #include "cli/render_command.h"
+#include "cli/simulate_command.h"
 #include "core/error.h"
 #include "scene/builtin_scenes.h"
 #include "cli/info.h"
@@ -26,6 +27,10 @@ int main(int argc, char** argv) {
   CompareOptions compare;
   CLI::App* compare_cmd = app.add_subcommand("compare", "Compare image B against reference A: PSNR, SSIM, differences");
   AddCompareOptions(*compare_cmd, compare);
+  SimulateOptions simulate;
+  CLI::App* simulate_cmd =
+      app.add_subcommand("simulate", "Predict render time and speedup on many ranks from a --profile of a real render");
+  AddSimulateOptions(*simulate_cmd, simulate);
 
   try {
     try {
@@ -42,6 +47,7 @@ int main(int argc, char** argv) {
     }
     if (render_cmd->parsed()) return RunRender(render);
     if (compare_cmd->parsed()) return RunCompare(compare);
+    if (simulate_cmd->parsed()) return RunSimulate(simulate);
     if (scenes_cmd->parsed()) {
       for (const auto& s : BuiltinScenes()) std::printf("%-12s %s\n", s.name.c_str(), s.summary.c_str());
       return 0;

@@ -1,0 +1,183 @@
+#include "cli/simulate_command.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+
+#include "core/error.h"
+#include "sim/report.h"
+#include "sim/sim.h"
+
+namespace rowtrace {
+namespace {
+
+// Drawn by Debian's matplotlib: /usr/bin/python3 has it, a python3 earlier on PATH may not.
+constexpr const char* kPlotScript = R"PY(
+import json, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+data = json.load(open(sys.argv[1]))
+runs = data["runs"]
+fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
+top = 1
+for schedule in ["paper", "interleaved", "dynamic"]:
+    rs = [r for r in runs if r["schedule"] == schedule]
+    if not rs:
+        continue
+    ax.plot([r["workers"] for r in rs], [r["speedup"] for r in rs], label=schedule, marker="." if len(rs) < 40 else None)
+    top = max(top, max(r["workers"] * r["threads"] for r in rs))
+ws = sorted({r["workers"] for r in runs})
+threads = runs[0]["threads"]
+ax.plot(ws, [w * threads for w in ws], color="0.7", linestyle="--", linewidth=1, label="ideal (every thread busy)")
+ax.set_xlabel("MPI ranks (workers, rank 0 included)")
+ax.set_ylabel("speedup over one thread")
+ax.set_title(data["title"], fontsize=9)
+ax.set_xlim(left=0)
+ax.set_ylim(bottom=0, top=max(max(r["speedup"] for r in runs) * 1.15, 2))
+ax.grid(True, alpha=0.3)
+ax.legend(fontsize=8)
+fig.tight_layout()
+fig.savefig(sys.argv[2])
+)PY";
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string TempFile(const char* suffix_hint, const std::string& contents) {
+  std::string path = std::string("/tmp/rowtrace-sim-") + suffix_hint + "-XXXXXX";
+  const int fd = mkstemp(path.data());
+  if (fd < 0) throw RuntimeFailure("cannot create a temporary file for the plot");
+  const ssize_t n = write(fd, contents.data(), contents.size());
+  close(fd);
+  if (n != static_cast<ssize_t>(contents.size())) throw RuntimeFailure("cannot write " + path);
+  return path;
+}
+
+void Plot(const std::string& png, const std::string& title, const nlohmann::ordered_json& runs) {
+  const char* env = std::getenv("ROWTRACE_PYTHON");
+  const std::string python = env && *env ? env : "/usr/bin/python3";
+  nlohmann::ordered_json data;
+  data["title"] = title;
+  data["runs"] = runs;
+  const std::string script = TempFile("plot", kPlotScript);
+  const std::string json = TempFile("data", data.dump());
+  const std::string cmd = Quote(python) + " " + Quote(script) + " " + Quote(json) + " " + Quote(png);
+  const int rc = std::system(cmd.c_str());
+  std::remove(script.c_str());
+  std::remove(json.c_str());
+  if (rc != 0)
+    throw RuntimeFailure("--plot: " + python + " could not draw " + png +
+                         " (it needs matplotlib: Debian python3-matplotlib; ROWTRACE_PYTHON picks another python)");
+}
+
+}  // namespace
+
+void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
+  app.add_option("--profile", o.profile, "Per-band render times from `rowtrace render --profile`")->required();
+  app.add_option("--width", o.width, "Image width in pixels, for the row messages (default: the profile's)");
+  app.add_option("--network", o.network, "Link between nodes: local|1gbe|10gbe|ib100")->capture_default_str();
+  app.add_option("--latency-us", o.latency_us, "Override the preset's one-way latency, microseconds");
+  app.add_option("--bandwidth-mbs", o.bandwidth_mbs, "Override the preset's bandwidth, MB/s");
+  app.add_option("--message-us", o.message_us, "Override the preset's cost per message at each end, microseconds");
+  app.add_option("--workers", o.workers, "MPI ranks to model, rank 0 included: N, A-B or a list")
+      ->capture_default_str();
+  app.add_option("--cores-per-node", o.cores_per_node, "Cores of each node")->capture_default_str();
+  app.add_option("--ranks-per-node", o.ranks_per_node, "Ranks placed on each node (default: one per core)");
+  app.add_option("--threads", o.threads, "Render threads per rank (default: the node's cores over its ranks)");
+  app.add_option("--schedule", o.schedule, "paper|interleaved|dynamic|all")->capture_default_str();
+  app.add_option("--cost-scale", o.cost_scale, "Multiply every band's cost (a slower or faster CPU)");
+  app.add_option("--serial-seconds", o.serial_seconds,
+                 "Scale the costs so that one thread takes this long (47.7 for the paper's 600x600)");
+  app.add_option("--poll-us", o.poll_us, "Mean delay before a rank's idle main loop notices a message")
+      ->capture_default_str();
+  app.add_flag("--origins", o.origins, "Rows carry the traced-pixel map (--traced-map, --checkpoint)");
+  app.add_flag("--json", o.json, "Print one JSON record per schedule and rank count instead of the table");
+  app.add_option("--plot", o.plot, "Write speedup against ranks per schedule to this PNG");
+}
+
+int RunSimulate(const SimulateOptions& o) {
+  using namespace sim;
+  const Profile profile = ReadProfile(o.profile);
+  Config base;
+  base.network = NetworkPreset(o.network);
+  if (o.latency_us >= 0) base.network.latency = o.latency_us * 1e-6;
+  if (o.bandwidth_mbs == 0) throw UsageError("--bandwidth-mbs: must be positive");
+  if (o.bandwidth_mbs > 0) base.network.bandwidth = o.bandwidth_mbs * 1e6;
+  if (o.message_us >= 0) base.network.per_message = o.message_us * 1e-6;
+  base.local = NetworkPreset("local");
+  if (o.cores_per_node < 1 || o.cores_per_node > 4096)
+    throw UsageError("--cores-per-node: must be from 1 to 4096, not " + std::to_string(o.cores_per_node));
+  base.cores_per_node = o.cores_per_node;
+  base.ranks_per_node = o.ranks_per_node > 0 ? o.ranks_per_node : o.cores_per_node;
+  if (o.ranks_per_node < 0) throw UsageError("--ranks-per-node: must be at least 1");
+  base.threads = o.threads > 0 ? o.threads : std::max(1, base.cores_per_node / base.ranks_per_node);
+  if (o.threads < 0) throw UsageError("--threads: must be at least 1");
+  base.width = o.width > 0 ? o.width : profile.width;
+  if (base.width < 1)
+    throw UsageError("--width: " + o.profile + " does not say how wide the image is; pass the render's width");
+  if (o.cost_scale < 0 || o.serial_seconds < 0) throw UsageError("--cost-scale and --serial-seconds must be positive");
+  if (o.cost_scale > 0 && o.serial_seconds > 0) throw UsageError("--cost-scale and --serial-seconds: give one of them");
+  if (profile.Total() <= 0) throw InputError(o.profile + ": every band took 0 s");
+  base.cost_scale = o.serial_seconds > 0 ? o.serial_seconds / profile.Total() : (o.cost_scale > 0 ? o.cost_scale : 1);
+  if (o.poll_us < 0) throw UsageError("--poll-us: must not be negative");
+  base.poll = o.poll_us * 1e-6;
+  base.origins = o.origins;
+  std::vector<Schedule> schedules;
+  if (o.schedule == "all") schedules = {Schedule::kPaper, Schedule::kInterleaved, Schedule::kDynamic};
+  else schedules = {ParseSchedule(o.schedule)};
+  const std::vector<int> workers = ParseWorkers(o.workers);
+  if (!o.plot.empty() && o.plot.size() < 4) throw UsageError("--plot: expected a .png file name");
+
+  std::map<Schedule, std::vector<SimRun>> runs;
+  nlohmann::ordered_json records = nlohmann::ordered_json::array();
+  for (Schedule schedule : schedules)
+    for (int w : workers) {
+      SimRun run;
+      run.config = base;
+      run.config.schedule = schedule;
+      run.config.ranks = w;
+      run.result = Simulate(profile, run.config);
+      records.push_back(ToJson(run));
+      runs[schedule].push_back(std::move(run));
+    }
+
+  char title[400];
+  std::snprintf(title, sizeof title,
+                "%s: %zu bands, %d px rows, %.3f s on one thread; %s (%.1f us, %.0f MB/s); %d cores/node, "
+                "%d ranks/node, %d thread%s/rank",
+                o.profile.c_str(), profile.seconds.size(), base.width, profile.Total() * base.cost_scale,
+                base.network.name.c_str(), base.network.latency * 1e6, base.network.bandwidth / 1e6,
+                base.cores_per_node, base.ranks_per_node, base.threads, base.threads == 1 ? "" : "s");
+  std::vector<std::string> summary;
+  for (Schedule schedule : schedules) summary.push_back(Describe(Summarise(runs[schedule])));
+
+  if (o.json) {
+    std::printf("%s\n", records.dump(2).c_str());
+    for (const std::string& line : summary) std::fprintf(stderr, "%s\n", line.c_str());
+  } else {
+    std::printf("# %s\n", title);
+    std::printf("%-11s %7s %5s %10s %8s %6s %6s  %s\n", "schedule", "workers", "nodes", "seconds", "speedup",
+                "eff", "link", "limit");
+    for (Schedule schedule : schedules)
+      for (const SimRun& run : runs[schedule])
+        std::printf("%-11s %7d %5d %10.4f %8.2f %5.1f%% %5.1f%%  %s%s\n", ToString(schedule).c_str(),
+                    run.config.ranks, run.result.nodes, run.result.seconds, run.result.speedup,
+                    100 * run.result.efficiency, 100 * run.result.link_utilisation, run.result.limit.c_str(),
+                    run.result.oversubscribed ? " (oversubscribed)" : "");
+    std::printf("\n");
+    for (const std::string& line : summary) std::printf("%s\n", line.c_str());
+  }
+  if (!o.plot.empty()) Plot(o.plot, title, records);
+  return 0;
+}
+
+}  // namespace rowtrace

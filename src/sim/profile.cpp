@@ -1,0 +1,109 @@
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "sim/sim.h"
+
+namespace rowtrace::sim {
+namespace {
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) {
+    while (!field.empty() && (field.back() == ' ' || field.back() == '\r')) field.pop_back();
+    while (!field.empty() && field.front() == ' ') field.erase(0, 1);
+    fields.push_back(field);
+  }
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+double ParseNumber(const std::string& text, const FileLoc& loc, const std::string& what) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno != 0 || !std::isfinite(v))
+    throw InputError(loc, what + ": expected a number, not '" + text + "'");
+  return v;
+}
+
+}  // namespace
+
+double Profile::Total() const {
+  double s = 0;
+  for (double v : seconds) s += v;
+  return s;
+}
+
+int Profile::Rows() const {
+  int n = 0;
+  for (int r : rows) n += r;
+  return n;
+}
+
+Profile ParseProfile(const std::string& text, const std::string& file) {
+  Profile p;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  int col_band = -1, col_rows = -1, col_seconds = -1, col_width = -1;
+  size_t columns = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const FileLoc loc{file, line_no, 0};
+    if (line.empty()) continue;
+    if (line[0] == '#') {
+      const size_t at = line.find("width=");
+      if (at != std::string::npos) p.width = static_cast<int>(ParseNumber(line.substr(at + 6, line.find(' ', at) - at - 6), loc, "width"));
+      continue;
+    }
+    const std::vector<std::string> fields = SplitCsv(line);
+    if (!header) {
+      for (size_t i = 0; i < fields.size(); ++i) {
+        const int c = static_cast<int>(i);
+        if (fields[i] == "band") col_band = c;
+        else if (fields[i] == "rows") col_rows = c;
+        else if (fields[i] == "seconds") col_seconds = c;
+        else if (fields[i] == "width") col_width = c;
+      }
+      if (col_band < 0 || col_rows < 0 || col_seconds < 0)
+        throw InputError(loc, "expected a header naming the columns band, rows and seconds (rowtrace render --profile)");
+      columns = fields.size();
+      header = true;
+      continue;
+    }
+    if (fields.size() != columns)
+      throw InputError(loc, "expected " + std::to_string(columns) + " fields, found " + std::to_string(fields.size()));
+    const double band = ParseNumber(fields[col_band], loc, "band");
+    if (band != static_cast<double>(p.seconds.size()))
+      throw InputError(loc, "band " + fields[col_band] + " out of order: expected band " +
+                                std::to_string(p.seconds.size()));
+    const double rows = ParseNumber(fields[col_rows], loc, "rows");
+    if (rows < 1 || rows != std::floor(rows)) throw InputError(loc, "rows: expected a positive whole number, not '" + fields[col_rows] + "'");
+    const double seconds = ParseNumber(fields[col_seconds], loc, "seconds");
+    if (seconds < 0) throw InputError(loc, "seconds: must not be negative, not '" + fields[col_seconds] + "'");
+    if (col_width >= 0) p.width = static_cast<int>(ParseNumber(fields[col_width], loc, "width"));
+    p.seconds.push_back(seconds);
+    p.rows.push_back(static_cast<int>(rows));
+  }
+  if (!header) throw InputError(FileLoc{file, 0, 0}, "empty profile: expected a header and one line per band");
+  if (p.seconds.empty()) throw InputError(FileLoc{file, line_no, 0}, "the profile has no bands");
+  return p;
+}
+
+Profile ReadProfile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(FileLoc{path, 0, 0}, "cannot open the profile");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseProfile(text.str(), path);
+}
+
+}  // namespace rowtrace::sim
