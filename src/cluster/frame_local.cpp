@@ -102,7 +102,7 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
   RankStats rank;
   rank.host = HostName();
   rank.threads = used_threads;
-  rank.rows = bands.height() - result.resumed_rows;
+  for (int band : todo) rank.rows += bands.RowsIn(band);
   rank.traced_pixels = result.stats.traced_pixels;
   rank.busy_seconds = result.render_seconds;
   rank.finish_seconds = result.render_seconds;
