@@ -160,6 +160,7 @@ class ObjScanner {
   }
 
   const std::vector<MtlInfo>& libraries() const { return libraries_; }
+  size_t short_faces() const { return short_faces_; }  // faces of fewer than 3 corners
   const std::vector<std::pair<std::string, int>>& usemtl() const { return usemtl_; }
 
  private:
@@ -213,6 +214,7 @@ class ObjScanner {
         CheckIndex(normal, line, vn, nvn_, "normal");
       }
     }
+    if (corners < 3) ++short_faces_;
     if (corners > kMaxFaceVertices)
       Fail(line, "face has " + std::to_string(corners) + " vertices; at most " +
                      std::to_string(kMaxFaceVertices) + " are supported");
@@ -232,6 +234,7 @@ class ObjScanner {
   long nv_ = 0, nvn_ = 0, nvt_ = 0;
   std::vector<MtlInfo> libraries_;
   std::vector<std::pair<std::string, int>> usemtl_;
+  size_t short_faces_ = 0;
 };
 
 // Serves mtllib names to tinyobjloader from SceneFiles (the scan has read them already).
@@ -459,6 +462,9 @@ Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions&
   if (degenerate > 0)
     Warn(options, path + ": skipped " + std::to_string(degenerate) + " triangle" +
                       (degenerate == 1 ? "" : "s") + " of zero area");
+  if (scan.short_faces() > 0)
+    Warn(options, path + ": skipped " + std::to_string(scan.short_faces()) + " face" +
+                      (scan.short_faces() == 1 ? "" : "s") + " of fewer than 3 corners");
   if (scene.materials.empty() && !scene.meshes.empty()) scene.AddMaterial(DefaultMaterial());
   return scene;
 }
@@ -488,7 +494,7 @@ Scene LoadObjScene(const std::string& path, SceneFiles& files) {
   scene.ambient = RGB(1);
   std::fprintf(stderr,
                "warning: %s: OBJ has no camera or lights; using a camera framing its bounds and "
-               "one white light above it\n",
+               "one white light\n",
                path.c_str());
   return scene;
 }

@@ -142,11 +142,12 @@ TEST(ObjLoader, GroupsAndObjectsBecomeMeshes) {
 
 TEST(ObjLoader, DegenerateFacesSkippedWithOneWarning) {
   std::vector<std::string> warnings;
-  const Scene s = ImportFromMap({{"d.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 4\nf 1 2 4\n"}},
+  const Scene s = ImportFromMap({{"d.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 4\nf 1 2 4\nf 1 2\n"}},
                                 "d.obj", &warnings);
   EXPECT_EQ(s.TriangleCount(), 1u);
-  ASSERT_EQ(warnings.size(), 1u);
+  ASSERT_EQ(warnings.size(), 2u);
   EXPECT_EQ(warnings[0], "d.obj: skipped 2 triangles of zero area");
+  EXPECT_EQ(warnings[1], "d.obj: skipped 1 face of fewer than 3 corners");
 }
 
 TEST(ObjLoader, ErrorIndexOutOfRangeHasLine) {
