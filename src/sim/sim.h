@@ -19,6 +19,9 @@ struct Network {
   double latency = 0;      // seconds, one way
   double bandwidth = 0;    // bytes per second
   double per_message = 0;  // seconds of each end's time per message (MPI stack, matching)
+  // Larger messages go by rendezvous: a blocking send of one returns only once the
+  // receiver has matched it, so a worker's next row waits for rank 0's main loop.
+  double eager_limit = 65536;  // bytes
 };
 
 // local (shared memory, as measured on this machine), 1gbe (NeClus), 10gbe, ib100.

@@ -2,7 +2,9 @@
 // is handed out, where the MPI code starts MPI_Wtime). What the model keeps of the MPI code:
 //
 // - paper: rank 0 sends each worker its block (PaperBlock) one blocking send after the
-//   other and renders nothing; each worker renders its block and sends every finished row.
+//   other and renders nothing; each worker renders its block and sends every finished row
+//   by a blocking send, so rows above the channel's eager limit go one at a time, each
+//   waiting for rank 0's main loop to take it.
 // - interleaved: position i belongs to rank i mod N (InterleavedOwns); rank 0 renders its
 //   own and receives the others' rows.
 // - dynamic: every rank starts with an empty queue; rank 0 takes DynamicChunk for itself
@@ -49,6 +51,7 @@ struct Message {
   double bytes = 0;
   double sender_done = 0;  // when the sender's end had sent it all
   bool local = false;
+  bool blocking = false;  // the sender waits until it is delivered
   int begin = 0, end = 0;  // job and chunk spans
 };
 
@@ -69,6 +72,8 @@ struct Rank {
   double finish = 0;
   double recv_free = 0;  // shared-memory receive end
   double recv_busy = 0;
+  int rows_to_send = 0;  // finished rows behind a blocking rendezvous send (paper)
+  bool sending = false;
 };
 
 struct Running {
@@ -230,6 +235,10 @@ class Simulation {
       case MessageKind::kRow:
         ++rows_got_;
         last_row_ = std::max(last_row_, now_);
+        if (m.blocking) {
+          ranks_[m.src].sending = false;
+          SendBlockedRows(m.src, 0);  // its main thread waits in MPI_Send, no loop delay
+        }
         break;
     }
   }
@@ -319,11 +328,28 @@ class Simulation {
     if (r == 0) {
       rows_got_ += rows;
       last_row_ = std::max(last_row_, now_ + c_.poll);
+    } else if (c_.schedule == Schedule::kPaper && row_bytes_ > Channel(r, 0).eager_limit) {
+      rank.rows_to_send += rows;
+      SendBlockedRows(r, c_.poll);
     } else {
       // The main loop picks the band up and sends its rows one by one.
       for (int k = 0; k < rows; ++k) Send(MessageKind::kRow, r, 0, row_bytes_, now_ + c_.poll);
     }
     TryStart(r);
+  }
+
+  const Network& Channel(int a, int b) const {
+    return ranks_[a].node == ranks_[b].node ? c_.local : c_.network;
+  }
+
+  // A rendezvous send returns once rank 0 has taken the row; then the next one goes.
+  void SendBlockedRows(int r, double delay) {
+    Rank& rank = ranks_[r];
+    if (rank.sending || rank.rows_to_send == 0) return;
+    --rank.rows_to_send;
+    rank.sending = true;
+    Send(MessageKind::kRow, r, 0, row_bytes_, now_ + delay);
+    messages_list_.back().blocking = true;
   }
 
   Result Finish() {

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Checks `rowtrace simulate` against real MPI renders on this machine, then uses it to say
+# where each schedule stops scaling on a cluster. For each image size: a profile of one
+# local render, real runs on 1, 2 and 3 ranks under each schedule (mpirun, render seconds
+# from the report's MPI_Wtime), and the simulator's prediction for each with the `local`
+# network and this machine's cores; then predictions for 1..186 ranks on 1 GbE (NeClus).
+# Writes docs/bench/simulate.md, figures under docs/figures/, CSV and JSON under --out.
+# Usage: bench/simulate-check.sh BUILD_DIR [--quick] [--out DIR]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=$1
+shift
+quick=0
+out=out/simulate-check
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --quick) quick=1 ;;
+    --out) out=$2; shift ;;
+    *) echo "simulate-check.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+  shift
+done
+ROWTRACE=$build/rowtrace
+source bench/lib.sh
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mkdir -p "$out" docs/figures
+# The check: real runs paired with profiles, predicted against measured (check.md).
+status=0
+python3 bench/simulate_check.py "$build" "$out" "$quick" || status=$?
+((status == 0 || status == 3)) || exit "$status"
+
+# Scaling past this machine: 1..186 single-threaded ranks, two per node, on 1 GbE; with
+# this machine's band costs, and with them scaled to the paper's serial times (NeClus, 2013).
+declare -A paper_serial=([600x600]=47.7 [1800x1200]=98.7)
+scaling=$out/scaling.txt
+: >"$scaling"
+sizes=(600x600 1800x1200)
+for size in "${sizes[@]}"; do
+  width=${size%x*}
+  # A fresh profile on every core, as the check's pairs take them.
+  "$ROWTRACE" render whitted --size "$size" --aa 4 --threads "$(nproc)" --quiet --profile "$out/profile-$size.csv"
+  for speed in here neclus; do
+    scale=()
+    [[ $speed == neclus ]] && scale=(--serial-seconds "${paper_serial[$size]}")
+    for net in 1gbe 10gbe ib100; do
+      plot=()
+      [[ $net == 1gbe ]] && plot=(--plot "docs/figures/scaling-$size-$speed-1gbe.png")
+      "$ROWTRACE" simulate --profile "$out/profile-$size.csv" --width "$width" --network "$net" \
+        --workers 1-186 --cores-per-node 2 "${scale[@]}" --json "${plot[@]}" \
+        >"$out/scaling-$size-$speed-$net.json" 2>"$out/scaling-$size-$speed-$net.txt"
+      sed "s/^/$size $speed $net: /" "$out/scaling-$size-$speed-$net.txt" >>"$scaling"
+    done
+  done
+done
+
+section=docs/bench/simulate.md
+{
+  cat "$out/check.md"
+  echo
+  echo "### Where each schedule stops scaling (1 to 186 ranks, 2 single-threaded ranks per node)"
+  echo
+  echo '`here`: this machine'"'"'s band costs; `neclus`: the same costs scaled to the paper'"'"'s serial'
+  echo 'times (47.7 s and 98.7 s on a 2013 Xeon 3.2 GHz). Figures: docs/figures/scaling-*.png.'
+  echo
+  echo '```'
+  cat "$scaling"
+  echo '```'
+} >"$section.tmp"
+mv "$section.tmp" "$section"
+cat "$section"
+if ((status == 3)); then
+  echo "simulate-check: the replay prediction is off by more than 15 % (see $section)" >&2
+  exit 1
+fi
