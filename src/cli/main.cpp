@@ -7,11 +7,12 @@
 
 #include "accel/accel.h"
 #include "cli/compare_command.h"
+#include "cli/info.h"
 #include "cli/render_command.h"
 #include "cli/simulate_command.h"
+#include "cluster/launch.h"
 #include "core/error.h"
 #include "scene/builtin_scenes.h"
-#include "cli/info.h"
 
 int main(int argc, char** argv) {
   using namespace rowtrace;
@@ -42,7 +43,8 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
       return app.exit(e);
     } catch (const CLI::ParseError& e) {
-      std::fprintf(stderr, "error: %s (see rowtrace --help)\n", e.what());
+      // Every rank parses the same command line: one of them says what is wrong.
+      if (LaunchRank() == 0) std::fprintf(stderr, "error: %s (see rowtrace --help)\n", e.what());
       return 2;
     }
     if (render_cmd->parsed()) return RunRender(render);

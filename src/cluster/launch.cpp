@@ -17,3 +17,15 @@ bool LaunchedByMpirun() {
 }
 
 }  // namespace rowtrace
+
+namespace rowtrace {
+
+int LaunchRank() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"}) {
+    const char* value = std::getenv(name);
+    if (value != nullptr && *value != '\0') return std::atoi(value);
+  }
+  return 0;
+}
+
+}  // namespace rowtrace

@@ -12,4 +12,7 @@ namespace rowtrace {
 bool LaunchedByMpirun(const std::function<const char*(const char*)>& getenv);
 bool LaunchedByMpirun();
 
+// This process's rank as the launcher announced it, before MPI starts; 0 without one.
+int LaunchRank();
+
 }  // namespace rowtrace
