@@ -1,6 +1,7 @@
 """Driver of bench/simulate-check.sh: real MPI renders against `rowtrace simulate`.
 
-Each real run is paired with a profile taken just before it (a local render on every core),
+Each real run is paired with a profile taken just before it (a local render with the rank's
+threads),
 so that both see the same load on this shared machine. Two predictions per run:
 
 - cross: from the paired local profile, with this machine's cores shared among the ranks'
@@ -68,8 +69,10 @@ for size in sizes:
                 prof = os.path.join(out, "profile.csv")
                 own = os.path.join(out, "own.csv")
                 report = os.path.join(out, "run.json")
-                run([rowtrace, "render", "whitted", "--size", size, "--aa", "4", "--threads", str(cores), "--quiet",
-                     "--profile", prof])
+                # Threads of one process slow each other down here (see docs/results.md), so the
+                # profile is taken with as many threads as each rank will have.
+                run([rowtrace, "render", "whitted", "--size", size, "--aa", "4", "--threads", str(threads),
+                     "--quiet", "--profile", prof])
                 poll_us = idle_loop_delay_us() / 2
                 run(mpirun + ["-np", str(np), rowtrace, "render", "whitted", "--size", size, "--aa", "4", "--threads",
                               str(threads), "--schedule", schedule, "--quiet", "--report", report, "--profile", own])
@@ -114,7 +117,8 @@ with open(os.path.join(out, "check.md"), "w") as f:
         " --quick" if quick else "", datetime.date.today()))
     p()
     p("`whitted --aa 4`, `mpirun --oversubscribe --bind-to none -np N`, render seconds from the report")
-    p("(MPI_Wtime). Each run is paired with a local profile taken just before it; the medians of")
+    p("(MPI_Wtime). Each run is paired with a local profile taken just before it with the same")
+    p("threads per process; the medians of")
     p("%d (600x600) and %d (1800x1200) pairs are shown. *cross*: predicted from the local profile" % (
         pairs["600x600"], pairs["1800x1200"]))
     p("with `--network local --cores-per-node %d`, cores shared among the ranks' threads (3 ranks" % cores)
