@@ -39,6 +39,11 @@ bench: build
 	@scripts/install-deps.sh bench
 	@bench/run-benchmarks.sh $(BUILD)
 
+# rowtrace against Tachyon and POV-Ray, side by side (docs/bench/peers.md); PEERS_FLAGS=--quick to try it.
+bench-peers: build
+	@scripts/install-deps.sh peers
+	@bench/peers.sh $(BUILD) $(PEERS_FLAGS)
+
 # Each harness runs FUZZ_SECONDS on one core, seeded with fuzz/seeds and the SPD scenes;
 # new inputs go to build-fuzz/corpus, crashes to build-fuzz/crash-*.
 FUZZ_SECONDS ?= 60

@@ -17,7 +17,7 @@ for group in "$@"; do
   case "$group" in
     bench) packages+=(python3 python3-matplotlib) ;;
     fuzz) packages+=(clang libclang-rt-dev) ;;
-    peers) packages+=(tachyon povray hyperfine) ;;
+    peers) packages+=(tachyon tachyon-bin-nox libtachyon-mt-0 povray hyperfine time python3) ;;
     *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers)" >&2; exit 2 ;;
   esac
 done
