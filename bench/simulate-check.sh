@@ -37,8 +37,20 @@ scaling=$out/scaling.txt
 sizes=(600x600 1800x1200)
 for size in "${sizes[@]}"; do
   width=${size%x*}
-  # A fresh profile on every core, as the check's pairs take them.
-  "$ROWTRACE" render whitted --size "$size" --aa 4 --threads "$(nproc)" --quiet --profile "$out/profile-$size.csv"
+  # Single-threaded ranks: the per-band median of three one-thread profiles, so that one
+  # band slowed by other work on this machine does not pass for an expensive band.
+  for i in 0 1 2; do
+    "$ROWTRACE" render whitted --size "$size" --aa 4 --threads 1 --quiet --profile "$out/profile-$size-$i.csv"
+  done
+  python3 - "$out/profile-$size.csv" "$out"/profile-"$size"-[0-9].csv <<'EOF'
+import csv, statistics, sys
+tables = [list(csv.DictReader(open(p))) for p in sys.argv[2:]]
+with open(sys.argv[1], "w") as f:
+    f.write("band,first_row,rows,seconds\n")
+    for rows in zip(*tables):
+        s = statistics.median(float(r["seconds"]) for r in rows)
+        f.write("%s,%s,%s,%.6f\n" % (rows[0]["band"], rows[0]["first_row"], rows[0]["rows"], s))
+EOF
   for speed in here neclus; do
     scale=()
     [[ $speed == neclus ]] && scale=(--serial-seconds "${paper_serial[$size]}")

@@ -152,9 +152,9 @@ int RunSimulate(const SimulateOptions& o) {
 
   char title[400];
   std::snprintf(title, sizeof title,
-                "%s: %zu bands, %d px rows, %.3f s on one thread; %s (%.1f us, %.0f MB/s); %d cores/node, "
+                "%s: %zu bands, %d px rows, %.3f s on one thread\n%s (%.1f us, %.0f MB/s); %d cores/node, "
                 "%d ranks/node, %d thread%s/rank",
-                o.profile.c_str(), profile.seconds.size(), base.width, profile.Total() * base.cost_scale,
+                o.profile.substr(o.profile.find_last_of('/') + 1).c_str(), profile.seconds.size(), base.width, profile.Total() * base.cost_scale,
                 base.network.name.c_str(), base.network.latency * 1e6, base.network.bandwidth / 1e6,
                 base.cores_per_node, base.ranks_per_node, base.threads, base.threads == 1 ? "" : "s");
   std::vector<std::string> summary;
@@ -164,7 +164,9 @@ int RunSimulate(const SimulateOptions& o) {
     std::printf("%s\n", records.dump(2).c_str());
     for (const std::string& line : summary) std::fprintf(stderr, "%s\n", line.c_str());
   } else {
-    std::printf("# %s\n", title);
+    std::string heading = title;
+    heading[heading.find('\n')] = ';';
+    std::printf("# %s\n", heading.c_str());
     std::printf("%-11s %7s %5s %10s %8s %6s %6s  %s\n", "schedule", "workers", "nodes", "seconds", "speedup",
                 "eff", "link", "limit");
     for (Schedule schedule : schedules)

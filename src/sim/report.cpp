@@ -51,8 +51,9 @@ Scaling Summarise(const std::vector<SimRun>& runs) {
       s.near_peak_workers = run.config.ranks;
       break;
     }
+  // Per render thread, so that the paper's idle rank 0 does not count as lost scaling.
   for (const SimRun& run : runs)
-    if (run.result.efficiency < 0.5) {
+    if (run.result.speedup < 0.5 * run.result.render_threads) {
       s.half_efficiency_workers = run.config.ranks;
       s.limit = run.result.limit;
       break;
@@ -73,13 +74,13 @@ std::string Describe(const Scaling& s) {
   char line[400];
   if (s.half_efficiency_workers > 0)
     std::snprintf(line, sizeof line,
-                  "%s: peak speedup %.1f at %d ranks (90 %% of it from %d); efficiency below 50 %% from %d ranks, "
+                  "%s: peak speedup %.1f at %d ranks (90 %% of it from %d); below 50 %% per render thread from %d ranks, "
                   "bound by %s",
                   s.schedule.c_str(), s.peak_speedup, s.peak_workers, s.near_peak_workers, s.half_efficiency_workers,
                   why(s.limit).c_str());
   else
     std::snprintf(line, sizeof line,
-                  "%s: peak speedup %.1f at %d ranks (90 %% of it from %d); efficiency stays at 50 %% or more, "
+                  "%s: peak speedup %.1f at %d ranks (90 %% of it from %d); 50 %% or more per render thread throughout, "
                   "bound by %s at the peak",
                   s.schedule.c_str(), s.peak_speedup, s.peak_workers, s.near_peak_workers, why(s.limit).c_str());
   return line;

@@ -26,7 +26,7 @@ struct Scaling {
   double peak_speedup = 0;
   int peak_workers = 0;
   int near_peak_workers = 0;  // fewest ranks reaching 90 % of the peak speedup
-  int half_efficiency_workers = 0;  // fewest ranks below 50 % efficiency; 0 if none
+  int half_efficiency_workers = 0;  // fewest ranks below 50 % speedup per render thread; 0 if none
   std::string limit;  // Limit() where efficiency first falls below 50 %, else at the peak
 };
 Scaling Summarise(const std::vector<SimRun>& runs);

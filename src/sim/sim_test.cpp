@@ -103,6 +103,24 @@ TEST(SimPaper, OneSlowBlockBoundsTheMakespan) {
   EXPECT_LT(Simulate(p, FreeNetwork(Schedule::kDynamic, 5)).seconds, 0.25 / 2);
 }
 
+TEST(SimPaper, RowsAboveTheEagerLimitWaitForRankZeroOneByOne) {
+  // The paper's worker sends each row by a blocking MPI_Send: past the eager limit every
+  // row waits until rank 0's main loop has taken the one before.
+  Profile p = Uniform(10, 0);
+  p.width = 1000;  // 12 KB rows
+  Config c = FreeNetwork(Schedule::kPaper, 2);
+  c.width = 1000;
+  c.ranks_per_node = 2;
+  c.cores_per_node = 2;
+  c.poll = 1e-3;
+  c.local.eager_limit = 4096;
+  const Result blocking = Simulate(p, c);
+  EXPECT_GE(blocking.seconds, 10 * c.poll);  // each row waits for a pass of rank 0's loop
+  c.local.eager_limit = 1 << 20;
+  const Result eager = Simulate(p, c);
+  EXPECT_LE(eager.seconds, 4 * c.poll + 1e-9);  // all rows go at once
+}
+
 TEST(SimLink, SaturatesWithCheapRowsAndLowBandwidth) {
   // 1000 px rows are 12 KB; at 1 MB/s each holds rank 0's link for 12 ms while it takes
   // 1 ms to render, so 16 workers wait on the link.
