@@ -1,6 +1,7 @@
 #include "interp/band_renderer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <vector>
 
@@ -43,6 +44,22 @@ uint32_t CheckerParity(const Pigment& p, const Vec3f& pos) {
   const long long cz = static_cast<long long>(std::floor(pos.z * inv + kBias));
   return static_cast<uint32_t>((cx + cy + cz) & 1);
 }
+
+// What a probe reports for a ray and its first hit. Out of line, so that a probe ray and a
+// traced pixel's own first sample give bit-identical answers.
+[[gnu::noinline]] ProbeHit ProbeOf(const Scene& scene, const Ray& ray, const Hit& hit) {
+  ProbeHit p;
+  p.object = hit.object;
+  if (!hit.valid()) {
+    p.surface = static_cast<uint32_t>(Mix64(kNoObject));
+    return p;
+  }
+  const Vec3f pos = ray.org + ray.dir * hit.t;
+  const uint32_t parity = CheckerParity(scene.materials[hit.material].pigment, pos);
+  p.surface = static_cast<uint32_t>(
+      Mix64((static_cast<uint64_t>(hit.object) << 32) ^ (static_cast<uint64_t>(hit.material) << 1) ^ parity));
+  return p;
+}
 }  // namespace
 
 void RendererSource::Probe(int y, const int* xs, int count, ProbeHit* out) const {
@@ -58,19 +75,19 @@ void RendererSource::Probe(int y, const int* xs, int count, ProbeHit* out) const
       rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
     }
     renderer_.accel().IntersectPacket(rays, n, hits);
-    const Scene& scene = renderer_.scene();
-    for (int k = 0; k < n; ++k) {
-      ProbeHit& p = out[i0 + k];
-      p.object = hits[k].object;
-      if (!hits[k].valid()) {
-        p.surface = static_cast<uint32_t>(Mix64(kNoObject));
-        continue;
-      }
-      const Vec3f pos = rays[k].org + rays[k].dir * hits[k].t;
-      const uint32_t parity = CheckerParity(scene.materials[hits[k].material].pigment, pos);
-      p.surface = static_cast<uint32_t>(
-          Mix64((static_cast<uint64_t>(hits[k].object) << 32) ^ (static_cast<uint64_t>(hits[k].material) << 1) ^ parity));
-    }
+    for (int k = 0; k < n; ++k) out[i0 + k] = ProbeOf(renderer_.scene(), rays[k], hits[k]);
+  }
+}
+
+void RendererSource::TraceAndProbe(int y, const int* xs, int count, PixelResult* out, ProbeHit* probes,
+                                   RayStats* stats, uint64_t*) const {
+  // The first sample is the probe's very ray: no probe ray is needed.
+  constexpr int kChunk = 64;
+  FirstSample first[kChunk];
+  for (int i0 = 0; i0 < count; i0 += kChunk) {
+    const int n = std::min(kChunk, count - i0);
+    renderer_.TracePixels(y, xs + i0, n, out + i0, stats, first);
+    for (int i = 0; i < n; ++i) probes[i0 + i] = ProbeOf(renderer_.scene(), first[i].ray, first[i].hit);
   }
 }
 
@@ -113,18 +130,52 @@ struct BandRenderer::Scratch {
   std::vector<PixelResult> cells;  // grid rows x width
   std::vector<uint8_t> state;
   std::vector<ProbeHit> probe;     // what each cell's probe ray saw
+  std::vector<Display8> display;   // ToDisplay8 of each cell's colour, once worked out
+  std::vector<uint8_t> display_known;
   std::vector<uint32_t> to_trace, to_probe;
   std::vector<Segment> segments, seg_candidates;
   std::vector<Rect> rects, next_rects, rect_candidates, splits;
   std::vector<int> keys;
+
+  // The closing key row of the last block band this thread rendered, as that band left it:
+  // the first row of the band below, which need not work it out again. Every cell of it is
+  // a pure function of the row, so a kept row equals a recomputed one bit for bit.
+  struct KeptRow {
+    uint64_t owner = 0;  // BandRenderer::id_; 0: none
+    int y = -1;
+    std::vector<PixelResult> cells;
+    std::vector<uint8_t> state;
+    std::vector<ProbeHit> probe;
+  } kept;
 
   void Reset(size_t n) {
     if (cells.size() < n) {
       cells.resize(n);
       state.resize(n);
       probe.resize(n);
+      display.resize(n);
+      display_known.resize(n);
     }
     std::fill(state.begin(), state.begin() + static_cast<long>(n), kUnknown);
+    std::fill(display_known.begin(), display_known.begin() + static_cast<long>(n), 0);
+  }
+
+  void KeepRow(uint64_t owner, int y, size_t first_cell, int width) {
+    const auto from = static_cast<long>(first_cell), to = from + width;
+    kept.owner = owner;
+    kept.y = y;
+    kept.cells.assign(cells.begin() + from, cells.begin() + to);
+    kept.state.assign(state.begin() + from, state.begin() + to);
+    kept.probe.assign(probe.begin() + from, probe.begin() + to);
+  }
+
+  // Copies the kept row into grid row 0; false when it is not row y of `owner`.
+  bool TakeKeptRow(uint64_t owner, int y) {
+    if (kept.owner != owner || kept.y != y) return false;
+    std::copy(kept.cells.begin(), kept.cells.end(), cells.begin());
+    std::copy(kept.state.begin(), kept.state.end(), state.begin());
+    std::copy(kept.probe.begin(), kept.probe.end(), probe.begin());
+    return true;
   }
 };
 
@@ -143,20 +194,42 @@ class BandJob {
 
   void RequestTrace(uint32_t c, CellState why) {
     s_.state[c] = why;
+    s_.display_known[c] = 0;
     s_.to_trace.push_back(c);
   }
 
   void FlushTraces() {
-    // Traced cells are ends of later tests; the guard compares probes with theirs.
-    if (guard_) {
-      s_.to_probe.insert(s_.to_probe.end(), s_.to_trace.begin(), s_.to_trace.end());
-      FlushProbes();
-    }
+    // Traced cells are ends of later tests; the guard compares probes with theirs, which
+    // the trace's own first samples give.
     Flush(s_.to_trace, [&](int y, const int* xs, int n, uint32_t first_cell_of_row) {
       PixelResult out[kBatch];
-      source_.Trace(y, xs, n, out, &stats_->rays);
+      if (guard_) {
+        ProbeHit probes[kBatch];
+        source_.TraceAndProbe(y, xs, n, out, probes, &stats_->rays, &stats_->probe_rays);
+        for (int i = 0; i < n; ++i) s_.probe[first_cell_of_row + xs[i]] = probes[i];
+      } else {
+        source_.Trace(y, xs, n, out, &stats_->rays);
+      }
       for (int i = 0; i < n; ++i) s_.cells[first_cell_of_row + xs[i]] = out[i];
     });
+  }
+
+  // EndsSimilar of the cells' results, with each cell's display colour worked out once.
+  bool Similar(const uint32_t* ends, int count) {
+    Display8 d[4];
+    for (int i = 0; i < count; ++i) {
+      const uint32_t c = ends[i];
+      if (!s_.display_known[c]) {
+        s_.display[c] = ToDisplay8(s_.cells[c].color);
+        s_.display_known[c] = 1;
+      }
+      d[i] = s_.display[c];
+    }
+    if (!DisplaysSimilar(d, count, settings_.koef)) return false;
+    if (settings_.similar == Similarity::kColor) return true;
+    const PixelResult* e[4];
+    for (int i = 0; i < count; ++i) e[i] = &s_.cells[ends[i]];
+    return SurfacesSimilar(e, count);
   }
 
   void FlushProbes() {
@@ -173,7 +246,8 @@ class BandJob {
     s_.seg_candidates.clear();
     for (const Segment& g : segments) {
       if (g.inner <= 0) continue;
-      if (!EndsSimilar(s_.cells[g.a], s_.cells[g.b()], settings_)) {
+      const uint32_t ends[2] = {g.a, g.b()};
+      if (!Similar(ends, 2)) {
         TraceSegment(g);
       } else if (guard_) {
         for (int i = 1; i <= g.inner; ++i) s_.to_probe.push_back(g.a + g.stride * i);
@@ -207,9 +281,8 @@ class BandJob {
       s_.splits.clear();
       for (const Rect& q : s_.rects) {
         if (!q.HasInterior()) continue;
-        const PixelResult* corners[4];
-        Corners(q, corners);
-        if (!EndsSimilar(corners, 4, settings_)) {
+        const uint32_t corners[4] = {Cell(q.x0, q.r0), Cell(q.x1, q.r0), Cell(q.x0, q.r1), Cell(q.x1, q.r1)};
+        if (!Similar(corners, 4)) {
           FailRect(q);
         } else if (guard_) {
           for (int r = q.r0 + 1; r < q.r1; ++r)
@@ -256,7 +329,7 @@ class BandJob {
  private:
   template <typename Send>
   void Flush(std::vector<uint32_t>& cells, Send send) {
-    std::sort(cells.begin(), cells.end());
+    if (!std::is_sorted(cells.begin(), cells.end())) std::sort(cells.begin(), cells.end());
     int xs[kBatch];
     size_t i = 0;
     while (i < cells.size()) {
@@ -290,6 +363,7 @@ class BandJob {
     out.normal = len > 0 ? n * (1.0f / len) : near.normal;
     out.signature = sig;
     s_.state[cell] = kInterp;
+    s_.display_known[cell] = 0;
   }
 
   void FillSegment(const Segment& g) {
@@ -349,6 +423,13 @@ class BandJob {
 
 }  // namespace
 
+namespace {
+uint64_t NextRendererId() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1);
+}
+}  // namespace
+
 BandRenderer::BandRenderer(const Renderer& renderer, const InterpSettings& settings)
     : BandRenderer(std::make_shared<RendererSource>(renderer), renderer.settings().width,
                    renderer.settings().height, settings) {}
@@ -356,7 +437,7 @@ BandRenderer::BandRenderer(const Renderer& renderer, const InterpSettings& setti
 BandRenderer::BandRenderer(std::shared_ptr<const PixelSource> source, int width, int height,
                            const InterpSettings& settings)
     : source_(std::move(source)), settings_(settings), width_(width), height_(height),
-      band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1) {
+      band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1), id_(NextRendererId()) {
   if (settings.step < 1) throw UsageError("--step: must be at least 1");
 }
 
@@ -398,16 +479,20 @@ void BandRenderer::Interpolate(int band, RGB* pixels, PixelOrigin* origins, Band
   const int rows = RowsIn(band);
   const int k = settings_.step;
   // A block band also needs the key row that closes its blocks from below: the next
-  // band's first row, or the image's last row. It works that row out again for itself.
-  const int last = settings_.mode == InterpMode::kBlock ? std::min(y0 + k, height_ - 1) - y0 : 0;
+  // band's first row, or the image's last row. It works that row out for itself, unless
+  // this thread has just rendered the band above and so still holds its own first row.
+  const bool block = settings_.mode == InterpMode::kBlock;
+  const int last = block ? std::min(y0 + k, height_ - 1) - y0 : 0;
   const int grid_rows = last + 1;
   s.Reset(static_cast<size_t>(grid_rows) * width_);
   s.keys.resize(static_cast<size_t>(KeyCount(width_, k)));
   const int nkeys = KeyColumns(width_, k, s.keys.data());
 
   BandJob job(*source_, settings_, GuardOn(), width_, y0, s, stats);
-  const int key_rows[2] = {0, last};
-  const int n_key_rows = last == 0 ? 1 : 2;
+  int key_rows[2];
+  int n_key_rows = 0;
+  if (!(block && s.TakeKeptRow(id_, y0))) key_rows[n_key_rows++] = 0;
+  if (last > 0) key_rows[n_key_rows++] = last;
   for (int i = 0; i < n_key_rows; ++i)
     for (int j = 0; j < nkeys; ++j) job.RequestTrace(job.Cell(s.keys[j], key_rows[i]), kKey);
   job.FlushTraces();
@@ -425,6 +510,7 @@ void BandRenderer::Interpolate(int band, RGB* pixels, PixelOrigin* origins, Band
   if (last > 1)
     for (int j = 0; j + 1 < nkeys; ++j) s.rects.push_back({s.keys[j], s.keys[j + 1], 0, last});
   job.ProcessRects();
+  if (block && last > 0) s.KeepRow(id_, y0 + last, static_cast<size_t>(last) * width_, width_);
 
   for (int r = 0; r < rows; ++r)
     for (int x = 0; x < width_; ++x) {

@@ -66,6 +66,14 @@ class PixelSource {
   // What the first sample ray of pixel (xs[i], y) hits first: the same ray, and so the same
   // object, as PixelResult::object of a full trace, without any shading.
   virtual void Probe(int y, const int* xs, int count, ProbeHit* out) const = 0;
+  // Trace, and for each traced pixel what Probe would report for it. A source that can read
+  // it off the trace's own first sample casts no probe ray; `probe_rays` counts those cast.
+  virtual void TraceAndProbe(int y, const int* xs, int count, PixelResult* out, ProbeHit* probes,
+                             RayStats* stats, uint64_t* probe_rays) const {
+    Trace(y, xs, count, out, stats);
+    Probe(y, xs, count, probes);
+    *probe_rays += static_cast<uint64_t>(count);
+  }
 };
 
 // The renderer as a PixelSource; probes go to the intersector in packets.
@@ -74,6 +82,8 @@ class RendererSource : public PixelSource {
   explicit RendererSource(const Renderer& renderer);
   void Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const override;
   void Probe(int y, const int* xs, int count, ProbeHit* out) const override;
+  void TraceAndProbe(int y, const int* xs, int count, PixelResult* out, ProbeHit* probes, RayStats* stats,
+                     uint64_t* probe_rays) const override;
 
  private:
   const Renderer& renderer_;
@@ -113,6 +123,7 @@ class BandRenderer {
   InterpSettings settings_;
   int width_, height_;
   int band_height_;
+  uint64_t id_;  // unique to this renderer: names the key rows a thread keeps for its next band
 };
 
 // Key pixel columns of a row of `width` at step `step`: 0, step, 2 step, ... and width - 1.

@@ -279,6 +279,66 @@ TEST_F(InterpScene, ProbeSeesTheObjectOfTheFirstSample) {
   }
 }
 
+// The guard reads a traced pixel's probe off its own first sample instead of casting the
+// ray again; the two must agree to the bit, surface key included (checker floor, glass).
+TEST_F(InterpScene, TracedPixelsProbeAsTheProbeRay) {
+  for (const Scene& s : {MakeWhittedScene(), MakeThinScene()}) {
+    RenderSettings rs;
+    rs.width = 160;
+    rs.height = 40;
+    rs.samples_per_pixel = 4;
+    const Accel accel(s);
+    const Renderer renderer(s, accel, rs);
+    const RendererSource source(renderer);
+    std::vector<int> xs(160);
+    for (int x = 0; x < 160; ++x) xs[x] = x;
+    std::vector<PixelResult> traced(160), plain(160);
+    std::vector<ProbeHit> from_trace(160), probed(160);
+    RayStats stats;
+    uint64_t probe_rays = 0;
+    for (int y = 0; y < 40; ++y) {
+      source.TraceAndProbe(y, xs.data(), 160, traced.data(), from_trace.data(), &stats, &probe_rays);
+      source.Trace(y, xs.data(), 160, plain.data(), &stats);
+      source.Probe(y, xs.data(), 160, probed.data());
+      for (int x = 0; x < 160; ++x) {
+        ASSERT_EQ(from_trace[x].object, probed[x].object) << x << "," << y;
+        ASSERT_EQ(from_trace[x].surface, probed[x].surface) << x << "," << y;
+        ASSERT_EQ(traced[x].color, plain[x].color) << x << "," << y;
+      }
+    }
+    EXPECT_EQ(probe_rays, 0u);
+  }
+}
+
+// A thread keeps a block band's closing key row for the band below; rendering the bands
+// bottom up (nothing kept is ever used) must give the same pixels and origins.
+TEST_F(InterpScene, KeptKeyRowsChangeNothing) {
+  const Scene s = MakeWhittedScene();
+  RenderSettings rs;
+  rs.width = 97;
+  rs.height = 61;
+  rs.samples_per_pixel = 4;
+  const Accel accel(s);
+  FloatModeGuard guard;
+  const Renderer renderer(s, accel, rs);
+  for (Similarity sim : {Similarity::kColor, Similarity::kObject})
+    for (int step : {2, 3, 4}) {
+      const BandRenderer bands(renderer, Settings(step, InterpMode::kBlock, sim));
+      const Rendered down = RenderAll(bands);
+      Rendered up;
+      up.pixels.resize(down.pixels.size());
+      up.origins.resize(down.origins.size());
+      for (int b = bands.BandCount() - 1; b >= 0; --b) {
+        const size_t off = static_cast<size_t>(bands.FirstRow(b)) * bands.width();
+        bands.RenderBand(b, up.pixels.data() + off, up.origins.data() + off, &up.stats);
+      }
+      ASSERT_EQ(down.pixels, up.pixels) << "step " << step << " " << ToString(sim);
+      ASSERT_EQ(down.origins, up.origins) << "step " << step << " " << ToString(sim);
+      EXPECT_EQ(down.stats.traced_pixels, up.stats.traced_pixels);
+      EXPECT_LT(down.stats.rays.primary, up.stats.rays.primary);  // the kept rows were used
+    }
+}
+
 // On `thin` (poles and wires 0.3 to 3 pixels wide at 600x600), row step 4, 1 spp: the
 // guard loses nothing, not even in one row; the paper's colour test loses one object
 // altogether (its every pixel interpolated from the wall) and objects in 1185 of the 3704

@@ -9,9 +9,15 @@ const float kMinNormalCos = std::cos(kMaxNormalAngleDegrees * 3.14159265358979f 
 }
 
 bool ColorsSimilar(const PixelResult* const* ends, int count, int koef) {
+  Display8 d[4];
+  for (int i = 0; i < count; ++i) d[i] = ToDisplay8(ends[i]->color);
+  return DisplaysSimilar(d, count, koef);
+}
+
+bool DisplaysSimilar(const Display8* ends, int count, int koef) {
   int lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
   for (int i = 0; i < count; ++i) {
-    const Display8 d = ToDisplay8(ends[i]->color);
+    const Display8& d = ends[i];
     const int v[3] = {d.r, d.g, d.b};
     for (int c = 0; c < 3; ++c) {
       lo[c] = std::min(lo[c], v[c]);

@@ -15,6 +15,8 @@ constexpr float kMaxNormalAngleDegrees = 10.0f;
 // The paper's test: every channel of the ends' 8-bit display colours lies within `koef` of
 // the others' (for two ends: |a - b| <= koef per channel).
 bool ColorsSimilar(const PixelResult* const* ends, int count, int koef);
+// The same test on display colours already worked out (ToDisplay8 of each end).
+bool DisplaysSimilar(const Display8* ends, int count, int koef);
 
 // The extra demands of object mode: one object and material at every end, normals within
 // kMaxNormalAngleDegrees of each other, and one path signature, mixed at no end.

@@ -213,8 +213,8 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
   follow(refracted, kt_of, refr_lane, nrefr, 0x52465241u);  // "RFRA"
 }
 
-void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out,
-                           RayStats* stats) const {
+void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
+                           FirstSample* first) const {
   const int spp = settings_.samples_per_pixel;
   const float inv_spp = 1.0f / static_cast<float>(spp);
   // Samples go to the intersector in packets, in (pixel, sample) order; each pixel's sum is
@@ -250,6 +250,7 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out,
       const int s = static_cast<int>((next + k) % spp);
       const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);
       if (s == 0) {
+        if (first) first[owner[k]] = FirstSample{rays[k], hits[k]};
         px.color = c;
         px.signature = sigs[k];
         px.object = hits[k].object;

@@ -63,6 +63,13 @@ struct PixelResult {
 };
 constexpr uint64_t kMixedSignature = ~uint64_t{0};
 
+// A pixel's first sample: its primary ray and what that ray hit first, for callers that
+// would otherwise cast the same ray again (the interpolation's thin-object guard).
+struct FirstSample {
+  Ray ray;
+  Hit hit;
+};
+
 class Renderer {
  public:
   Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings);
@@ -73,7 +80,9 @@ class Renderer {
 
   // Traces pixels (xs[i], y), i < count, with all their samples; primary rays go to the
   // intersector in packets. The result of each pixel does not depend on its companions.
-  void TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const;
+  // `first`, when given, receives each pixel's first sample ray and hit.
+  void TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
+                   FirstSample* first = nullptr) const;
   PixelResult TracePixel(int x, int y, RayStats* stats) const;
 
   // Records every ray packet into `log` from now on (nullptr stops); single thread only.
