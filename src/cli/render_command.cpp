@@ -103,10 +103,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   else if (o.thin_guard == "off") r.interp.thin_guard = false;
   else throw UsageError("--thin-guard: expected on, off or auto, not '" + o.thin_guard + "'");
 
-  if (o.schedule == "paper") r.run.schedule = Schedule::kPaper;
-  else if (o.schedule == "interleaved") r.run.schedule = Schedule::kInterleaved;
-  else if (o.schedule == "dynamic") r.run.schedule = Schedule::kDynamic;
-  else throw UsageError("--schedule: expected paper, interleaved or dynamic, not '" + o.schedule + "'");
+  r.run.schedule = ParseSchedule(o.schedule);
   if (o.resume && o.checkpoint.empty()) throw UsageError("--resume needs --checkpoint FILE naming the journal");
   r.run.checkpoint = o.checkpoint;
   r.run.resume = o.resume;
@@ -207,7 +204,7 @@ int RunRender(const RenderOptions& o) {
   if (!o.traced_map.empty())
     WriteImage(o.traced_map, OriginMap(frame.origins, frame.image.width(), frame.image.height()));
   if (!o.profile.empty()) {
-    std::string csv = "band,first_row,rows,seconds\n";
+    std::string csv = "# width=" + std::to_string(bands.width()) + "\nband,first_row,rows,seconds\n";
     for (int b = 0; b < bands.BandCount(); ++b)
       csv += std::to_string(b) + "," + std::to_string(bands.FirstRow(b)) + "," +
              std::to_string(bands.RowsIn(b)) + "," + std::to_string(frame.band_seconds[b]) + "\n";

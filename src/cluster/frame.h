@@ -13,6 +13,8 @@ namespace rowtrace {
 
 enum class Schedule { kPaper, kInterleaved, kDynamic };
 std::string ToString(Schedule schedule);
+// "paper", "interleaved" or "dynamic"; throws UsageError naming --schedule otherwise.
+Schedule ParseSchedule(const std::string& name);
 
 struct RunOptions {
   Schedule schedule = Schedule::kDynamic;

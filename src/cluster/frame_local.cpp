@@ -9,6 +9,7 @@
 
 #include "cluster/cluster.h"
 #include "cluster/frame_internal.h"
+#include "core/error.h"
 #include "core/progress.h"
 
 namespace rowtrace {
@@ -20,6 +21,13 @@ std::string ToString(Schedule schedule) {
     case Schedule::kDynamic: return "dynamic";
   }
   return "?";
+}
+
+Schedule ParseSchedule(const std::string& name) {
+  if (name == "paper") return Schedule::kPaper;
+  if (name == "interleaved") return Schedule::kInterleaved;
+  if (name == "dynamic") return Schedule::kDynamic;
+  throw UsageError("--schedule: expected paper, interleaved or dynamic, not '" + name + "'");
 }
 
 std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOptions& options, Image* image,

@@ -35,20 +35,5 @@ std::vector<std::string> NetworkPresetNames() {
   return names;
 }
 
-std::string ToString(Schedule schedule) {
-  switch (schedule) {
-    case Schedule::kPaper: return "paper";
-    case Schedule::kInterleaved: return "interleaved";
-    case Schedule::kDynamic: return "dynamic";
-  }
-  return "?";
-}
-
-Schedule ParseSchedule(const std::string& name) {
-  if (name == "paper") return Schedule::kPaper;
-  if (name == "interleaved") return Schedule::kInterleaved;
-  if (name == "dynamic") return Schedule::kDynamic;
-  throw UsageError("--schedule: expected paper, interleaved, dynamic or all, not '" + name + "'");
-}
 
 }  // namespace rowtrace::sim

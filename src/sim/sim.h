@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "cluster/frame.h"  // Schedule
+
 namespace rowtrace::sim {
 
 // One kind of channel between two ranks. A message of b bytes holds the sender's and the
@@ -43,9 +45,6 @@ struct Profile {
 Profile ParseProfile(const std::string& text, const std::string& file);
 Profile ReadProfile(const std::string& path);
 
-enum class Schedule { kPaper, kInterleaved, kDynamic };
-std::string ToString(Schedule schedule);
-Schedule ParseSchedule(const std::string& name);  // throws UsageError
 
 struct Config {
   Schedule schedule = Schedule::kDynamic;
