@@ -2,7 +2,7 @@
 # Interpolation sweep: step 1..4 x koef 1..8 x row/block x color/object on whitted,
 # sphereflake and the SPD teapot, 600x600 and 1800x1200, 4 spp. Each render is compared
 # with the full trace (step 1) of the same scene and size. Writes docs/bench/interp-sweep.csv
-# and PNG plots next to it.
+# and PNG plots next to it, and its section of docs/benchmarks.md as $out/interp.md.
 #   bench/interp-sweep.sh [--quick] [--build DIR] [--out DIR]
 # --quick: whitted and sphereflake at 600x600, steps 2..4, koef 3 and 6 (about 2 minutes).
 set -euo pipefail
@@ -72,4 +72,5 @@ PY
   done
 done
 /usr/bin/python3 bench/interp-plot.py "$csv" "$out"
+/usr/bin/python3 bench/interp-summary.py "$csv" "$out" "$quick"
 echo "wrote $csv and plots in $out" >&2

@@ -1,25 +1,42 @@
 #!/usr/bin/env bash
 # `make bench`: runs every benchmark and assembles docs/benchmarks.md from the sections
-# each one writes under docs/bench/. QUICK=1 runs the short versions.
-set -euo pipefail
+# each one writes under docs/bench/. QUICK=1 runs the short versions. A benchmark that
+# fails (a check outside its tolerance included) is reported at the end and makes the
+# run fail, after the others have run and the page is assembled.
+set -uo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+quick=()
 runs=5
-[[ ${QUICK:-0} == 1 ]] && runs=3
-bench/core.sh "$build" "$runs"
-for script in bench/interp-sweep.sh bench/scaling.sh bench/paper.sh; do
-  [[ -x $script ]] || continue
-  if [[ ${QUICK:-0} == 1 ]]; then "$script" "$build" --quick; else "$script" "$build"; fi
-done
+if [[ ${QUICK:-0} == 1 ]]; then
+  quick=(--quick)
+  runs=3
+fi
+failed=()
+run() {
+  echo "== $*" >&2
+  "$@" || failed+=("$1")
+}
+run bench/core.sh "$build" "$runs"
+run bench/interp-sweep.sh --build "$build" "${quick[@]}"
+run bench/scaling.sh "$build" "${quick[@]}"
+run bench/paper.sh "$build" "${quick[@]}"
+run bench/simulate-check.sh "$build" "${quick[@]}"
 {
   echo "# Benchmarks"
   echo
-  echo "Written by \`make bench\` (\`bench/run-benchmarks.sh\`); each section by its own script."
-  echo "This machine is shared: medians, with every run listed."
-  for section in docs/bench/*.md; do
+  echo "Written by \`make bench\` (\`bench/run-benchmarks.sh\`) and \`make bench-peers\`; each"
+  echo "section by its own script, which its heading names. This machine is shared and"
+  echo "noisy: medians, with the runs listed where there are several."
+  for section in core interp scaling paper simulate peers; do
+    [[ -f docs/bench/$section.md ]] || continue
     echo
-    cat "$section"
+    cat "docs/bench/$section.md"
   done
-} >docs/benchmarks.md
-echo "wrote docs/benchmarks.md"
+} >docs/benchmarks.md.tmp && mv docs/benchmarks.md.tmp docs/benchmarks.md
+echo "wrote docs/benchmarks.md" >&2
+if ((${#failed[@]})); then
+  echo "failed: ${failed[*]}" >&2
+  exit 1
+fi
