@@ -333,8 +333,15 @@ Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions&
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warn, err;
+  // Skin weights (`vw`) are not used, and tinyobjloader converts their joint ids from
+  // float to int unchecked (undefined behaviour for large ones): comment them out,
+  // keeping every other byte, so that line numbers stay the same.
+  std::string filtered = text;
+  ForEachLine(text, [&](std::string_view s, int) {
+    if (IsCommand(s, "vw")) filtered[static_cast<size_t>(s.data() - text.data())] = '#';
+  });
   SceneFilesMaterialReader reader(path, files);
-  std::istringstream in(text);
+  std::istringstream in(std::move(filtered));
   const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &reader,
                                    /*triangulate=*/false, /*default_vcols_fallback=*/false);
   if (!ok) {

@@ -206,6 +206,16 @@ TEST(ObjLoader, BinaryGarbageDoesNotCrash) {
   }
 }
 
+// Found by fuzz_obj: tinyobjloader converted a skin weight's joint id of 1.9e19 to int.
+TEST(ObjLoader, SkinWeightWithHugeJointIdIsIgnored) {
+  static const char kCrash[] = "\no \x16\nvw 0 018888888888888888888\0\0\0\0\0\0\0\0\0\0\0l\nNu";
+  const std::string crash(kCrash, sizeof kCrash - 1);
+  ASSERT_EQ(crash.size(), 46u);
+  EXPECT_NO_THROW(ImportFromMap({{"m.obj", crash}}, "m.obj").Validate());
+  const Scene s = ImportFromMap({{"m.obj", "v 0 0 0\nv 1 0 0\nvw 0 1e30 1\nv 0 1 0\nf 1 2 3\n"}}, "m.obj");
+  EXPECT_EQ(s.TriangleCount(), 1u);
+}
+
 TEST(ObjLoader, BareObjGetsCameraLightAndWarning) {
   const auto dir = std::filesystem::temp_directory_path() / ("rowtrace_obj_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
