@@ -16,12 +16,17 @@ constexpr uint64_t Mix64(uint64_t v) {
   return v;
 }
 
+// HashCoords(x, y, sample, seed, dim) == SampleHash(PixelHash(x, y, seed), sample, dim):
+// the pixel's part is worked out once for all its samples.
+constexpr uint64_t PixelHash(uint32_t x, uint32_t y, uint64_t seed) {
+  return Mix64(Mix64(seed ^ 0x9e3779b97f4a7c15ULL) ^ ((static_cast<uint64_t>(x) << 32) | y));
+}
+constexpr uint64_t SampleHash(uint64_t pixel_hash, uint32_t sample, uint32_t dimension) {
+  return Mix64(pixel_hash ^ ((static_cast<uint64_t>(sample) << 32) | dimension));
+}
 constexpr uint64_t HashCoords(uint32_t x, uint32_t y, uint32_t sample, uint64_t seed,
                               uint32_t dimension) {
-  uint64_t h = Mix64(seed ^ 0x9e3779b97f4a7c15ULL);
-  h = Mix64(h ^ ((static_cast<uint64_t>(x) << 32) | y));
-  h = Mix64(h ^ ((static_cast<uint64_t>(sample) << 32) | dimension));
-  return h;
+  return SampleHash(PixelHash(x, y, seed), sample, dimension);
 }
 
 // Uniform float in [0, 1) from the top 24 bits of the hash (exactly representable).
@@ -34,14 +39,17 @@ constexpr float HashToUnitFloat(uint64_t h) {
 struct SampleOffset {
   float dx, dy;
 };
-constexpr SampleOffset StratifiedSample(uint32_t x, uint32_t y, uint32_t sample, uint32_t n,
-                                        uint64_t seed) {
+constexpr SampleOffset StratifiedSample(uint64_t pixel_hash, uint32_t sample, uint32_t n) {
   if (n == 1) return {0.5f, 0.5f};  // one sample per pixel: the pixel centre, as with no AA
   const uint32_t cx = sample % n, cy = sample / n;
-  const float jx = HashToUnitFloat(HashCoords(x, y, sample, seed, 0));
-  const float jy = HashToUnitFloat(HashCoords(x, y, sample, seed, 1));
+  const float jx = HashToUnitFloat(SampleHash(pixel_hash, sample, 0));
+  const float jy = HashToUnitFloat(SampleHash(pixel_hash, sample, 1));
   return {(static_cast<float>(cx) + jx) / static_cast<float>(n),
           (static_cast<float>(cy) + jy) / static_cast<float>(n)};
+}
+constexpr SampleOffset StratifiedSample(uint32_t x, uint32_t y, uint32_t sample, uint32_t n,
+                                        uint64_t seed) {
+  return StratifiedSample(PixelHash(x, y, seed), sample, n);
 }
 
 }  // namespace rowtrace

@@ -226,18 +226,23 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
 
   const long total = static_cast<long>(count) * spp;
   long next = 0;
+  // Cursor over (pixel, sample) pairs, carried from one packet to the next.
+  int pixel = 0, sample = 0;
+  uint64_t pixel_hash = count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed) : 0;
+  int sample_of[kPacketSize];
   while (next < total) {
     const int n = static_cast<int>(std::min<long>(kPacketSize, total - next));
     for (int k = 0; k < n; ++k) {
-      const long idx = next + k;
-      const int pi = static_cast<int>(idx / spp);
-      const int s = static_cast<int>(idx % spp);
-      const int x = xs[pi];
-      const SampleOffset o = StratifiedSample(static_cast<uint32_t>(x), static_cast<uint32_t>(y),
-                                              static_cast<uint32_t>(s),
-                                              static_cast<uint32_t>(grid_), settings_.seed);
+      const int x = xs[pixel];
+      const SampleOffset o = StratifiedSample(pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(grid_));
       rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
-      owner[k] = pi;
+      owner[k] = pixel;
+      sample_of[k] = sample;
+      if (++sample == spp && pixel + 1 < count) {
+        sample = 0;
+        ++pixel;
+        pixel_hash = PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
+      }
     }
     accel_.IntersectPacket(rays, n, hits);
     if (log_) log_->Add(RayLog::kClosest, rays, n);
@@ -247,9 +252,8 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
     ShadePacket(rays, hits, n, 1, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
-      const int s = static_cast<int>((next + k) % spp);
       const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);
-      if (s == 0) {
+      if (sample_of[k] == 0) {
         if (first) first[owner[k]] = FirstSample{rays[k], hits[k]};
         px.color = c;
         px.signature = sigs[k];
