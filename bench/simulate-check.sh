@@ -44,8 +44,11 @@ for size in "${sizes[@]}"; do
   done
   python3 - "$out/profile-$size.csv" "$out"/profile-"$size"-[0-9].csv <<'EOF'
 import csv, statistics, sys
-tables = [list(csv.DictReader(open(p))) for p in sys.argv[2:]]
+# Comment lines ("# width=N") carry the image width; the median profile keeps them.
+comments = [l for l in open(sys.argv[2]) if l.startswith("#")]
+tables = [list(csv.DictReader(l for l in open(p) if not l.startswith("#"))) for p in sys.argv[2:]]
 with open(sys.argv[1], "w") as f:
+    f.writelines(comments)
     f.write("band,first_row,rows,seconds\n")
     for rows in zip(*tables):
         s = statistics.median(float(r["seconds"]) for r in rows)
