@@ -24,7 +24,7 @@ struct SimulateOptions {
   std::string schedule = "all";
   double cost_scale = 0;       // 0: 1, or what --serial-seconds implies
   double serial_seconds = 0;   // scale the profile to this serial time (another CPU)
-  double poll_us = 100;
+  double poll_us = 500;
   bool origins = false;
   bool json = false;
   std::string plot;  // PNG of speedup against ranks

@@ -33,7 +33,10 @@ namespace rowtrace {
 namespace {
 
 constexpr double kHeartbeatSeconds = 0.5;
-constexpr auto kIdleSleep = std::chrono::microseconds(200);
+// How long an idle main loop sleeps. Shorter costs the render threads beside it: on
+// 2 cores, 200 us gave dynamic -np 2 1.83x over one process, 1 ms 2.00x (whitted
+// 1800x1200). A band takes about a millisecond, and ranks ask for work ahead of need.
+constexpr auto kIdleSleep = std::chrono::microseconds(1000);
 
 // Seconds without a word from a rank before the root gives up on it.
 double RankTimeout() {

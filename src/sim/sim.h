@@ -56,8 +56,8 @@ struct Config {
   Network local;           // between ranks of one node
   double cost_scale = 1;   // multiplies every band's cost (another CPU's speed)
   // Mean delay before a rank's main loop sees a finished band or a message: the loops
-  // sleep 200 us when idle, so half of that.
-  double poll = 100e-6;
+  // sleep 1 ms when idle (cluster/frame_mpi.cpp), so half of that.
+  double poll = 500e-6;
   int width = 0;             // pixels per row, for the size of row messages
   bool origins = false;      // rows carry the traced-pixel map (1 byte per pixel)
   int job_bytes = 200;       // the paper's job block: ints, hash and the settings line
