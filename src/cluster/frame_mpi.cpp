@@ -33,10 +33,12 @@ namespace rowtrace {
 namespace {
 
 constexpr double kHeartbeatSeconds = 0.5;
-// How long an idle main loop sleeps. Shorter costs the render threads beside it: on
-// 2 cores, 200 us gave dynamic -np 2 1.83x over one process, 1 ms 2.00x (whitted
-// 1800x1200). A band takes about a millisecond, and ranks ask for work ahead of need.
+// How long an idle main loop sleeps. Beside render threads, shorter costs them: on 2
+// cores, 200 us gave dynamic -np 2 1.83x over one process, 1 ms 1.94x (whitted
+// 1800x1200); a band takes about a millisecond and ranks ask for work ahead of need.
+// A root that only gathers (paper) sleeps briefly: its workers block in each row's send.
 constexpr auto kIdleSleep = std::chrono::microseconds(1000);
+constexpr auto kGatherOnlySleep = std::chrono::microseconds(100);
 
 // Seconds without a word from a rank before the root gives up on it.
 double RankTimeout() {
@@ -551,7 +553,7 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
         cluster.Abort(line, 1);
       }
     if (rows_got >= rows_expected && workers_left == 0 && root_lanes_done && out.empty()) break;
-    if (!active) std::this_thread::sleep_for(kIdleSleep);
+    if (!active) std::this_thread::sleep_for(root_renders ? kIdleSleep : kGatherOnlySleep);
   }
   lanes.Join();
   result->render_seconds = last_row_at - t0;
