@@ -48,7 +48,8 @@ struct ShadowContext {
   }
 };
 
-constexpr float kOpaqueEnough = 1e-4f;  // below this transmittance, a shadow is total
+constexpr float kOpaqueEnough = 1e-4f;
+constexpr size_t kHighQualityBuildLimit = 200000;  // below this transmittance, a shadow is total
 
 // Returns true when the hit should stop the shadow ray (it is opaque enough); otherwise
 // folds the surface's transmission into the context and lets the ray go on.
@@ -243,7 +244,11 @@ Accel::Accel(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()
   if (!impl_->device) throw RuntimeFailure("embree: cannot create a device");
   rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  // The high-quality build (spatial splits) pays for itself on small and middling scenes;
+  // on a million triangles it takes seconds for little gain in tracing.
+  const size_t primitives = scene.spheres.size() + scene.cones.size() + scene.TriangleCount();
+  rtcSetSceneBuildQuality(impl_->scene, primitives <= kHighQualityBuildLimit ? RTC_BUILD_QUALITY_HIGH
+                                                                             : RTC_BUILD_QUALITY_MEDIUM);
 
   const uint32_t sphere_base = 0;
   const uint32_t cone_base = static_cast<uint32_t>(scene.spheres.size());
