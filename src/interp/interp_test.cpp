@@ -198,8 +198,9 @@ TEST(InterpBlock, ThinFeatureBetweenKeysIsCaughtByTheGuard) {
     const Rendered paper = RenderAll(BandRenderer(keep, w, h, Settings(4, mode, Similarity::kColor)));
     for (int y = 0; y < h; ++y) {
       EXPECT_NE(guarded.origins[static_cast<size_t>(y) * w + 5], PixelOrigin::kInterpolated) << y;
-      if (y % 4 != 0 && y != h - 1 && mode == InterpMode::kBlock)
+      if (y % 4 != 0 && y != h - 1 && mode == InterpMode::kBlock) {
         EXPECT_EQ(paper.origins[static_cast<size_t>(y) * w + 5], PixelOrigin::kInterpolated) << y;
+      }
     }
   }
 }
