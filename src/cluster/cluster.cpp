@@ -108,7 +108,13 @@ int Cluster::Agree(int exit_code, const std::string& message) {
       text = "rank " + std::to_string(verdict[0]) + " on " + HostOf(verdict[0]) + ": " + text;
     }
   }
-  if (is_root()) throw Error(text, verdict[1]);
+  // The root says it before anyone leaves: once a rank exits non-zero, mpirun may kill
+  // the others, the root included, before its line is out.
+  if (is_root()) {
+    std::fprintf(stderr, "error: %s\n", text.c_str());
+    std::fflush(stderr);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
   return verdict[1];
 }
 

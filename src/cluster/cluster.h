@@ -26,8 +26,9 @@ class Cluster {
   double startup_seconds() const { return startup_seconds_; }
 
   // Collective. Every rank says whether its last step failed (exit code, message). If any
-  // did, the root throws Error naming the first failed rank and its host, and the others
-  // return that exit code, to leave quietly; otherwise returns 0.
+  // did, every rank returns the first failure's exit code, to leave quietly, once the root
+  // has printed its one error line (naming the rank and host when it was not the root).
+  // Returns 0 when none failed. Outside an MPI job a failure is thrown as Error.
   int Agree(int exit_code, const std::string& message);
 
   // Collective: the root's file map reaches every rank.
