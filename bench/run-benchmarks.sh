@@ -6,6 +6,7 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
+[[ -x $build/rowtrace ]] || { echo "run-benchmarks.sh: no $build/rowtrace; build first (make build)" >&2; exit 2; }
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 quick=()
 runs=5
