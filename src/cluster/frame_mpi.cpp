@@ -648,16 +648,16 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
                      r, cluster.HostOf(r).c_str(), info[r].threads, info[r].cores_bound,
                      info[r].cores_bound == 1 ? "" : "s");
   }
-  int status[2] = {code, static_cast<int>(todo.size())};
-  MPI_Bcast(status, 2, MPI_INT, 0, MPI_COMM_WORLD);
-  if (status[0] != 0) {
-    if (cluster.is_root()) throw Error(message, status[0]);
-    result.is_root = false;
-    result.exit_code = status[0];
+  // Only the root has checked anything here; the others agree to its verdict.
+  if (const int failed = cluster.Agree(code, message)) {
+    result.is_root = false;  // no rank writes anything
+    result.exit_code = failed;
     return result;
   }
-  todo.resize(static_cast<size_t>(status[1]));
-  if (status[1] > 0) MPI_Bcast(todo.data(), status[1], MPI_INT, 0, MPI_COMM_WORLD);
+  int todo_count = static_cast<int>(todo.size());
+  MPI_Bcast(&todo_count, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  todo.resize(static_cast<size_t>(todo_count));
+  if (todo_count > 0) MPI_Bcast(todo.data(), todo_count, MPI_INT, 0, MPI_COMM_WORLD);
 
   // The paper synchronises before distributing the work, and times from there.
   MPI_Barrier(MPI_COMM_WORLD);
