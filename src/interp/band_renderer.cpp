@@ -34,17 +34,6 @@ void RendererSource::Trace(int y, const int* xs, int count, PixelResult* out, Ra
 }
 
 namespace {
-// Which of a checker pigment's two colours lies at `pos`: the renderer's own rule.
-uint32_t CheckerParity(const Pigment& p, const Vec3f& pos) {
-  if (!p.checker_other) return 0;
-  constexpr float kBias = 1e-4f;
-  const float inv = 1.0f / p.cell;
-  const long long cx = static_cast<long long>(std::floor(pos.x * inv + kBias));
-  const long long cy = static_cast<long long>(std::floor(pos.y * inv + kBias));
-  const long long cz = static_cast<long long>(std::floor(pos.z * inv + kBias));
-  return static_cast<uint32_t>((cx + cy + cz) & 1);
-}
-
 // What a probe reports for a ray and its first hit. Out of line, so that a probe ray and a
 // traced pixel's own first sample give bit-identical answers.
 [[gnu::noinline]] ProbeHit ProbeOf(const Scene& scene, const Ray& ray, const Hit& hit) {
@@ -55,7 +44,7 @@ uint32_t CheckerParity(const Pigment& p, const Vec3f& pos) {
     return p;
   }
   const Vec3f pos = ray.org + ray.dir * hit.t;
-  const uint32_t parity = CheckerParity(scene.materials[hit.material].pigment, pos);
+  const auto parity = static_cast<uint32_t>(scene.materials[hit.material].pigment.CellAt(pos));
   p.surface = static_cast<uint32_t>(
       Mix64((static_cast<uint64_t>(hit.object) << 32) ^ (static_cast<uint64_t>(hit.material) << 1) ^ parity));
   return p;

@@ -22,18 +22,6 @@ uint64_t MixSignature(uint64_t signature, uint32_t object, uint32_t branch) {
   return Mix64(signature ^ ((static_cast<uint64_t>(branch) << 32) | object));
 }
 
-RGB PigmentAt(const Pigment& p, const Vec3f& pos) {
-  if (!p.checker_other) return p.color;
-  // A small bias keeps surfaces lying exactly on a cell boundary (a floor at y = 0) on one
-  // side of it despite rounding in the hit point.
-  constexpr float kBias = 1e-4f;
-  const float inv = 1.0f / p.cell;
-  const long long cx = static_cast<long long>(std::floor(pos.x * inv + kBias));
-  const long long cy = static_cast<long long>(std::floor(pos.y * inv + kBias));
-  const long long cz = static_cast<long long>(std::floor(pos.z * inv + kBias));
-  return ((cx + cy + cz) & 1) == 0 ? p.color : *p.checker_other;
-}
-
 }  // namespace
 
 Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings)
@@ -112,7 +100,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     if (Dot(s.n, s.ng) < 0) s.n = -s.n;
     // The hit point's error grows with the distance travelled; so does the offset.
     s.epsilon = scene_epsilon_ + 1e-6f * hit.t * Length(rays[k].dir);
-    s.pigment = PigmentAt(m.pigment, s.p);
+    s.pigment = m.pigment.ColorAt(s.p);
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
 

@@ -6,6 +6,18 @@
 
 namespace rowtrace {
 
+int Pigment::CellAt(const Vec3f& pos) const {
+  if (!checker_other) return 0;
+  // A small bias keeps surfaces lying exactly on a cell boundary (a floor at y = 0) on one
+  // side of it despite rounding in the hit point.
+  constexpr float kBias = 1e-4f;
+  const float inv = 1.0f / cell;
+  const long long cx = static_cast<long long>(std::floor(pos.x * inv + kBias));
+  const long long cy = static_cast<long long>(std::floor(pos.y * inv + kBias));
+  const long long cz = static_cast<long long>(std::floor(pos.z * inv + kBias));
+  return static_cast<int>((cx + cy + cz) & 1);
+}
+
 size_t Scene::TriangleCount() const {
   size_t n = 0;
   for (const auto& m : meshes) n += m.TriangleCount();

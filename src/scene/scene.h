@@ -33,6 +33,10 @@ struct Pigment {
   RGB color{1, 1, 1};
   std::optional<RGB> checker_other;
   float cell = 1;
+
+  // Which of the two colours lies at `pos`: 0 for `color`, 1 for `checker_other`.
+  int CellAt(const Vec3f& pos) const;
+  RGB ColorAt(const Vec3f& pos) const { return CellAt(pos) == 0 ? color : *checker_other; }
 };
 
 // Whitted's shading model with POV-Ray's names:
