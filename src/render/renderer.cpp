@@ -62,9 +62,17 @@ struct Surface {
 
 }  // namespace
 
+void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
+  for (int i0 = 0; i0 < count; i0 += kPacketSize) {
+    const int n = std::min(kPacketSize, count - i0);
+    accel_.IntersectPacket(rays + i0, n, hits + i0);
+    if (log_) log_->Add(RayLog::kClosest, rays + i0, n);
+  }
+}
+
 void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                            RGB* colors, RayStats* stats) const {
-  Surface surf[kPacketSize];
+  Surface surf[kShadeBatch];
   const uint32_t nspheres = static_cast<uint32_t>(scene_.spheres.size());
   const uint32_t mesh_base = nspheres + static_cast<uint32_t>(scene_.cones.size());
   for (int k = 0; k < count; ++k) {
@@ -106,9 +114,9 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
 
   // Direct light: one packet of shadow rays per light.
   for (const PointLight& light : scene_.lights) {
-    Ray shadow[kPacketSize];
-    int lane[kPacketSize];
-    float n_dot_l[kPacketSize];
+    Ray shadow[kShadeBatch];
+    int lane[kShadeBatch];
+    float n_dot_l[kShadeBatch];
     int n = 0;
     for (int k = 0; k < count; ++k) {
       if (!hits[k].valid()) continue;
@@ -125,9 +133,12 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     }
     if (n == 0) continue;
     stats->shadow += static_cast<uint64_t>(n);
-    RGB passed[kPacketSize];
-    accel_.TransmittancePacket(shadow, n, passed);
-    if (log_) log_->Add(RayLog::kShadow, shadow, n);
+    RGB passed[kShadeBatch];
+    for (int i0 = 0; i0 < n; i0 += kPacketSize) {
+      const int m = std::min(kPacketSize, n - i0);
+      accel_.TransmittancePacket(shadow + i0, m, passed + i0);
+      if (log_) log_->Add(RayLog::kShadow, shadow + i0, m);
+    }
     for (int i = 0; i < n; ++i) {
       if (passed[i].IsBlack()) continue;
       const int k = lane[i];
@@ -143,9 +154,9 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
   if (depth >= settings_.max_depth) return;
 
   // Reflected and refracted rays, each kind in one packet, shaded one level deeper.
-  Ray reflected[kPacketSize], refracted[kPacketSize];
-  RGB kr_of[kPacketSize], kt_of[kPacketSize];
-  int refl_lane[kPacketSize], refr_lane[kPacketSize];
+  Ray reflected[kShadeBatch], refracted[kShadeBatch];
+  RGB kr_of[kShadeBatch], kt_of[kShadeBatch];
+  int refl_lane[kShadeBatch], refr_lane[kShadeBatch];
   int nrefl = 0, nrefr = 0;
   for (int k = 0; k < count; ++k) {
     if (!hits[k].valid()) continue;
@@ -185,11 +196,10 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
   auto follow = [&](const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag) {
     if (n == 0) return;
     stats->secondary += static_cast<uint64_t>(n);
-    Hit sub_hits[kPacketSize];
-    accel_.IntersectPacket(sub, n, sub_hits);
-    if (log_) log_->Add(RayLog::kClosest, sub, n);
-    uint64_t sub_sig[kPacketSize];
-    RGB sub_color[kPacketSize];
+    Hit sub_hits[kShadeBatch];
+    IntersectBatch(sub, n, sub_hits);
+    uint64_t sub_sig[kShadeBatch];
+    RGB sub_color[kShadeBatch];
     for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
     ShadePacket(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
     for (int i = 0; i < n; ++i) {
@@ -207,9 +217,9 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
   const float inv_spp = 1.0f / static_cast<float>(spp);
   // Samples go to the intersector in packets, in (pixel, sample) order; each pixel's sum is
   // taken in sample order, so grouping never changes a result.
-  Ray rays[kPacketSize];
-  Hit hits[kPacketSize];
-  int owner[kPacketSize];
+  Ray rays[kShadeBatch];
+  Hit hits[kShadeBatch];
+  int owner[kShadeBatch];
   for (int i = 0; i < count; ++i) out[i] = PixelResult{};
 
   const long total = static_cast<long>(count) * spp;
@@ -217,9 +227,9 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
   // Cursor over (pixel, sample) pairs, carried from one packet to the next.
   int pixel = 0, sample = 0;
   uint64_t pixel_hash = count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed) : 0;
-  int sample_of[kPacketSize];
+  int sample_of[kShadeBatch];
   while (next < total) {
-    const int n = static_cast<int>(std::min<long>(kPacketSize, total - next));
+    const int n = static_cast<int>(std::min<long>(kShadeBatch, total - next));
     for (int k = 0; k < n; ++k) {
       const int x = xs[pixel];
       const SampleOffset o = StratifiedSample(pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(grid_));
@@ -232,11 +242,10 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
         pixel_hash = PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
       }
     }
-    accel_.IntersectPacket(rays, n, hits);
-    if (log_) log_->Add(RayLog::kClosest, rays, n);
+    IntersectBatch(rays, n, hits);
     stats->primary += static_cast<uint64_t>(n);
-    uint64_t sigs[kPacketSize] = {};
-    RGB colors[kPacketSize];
+    uint64_t sigs[kShadeBatch] = {};
+    RGB colors[kShadeBatch];
     ShadePacket(rays, hits, n, 1, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];

@@ -92,7 +92,12 @@ class Renderer {
   uint64_t NonFiniteSamples() const { return non_finite_.load(); }
 
  private:
-  // Shades `count` (<= kPacketSize) hits of rays at `depth`: direct light through packets of
+  // Rays are shaded in batches of up to this many. The rays of one kind that a batch spawns
+  // (shadow rays to one light, reflected, refracted) are packed densely into Embree packets,
+  // so that few packets travel with idle lanes.
+  static constexpr int kShadeBatch = 64;
+  void IntersectBatch(const Ray* rays, int count, Hit* hits) const;
+  // Shades `count` (<= kShadeBatch) hits of rays at `depth`: direct light through packets of
   // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
   // colour and signature depend on that lane alone.
   void ShadePacket(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
