@@ -20,7 +20,9 @@ if(ROWTRACE_NATIVE)
     add_compile_options(-march=native)
   endif()
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Nothing reads errno after a math call; without it sqrt is one instruction and lane loops
+# vectorise.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -fno-math-errno)
 if(ROWTRACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

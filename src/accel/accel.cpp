@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "accel/flat_scene.h"
+#include "accel/shapes.h"
 #include "core/error.h"
 
 namespace rowtrace {
@@ -48,8 +50,7 @@ struct ShadowContext {
   }
 };
 
-constexpr float kOpaqueEnough = 1e-4f;
-constexpr size_t kHighQualityBuildLimit = 200000;  // below this transmittance, a shadow is total
+constexpr size_t kHighQualityBuildLimit = 200000;
 
 // Returns true when the hit should stop the shadow ray (it is opaque enough); otherwise
 // folds the surface's transmission into the context and lets the ray go on.
@@ -102,60 +103,6 @@ void ConeBounds(const RTCBoundsFunctionArguments* args) {
   const Vec3f lo = Min(c.base, c.apex) - Vec3f(r, r, r);
   const Vec3f hi = Max(c.base, c.apex) + Vec3f(r, r, r);
   *args->bounds_o = RTCBounds{lo.x, lo.y, lo.z, 0, hi.x, hi.y, hi.z, 0};
-}
-
-// Nearest t in (tnear, tfar) where the ray meets the cone's side between its two ends, in
-// double precision (cones are few; thin ones are where float would fail). Writes the
-// outward normal, flipped inward for an inside-only cone, which rejects hits from outside.
-bool IntersectCone(const Cone& c, const Vec3f& org, const Vec3f& dir, float tnear, float tfar,
-                   float* t_out, Vec3f* n_out) {
-  const double ax = c.apex.x - c.base.x, ay = c.apex.y - c.base.y, az = c.apex.z - c.base.z;
-  const double h = std::sqrt(ax * ax + ay * ay + az * az);
-  const double wx = ax / h, wy = ay / h, wz = az / h;
-  const double k = (static_cast<double>(c.apex_radius) - c.base_radius) / h;
-  const double ox = org.x - c.base.x, oy = org.y - c.base.y, oz = org.z - c.base.z;
-  const double s0 = ox * wx + oy * wy + oz * wz;
-  const double sd = dir.x * wx + dir.y * wy + dir.z * wz;
-  const double p0x = ox - s0 * wx, p0y = oy - s0 * wy, p0z = oz - s0 * wz;
-  const double pdx = dir.x - sd * wx, pdy = dir.y - sd * wy, pdz = dir.z - sd * wz;
-  const double r0 = c.base_radius + k * s0;
-  const double a = pdx * pdx + pdy * pdy + pdz * pdz - k * k * sd * sd;
-  const double b = p0x * pdx + p0y * pdy + p0z * pdz - r0 * k * sd;
-  const double cc = p0x * p0x + p0y * p0y + p0z * p0z - r0 * r0;
-  double roots[2];
-  int nroots = 0;
-  if (std::abs(a) < 1e-300) {
-    if (std::abs(b) < 1e-300) return false;
-    roots[nroots++] = -cc / (2 * b);
-  } else {
-    const double disc = b * b - a * cc;
-    if (disc < 0) return false;
-    const double sq = std::sqrt(disc);
-    // Numerically stable pair of roots.
-    const double q = b > 0 ? -(b + sq) : -(b - sq);
-    double t1 = q / a, t2 = q != 0 ? cc / q : t1;
-    if (t1 > t2) std::swap(t1, t2);
-    roots[nroots++] = t1;
-    roots[nroots++] = t2;
-  }
-  for (int i = 0; i < nroots; ++i) {
-    const double t = roots[i];
-    if (!(t > tnear && t < tfar)) continue;
-    const double s = s0 + t * sd;
-    if (s < 0 || s > h) continue;
-    const double px = p0x + t * pdx, py = p0y + t * pdy, pz = p0z + t * pdz;
-    const double radius = c.base_radius + k * s;
-    Vec3f n(static_cast<float>(px - radius * k * wx), static_cast<float>(py - radius * k * wy),
-            static_cast<float>(pz - radius * k * wz));
-    if (c.inside_only) {
-      if (Dot(n, dir) < 0) continue;
-      n = -n;
-    }
-    *t_out = static_cast<float>(t);
-    *n_out = n;
-    return true;
-  }
-  return false;
 }
 
 void ConeIntersect(const RTCIntersectFunctionNArguments* args) {
@@ -222,6 +169,7 @@ struct Accel::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<std::unique_ptr<GeomInfo>> geoms;  // indexed by Embree geometry id
+  std::unique_ptr<FlatScene> flat;                // instead of Embree, for tiny scenes
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -239,7 +187,11 @@ struct Accel::Impl {
   }
 };
 
-Accel::Accel(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
+Accel::Accel(const Scene& scene, Intersector intersector) : scene_(scene), impl_(std::make_unique<Impl>()) {
+  if (intersector == Intersector::kFlat || (intersector == Intersector::kAuto && FlatScene::Suits(scene))) {
+    impl_->flat = std::make_unique<FlatScene>(scene);
+    return;
+  }
   impl_->device = rtcNewDevice("verbose=0");
   if (!impl_->device) throw RuntimeFailure("embree: cannot create a device");
   rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
@@ -338,32 +290,6 @@ uint32_t Accel::ObjectCount() const {
   return static_cast<uint32_t>(scene_.spheres.size() + scene_.cones.size() + scene_.meshes.size());
 }
 
-namespace {
-
-// Embree's float sphere test loses the radius against the distance when the ray starts far
-// away (|org - centre|^2 swamps r^2). The hit it reports is near the true root; one double
-// precision solve puts the point back on the surface.
-void RefineSphereHit(const Sphere& s, const Ray& ray, Hit* hit) {
-  const Vec3f rel = ray.org - s.center;
-  // Within a hundred radii, float keeps r^2 to better than 1e-3 of itself: enough.
-  if (Dot(rel, rel) < 1e4f * s.radius * s.radius) return;
-  const double ox = ray.org.x - s.center.x, oy = ray.org.y - s.center.y, oz = ray.org.z - s.center.z;
-  const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
-  const double a = dx * dx + dy * dy + dz * dz;
-  const double b = ox * dx + oy * dy + oz * dz;
-  // Distance from the centre to the ray's line, squared, computed without cancellation.
-  const double px = ox - b / a * dx, py = oy - b / a * dy, pz = oz - b / a * dz;
-  const double r = s.radius;
-  const double h = r * r - (px * px + py * py + pz * pz);
-  if (h < 0) return;  // grazing: keep Embree's answer
-  const double half = std::sqrt(h * a) / a;
-  const double t_mid = -b / a;
-  const double t1 = t_mid - half, t2 = t_mid + half;
-  const double t = std::abs(t1 - hit->t) <= std::abs(t2 - hit->t) ? t1 : t2;
-  if (t > ray.tnear && t < ray.tfar) hit->t = static_cast<float>(t);
-}
-
-}  // namespace
 
 bool Accel::Intersect(const Ray& ray, Hit* hit) const {
   IntersectPacket(&ray, 1, hit);
@@ -371,6 +297,10 @@ bool Accel::Intersect(const Ray& ray, Hit* hit) const {
 }
 
 void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
+  if (impl_->flat) {
+    impl_->flat->IntersectPacket(rays, count, hits);
+    return;
+  }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   alignas(32) int valid[8];
@@ -420,6 +350,10 @@ RGB Accel::Transmittance(const Ray& ray) const {
 }
 
 void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
+  if (impl_->flat) {
+    impl_->flat->TransmittancePacket(rays, count, out);
+    return;
+  }
   ShadowContext ctx;
   rtcInitIntersectContext(&ctx.base);
   ctx.Reset();
@@ -452,6 +386,8 @@ void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
     }
   }
 }
+
+std::string Accel::IntersectorName() const { return impl_->flat ? "flat" : "embree"; }
 
 std::string Accel::EmbreeVersion() { return RTC_VERSION_STRING; }
 

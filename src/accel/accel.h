@@ -36,9 +36,14 @@ struct Hit {
 // Up to this many rays go to Embree as one packet.
 constexpr int kPacketSize = 8;
 
+// kAuto traces scenes of a few primitives without a hierarchy (FlatScene) and the rest
+// with Embree's BVH; kEmbree and kFlat choose one whatever the scene (kFlat tests every
+// primitive for every ray: only for comparisons).
+enum class Intersector { kAuto, kEmbree, kFlat };
+
 class Accel {
  public:
-  explicit Accel(const Scene& scene);
+  explicit Accel(const Scene& scene, Intersector intersector = Intersector::kAuto);
   ~Accel();
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;
@@ -56,6 +61,8 @@ class Accel {
 
   const Scene& scene() const { return scene_; }
   uint32_t ObjectCount() const;
+
+  std::string IntersectorName() const;  // "flat" or "embree"
 
   static std::string EmbreeVersion();
   static std::string EmbreeIsa();  // best ISA this CPU offers Embree

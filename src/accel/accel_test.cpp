@@ -3,9 +3,24 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 namespace rowtrace {
 namespace {
+
+// Every test runs against both intersectors: the flat one that small scenes get, and
+// Embree's BVH.
+class AccelTest : public ::testing::TestWithParam<Intersector> {};
+
+std::string IntersectorLabel(const ::testing::TestParamInfo<Intersector>& info) {
+  return info.param == Intersector::kFlat ? "Flat" : "Embree";
+}
+
+using AccelCone = AccelTest;
+using AccelMesh = AccelTest;
+using AccelPacket = AccelTest;
+using AccelShadow = AccelTest;
+using AccelSphere = AccelTest;
 
 Scene OneSphere(bool inside_only = false) {
   Scene s;
@@ -14,9 +29,9 @@ Scene OneSphere(bool inside_only = false) {
   return s;
 }
 
-TEST(AccelSphere, HitsFrontSurfaceFromOutside) {
+TEST_P(AccelSphere, HitsFrontSurfaceFromOutside) {
   const Scene s = OneSphere();
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
   EXPECT_NEAR(hit.t, 4.0f, 1e-4f);
@@ -24,9 +39,9 @@ TEST(AccelSphere, HitsFrontSurfaceFromOutside) {
   EXPECT_LT(Dot(hit.geometric_normal, Vec3f(0, 0, 1)), 0);  // faces the ray
 }
 
-TEST(AccelSphere, Misses) {
+TEST_P(AccelSphere, Misses) {
   const Scene s = OneSphere();
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   EXPECT_FALSE(accel.Intersect(Ray{{0, 0, 0}, {0, 1, 0}}, &hit));
   EXPECT_FALSE(accel.Intersect(Ray{{1.01f, 0, 0}, {0, 0, 1}}, &hit));  // passes just outside
@@ -34,37 +49,37 @@ TEST(AccelSphere, Misses) {
   EXPECT_FALSE(hit.valid());
 }
 
-TEST(AccelSphere, GrazingRayJustInsideHits) {
+TEST_P(AccelSphere, GrazingRayJustInsideHits) {
   const Scene s = OneSphere();
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   ASSERT_TRUE(accel.Intersect(Ray{{0.999f, 0, 0}, {0, 0, 1}}, &hit));
   EXPECT_NEAR(hit.t, 5.0f, 0.05f);
 }
 
-TEST(AccelSphere, FromInsideHitsFarSide) {
+TEST_P(AccelSphere, FromInsideHitsFarSide) {
   const Scene s = OneSphere();
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 5}, {1, 0, 0}, 1e-4f}, &hit));
   EXPECT_NEAR(hit.t, 1.0f, 1e-4f);
   EXPECT_GT(Dot(hit.geometric_normal, Vec3f(1, 0, 0)), 0);  // outward normal, along the ray
 }
 
-TEST(AccelSphere, InsideOnlyIgnoresOutsideHits) {
+TEST_P(AccelSphere, InsideOnlyIgnoresOutsideHits) {
   const Scene s = OneSphere(true);
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   // From outside the ray passes the near surface and meets the inner side of the far one.
   ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
   EXPECT_NEAR(hit.t, 6.0f, 1e-4f);
 }
 
-TEST(AccelCone, CylinderHitMissAndOpenEnds) {
+TEST_P(AccelCone, CylinderHitMissAndOpenEnds) {
   Scene s;
   s.AddMaterial(Material{});
   s.cones.push_back(Cone{{0, -1, 5}, 0.5f, {0, 1, 5}, 0.5f, 0, false});
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
   EXPECT_NEAR(hit.t, 4.5f, 1e-5f);
@@ -78,11 +93,11 @@ TEST(AccelCone, CylinderHitMissAndOpenEnds) {
   EXPECT_NEAR(hit.t, 0.5f, 1e-5f);
 }
 
-TEST(AccelCone, ConeRadiusVariesAlongAxis) {
+TEST_P(AccelCone, ConeRadiusVariesAlongAxis) {
   Scene s;
   s.AddMaterial(Material{});
   s.cones.push_back(Cone{{0, 0, 5}, 1.0f, {0, 2, 5}, 0.0f, 0, false});  // radius 1 - y/2
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   ASSERT_TRUE(accel.Intersect(Ray{{0, 1, 0}, {0, 0, 1}}, &hit));
   EXPECT_NEAR(hit.t, 4.5f, 1e-5f);  // radius 0.5 at y = 1
@@ -91,25 +106,25 @@ TEST(AccelCone, ConeRadiusVariesAlongAxis) {
   EXPECT_LT(n.z, -0.8f);
 }
 
-TEST(AccelCone, InsideOnlySeesOnlyTheInnerWall) {
+TEST_P(AccelCone, InsideOnlySeesOnlyTheInnerWall) {
   Scene s;
   s.AddMaterial(Material{});
   s.cones.push_back(Cone{{0, -1, 5}, 0.5f, {0, 1, 5}, 0.5f, 0, true});
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
   EXPECT_NEAR(hit.t, 5.5f, 1e-5f);
   EXPECT_GT(Dot(hit.geometric_normal, Vec3f(0, 0, -1)), 0);  // inward, facing the ray
 }
 
-TEST(AccelMesh, TriangleHitBarycentricsAndMiss) {
+TEST_P(AccelMesh, TriangleHitBarycentricsAndMiss) {
   Scene s;
   s.AddMaterial(Material{});
   TriangleMesh m;
   m.positions = {{-1, -1, 3}, {1, -1, 3}, {0, 1, 3}};
   m.indices = {0, 1, 2};
   s.meshes.push_back(m);
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
   EXPECT_NEAR(hit.t, 3.0f, 1e-5f);
@@ -121,7 +136,7 @@ TEST(AccelMesh, TriangleHitBarycentricsAndMiss) {
   EXPECT_TRUE(accel.Intersect(Ray{{0, 0, 6}, {0, 0, -1}}, &hit));
 }
 
-TEST(AccelMesh, ObjectIdsNumberSpheresConesThenMeshes) {
+TEST_P(AccelMesh, ObjectIdsNumberSpheresConesThenMeshes) {
   Scene s;
   s.AddMaterial(Material{});
   s.spheres.push_back(Sphere{{0, 0, 50}, 1, 0, false});
@@ -130,16 +145,16 @@ TEST(AccelMesh, ObjectIdsNumberSpheresConesThenMeshes) {
   m.positions = {{-1, -1, 3}, {1, -1, 3}, {0, 1, 3}};
   m.indices = {0, 1, 2};
   s.meshes.push_back(m);
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Hit hit;
   ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
   EXPECT_EQ(hit.object, 2u);
   EXPECT_EQ(accel.ObjectCount(), 3u);
 }
 
-TEST(AccelPacket, MatchesSingleRays) {
+TEST_P(AccelPacket, MatchesSingleRays) {
   const Scene s = OneSphere();
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   Ray rays[kPacketSize];
   for (int i = 0; i < kPacketSize; ++i) rays[i] = Ray{{-1.4f + 0.4f * i, 0.1f, 0}, {0, 0, 1}};
   Hit packet[kPacketSize];
@@ -152,7 +167,7 @@ TEST(AccelPacket, MatchesSingleRays) {
   }
 }
 
-TEST(AccelShadow, OpaqueBlocksTransparentFilters) {
+TEST_P(AccelShadow, OpaqueBlocksTransparentFilters) {
   Scene s;
   Material opaque;
   Material glass;
@@ -161,7 +176,7 @@ TEST(AccelShadow, OpaqueBlocksTransparentFilters) {
   s.AddMaterial(glass);
   s.spheres.push_back(Sphere{{0, 0, 5}, 1, 1, false});   // glass, crossed twice
   s.spheres.push_back(Sphere{{5, 0, 5}, 1, 0, false});   // opaque
-  const Accel accel(s);
+  const Accel accel(s, GetParam());
   const RGB through = accel.Transmittance(Ray{{0, 0, 0}, {0, 0, 1}, 0, 10});
   EXPECT_NEAR(through.r, 0.25f, 1e-6f);
   EXPECT_NEAR(through.g, 0.64f, 1e-6f);
@@ -172,6 +187,12 @@ TEST(AccelShadow, OpaqueBlocksTransparentFilters) {
   // A shadow ray that ends before the object is not shadowed by it.
   EXPECT_EQ(accel.Transmittance(Ray{{5, 0, 0}, {0, 0, 1}, 0, 3.5f}), RGB(1));
 }
+
+INSTANTIATE_TEST_SUITE_P(Both, AccelCone, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelMesh, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelPacket, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelShadow, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelSphere, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
 
 }  // namespace
 }  // namespace rowtrace

@@ -1,0 +1,79 @@
+#include "accel/shapes.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rowtrace {
+
+bool IntersectCone(const Cone& c, const Vec3f& org, const Vec3f& dir, float tnear, float tfar,
+                   float* t_out, Vec3f* n_out) {
+  const double ax = c.apex.x - c.base.x, ay = c.apex.y - c.base.y, az = c.apex.z - c.base.z;
+  const double h = std::sqrt(ax * ax + ay * ay + az * az);
+  const double wx = ax / h, wy = ay / h, wz = az / h;
+  const double k = (static_cast<double>(c.apex_radius) - c.base_radius) / h;
+  const double ox = org.x - c.base.x, oy = org.y - c.base.y, oz = org.z - c.base.z;
+  const double s0 = ox * wx + oy * wy + oz * wz;
+  const double sd = dir.x * wx + dir.y * wy + dir.z * wz;
+  const double p0x = ox - s0 * wx, p0y = oy - s0 * wy, p0z = oz - s0 * wz;
+  const double pdx = dir.x - sd * wx, pdy = dir.y - sd * wy, pdz = dir.z - sd * wz;
+  const double r0 = c.base_radius + k * s0;
+  const double a = pdx * pdx + pdy * pdy + pdz * pdz - k * k * sd * sd;
+  const double b = p0x * pdx + p0y * pdy + p0z * pdz - r0 * k * sd;
+  const double cc = p0x * p0x + p0y * p0y + p0z * p0z - r0 * r0;
+  double roots[2];
+  int nroots = 0;
+  if (std::abs(a) < 1e-300) {
+    if (std::abs(b) < 1e-300) return false;
+    roots[nroots++] = -cc / (2 * b);
+  } else {
+    const double disc = b * b - a * cc;
+    if (disc < 0) return false;
+    const double sq = std::sqrt(disc);
+    // Numerically stable pair of roots.
+    const double q = b > 0 ? -(b + sq) : -(b - sq);
+    double t1 = q / a, t2 = q != 0 ? cc / q : t1;
+    if (t1 > t2) std::swap(t1, t2);
+    roots[nroots++] = t1;
+    roots[nroots++] = t2;
+  }
+  for (int i = 0; i < nroots; ++i) {
+    const double t = roots[i];
+    if (!(t > tnear && t < tfar)) continue;
+    const double s = s0 + t * sd;
+    if (s < 0 || s > h) continue;
+    const double px = p0x + t * pdx, py = p0y + t * pdy, pz = p0z + t * pdz;
+    const double radius = c.base_radius + k * s;
+    Vec3f n(static_cast<float>(px - radius * k * wx), static_cast<float>(py - radius * k * wy),
+            static_cast<float>(pz - radius * k * wz));
+    if (c.inside_only) {
+      if (Dot(n, dir) < 0) continue;
+      n = -n;
+    }
+    *t_out = static_cast<float>(t);
+    *n_out = n;
+    return true;
+  }
+  return false;
+}
+
+void RefineSphereHit(const Sphere& s, const Ray& ray, Hit* hit) {
+  const Vec3f rel = ray.org - s.center;
+  // Within a hundred radii, float keeps r^2 to better than 1e-3 of itself: enough.
+  if (Dot(rel, rel) < 1e4f * s.radius * s.radius) return;
+  const double ox = ray.org.x - s.center.x, oy = ray.org.y - s.center.y, oz = ray.org.z - s.center.z;
+  const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
+  const double a = dx * dx + dy * dy + dz * dz;
+  const double b = ox * dx + oy * dy + oz * dz;
+  // Distance from the centre to the ray's line, squared, computed without cancellation.
+  const double px = ox - b / a * dx, py = oy - b / a * dy, pz = oz - b / a * dz;
+  const double r = s.radius;
+  const double h = r * r - (px * px + py * py + pz * pz);
+  if (h < 0) return;  // grazing: keep the float answer
+  const double half = std::sqrt(h * a) / a;
+  const double t_mid = -b / a;
+  const double t1 = t_mid - half, t2 = t_mid + half;
+  const double t = std::abs(t1 - hit->t) <= std::abs(t2 - hit->t) ? t1 : t2;
+  if (t > ray.tnear && t < ray.tfar) hit->t = static_cast<float>(t);
+}
+
+}  // namespace rowtrace
