@@ -54,6 +54,9 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("--similar", o.similar, "Similarity test: color (the paper's) or object")->capture_default_str();
   app.add_option("--thin-guard", o.thin_guard, "Guard against losing thin objects: on|off|auto (auto: on with object)")
       ->capture_default_str();
+  app.add_option("--intersector", o.intersector,
+                 "Ray queries: auto (tiny scenes test every primitive, others use Embree's BVH) or embree")
+      ->capture_default_str();
   app.add_option("--traced-map", o.traced_map, "PNG showing traced (white), interpolated (black), retraced (red) pixels");
   app.add_flag("--check-lost", o.check_lost, "Also trace every pixel and count objects the interpolation lost");
   app.add_option("--schedule", o.schedule, "Work split across MPI ranks: paper|interleaved|dynamic")
@@ -69,6 +72,7 @@ struct ResolvedRender {
   RenderSettings render;
   InterpSettings interp;
   RunOptions run;
+  Intersector intersector = Intersector::kAuto;
 };
 
 // Checks every option against the others and the scene before any work starts.
@@ -103,6 +107,10 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   else if (o.thin_guard == "off") r.interp.thin_guard = false;
   else throw UsageError("--thin-guard: expected on, off or auto, not '" + o.thin_guard + "'");
 
+  if (o.intersector == "auto") r.intersector = Intersector::kAuto;
+  else if (o.intersector == "embree") r.intersector = Intersector::kEmbree;
+  else throw UsageError("--intersector: expected auto or embree, not '" + o.intersector + "'");
+
   r.run.schedule = ParseSchedule(o.schedule);
   if (o.resume && o.checkpoint.empty()) throw UsageError("--resume needs --checkpoint FILE naming the journal");
   r.run.checkpoint = o.checkpoint;
@@ -133,11 +141,11 @@ Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height) 
 std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
   char line[512];
   std::snprintf(line, sizeof line,
-                "scene=%016llx size=%dx%d aa=%d depth=%d seed=%llu step=%d koef=%d interp=%s similar=%s thin_guard=%s",
+                "scene=%016llx size=%dx%d aa=%d depth=%d seed=%llu step=%d koef=%d interp=%s similar=%s thin_guard=%s intersector=%s",
                 static_cast<unsigned long long>(scene_hash), r.render.width, r.render.height,
                 r.render.samples_per_pixel, r.render.max_depth, static_cast<unsigned long long>(r.render.seed),
                 r.interp.step, r.interp.koef, ToString(r.interp.mode).c_str(), ToString(r.interp.similar).c_str(),
-                r.interp.thin_guard ? "on" : "off");
+                r.interp.thin_guard ? "on" : "off", r.intersector == Intersector::kEmbree ? "embree" : "auto");
   return line;
 }
 
@@ -188,7 +196,7 @@ int RunRender(const RenderOptions& o) {
   ResolvedRender& settings = *resolved;
   settings.run.scene_hash = HashScene(scene);
   settings.run.settings = SettingsLine(settings, settings.run.scene_hash);
-  const Accel accel(scene);
+  const Accel accel(scene, settings.intersector);
   const double t_loaded = WallSeconds();
 
   FloatModeGuard float_mode;
@@ -234,6 +242,7 @@ int RunRender(const RenderOptions& o) {
     j["shadow_rays"] = frame.stats.rays.shadow;
     j["secondary_rays"] = frame.stats.rays.secondary;
     j["rays_per_second"] = render_s > 0 ? static_cast<double>(rays) / render_s : 0.0;
+    j["intersector"] = accel.IntersectorName();
     j["step"] = settings.interp.step;
     j["koef"] = settings.interp.koef;
     j["interp"] = ToString(settings.interp.mode);

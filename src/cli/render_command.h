@@ -36,6 +36,7 @@ struct RenderOptions {
   std::string checkpoint;
   bool resume = false;
   std::string profile;  // CSV of per-band render times
+  std::string intersector = "auto";
 };
 
 void AddRenderOptions(CLI::App& app, RenderOptions& options);
