@@ -303,6 +303,10 @@ void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
+  // Embree's mode for coherent packets pays even for reflected rays. Measured on 1200x1200 aa4,
+  // one thread: teapot-3 0.770 s -> 0.583 s (its floor's reflections are coherent too),
+  // balls-4 2.582 s -> 2.537 s. Shadow packets gained nothing from it.
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(32) int valid[8];
   alignas(32) RTCRayHit8 rh;
   for (int i = 0; i < 8; ++i) {
