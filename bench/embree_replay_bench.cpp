@@ -1,6 +1,8 @@
 // How fast Embree alone answers the queries of a real frame, against the full render:
 // the share of the render's time that is not intersection. Records every ray packet of
-// one frame (primary, shadow, reflected, refracted), then replays them without shading.
+// one frame (primary, shadow, reflected, refracted), then replays them without shading,
+// all of them and each kind alone. The replay always goes through Embree's BVH; the full
+// render uses what `rowtrace render` would (the flat intersector on tiny scenes).
 //   build/embree_replay_bench [--scene whitted] [--size 600x600] [--aa 4]
 #include <benchmark/benchmark.h>
 
@@ -22,7 +24,8 @@ using namespace rowtrace;
 
 struct Frame {
   Scene scene;
-  std::unique_ptr<Accel> accel;
+  std::unique_ptr<Accel> accel;   // what `rowtrace render` uses
+  std::unique_ptr<Accel> embree;  // Embree's BVH, whatever the scene
   RenderSettings settings;
   RayLog log;
 };
@@ -48,7 +51,8 @@ void RenderFull(benchmark::State& state) {
   state.counters["rays_per_second"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 
-void ReplayEmbree(benchmark::State& state) {
+// Replays the frame's packets of the kinds asked for: closest hits, shadows or both.
+void Replay(benchmark::State& state, bool closest, bool shadow) {
   Frame& f = TheFrame();
   FloatModeGuard float_mode;
   Hit hits[kPacketSize];
@@ -57,15 +61,16 @@ void ReplayEmbree(benchmark::State& state) {
   for (auto _ : state) {
     for (const RayLog::Packet& p : f.log.packets) {
       const Ray* r = f.log.rays.data() + p.first;
+      if (!(p.kind == RayLog::kClosest ? closest : shadow)) continue;
+      rays += p.count;
       if (p.kind == RayLog::kClosest) {
-        f.accel->IntersectPacket(r, p.count, hits);
+        f.embree->IntersectPacket(r, p.count, hits);
         benchmark::DoNotOptimize(hits[0].t);
       } else {
-        f.accel->TransmittancePacket(r, p.count, passed);
+        f.embree->TransmittancePacket(r, p.count, passed);
         benchmark::DoNotOptimize(passed[0].r);
       }
     }
-    rays += f.log.rays.size();
   }
   state.counters["rays_per_second"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
@@ -88,6 +93,8 @@ int main(int argc, char** argv) {
   SceneFiles files;
   f.scene = LoadScene(scene, files);
   f.accel = std::make_unique<Accel>(f.scene);
+  // The replay goes through Embree even where the render takes the flat path.
+  f.embree = std::make_unique<Accel>(f.scene, Intersector::kEmbree);
   f.settings.width = f.scene.width;
   f.settings.height = f.scene.height;
   ParseSize(size, &f.settings.width, &f.settings.height);
@@ -101,10 +108,18 @@ int main(int argc, char** argv) {
     run.progress = false;
     RenderFrameLocal(bands, run, 1);
   }
-  std::fprintf(stderr, "%s %s aa %d: %zu rays in %zu packets\n", scene.c_str(), size.c_str(), aa,
-               f.log.rays.size(), f.log.packets.size());
+  std::fprintf(stderr, "%s %s aa %d: %zu rays in %zu packets; the render's intersector: %s\n", scene.c_str(),
+               size.c_str(), aa, f.log.rays.size(), f.log.packets.size(), f.accel->IntersectorName().c_str());
   benchmark::RegisterBenchmark("render_full", RenderFull)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-  benchmark::RegisterBenchmark("replay_embree", ReplayEmbree)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+  benchmark::RegisterBenchmark("replay_embree", [](benchmark::State& s) { Replay(s, true, true); })
+      ->Unit(benchmark::kMillisecond)
+      ->MinTime(2.0);
+  benchmark::RegisterBenchmark("replay_embree_closest", [](benchmark::State& s) { Replay(s, true, false); })
+      ->Unit(benchmark::kMillisecond)
+      ->MinTime(2.0);
+  benchmark::RegisterBenchmark("replay_embree_shadow", [](benchmark::State& s) { Replay(s, false, true); })
+      ->Unit(benchmark::kMillisecond)
+      ->MinTime(2.0);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   return 0;

@@ -14,15 +14,24 @@ float SrgbToLinear(float encoded) {
 
 namespace {
 
-// thresholds[i] is the smallest linear value that encodes to i + 1.
+// thresholds[i] is the smallest linear value that encodes to i + 1; thresholds[255] stops
+// the search. start[b] is the code of b / kBuckets, where the search for any value in
+// [b, b + 1) / kBuckets begins: no bucket holds more than two thresholds, so it takes at
+// most two steps.
+constexpr int kBuckets = 4096;  // a power of two: value * kBuckets is exact
+
 struct EncodeTable {
-  std::array<float, 255> thresholds;
+  std::array<float, 256> thresholds;
   std::array<float, 256> decoded;
+  std::array<uint8_t, kBuckets> start;
   EncodeTable() {
-    for (int i = 0; i < 255; ++i) {
-      thresholds[i] = SrgbToLinear((i + 0.5f) / 255.0f);
-    }
+    for (int i = 0; i < 255; ++i) thresholds[i] = SrgbToLinear((i + 0.5f) / 255.0f);
+    thresholds[255] = INFINITY;
     for (int i = 0; i < 256; ++i) decoded[i] = SrgbToLinear(i / 255.0f);
+    for (int b = 0; b < kBuckets; ++b) {
+      const float v = static_cast<float>(b) / kBuckets;
+      start[b] = static_cast<uint8_t>(std::upper_bound(thresholds.begin(), thresholds.end() - 1, v) - thresholds.begin());
+    }
   }
 };
 
@@ -34,10 +43,13 @@ const EncodeTable& Table() {
 }  // namespace
 
 uint8_t EncodeDisplay8(float linear) {
-  const auto& t = Table().thresholds;
-  if (!(linear >= t[0])) return 0;  // also catches NaN
-  // upper_bound: number of thresholds <= linear.
-  return static_cast<uint8_t>(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
+  const EncodeTable& table = Table();
+  if (!(linear >= table.thresholds[0])) return 0;  // also catches NaN
+  if (linear >= 1.0f) return 255;
+  // The number of thresholds <= linear.
+  int code = table.start[static_cast<int>(linear * kBuckets)];
+  while (linear >= table.thresholds[code]) ++code;
+  return static_cast<uint8_t>(code);
 }
 
 float DecodeDisplay8(uint8_t value) { return Table().decoded[value]; }

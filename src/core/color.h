@@ -42,7 +42,7 @@ float LinearToSrgb(float linear);
 float SrgbToLinear(float encoded);
 
 // Encodes one linear channel as an 8-bit sRGB value, rounding to nearest. Exact and fast:
-// a binary search over the 255 decision thresholds, so the result never depends on libm.
+// a comparison against the 255 decision thresholds, so the result never depends on libm.
 uint8_t EncodeDisplay8(float linear);
 float DecodeDisplay8(uint8_t value);
 

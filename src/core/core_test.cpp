@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "core/color.h"
 #include "core/hash_rng.h"
@@ -60,6 +62,27 @@ TEST(Display8, RoundTripsEveryCode) {
   EXPECT_EQ(EncodeDisplay8(NAN), 0);
   EXPECT_EQ(EncodeDisplay8(7.0f), 255);
   EXPECT_EQ(EncodeDisplay8(0.5f), static_cast<int>(std::lround(LinearToSrgb(0.5f) * 255)));
+}
+
+TEST(Display8, AgreesWithTheThresholdsEverywhere) {
+  // The code of a value is the number of decision thresholds at or below it. Check the
+  // table-driven encoder against that on a dense sweep and on each threshold's neighbours,
+  // where an off-by-one would show.
+  std::vector<float> thresholds;
+  for (int i = 0; i < 255; ++i) thresholds.push_back(SrgbToLinear((i + 0.5f) / 255.0f));
+  auto reference = [&](float v) {
+    return static_cast<int>(std::upper_bound(thresholds.begin(), thresholds.end(), v) - thresholds.begin());
+  };
+  std::vector<float> values;
+  for (int i = 0; i <= 1 << 20; ++i) values.push_back(1.05f * static_cast<float>(i) / (1 << 20));
+  for (float t : thresholds) {
+    values.push_back(t);
+    values.push_back(std::nextafter(t, 0.0f));
+    values.push_back(std::nextafter(t, 2.0f));
+  }
+  int wrong = 0;
+  for (float v : values) wrong += EncodeDisplay8(v) != reference(v);
+  EXPECT_EQ(wrong, 0);
 }
 
 TEST(HashRng, DependsOnEveryCoordinate) {
