@@ -5,7 +5,9 @@
 #include <xmmintrin.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
+#include <new>
 
 #include "core/hash_rng.h"
 
@@ -21,6 +23,18 @@ int SqrtExact(int n) {
 uint64_t MixSignature(uint64_t signature, uint32_t object, uint32_t branch) {
   return Mix64(signature ^ ((static_cast<uint64_t>(branch) << 32) | object));
 }
+
+// An array left uninitialised. Rays, hits and colours zero themselves when constructed,
+// and a batch's arrays (some 16 KB per shading call) were being cleared on every call;
+// every element is written before it is read.
+template <typename T, int N>
+class Scratch {
+ public:
+  operator T*() { return std::launder(reinterpret_cast<T*>(storage_)); }
+
+ private:
+  alignas(T) std::byte storage_[sizeof(T) * N];
+};
 
 }  // namespace
 
@@ -72,7 +86,7 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
 
 void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                            RGB* colors, RayStats* stats) const {
-  Surface surf[kShadeBatch];
+  Scratch<Surface, kShadeBatch> surf;
   const uint32_t nspheres = static_cast<uint32_t>(scene_.spheres.size());
   const uint32_t mesh_base = nspheres + static_cast<uint32_t>(scene_.cones.size());
   for (int k = 0; k < count; ++k) {
@@ -114,7 +128,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
 
   // Direct light: one packet of shadow rays per light.
   for (const PointLight& light : scene_.lights) {
-    Ray shadow[kShadeBatch];
+    Scratch<Ray, kShadeBatch> shadow;
     int lane[kShadeBatch];
     float n_dot_l[kShadeBatch];
     int n = 0;
@@ -133,7 +147,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     }
     if (n == 0) continue;
     stats->shadow += static_cast<uint64_t>(n);
-    RGB passed[kShadeBatch];
+    Scratch<RGB, kShadeBatch> passed;
     for (int i0 = 0; i0 < n; i0 += kPacketSize) {
       const int m = std::min(kPacketSize, n - i0);
       accel_.TransmittancePacket(shadow + i0, m, passed + i0);
@@ -154,8 +168,8 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
   if (depth >= settings_.max_depth) return;
 
   // Reflected and refracted rays, each kind in one packet, shaded one level deeper.
-  Ray reflected[kShadeBatch], refracted[kShadeBatch];
-  RGB kr_of[kShadeBatch], kt_of[kShadeBatch];
+  Scratch<Ray, kShadeBatch> reflected, refracted;
+  Scratch<RGB, kShadeBatch> kr_of, kt_of;
   int refl_lane[kShadeBatch], refr_lane[kShadeBatch];
   int nrefl = 0, nrefr = 0;
   for (int k = 0; k < count; ++k) {
@@ -196,10 +210,10 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
   auto follow = [&](const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag) {
     if (n == 0) return;
     stats->secondary += static_cast<uint64_t>(n);
-    Hit sub_hits[kShadeBatch];
+    Scratch<Hit, kShadeBatch> sub_hits;
     IntersectBatch(sub, n, sub_hits);
     uint64_t sub_sig[kShadeBatch];
-    RGB sub_color[kShadeBatch];
+    Scratch<RGB, kShadeBatch> sub_color;
     for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
     ShadePacket(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
     for (int i = 0; i < n; ++i) {
@@ -217,8 +231,8 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
   const float inv_spp = 1.0f / static_cast<float>(spp);
   // Samples go to the intersector in packets, in (pixel, sample) order; each pixel's sum is
   // taken in sample order, so grouping never changes a result.
-  Ray rays[kShadeBatch];
-  Hit hits[kShadeBatch];
+  Scratch<Ray, kShadeBatch> rays;
+  Scratch<Hit, kShadeBatch> hits;
   int owner[kShadeBatch];
   for (int i = 0; i < count; ++i) out[i] = PixelResult{};
 
@@ -245,7 +259,7 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
     IntersectBatch(rays, n, hits);
     stats->primary += static_cast<uint64_t>(n);
     uint64_t sigs[kShadeBatch] = {};
-    RGB colors[kShadeBatch];
+    Scratch<RGB, kShadeBatch> colors;
     ShadePacket(rays, hits, n, 1, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
