@@ -98,17 +98,20 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     }
     const Material& m = scene_.materials[hit.material];
     Surface& s = surf[k];
-    s.dir = Normalize(rays[k].dir);
+    const float dir_length = Length(rays[k].dir);
+    s.dir = rays[k].dir / dir_length;
     s.p = rays[k].org + rays[k].dir * hit.t;
     // Geometric normal, and the shading normal (smooth for spheres and normal-carrying meshes).
-    s.ng = Normalize(hit.geometric_normal);
-    s.n = s.ng;
     if (hit.object < nspheres) {
       const Sphere& sp = scene_.spheres[hit.object];
       s.n = Normalize(s.p - sp.center);
       s.ng = s.n;
       s.p = sp.center + s.n * sp.radius;  // back onto the surface: far rays carry float error in t
-    } else if (hit.object >= mesh_base) {
+    } else {
+      s.ng = Normalize(hit.geometric_normal);
+      s.n = s.ng;
+    }
+    if (hit.object >= mesh_base) {
       const TriangleMesh& mesh = scene_.meshes[hit.object - mesh_base];
       if (!mesh.normals.empty()) {
         const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
@@ -121,7 +124,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     if (!s.entering) s.ng = -s.ng;
     if (Dot(s.n, s.ng) < 0) s.n = -s.n;
     // The hit point's error grows with the distance travelled; so does the offset.
-    s.epsilon = scene_epsilon_ + 1e-6f * hit.t * Length(rays[k].dir);
+    s.epsilon = scene_epsilon_ + 1e-6f * hit.t * dir_length;
     s.pigment = m.pigment.ColorAt(s.p);
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
