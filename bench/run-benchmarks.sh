@@ -20,6 +20,7 @@ run() {
   "$@" || failed+=("$1")
 }
 run bench/core.sh "$build" "$runs"
+run bench/embree.sh "$build" "${quick[@]}"
 run bench/interp-sweep.sh --build "$build" "${quick[@]}"
 run bench/scaling.sh "$build" "${quick[@]}"
 run bench/paper.sh "$build" "${quick[@]}"
@@ -30,7 +31,7 @@ run bench/simulate-check.sh "$build" "${quick[@]}"
   echo "Written by \`make bench\` (\`bench/run-benchmarks.sh\`) and \`make bench-peers\`; each"
   echo "section by its own script, which its heading names. This machine is shared and"
   echo "noisy: medians, with the runs listed where there are several."
-  for section in core interp scaling paper simulate peers; do
+  for section in core embree interp scaling paper simulate peers; do
     [[ -f docs/bench/$section.md ]] || continue
     echo
     cat "docs/bench/$section.md"
