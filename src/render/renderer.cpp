@@ -243,18 +243,25 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
   long next = 0;
   // Cursor over (pixel, sample) pairs, carried from one packet to the next.
   int pixel = 0, sample = 0;
+  int cell_x = 0, cell_y = 0;  // the sample's stratum: (sample % grid_, sample / grid_)
   uint64_t pixel_hash = count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed) : 0;
   int sample_of[kShadeBatch];
   while (next < total) {
     const int n = static_cast<int>(std::min<long>(kShadeBatch, total - next));
     for (int k = 0; k < n; ++k) {
       const int x = xs[pixel];
-      const SampleOffset o = StratifiedSample(pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(grid_));
+      const SampleOffset o = StratifiedSampleInCell(pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(cell_x),
+                                                    static_cast<uint32_t>(cell_y), static_cast<uint32_t>(grid_));
       rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
       owner[k] = pixel;
       sample_of[k] = sample;
+      if (++cell_x == grid_) {
+        cell_x = 0;
+        ++cell_y;
+      }
       if (++sample == spp && pixel + 1 < count) {
         sample = 0;
+        cell_x = cell_y = 0;
         ++pixel;
         pixel_hash = PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
       }
