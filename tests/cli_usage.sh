@@ -34,6 +34,7 @@ expect_usage_error "missing file" "missing.nff" render "$tmp/missing.nff" -o "$t
 expect_usage_error "bad step" "--step" render whitted --step 40 -o "$tmp/out.png"
 expect_usage_error "bad koef" "--koef" render whitted --koef 300 -o "$tmp/out.png"
 expect_usage_error "bad interp" "--interp" render whitted --interp diagonal -o "$tmp/out.png"
+expect_usage_error "bad intersector" "--intersector" render whitted --intersector bvh -o "$tmp/out.png"
 expect_usage_error "bad schedule" "--schedule" render whitted --schedule nonsense -o "$tmp/out.png"
 expect_usage_error "resume without journal" "--checkpoint" render whitted --resume -o "$tmp/out.png"
 expect_usage_error "sphereflake depth" "depth" render sphereflake:x -o "$tmp/out.png"
@@ -51,6 +52,15 @@ fi
 [[ $("$rowtrace" scenes | wc -l) -ge 4 ]] || { echo "FAIL scenes lists fewer than 4"; fail=1; }
 "$rowtrace" info | grep -q '^embree *3\.' || { echo "FAIL info lacks embree version"; fail=1; }
 "$rowtrace" render --help | grep -q -- '--aa' || { echo "FAIL render --help lacks --aa"; fail=1; }
+
+# whitted takes the flat intersector; forced through Embree it must give the same picture
+# up to float rounding, and each report must say which intersector ran.
+"$rowtrace" render whitted --size 96x64 --aa 4 --quiet -o "$tmp/flat.png" --report "$tmp/flat.json"
+"$rowtrace" render whitted --size 96x64 --aa 4 --quiet --intersector embree -o "$tmp/bvh.png" --report "$tmp/bvh.json"
+grep -q '"intersector": *"flat"' "$tmp/flat.json" || { echo "FAIL whitted did not take the flat intersector"; fail=1; }
+grep -q '"intersector": *"embree"' "$tmp/bvh.json" || { echo "FAIL --intersector embree was not used"; fail=1; }
+"$rowtrace" compare "$tmp/flat.png" "$tmp/bvh.png" --min-psnr 60 >/dev/null ||
+  { echo "FAIL flat and Embree images differ by more than rounding"; fail=1; }
 
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail
