@@ -14,19 +14,19 @@ static_assert(kLanes == 8, "the lane vectors below hold eight floats");
 
 // Eight lanes as one value (GCC's vector extension): the compiler emits one AVX instruction
 // per operation, or two SSE ones on older CPUs. Comparisons give -1 (true) or 0 per lane.
+// They go in and out of functions by reference: passed by value without AVX (a
+// ROWTRACE_NATIVE=OFF build) they would take an ABI GCC warns about.
 typedef float Floats __attribute__((vector_size(32)));
 typedef int32_t Mask __attribute__((vector_size(32)));
 
-bool Any(Mask m) {
+bool Any(const Mask& m) {
   int32_t any = 0;
   for (int i = 0; i < kLanes; ++i) any |= m[i];
   return any != 0;
 }
 
-Floats Sqrt(Floats x) {
-  Floats r;
-  for (int i = 0; i < kLanes; ++i) r[i] = std::sqrt(x[i]);
-  return r;
+void SqrtInPlace(Floats* x) {
+  for (int i = 0; i < kLanes; ++i) (*x)[i] = std::sqrt((*x)[i]);
 }
 
 // A packet's rays, field by field; lanes past `count` repeat ray 0, so every lane computes
@@ -62,7 +62,8 @@ inline SphereRoots SolveSphere(const Lanes& l, float cx, float cy, float cz, flo
   const Floats px = ocx + t_mid * l.dx, py = ocy + t_mid * l.dy, pz = ocz + t_mid * l.dz;
   const Floats h = radius_sq - (px * px + py * py + pz * pz);
   const Mask hits = h >= 0;
-  const Floats half = Sqrt((hits ? h : Floats{} ) * l.inv_dd);
+  Floats half = (hits ? h : Floats{}) * l.inv_dd;
+  SqrtInPlace(&half);
   return SphereRoots{t_mid - half, t_mid + half, hits};
 }
 
@@ -77,14 +78,15 @@ struct TriangleCrossing {
 };
 
 inline TriangleCrossing CrossTriangle(const Lanes& l, const FlatTriangle& tri) {
-  auto edge_volume = [&](int e) {
+  Floats w[3];
+  for (int e = 0; e < 3; ++e) {
     const Vec3f& p = tri.edge_from[e];
     const Vec3f& q = tri.edge_to[e];
     const Floats px = p.x - l.ox, py = p.y - l.oy, pz = p.z - l.oz;
     const Floats qx = q.x - l.ox, qy = q.y - l.oy, qz = q.z - l.oz;
-    return tri.edge_sign[e] * (l.dx * (py * qz - pz * qy) + l.dy * (pz * qx - px * qz) + l.dz * (px * qy - py * qx));
-  };
-  const Floats w0 = edge_volume(0), w1 = edge_volume(1), w2 = edge_volume(2);
+    w[e] = tri.edge_sign[e] * (l.dx * (py * qz - pz * qy) + l.dy * (pz * qx - px * qz) + l.dz * (px * qy - py * qx));
+  }
+  const Floats w0 = w[0], w1 = w[1], w2 = w[2];
   const Mask same_side = ((w0 >= 0) & (w1 >= 0) & (w2 >= 0)) | ((w0 <= 0) & (w1 <= 0) & (w2 <= 0));
   const Floats det = w0 + w1 + w2;
   const Floats inv = 1.0f / det;
@@ -111,7 +113,7 @@ struct Shadow {
     return all != 0;
   }
   // Lanes in `crossed` meet the surface `times` times (1 or 2 per lane).
-  void Cross(Mask crossed, const Floats* times, const Material& m) {
+  void Cross(const Mask& crossed, const Floats* times, const Material& m) {
     if (!m.Transmissive()) {
       blocked |= crossed;
       return;
