@@ -220,3 +220,4 @@ cp "$tmp/peers.md" docs/bench/peers.md.tmp
 mv docs/bench/peers.csv.tmp docs/bench/peers.csv
 mv docs/bench/peers.md.tmp docs/bench/peers.md
 cat docs/bench/peers.md
+bench/assemble.sh

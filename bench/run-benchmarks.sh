@@ -25,19 +25,7 @@ run bench/interp-sweep.sh --build "$build" "${quick[@]}"
 run bench/scaling.sh "$build" "${quick[@]}"
 run bench/paper.sh "$build" "${quick[@]}"
 run bench/simulate-check.sh "$build" "${quick[@]}"
-{
-  echo "# Benchmarks"
-  echo
-  echo "Written by \`make bench\` (\`bench/run-benchmarks.sh\`) and \`make bench-peers\`; each"
-  echo "section by its own script, which its heading names. This machine is shared and"
-  echo "noisy: medians, with the runs listed where there are several."
-  for section in core embree interp scaling paper simulate peers; do
-    [[ -f docs/bench/$section.md ]] || continue
-    echo
-    cat "docs/bench/$section.md"
-  done
-} >docs/benchmarks.md.tmp && mv docs/benchmarks.md.tmp docs/benchmarks.md
-echo "wrote docs/benchmarks.md" >&2
+bench/assemble.sh
 if ((${#failed[@]})); then
   echo "failed: ${failed[*]}" >&2
   exit 1
