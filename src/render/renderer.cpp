@@ -84,7 +84,7 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
   }
 }
 
-void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
+void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                            RGB* colors, RayStats* stats) const {
   Scratch<Surface, kShadeBatch> surf;
   const uint32_t nspheres = static_cast<uint32_t>(scene_.spheres.size());
@@ -129,7 +129,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
 
-  // Direct light: one packet of shadow rays per light.
+  // Direct light: the batch's shadow rays to each light, packed into packets.
   for (const PointLight& light : scene_.lights) {
     Scratch<Ray, kShadeBatch> shadow;
     int lane[kShadeBatch];
@@ -170,7 +170,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
   }
   if (depth >= settings_.max_depth) return;
 
-  // Reflected and refracted rays, each kind in one packet, shaded one level deeper.
+  // Reflected and refracted rays, each kind packed into packets and shaded one level deeper.
   Scratch<Ray, kShadeBatch> reflected, refracted;
   Scratch<RGB, kShadeBatch> kr_of, kt_of;
   int refl_lane[kShadeBatch], refr_lane[kShadeBatch];
@@ -218,7 +218,7 @@ void Renderer::ShadePacket(const Ray* rays, const Hit* hits, int count, int dept
     uint64_t sub_sig[kShadeBatch];
     Scratch<RGB, kShadeBatch> sub_color;
     for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
-    ShadePacket(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
+    ShadeBatch(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
     for (int i = 0; i < n; ++i) {
       colors[lanes[i]] += weight[i] * sub_color[i];
       signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
@@ -270,7 +270,7 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
     stats->primary += static_cast<uint64_t>(n);
     uint64_t sigs[kShadeBatch] = {};
     Scratch<RGB, kShadeBatch> colors;
-    ShadePacket(rays, hits, n, 1, sigs, colors, stats);
+    ShadeBatch(rays, hits, n, 1, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
       const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);

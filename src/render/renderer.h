@@ -100,7 +100,7 @@ class Renderer {
   // Shades `count` (<= kShadeBatch) hits of rays at `depth`: direct light through packets of
   // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
   // colour and signature depend on that lane alone.
-  void ShadePacket(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
+  void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                    RGB* colors, RayStats* stats) const;
   RGB SanitizeSample(RGB c, int x, int y) const;
 
