@@ -85,7 +85,7 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
 }
 
 void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
-                           RGB* colors, RayStats* stats) const {
+                          RGB* colors, RayStats* stats) const {
   Scratch<Surface, kShadeBatch> surf;
   const uint32_t nspheres = static_cast<uint32_t>(scene_.spheres.size());
   const uint32_t mesh_base = nspheres + static_cast<uint32_t>(scene_.cones.size());

@@ -101,7 +101,7 @@ class Renderer {
   // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
   // colour and signature depend on that lane alone.
   void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
-                   RGB* colors, RayStats* stats) const;
+                  RGB* colors, RayStats* stats) const;
   RGB SanitizeSample(RGB c, int x, int y) const;
 
   const Scene& scene_;
