@@ -57,7 +57,7 @@ file(GLOB_RECURSE ROWTRACE_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*_tes
 add_executable(rowtrace_tests ${ROWTRACE_TESTS})
 target_link_libraries(rowtrace_tests PRIVATE rowtrace_lib GTest::gtest GTest::gtest_main)
 target_compile_definitions(rowtrace_tests PRIVATE
-  ROWTRACE_BINARY="$<TARGET_FILE:rowtrace>" ROWTRACE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+  ROWTRACE_BINARY="$<TARGET_FILE:rowtrace>")
 add_dependencies(rowtrace_tests rowtrace)
 include(GoogleTest)
 gtest_discover_tests(rowtrace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

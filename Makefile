@@ -55,7 +55,7 @@ fuzz:
 	@cmake --build build-fuzz -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_HARNESSES))
 	@set -e; for h in $(FUZZ_HARNESSES); do \
 	  mkdir -p build-fuzz/corpus/$$h; \
-	  seeds="fuzz/seeds/$$h"; if [ $$h = nff ] && [ -d ../shared/scenes/spd ]; then seeds="$$seeds ../shared/scenes/spd"; fi; \
+	  seeds="fuzz/seeds/$$h"; if [ $$h = nff ]; then seeds="$$seeds scenes/spd"; fi; \
 	  echo "fuzz_$$h: $(FUZZ_SECONDS) s"; \
 	  build-fuzz/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
 	    -max_len=262144 -print_final_stats=1 -artifact_prefix=build-fuzz/crash-$$h- \

@@ -19,7 +19,7 @@ reps=5
 min_time=1.0
 ((quick)) && reps=3 && min_time=0.2
 size=600x600
-spd=../shared/scenes/spd
+spd=scenes/spd
 out=docs/bench/embree.md
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -28,7 +28,7 @@ trap 'rm -rf "$tmp"' EXIT
 if [ "$quick" = 1 ]; then
   scenes="whitted sphereflake"; sizes="600x600"; steps="2 3 4"; koefs="3 6"; csv="$out/interp-sweep-quick.csv"
 else
-  scenes="whitted sphereflake ../shared/scenes/spd/teapot-3.nff"; sizes="600x600 1800x1200"
+  scenes="whitted sphereflake scenes/spd/teapot-3.nff"; sizes="600x600 1800x1200"
   steps="2 3 4"; koefs="1 2 3 4 5 6 7 8"; csv="$out/interp-sweep.csv"
 fi
 

@@ -168,7 +168,7 @@ for m in meta:
     if m[0] == "memory":
         kib = int(m[2])
         w("- Peak memory (maximum resident set, `/usr/bin/time -f %%M`, largest of %s runs) of "
-          "`rowtrace render ../shared/scenes/spd/balls-4.nff --size 1800x1200` (all cores, "
+          "`rowtrace render scenes/spd/balls-4.nff --size 1800x1200` (all cores, "
           "1 sample per pixel, PNG output): **%.1f MiB** (%d KiB); target < 150 MB." % (
               m[3], kib / 1024.0, kib))
 for m in meta:

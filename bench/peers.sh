@@ -31,8 +31,8 @@ if ((quick)); then
 else
   runs=5 spd_size=1200 whitted_size=1800x1200 small_runs=30 mem_runs=3
 fi
-spd_dir=../shared/scenes/spd
-pov_dir=../shared/scenes/peers
+spd_dir=scenes/spd
+pov_dir=scenes/peers
 threads_list=(1 2)
 # Interpolation settings tried per scene, against its own --step 1 image at PSNR >= 40 dB;
 # the passing one with the fewest rays (traced plus probe rays) is timed.

@@ -353,7 +353,7 @@ TEST_F(NffTest, CommandLineExitsWith2AndLocation) {
 
 // ---- Haines' Standard Procedural Databases ----
 
-std::string Spd(const std::string& name) { return std::string(ROWTRACE_SHARED_DIR) + "/scenes/spd/" + name; }
+std::string Spd(const std::string& name) { return std::string(ROWTRACE_SOURCE_DIR) + "/scenes/spd/" + name; }
 
 TEST(NffSpd, Balls) {
   SceneFiles files;
