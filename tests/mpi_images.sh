@@ -65,6 +65,29 @@ if problems: print("FAIL: report: " + "; ".join(problems)); sys.exit(1)
 print("ok: report has ranks, schedule, messages, bytes_sent, per_rank")
 PY
 
+# Every count in the report is the same for one process and for 3 ranks, per schedule:
+# the work is the same, only split.
+COUNTS=(--size 120x80 --step 3 --aa 4 --threads 1 -q --no-image)
+"$BIN" render whitted "${COUNTS[@]}" --report "$WORK/counts-1.json" || { echo "FAIL: counts: one process"; fail=1; }
+for sched in paper interleaved dynamic; do
+  if ! timeout 120 "${MPIRUN[@]}" -np 3 "$BIN" render whitted "${COUNTS[@]}" --schedule $sched \
+      --report "$WORK/counts-3.json" >"$WORK/log" 2>&1; then
+    echo "FAIL: counts: $sched -np 3 exited non-zero"; sed 's/^/  | /' "$WORK/log" | tail -20; fail=1; continue
+  fi
+  python3 - "$WORK/counts-1.json" "$WORK/counts-3.json" "$sched" <<'PY' || fail=1
+import json, sys
+one, three = (json.load(open(p)) for p in sys.argv[1:3])
+keys = ("rays", "primary_samples", "shadow_rays", "secondary_rays", "probe_rays", "traced_pixels",
+        "interpolated_pixels", "non_finite_samples", "pixels")
+bad = ["%s %s against %s" % (k, three.get(k), one.get(k)) for k in keys if one.get(k) != three.get(k)]
+if one.get("probe_rays", 0) == 0: bad.append("the render cast no probe ray, so probe_rays is untested")
+if sum(r["traced_pixels"] for r in three["per_rank"]) != three["traced_pixels"]:
+    bad.append("per-rank traced_pixels do not add up")
+if bad: print("FAIL: counts, %s -np 3: %s" % (sys.argv[3], "; ".join(bad))); sys.exit(1)
+print("ok: counts, %s -np 3 equal one process's" % sys.argv[3])
+PY
+done
+
 # Rank 0 prints a line per rank when it finishes; rank 0 renders nothing under paper.
 timeout 120 "${MPIRUN[@]}" -np 3 "$BIN" render whitted "${SIZE[@]}" --schedule paper --threads 1 \
   -o "$WORK/out.pfm" >"$WORK/log" 2>&1

@@ -138,6 +138,7 @@ TEST(ClusterWire, JobBlockSpanAndReportRoundTrip) {
   EXPECT_EQ(e, 19);
   EXPECT_THROW(DecodeSpan(EncodeSpan(9, 2), &b, &e), RuntimeFailure);
 
+  // Distinct values in every field, so that a dropped or swapped field shows.
   RankReport r;
   r.rows = 600;
   r.stats.rays.primary = 1;
@@ -145,15 +146,22 @@ TEST(ClusterWire, JobBlockSpanAndReportRoundTrip) {
   r.stats.rays.secondary = 3;
   r.stats.traced_pixels = 4;
   r.stats.interpolated_pixels = 5;
+  r.stats.probe_rays = 6;
   r.busy_seconds = 1.5;
   r.messages = 601;
   r.bytes_sent = 12345;
   const RankReport rb = DecodeReport(EncodeReport(r));
   EXPECT_EQ(rb.rows, 600);
-  EXPECT_EQ(rb.stats.rays.Total(), 6u);
+  EXPECT_EQ(rb.stats.rays.primary, 1u);
+  EXPECT_EQ(rb.stats.rays.shadow, 2u);
+  EXPECT_EQ(rb.stats.rays.secondary, 3u);
+  EXPECT_EQ(rb.stats.traced_pixels, 4u);
   EXPECT_EQ(rb.stats.interpolated_pixels, 5u);
+  EXPECT_EQ(rb.stats.probe_rays, 6u);
   EXPECT_EQ(rb.busy_seconds, 1.5);
+  EXPECT_EQ(rb.messages, 601u);
   EXPECT_EQ(rb.bytes_sent, 12345u);
+  EXPECT_THROW(DecodeReport(EncodeReport(r) + "x"), RuntimeFailure);
 }
 
 TEST(ClusterJournal, ParsesRowsAndStopsAtATornRecord) {

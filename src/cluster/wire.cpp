@@ -140,32 +140,36 @@ RowHeader DecodeRow(const char* bytes, size_t size, int width, RGB* colors, Pixe
   return h;
 }
 
+namespace {
+
+// The report's fields in wire order, written once for both directions.
+template <class Report, class Visit>
+void VisitReport(Report& report, Visit visit) {
+  static_assert(sizeof(BandStats) == 6 * sizeof(uint64_t), "every BandStats field must travel in the report");
+  visit(report.rows);
+  visit(report.stats.rays.primary);
+  visit(report.stats.rays.shadow);
+  visit(report.stats.rays.secondary);
+  visit(report.stats.traced_pixels);
+  visit(report.stats.interpolated_pixels);
+  visit(report.stats.probe_rays);
+  visit(report.busy_seconds);
+  visit(report.messages);
+  visit(report.bytes_sent);
+}
+
+}  // namespace
+
 std::string EncodeReport(const RankReport& report) {
   Writer w;
-  w.Put(report.rows);
-  w.Put(report.stats.rays.primary);
-  w.Put(report.stats.rays.shadow);
-  w.Put(report.stats.rays.secondary);
-  w.Put(report.stats.traced_pixels);
-  w.Put(report.stats.interpolated_pixels);
-  w.Put(report.busy_seconds);
-  w.Put(report.messages);
-  w.Put(report.bytes_sent);
+  VisitReport(report, [&w](const auto& field) { w.Put(field); });
   return w.Take();
 }
 
 RankReport DecodeReport(const std::string& bytes) {
   Reader r(bytes, "report");
   RankReport report;
-  report.rows = r.Get<int64_t>();
-  report.stats.rays.primary = r.Get<uint64_t>();
-  report.stats.rays.shadow = r.Get<uint64_t>();
-  report.stats.rays.secondary = r.Get<uint64_t>();
-  report.stats.traced_pixels = r.Get<uint64_t>();
-  report.stats.interpolated_pixels = r.Get<uint64_t>();
-  report.busy_seconds = r.Get<double>();
-  report.messages = r.Get<uint64_t>();
-  report.bytes_sent = r.Get<uint64_t>();
+  VisitReport(report, [&r](auto& field) { field = r.Get<std::remove_reference_t<decltype(field)>>(); });
   r.End();
   return report;
 }
