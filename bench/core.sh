@@ -23,7 +23,7 @@ threads=$(nproc)
         times=$(bench_render_seconds "$RUNS" "$scene" --size "$size" --aa 4 --threads "$t")
         med=$(bench_median $times)
         report=$(mktemp --suffix=.json)
-        "$ROWTRACE" render "$scene" --size "$size" --aa 4 --threads "$t" --quiet --report "$report"
+        "$ROWTRACE" render "$scene" --size "$size" --aa 4 --threads "$t" --quiet --no-image --report "$report"
         rays=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["rays"])' "$report")
         rm -f "$report"
         mrays=$(python3 -c "print('%.1f' % ($rays / $med / 1e6))")

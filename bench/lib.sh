@@ -18,7 +18,7 @@ bench_render_seconds() {
   report=$(mktemp --suffix=.json)
   local times=()
   for ((i = 0; i < runs; i++)); do
-    "$ROWTRACE" render "$@" --quiet --report "$report" || { rm -f "$report"; return 1; }
+    "$ROWTRACE" render "$@" --quiet --no-image --report "$report" || { rm -f "$report"; return 1; }
     times+=("$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["seconds"]["render"])' "$report")")
   done
   rm -f "$report"

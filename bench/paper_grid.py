@@ -39,7 +39,7 @@ for size, g in grid.items():
             for step in g["steps"]:
                 for koef in ([0] if step == 1 else g["koefs"]):
                     cmd = mpirun + ["-np", str(procs), rowtrace, "render", "whitted", "--size", size, "--aa", "4",
-                                    "--threads", "1", "--step", str(step), "--quiet", "--report", report] + flags
+                                    "--threads", "1", "--step", str(step), "--quiet", "--no-image", "--report", report] + flags
                     if step > 1:
                         cmd += ["--koef", str(koef)]
                     subprocess.run(cmd, check=True, env=env)

@@ -34,7 +34,7 @@ measure() {
   while [[ $1 != -- ]]; do launcher+=("$1"); shift; done
   shift
   for ((i = 0; i < runs; i++)); do
-    "${launcher[@]}" "$ROWTRACE" render "$@" --quiet --report "$tmp/$label.$i.json" >/dev/null
+    "${launcher[@]}" "$ROWTRACE" render "$@" --quiet --no-image --report "$tmp/$label.$i.json" >/dev/null
   done
 }
 

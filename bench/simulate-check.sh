@@ -40,7 +40,7 @@ for size in "${sizes[@]}"; do
   # Single-threaded ranks: the per-band median of three one-thread profiles, so that one
   # band slowed by other work on this machine does not pass for an expensive band.
   for i in 0 1 2; do
-    "$ROWTRACE" render whitted --size "$size" --aa 4 --threads 1 --quiet --profile "$out/profile-$size-$i.csv"
+    "$ROWTRACE" render whitted --size "$size" --aa 4 --threads 1 --quiet --no-image --profile "$out/profile-$size-$i.csv"
   done
   python3 - "$out/profile-$size.csv" "$out"/profile-"$size"-[0-9].csv <<'EOF'
 import csv, statistics, sys

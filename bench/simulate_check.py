@@ -72,10 +72,10 @@ for size in sizes:
                 # Threads of one process slow each other down here (see docs/results.md), so the
                 # profile is taken with as many threads as each rank will have.
                 run([rowtrace, "render", "whitted", "--size", size, "--aa", "4", "--threads", str(threads),
-                     "--quiet", "--profile", prof])
+                     "--quiet", "--no-image", "--profile", prof])
                 poll_us = idle_loop_delay_us() / 2
                 run(mpirun + ["-np", str(np), rowtrace, "render", "whitted", "--size", size, "--aa", "4", "--threads",
-                              str(threads), "--schedule", schedule, "--quiet", "--report", report, "--profile", own])
+                              str(threads), "--schedule", schedule, "--quiet", "--no-image", "--report", report, "--profile", own])
                 m = render_seconds(report)
                 c = simulate(prof, width, np, threads, schedule, cores, poll_us)
                 r = simulate(own, width, np, threads, schedule, max(cores, np * threads), poll_us)

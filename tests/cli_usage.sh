@@ -26,6 +26,10 @@ expect_usage_error "zero size" "--size" render whitted --size 0x10 -o "$tmp/out.
 expect_usage_error "huge size" "32768" render whitted --size 40000x10 -o "$tmp/out.png"
 expect_usage_error "garbage size" "--size" render whitted --size 10by10 -o "$tmp/out.png"
 expect_usage_error "negative depth" "--depth" render whitted --depth -3 -o "$tmp/out.png"
+expect_usage_error "depth -1" "--depth" render whitted --depth -1 -o "$tmp/out.png"
+expect_usage_error "no threads" "--threads" render whitted --threads 0 -o "$tmp/out.png"
+expect_usage_error "negative seed" "--seed" render whitted --seed -1 -o "$tmp/out.png"
+expect_usage_error "seed over 32 bits" "--seed" render whitted --seed 99999999999999 -o "$tmp/out.png"
 expect_usage_error "unknown option" "--frobnicate" render whitted --frobnicate -o "$tmp/out.png"
 expect_usage_error "missing folder" "does not exist" render whitted -o "$tmp/nowhere/out.png"
 expect_usage_error "unknown extension" "unknown image extension" render whitted -o "$tmp/out.jpg"
@@ -61,6 +65,23 @@ grep -q '"intersector": *"flat"' "$tmp/flat.json" || { echo "FAIL whitted did no
 grep -q '"intersector": *"embree"' "$tmp/bvh.json" || { echo "FAIL --intersector embree was not used"; fail=1; }
 "$rowtrace" compare "$tmp/flat.png" "$tmp/bvh.png" --min-psnr 60 >/dev/null ||
   { echo "FAIL flat and Embree images differ by more than rounding"; fail=1; }
+
+# Without -o the image is SCENE.png in the current folder, and stderr says where; a file
+# already there is replaced only with a line saying so.
+mkdir "$tmp/here" && cd "$tmp/here" || exit 1
+"$rowtrace" render whitted --size 16x12 >stdout 2>stderr || { echo "FAIL render without -o"; cat stderr; fail=1; }
+[[ -s whitted.png ]] || { echo "FAIL render without -o left no whitted.png"; ls; fail=1; }
+grep -q "whitted.png" stderr || { echo "FAIL render without -o did not say where the image went"; cat stderr; fail=1; }
+grep -q "replacing" stderr && { echo "FAIL a first render claimed to replace a file"; fail=1; }
+"$rowtrace" render whitted --size 16x12 --quiet 2>stderr || fail=1
+grep -q "replacing whitted.png" stderr || { echo "FAIL replaced whitted.png without saying so:"; cat stderr; fail=1; }
+"$rowtrace" render sphereflake:1 --size 8x8 -q && [[ -s sphereflake-1.png ]] || { echo "FAIL no sphereflake-1.png"; fail=1; }
+"$rowtrace" render "$2/scenes/spd/balls-2.nff" --size 8x8 -q && [[ -s balls-2.png ]] || { echo "FAIL no balls-2.png"; fail=1; }
+rm -f ./*.png
+"$rowtrace" render whitted --size 8x8 -q --no-image --report r.json || fail=1
+compgen -G "*.png" >/dev/null && { echo "FAIL --no-image wrote an image"; fail=1; }
+expect_usage_error "--no-image with -o" "--no-image" render whitted --no-image -o "$tmp/out.png"
+cd "$tmp" || exit 1
 
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "cli/number_options.h"
 #include "image/image_io.h"
 #include "image/metrics.h"
 
@@ -16,8 +17,8 @@ void AddCompareOptions(CLI::App& app, CompareOptions& o) {
   app.add_option("A", o.reference, "Reference image (.png, .ppm, .pfm or .exr)")->required();
   app.add_option("B", o.test, "Image compared against the reference")->required();
   app.add_option("--diff", o.diff, "Write |A - B| per channel, scaled by 8, to this image");
-  app.add_option("--min-psnr", o.min_psnr, "Fail (exit 1) when PSNR in dB is below this");
-  app.add_option("--min-ssim", o.min_ssim, "Fail (exit 1) when SSIM is below this");
+  AddRealOption(app, "--min-psnr", o.min_psnr, 0, 1000, false, "Fail (exit 1) when PSNR in dB is below this");
+  AddRealOption(app, "--min-ssim", o.min_ssim, -1, 1, false, "Fail (exit 1) when SSIM is below this");
   app.add_flag("--json", o.json, "Print the result as JSON");
 }
 
@@ -28,8 +29,8 @@ int RunCompare(const CompareOptions& o) {
   const ImageComparison c = CompareImages(a, b);
   if (!o.diff.empty()) WriteImage(o.diff, DifferenceImage(a, b));
 
-  const bool psnr_ok = o.min_psnr < 0 || c.psnr >= o.min_psnr;
-  const bool ssim_ok = o.min_ssim < -1 || c.ssim >= o.min_ssim;
+  const bool psnr_ok = !o.min_psnr || c.psnr >= *o.min_psnr;
+  const bool ssim_ok = !o.min_ssim || c.ssim >= *o.min_ssim;
   const bool pass = psnr_ok && ssim_ok;
   const uint64_t pixels = static_cast<uint64_t>(c.width) * c.height;
   if (o.json) {
@@ -47,8 +48,8 @@ int RunCompare(const CompareOptions& o) {
     j["max_difference"] = c.max_difference;
     j["pixels_over_8"] = c.pixels_over;
     j["pixels"] = pixels;
-    if (o.min_psnr >= 0) j["min_psnr"] = o.min_psnr;
-    if (o.min_ssim >= -1) j["min_ssim"] = o.min_ssim;
+    if (o.min_psnr) j["min_psnr"] = *o.min_psnr;
+    if (o.min_ssim) j["min_ssim"] = *o.min_ssim;
     j["pass"] = pass;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
@@ -59,8 +60,8 @@ int RunCompare(const CompareOptions& o) {
     std::printf("pixels over 8   %llu of %llu (%.4f %%)\n", static_cast<unsigned long long>(c.pixels_over),
                 static_cast<unsigned long long>(pixels),
                 pixels ? 100.0 * static_cast<double>(c.pixels_over) / static_cast<double>(pixels) : 0.0);
-    if (!psnr_ok) std::printf("FAIL: psnr below %.3f dB\n", o.min_psnr);
-    if (!ssim_ok) std::printf("FAIL: ssim below %.6f\n", o.min_ssim);
+    if (!psnr_ok) std::printf("FAIL: psnr below %.3f dB\n", *o.min_psnr);
+    if (!ssim_ok) std::printf("FAIL: ssim below %.6f\n", *o.min_ssim);
   }
   return pass ? 0 : 1;
 }

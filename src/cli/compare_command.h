@@ -1,6 +1,7 @@
 // `rowtrace compare`: quality of one image against a reference, with pass/fail thresholds.
 #pragma once
 
+#include <optional>
 #include <string>
 
 namespace CLI {
@@ -13,8 +14,8 @@ struct CompareOptions {
   std::string reference;  // A
   std::string test;       // B
   std::string diff;       // image of the differences; empty writes none
-  double min_psnr = -1;   // dB; negative: no threshold
-  double min_ssim = -2;   // below -1: no threshold
+  std::optional<double> min_psnr;  // dB; unset: no threshold
+  std::optional<double> min_ssim;
   bool json = false;
 };
 

@@ -4,12 +4,14 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <thread>
 
 #include "accel/accel.h"
+#include "cli/number_options.h"
 #include "cluster/cluster.h"
 #include "cluster/scene_hash.h"
 #include "core/error.h"
@@ -35,21 +37,32 @@ void ParseSize(const std::string& text, int* width, int* height) {
     throw UsageError("--size: each side must be from 1 to 32768 pixels, not '" + text + "'");
 }
 
+namespace {
+constexpr int kMaxSamplesPerPixel = 1024;
+constexpr int kMaxDepth = 64;
+constexpr uint64_t kMaxSeed = 4294967295;  // 32 bits, as POV-Ray's and most renderers' seeds
+constexpr int kMaxThreads = 4096;
+constexpr int kMaxStep = 16;
+}  // namespace
+
 void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("scene", o.scene, "Built-in scene name (see `rowtrace scenes`) or a .json, .nff or .obj file")
       ->capture_default_str();
-  app.add_option("-o,--output", o.output, "Image file to write: .png, .ppm, .pfm or .exr");
+  CLI::Option* output =
+      app.add_option("-o,--output", o.output, "Image file to write: .png, .ppm, .pfm or .exr (default: SCENE.png here)");
+  app.add_flag("--no-image", o.no_image, "Write no image: render for --report, --profile or --traced-map only")
+      ->excludes(output);
   app.add_option("--size", o.size, "Image size WIDTHxHEIGHT (default: the scene's own)");
-  app.add_option("--aa", o.aa, "Samples per pixel, a perfect square (1, 4, 9, 16, ...)")->capture_default_str();
-  app.add_option("--depth", o.depth, "Maximum ray depth; the primary ray is 1 (default: the scene's, usually 5)");
-  app.add_option("--seed", o.seed, "Seed of the sample jitter")->capture_default_str();
-  app.add_option("--threads", o.threads, "Threads per process (default: cores per rank on the host)");
+  AddWholeOption(app, "--aa", o.aa, 1, kMaxSamplesPerPixel, "Samples per pixel, a perfect square (1, 4, 9, 16, ...)");
+  AddWholeOption(app, "--depth", o.depth, 1, kMaxDepth,
+                 "Maximum ray depth; the primary ray is 1 (default: the scene's, usually 5)");
+  AddWholeOption(app, "--seed", o.seed, 0, kMaxSeed, "Seed of the sample jitter");
+  AddWholeOption(app, "--threads", o.threads, 1, kMaxThreads, "Threads per process (default: cores per rank on the host)");
   app.add_option("--report", o.report, "Write a JSON report of the run to this file");
   app.add_flag("-q,--quiet", o.quiet, "No progress display and no summary on stderr");
-  app.add_option("--step", o.step, "Interpolation step: trace every K-th pixel (1..16; 1 traces all)")
-      ->capture_default_str();
-  app.add_option("--koef", o.koef, "Largest per-channel difference (0..255, 8-bit units) that allows interpolation")
-      ->capture_default_str();
+  AddWholeOption(app, "--step", o.step, 1, kMaxStep, "Interpolation step: trace every K-th pixel (1 traces all)");
+  AddWholeOption(app, "--koef", o.koef, 0, 255,
+                 "Largest per-channel difference (8-bit units) that allows interpolation");
   app.add_option("--interp", o.interp, "Interpolation along rows or over KxK blocks: row|block")->capture_default_str();
   app.add_option("--similar", o.similar, "Similarity test: color (the paper's) or object")->capture_default_str();
   app.add_option("--thin-guard", o.thin_guard, "Guard against losing thin objects: on|off|auto (auto: on with object)")
@@ -81,19 +94,12 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.render.width = scene.width;
   r.render.height = scene.height;
   if (!o.size.empty()) ParseSize(o.size, &r.render.width, &r.render.height);
-  if (o.aa < 1 || o.aa > 1024) throw UsageError("--aa: samples per pixel must be from 1 to 1024, not " + std::to_string(o.aa));
   const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(o.aa))));
   if (root * root != o.aa)
     throw UsageError("--aa: samples per pixel must be a perfect square (1, 4, 9, 16, ...), not " + std::to_string(o.aa));
   r.render.samples_per_pixel = o.aa;
-  if (o.depth == 0 || o.depth < -1 || o.depth > 64)
-    throw UsageError("--depth: must be from 1 to 64, not " + std::to_string(o.depth));
-  r.render.max_depth = o.depth > 0 ? o.depth : scene.max_depth;
+  r.render.max_depth = o.depth.value_or(scene.max_depth);
   r.render.seed = o.seed;
-  if (o.threads < 0 || o.threads > 4096) throw UsageError("--threads: must be from 1 to 4096, not " + std::to_string(o.threads));
-
-  if (o.step < 1 || o.step > 16) throw UsageError("--step: must be from 1 to 16, not " + std::to_string(o.step));
-  if (o.koef < 0 || o.koef > 255) throw UsageError("--koef: must be from 0 to 255, not " + std::to_string(o.koef));
   r.interp.step = o.step;
   r.interp.koef = o.koef;
   if (o.interp == "row") r.interp.mode = InterpMode::kRow;
@@ -115,7 +121,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   if (o.resume && o.checkpoint.empty()) throw UsageError("--resume needs --checkpoint FILE naming the journal");
   r.run.checkpoint = o.checkpoint;
   r.run.resume = o.resume;
-  r.run.threads = o.threads;
+  r.run.threads = o.threads.value_or(0);  // 0: RenderFrame's own choice
   r.run.progress = !o.quiet;
   r.run.keep_origins = !o.traced_map.empty() || o.check_lost;  // --check-lost reads the map
   r.run.profile_bands = !o.profile.empty();
@@ -149,8 +155,21 @@ std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
   return line;
 }
 
-int RunRender(const RenderOptions& o) {
+std::string DefaultOutputName(const std::string& scene) {
+  std::string name = scene.substr(scene.find_last_of('/') + 1);
+  const size_t dot = name.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) name.resize(dot);
+  for (char& c : name)
+    if (c == ':') c = '-';
+  return (name.empty() ? std::string("image") : name) + ".png";
+}
+
+int RunRender(const RenderOptions& options) {
   const double t_start = WallSeconds();
+  RenderOptions o = options;
+  const bool default_output = o.output.empty() && !o.no_image;
+  if (default_output) o.output = DefaultOutputName(o.scene);
+  bool replaces_file = false;
   Cluster cluster;  // joins the MPI job when an MPI launcher started this process
   std::optional<Scene> loaded;
   std::optional<ResolvedRender> resolved;
@@ -172,6 +191,7 @@ int RunRender(const RenderOptions& o) {
     if (!o.output.empty()) {
       FormatFromPath(o.output);
       CheckOutputPath(o.output);
+      replaces_file = std::filesystem::exists(o.output);
     }
     if (!o.traced_map.empty()) {
       if (FormatFromPath(o.traced_map) != ImageFormat::kPng) throw UsageError("--traced-map: must be a .png file");
@@ -208,7 +228,12 @@ int RunRender(const RenderOptions& o) {
   LostObjects lost;
   if (o.check_lost) lost = CountLostObjects(bands.source(), bands.width(), bands.height(), bands.BandHeight(), frame.origins);
 
-  if (!o.output.empty()) WriteImage(o.output, frame.image);
+  if (!o.output.empty()) {
+    // Said even under --quiet: nobody asked for this file to be replaced by name.
+    if (default_output && replaces_file)
+      std::fprintf(stderr, "no -o given: replacing %s with the image of %s\n", o.output.c_str(), o.scene.c_str());
+    WriteImage(o.output, frame.image);
+  }
   if (!o.traced_map.empty())
     WriteImage(o.traced_map, OriginMap(frame.origins, frame.image.width(), frame.image.height()));
   if (!o.profile.empty()) {
@@ -279,7 +304,9 @@ int RunRender(const RenderOptions& o) {
       std::fprintf(stderr, "lost objects: %llu of %llu seen in the full trace (lost in %llu of %llu object-bands)\n",
                    static_cast<unsigned long long>(lost.lost), static_cast<unsigned long long>(lost.seen),
                    static_cast<unsigned long long>(lost.lost_band_pairs), static_cast<unsigned long long>(lost.band_pairs));
-    if (!o.output.empty()) std::fprintf(stderr, "image written to %s\n", o.output.c_str());
+    if (!o.output.empty())
+      std::fprintf(stderr, "image written to %s%s%s\n", o.output.c_str(), default_output ? " (no -o given)" : "",
+                   replaces_file && !default_output ? ", replacing the file that was there" : "");
   }
   return 0;
 }

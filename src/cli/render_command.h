@@ -1,6 +1,7 @@
 // `rowtrace render`: options, and the run from scene to image file and report.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "cluster/frame.h"
@@ -15,12 +16,13 @@ namespace rowtrace {
 
 struct RenderOptions {
   std::string scene = "whitted";
-  std::string output;      // image file; empty renders without writing
+  std::string output;      // image file; empty writes DefaultOutputName(scene) here
+  bool no_image = false;   // render for the report, timings or maps only
   std::string size;        // "WxH"; empty keeps the scene's own
   int aa = 1;
-  int depth = -1;          // -1 keeps the scene's own
+  std::optional<int> depth;    // unset keeps the scene's own
   uint64_t seed = 0;
-  int threads = 0;
+  std::optional<int> threads;  // unset: cores per rank on the host
   std::string report;      // JSON report file
   bool quiet = false;
   // Interpolation.
@@ -40,6 +42,10 @@ struct RenderOptions {
 };
 
 void AddRenderOptions(CLI::App& app, RenderOptions& options);
+// Where an image goes when no -o is given, as POV-Ray and Tachyon have a default: the
+// scene's name (a file's base name, a built-in's name with ':' as '-') plus .png, in the
+// current folder.
+std::string DefaultOutputName(const std::string& scene);
 int RunRender(const RenderOptions& options);
 
 // Parses "WxH"; throws UsageError naming the option on anything else or a side outside

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 
+#include "cli/number_options.h"
 #include "core/error.h"
 #include "sim/report.h"
 #include "sim/sim.h"
@@ -83,22 +84,22 @@ void Plot(const std::string& png, const std::string& title, const nlohmann::orde
 
 void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
   app.add_option("--profile", o.profile, "Per-band render times from `rowtrace render --profile`")->required();
-  app.add_option("--width", o.width, "Image width in pixels, for the row messages (default: the profile's)");
+  AddWholeOption(app, "--width", o.width, 1, 32768, "Image width in pixels, for the row messages (default: the profile's)");
   app.add_option("--network", o.network, "Link between nodes: local|1gbe|10gbe|ib100")->capture_default_str();
-  app.add_option("--latency-us", o.latency_us, "Override the preset's one-way latency, microseconds");
-  app.add_option("--bandwidth-mbs", o.bandwidth_mbs, "Override the preset's bandwidth, MB/s");
-  app.add_option("--message-us", o.message_us, "Override the preset's cost per message at each end, microseconds");
+  AddRealOption(app, "--latency-us", o.latency_us, 0, 1e7, false, "Override the preset's one-way latency, microseconds");
+  AddRealOption(app, "--bandwidth-mbs", o.bandwidth_mbs, 0, 1e7, true, "Override the preset's bandwidth, MB/s");
+  AddRealOption(app, "--message-us", o.message_us, 0, 1e7, false,
+                "Override the preset's cost per message at each end, microseconds");
   app.add_option("--workers", o.workers, "MPI ranks to model, rank 0 included: N, A-B or a list")
       ->capture_default_str();
-  app.add_option("--cores-per-node", o.cores_per_node, "Cores of each node")->capture_default_str();
-  app.add_option("--ranks-per-node", o.ranks_per_node, "Ranks placed on each node (default: one per core)");
-  app.add_option("--threads", o.threads, "Render threads per rank (default: the node's cores over its ranks)");
+  AddWholeOption(app, "--cores-per-node", o.cores_per_node, 1, 4096, "Cores of each node");
+  AddWholeOption(app, "--ranks-per-node", o.ranks_per_node, 1, 4096, "Ranks placed on each node (default: one per core)");
+  AddWholeOption(app, "--threads", o.threads, 1, 4096, "Render threads per rank (default: the node's cores over its ranks)");
   app.add_option("--schedule", o.schedule, "paper|interleaved|dynamic|all")->capture_default_str();
-  app.add_option("--cost-scale", o.cost_scale, "Multiply every band's cost (a slower or faster CPU)");
-  app.add_option("--serial-seconds", o.serial_seconds,
-                 "Scale the costs so that one thread takes this long (47.7 for the paper's 600x600)");
-  app.add_option("--poll-us", o.poll_us, "Mean delay before a rank's idle main loop notices a message")
-      ->capture_default_str();
+  AddRealOption(app, "--cost-scale", o.cost_scale, 0, 1e6, true, "Multiply every band's cost (a slower or faster CPU)")
+      ->excludes(AddRealOption(app, "--serial-seconds", o.serial_seconds, 0, 1e9, true,
+                               "Scale the costs so that one thread takes this long (47.7 for the paper's 600x600)"));
+  AddRealOption(app, "--poll-us", o.poll_us, 0, 1e7, false, "Mean delay before a rank's idle main loop notices a message");
   app.add_flag("--origins", o.origins, "Rows carry the traced-pixel map (--traced-map, --checkpoint)");
   app.add_flag("--json", o.json, "Print one JSON record per schedule and rank count instead of the table");
   app.add_option("--plot", o.plot, "Write speedup against ranks per schedule to this PNG");
@@ -109,26 +110,18 @@ int RunSimulate(const SimulateOptions& o) {
   const Profile profile = ReadProfile(o.profile);
   Config base;
   base.network = NetworkPreset(o.network);
-  if (o.latency_us >= 0) base.network.latency = o.latency_us * 1e-6;
-  if (o.bandwidth_mbs == 0) throw UsageError("--bandwidth-mbs: must be positive");
-  if (o.bandwidth_mbs > 0) base.network.bandwidth = o.bandwidth_mbs * 1e6;
-  if (o.message_us >= 0) base.network.per_message = o.message_us * 1e-6;
+  if (o.latency_us) base.network.latency = *o.latency_us * 1e-6;
+  if (o.bandwidth_mbs) base.network.bandwidth = *o.bandwidth_mbs * 1e6;
+  if (o.message_us) base.network.per_message = *o.message_us * 1e-6;
   base.local = NetworkPreset("local");
-  if (o.cores_per_node < 1 || o.cores_per_node > 4096)
-    throw UsageError("--cores-per-node: must be from 1 to 4096, not " + std::to_string(o.cores_per_node));
   base.cores_per_node = o.cores_per_node;
-  base.ranks_per_node = o.ranks_per_node > 0 ? o.ranks_per_node : o.cores_per_node;
-  if (o.ranks_per_node < 0) throw UsageError("--ranks-per-node: must be at least 1");
-  base.threads = o.threads > 0 ? o.threads : std::max(1, base.cores_per_node / base.ranks_per_node);
-  if (o.threads < 0) throw UsageError("--threads: must be at least 1");
-  base.width = o.width > 0 ? o.width : profile.width;
+  base.ranks_per_node = o.ranks_per_node.value_or(o.cores_per_node);
+  base.threads = o.threads.value_or(std::max(1, base.cores_per_node / base.ranks_per_node));
+  base.width = o.width.value_or(profile.width);
   if (base.width < 1)
     throw UsageError("--width: " + o.profile + " does not say how wide the image is; pass the render's width");
-  if (o.cost_scale < 0 || o.serial_seconds < 0) throw UsageError("--cost-scale and --serial-seconds must be positive");
-  if (o.cost_scale > 0 && o.serial_seconds > 0) throw UsageError("--cost-scale and --serial-seconds: give one of them");
   if (profile.Total() <= 0) throw InputError(o.profile + ": every band took 0 s");
-  base.cost_scale = o.serial_seconds > 0 ? o.serial_seconds / profile.Total() : (o.cost_scale > 0 ? o.cost_scale : 1);
-  if (o.poll_us < 0) throw UsageError("--poll-us: must not be negative");
+  base.cost_scale = o.serial_seconds ? *o.serial_seconds / profile.Total() : o.cost_scale.value_or(1);
   base.poll = o.poll_us * 1e-6;
   base.origins = o.origins;
   std::vector<Schedule> schedules;

@@ -2,6 +2,7 @@
 // per-band profile, a network model and a node layout (sim/sim.h).
 #pragma once
 
+#include <optional>
 #include <string>
 
 namespace CLI {
@@ -12,18 +13,18 @@ namespace rowtrace {
 
 struct SimulateOptions {
   std::string profile;           // CSV from `rowtrace render --profile`
-  int width = 0;                 // row width in pixels; 0 takes the profile's
+  std::optional<int> width;      // row width in pixels; unset takes the profile's
   std::string network = "1gbe";  // preset
-  double latency_us = -1;        // overrides of the preset; negative keeps it
-  double bandwidth_mbs = -1;
-  double message_us = -1;
+  std::optional<double> latency_us;  // overrides of the preset
+  std::optional<double> bandwidth_mbs;
+  std::optional<double> message_us;
   std::string workers = "1-186";
   int cores_per_node = 2;
-  int ranks_per_node = 0;  // 0: one rank per core
-  int threads = 0;         // per rank; 0: the node's cores shared by its ranks
+  std::optional<int> ranks_per_node;  // unset: one rank per core
+  std::optional<int> threads;         // per rank; unset: the node's cores shared by its ranks
   std::string schedule = "all";
-  double cost_scale = 0;       // 0: 1, or what --serial-seconds implies
-  double serial_seconds = 0;   // scale the profile to this serial time (another CPU)
+  std::optional<double> cost_scale;      // unset: 1, or what --serial-seconds implies
+  std::optional<double> serial_seconds;  // scale the profile to this serial time (another CPU)
   double poll_us = 500;
   bool origins = false;
   bool json = false;
