@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(ROWTRACE_NATIVE "Tune for the build machine's CPU (-march=native)" ON)
+option(ROWTRACE_WERROR "Treat compiler warnings as errors (CI builds so)" OFF)
 option(ROWTRACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 include(CheckCXXCompilerFlag)
@@ -23,6 +24,9 @@ endif()
 # Nothing reads errno after a math call; without it sqrt is one instruction and lane loops
 # vectorise.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -fno-math-errno)
+if(ROWTRACE_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(ROWTRACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -163,7 +163,9 @@ TEST_P(AccelPacket, MatchesSingleRays) {
     Hit single;
     const bool h = accel.Intersect(rays[i], &single);
     EXPECT_EQ(packet[i].valid(), h) << i;
-    if (h) EXPECT_EQ(packet[i].t, single.t) << i;
+    if (h) {
+      EXPECT_EQ(packet[i].t, single.t) << i;
+    }
   }
 }
 
