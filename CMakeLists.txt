@@ -36,6 +36,8 @@ find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(zstd REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
@@ -49,7 +51,7 @@ add_library(rowtrace_lib STATIC ${ROWTRACE_SOURCES})
 target_include_directories(rowtrace_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(rowtrace_lib PUBLIC ROWTRACE_VERSION="${PROJECT_VERSION}"
   ROWTRACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(rowtrace_lib PUBLIC embree TBB::tbb MPI::MPI_CXX PNG::PNG OpenEXR::OpenEXR
+target_link_libraries(rowtrace_lib PUBLIC embree TBB::tbb MPI::MPI_CXX PNG::PNG ZLIB::ZLIB zstd::libzstd_shared OpenEXR::OpenEXR
   nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
 
 add_executable(rowtrace src/cli/main.cpp)

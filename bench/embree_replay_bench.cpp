@@ -46,7 +46,7 @@ void RenderFull(benchmark::State& state) {
   for (auto _ : state) {
     const FrameResult r = RenderFrameLocal(bands, run, 1);
     rays += r.stats.rays.Total();
-    benchmark::DoNotOptimize(r.image.pixels().data());
+    benchmark::DoNotOptimize(r.pixels.linear.pixels().data());
   }
   state.counters["rays_per_second"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }

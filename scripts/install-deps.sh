@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libembree-dev libtbb-dev
   openmpi-bin libopenmpi-dev
-  libpng-dev libopenexr-dev
+  libpng-dev zlib1g-dev libopenexr-dev libzstd-dev
   nlohmann-json3-dev libtinyobjloader-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   iproute2

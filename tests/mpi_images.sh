@@ -44,6 +44,38 @@ for sched in paper interleaved dynamic; do
     --similar color --schedule $sched --threads 2 -q -o "$WORK/out.pfm"
 done
 
+# Every wire gives the file of one process, byte for byte, for 8-bit and float files
+# alike (--wire auto picks png, rgb8 and float for these three).
+for ext in png ppm pfm; do
+  for m in 0 2; do
+    # shellcheck disable=SC2086
+    "$BIN" render whitted "${SIZE[@]}" ${MODES[$m]} -q -o "$WORK/wref$m.$ext" || { echo "FAIL: one process .$ext"; exit 1; }
+  done
+  case $ext in
+    png) wires="auto png rgb8 float raw" ;;
+    ppm) wires="auto rgb8 float raw" ;;
+    pfm) wires="auto float raw" ;;
+  esac
+  for wire in $wires; do
+    for sched in paper interleaved dynamic; do
+      for m in 0 2; do
+        # shellcheck disable=SC2086
+        if ! timeout 120 "${MPIRUN[@]}" -np 3 "$BIN" render whitted "${SIZE[@]}" ${MODES[$m]} --schedule $sched \
+            --threads 1 --wire $wire -q -o "$WORK/wout.$ext" >"$WORK/log" 2>&1; then
+          echo "FAIL: .$ext --wire $wire $sched: mpirun exited non-zero"; sed 's/^/  | /' "$WORK/log" | tail; fail=1
+        elif ! cmp -s "$WORK/wout.$ext" "$WORK/wref$m.$ext"; then
+          echo "FAIL: .$ext --wire $wire $sched ${MODES[$m]}: file differs from one process"; fail=1
+        fi
+      done
+    done
+    echo "ok: .$ext --wire $wire, every schedule"
+  done
+done
+# A wire that cannot carry what the file needs is refused up front.
+if "$BIN" render whitted --size 8x8 -q --wire rgb8 -o "$WORK/x.exr" 2>"$WORK/log" || ! grep -q -- "--wire" "$WORK/log"; then
+  echo "FAIL: --wire rgb8 with an EXR file was not refused"; fail=1
+fi
+
 # The traced-pixel map and the report travel too.
 run "dynamic -np 3 traced map" "$WORK/ref2.pfm" -np 3 "$BIN" render whitted "${SIZE[@]}" --step 2 --interp block \
   --threads 1 -q -o "$WORK/out.pfm" --traced-map "$WORK/map.png" --report "$WORK/report.json"

@@ -76,10 +76,37 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
       ->capture_default_str();
   app.add_option("--checkpoint", o.checkpoint, "Journal finished rows to this file as they arrive");
   app.add_flag("--resume", o.resume, "Continue the render journalled in --checkpoint");
-  app.add_option("--profile", o.profile, "Write each band's render time to this CSV file");
+  app.add_option("--profile", o.profile, "Write each band's render time and wire bytes to this CSV file");
+  app.add_option("--wire", o.wire,
+                 "How ranks send finished bands: auto (the output file's own form), png (its PNG segments), "
+                 "rgb8 (8-bit rows, zstd), float (exact floats, zstd) or raw (12 bytes a pixel)")
+      ->capture_default_str();
 }
 
 namespace {
+
+// The form the root keeps bands in follows the output file (none without one; linear
+// rows too under a journal); auto sends each band in the form the root keeps, so the
+// root converts nothing.
+void ResolveWire(const RenderOptions& o, RunOptions* run) {
+  const BandForm file_form = o.output.empty() ? kBandMissing : NativeForm(FormatFromPath(o.output));
+  run->keep_form = file_form;
+  const bool journal = !o.checkpoint.empty();
+  if (o.wire == "auto") {
+    if (journal || file_form == kBandLinear) run->wire = Wire::kFloat;
+    else if (file_form == kBandPng) run->wire = Wire::kPng;
+    else run->wire = Wire::kRgb8;  // an 8-bit file, or none: the cheapest exact form
+    return;
+  }
+  run->wire = ParseWire(o.wire);
+  const BandForm delivered = DeliveredForm(run->wire);
+  if (journal && delivered != kBandLinear)
+    throw UsageError("--wire " + o.wire + ": --checkpoint journals float rows; use --wire float, raw or auto");
+  if (file_form == kBandLinear && delivered != kBandLinear)
+    throw UsageError("--wire " + o.wire + ": " + o.output + " stores floats; use --wire float, raw or auto");
+  if (file_form == kBandDisplay && delivered == kBandPng)
+    throw UsageError("--wire png: " + o.output + " is not a PNG file; use --wire rgb8, float, raw or auto");
+}
 
 struct ResolvedRender {
   RenderSettings render;
@@ -117,6 +144,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   else if (o.intersector == "embree") r.intersector = Intersector::kEmbree;
   else throw UsageError("--intersector: expected auto or embree, not '" + o.intersector + "'");
 
+  ResolveWire(o, &r.run);
   r.run.schedule = ParseSchedule(o.schedule);
   if (o.resume && o.checkpoint.empty()) throw UsageError("--resume needs --checkpoint FILE naming the journal");
   r.run.checkpoint = o.checkpoint;
@@ -232,15 +260,16 @@ int RunRender(const RenderOptions& options) {
     // Said even under --quiet: nobody asked for this file to be replaced by name.
     if (default_output && replaces_file)
       std::fprintf(stderr, "no -o given: replacing %s with the image of %s\n", o.output.c_str(), o.scene.c_str());
-    WriteImage(o.output, frame.image);
+    WriteImage(o.output, frame.pixels);
   }
   if (!o.traced_map.empty())
-    WriteImage(o.traced_map, OriginMap(frame.origins, frame.image.width(), frame.image.height()));
+    WriteImage(o.traced_map, OriginMap(frame.origins, frame.pixels.width, frame.pixels.height));
   if (!o.profile.empty()) {
-    std::string csv = "# width=" + std::to_string(bands.width()) + "\nband,first_row,rows,seconds\n";
+    std::string csv = "# width=" + std::to_string(bands.width()) + " wire=" + ToString(settings.run.wire) +
+                      "\nband,first_row,rows,seconds,bytes\n";
     for (int b = 0; b < bands.BandCount(); ++b)
-      csv += std::to_string(b) + "," + std::to_string(bands.FirstRow(b)) + "," +
-             std::to_string(bands.RowsIn(b)) + "," + std::to_string(frame.band_seconds[b]) + "\n";
+      csv += std::to_string(b) + "," + std::to_string(bands.FirstRow(b)) + "," + std::to_string(bands.RowsIn(b)) +
+             "," + std::to_string(frame.band_seconds[b]) + "," + std::to_string(frame.band_bytes[b]) + "\n";
     WriteFileAtomically(o.profile, csv);
   }
   const double t_written = WallSeconds();
@@ -288,6 +317,13 @@ int RunRender(const RenderOptions& options) {
     j["schedule"] = ToString(frame.schedule);
     j["messages"] = frame.messages;
     j["bytes_sent"] = frame.bytes_sent;
+    j["wire"] = ToString(settings.run.wire);
+    // Per pixel that crossed the wire: rows rendered by rank 0 never do.
+    uint64_t sent_rows = 0;
+    for (const RankStats& r : frame.per_rank)
+      if (r.rank != 0) sent_rows += static_cast<uint64_t>(r.rows);
+    j["wire_bytes_per_pixel"] =
+        sent_rows > 0 ? static_cast<double>(frame.bytes_sent) / (static_cast<double>(sent_rows) * settings.render.width) : 0.0;
     nlohmann::ordered_json per_rank = nlohmann::ordered_json::array();
     for (const RankStats& r : frame.per_rank)
       per_rank.push_back({{"rank", r.rank}, {"host", r.host}, {"threads", r.threads}, {"rows", r.rows},

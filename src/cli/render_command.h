@@ -39,6 +39,7 @@ struct RenderOptions {
   bool resume = false;
   std::string profile;  // CSV of per-band render times
   std::string intersector = "auto";
+  std::string wire = "auto";  // how workers send bands: auto|png|rgb8|float|raw
 };
 
 void AddRenderOptions(CLI::App& app, RenderOptions& options);

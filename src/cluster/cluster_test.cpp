@@ -3,9 +3,12 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <string>
+#include <vector>
 
+#include "cluster/band_wire.h"
 #include "cluster/journal.h"
 #include "cluster/launch.h"
 #include "cluster/schedule.h"
@@ -79,35 +82,96 @@ TEST(ClusterSchedule, DynamicChunksShrinkAndCoverTheWork) {
   EXPECT_EQ(RequestAheadThreshold(2), 2);
 }
 
-TEST(ClusterWire, RowRoundTripsBitForBit) {
-  const int width = 5;
-  RGB colors[width] = {{1, 2, 3}, {0.1f, 0.2f, 0.3f}, {-0.0f, 1e-30f, 7}, {4, 5, 6}, {8, 9, 10}};
-  PixelOrigin origins[width] = {PixelOrigin::kTraced, PixelOrigin::kInterpolated, PixelOrigin::kTracedAfterTest,
-                                PixelOrigin::kTraced, PixelOrigin::kInterpolated};
-  RowHeader h;
-  h.row = 42;
-  h.flags = kRowFirstOfBand;
-  h.rays = 123456789012ull;
-  h.band_seconds = 0.25;
-  std::string msg(RowMessageBytes(width, true), '\0');
-  EXPECT_EQ(msg.size(), kRowHeaderBytes + width * 13u);
-  EncodeRow(h, colors, origins, width, msg.data());
-  RGB back[width];
-  PixelOrigin back_origins[width];
-  const RowHeader got = DecodeRow(msg.data(), msg.size(), width, back, back_origins);
-  EXPECT_EQ(got.row, 42);
-  EXPECT_EQ(got.flags, kRowFirstOfBand | kRowHasOrigins);
-  EXPECT_EQ(got.rays, 123456789012ull);
-  EXPECT_EQ(got.band_seconds, 0.25);
-  EXPECT_EQ(std::memcmp(back, colors, sizeof colors), 0);
-  EXPECT_EQ(std::memcmp(back_origins, origins, sizeof origins), 0);
-  // Without origins, and malformed sizes.
-  std::string plain(RowMessageBytes(width, false), '\0');
-  EncodeRow(h, colors, nullptr, width, plain.data());
-  EXPECT_EQ(DecodeRow(plain.data(), plain.size(), width, back, back_origins).flags & kRowHasOrigins, 0u);
-  EXPECT_THROW(DecodeRow(plain.data(), plain.size() - 1, width, back, nullptr), RuntimeFailure);
-  EXPECT_THROW(DecodeRow(plain.data(), 10, width, back, nullptr), RuntimeFailure);
-  EXPECT_THROW(DecodeRow(plain.data(), plain.size(), width + 1, back, nullptr), RuntimeFailure);
+// A frame 7 pixels wide in bands of 2 rows (the last band has 1), with values that test
+// exactness: negative zero, a denormal, large and tiny values, and repeats.
+struct BandWireFixture {
+  static constexpr int kWidth = 7, kHeight = 5, kBandRows = 2;
+  std::vector<RGB> pixels;
+  std::vector<PixelOrigin> origins;
+  BandWireFixture() {
+    for (int i = 0; i < kWidth * kHeight; ++i) {
+      const float v = static_cast<float>(i) * 0.137f;
+      pixels.push_back(i % 5 == 0 ? RGB(-0.0f, 1e-40f, 7e30f) : RGB(v, v * v, 1.0f / (1 + v)));
+      origins.push_back(static_cast<PixelOrigin>(i % 3));
+    }
+  }
+  const RGB* Band(int band) const { return pixels.data() + band * kBandRows * kWidth; }
+  int RowsIn(int band) const { return std::min(kBandRows, kHeight - band * kBandRows); }
+};
+
+TEST(ClusterWire, EveryWireDeliversItsFormExactly) {
+  const BandWireFixture fx;
+  for (Wire wire : {Wire::kPng, Wire::kRgb8, Wire::kFloat, Wire::kRaw}) {
+    SCOPED_TRACE(ToString(wire));
+    EXPECT_EQ(ParseWire(ToString(wire)), wire);
+    // The root's copy, each band stored from this process, to compare with.
+    FramePixels local(fx.kWidth, fx.kHeight, fx.kBandRows);
+    local.Allocate(DeliveredForm(wire));
+    std::vector<uint8_t> scratch;
+    std::string message;
+    for (int band = 0; band < 3; ++band) {
+      StoreBand(band, DeliveredForm(wire), fx.Band(band), &local, &scratch);
+      AppendBand(&message, wire, BandFacts{band, 1000u + band, 0.5 * band, 0}, fx.Band(band),
+                 fx.origins.data() + band * fx.kBandRows * fx.kWidth, fx.kWidth, fx.RowsIn(band));
+    }
+    FramePixels got(fx.kWidth, fx.kHeight, fx.kBandRows);
+    got.Allocate(DeliveredForm(wire));
+    std::vector<PixelOrigin> origins(fx.pixels.size(), PixelOrigin::kTraced);
+    const std::vector<BandFacts> facts = AcceptBands(message, &got, origins.data());
+    ASSERT_EQ(facts.size(), 3u);
+    uint64_t bytes = 0;
+    for (int band = 0; band < 3; ++band) {
+      EXPECT_EQ(facts[band].band, band);
+      EXPECT_EQ(facts[band].rays, 1000u + band);
+      EXPECT_EQ(facts[band].seconds, 0.5 * band);
+      EXPECT_EQ(got.forms[band], DeliveredForm(wire));
+      bytes += facts[band].bytes;
+    }
+    EXPECT_EQ(bytes, message.size());
+    EXPECT_EQ(origins, fx.origins);
+    switch (DeliveredForm(wire)) {
+      case kBandLinear:
+        EXPECT_EQ(std::memcmp(got.linear.row(0), fx.pixels.data(), fx.pixels.size() * sizeof(RGB)), 0);
+        break;
+      case kBandDisplay: EXPECT_EQ(got.display, local.display); break;
+      case kBandPng:
+        for (int band = 0; band < 3; ++band) {
+          EXPECT_EQ(got.segments[band].deflated, local.segments[band].deflated);
+          EXPECT_EQ(got.segments[band].adler, local.segments[band].adler);
+        }
+        break;
+      default: ADD_FAILURE();
+    }
+    // Cut short, or a band beyond the frame: refused, not read past.
+    FramePixels other(fx.kWidth, fx.kHeight, fx.kBandRows);
+    other.Allocate(DeliveredForm(wire));
+    EXPECT_THROW(AcceptBands(message.substr(0, message.size() - 1), &other, nullptr), RuntimeFailure);
+    FramePixels shorter(fx.kWidth, 2, fx.kBandRows);
+    shorter.Allocate(DeliveredForm(wire));
+    EXPECT_THROW(AcceptBands(message, &shorter, nullptr), RuntimeFailure);
+    // A frame set up for another form refuses the band.
+    FramePixels unprepared(fx.kWidth, fx.kHeight, fx.kBandRows);
+    EXPECT_THROW(AcceptBands(message, &unprepared, nullptr), RuntimeFailure);
+  }
+  EXPECT_THROW(ParseWire("jpeg"), UsageError);
+}
+
+TEST(ClusterWire, CompactWiresAreSmallerThanRawOnSmoothRows) {
+  // A smooth gradient, as sky and floor are: the 8-bit forms should need a fraction of a
+  // byte a pixel, the lossless float form well under the raw 12.
+  const int width = 256, rows = 4;
+  std::vector<RGB> px;
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < width; ++x) px.push_back(RGB(0.2f + 0.001f * x, 0.3f, 0.5f + 0.0005f * y));
+  auto bytes_per_pixel = [&](Wire wire) {
+    std::string m;
+    AppendBand(&m, wire, BandFacts{}, px.data(), nullptr, width, rows);
+    return static_cast<double>(m.size()) / px.size();
+  };
+  EXPECT_GT(bytes_per_pixel(Wire::kRaw), 12.0);
+  EXPECT_LT(bytes_per_pixel(Wire::kRgb8), 0.5);
+  EXPECT_LT(bytes_per_pixel(Wire::kPng), 0.5);
+  EXPECT_LT(bytes_per_pixel(Wire::kFloat), 6.0);
 }
 
 TEST(ClusterWire, JobBlockSpanAndReportRoundTrip) {

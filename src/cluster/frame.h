@@ -6,7 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "core/image.h"
+#include "cluster/band_wire.h"
+#include "core/frame_pixels.h"
 #include "interp/band_renderer.h"
 
 namespace rowtrace {
@@ -23,7 +24,12 @@ struct RunOptions {
   std::string checkpoint;  // journal of finished rows, empty for none
   bool resume = false;
   bool keep_origins = false;   // gather the traced-pixel map
-  bool profile_bands = false;  // record each band's render time
+  bool profile_bands = false;  // record each band's render time and wire bytes
+  // BandForm bits in which the root keeps the bands rendered in its own process (none:
+  // nothing is kept, as for a render without an image); a journal needs kBandLinear.
+  uint8_t keep_form = kBandLinear;
+  // How workers send their bands; the root keeps each in the form its wire delivers.
+  Wire wire = Wire::kFloat;
   // What every pixel depends on (scene hash, size, aa, depth, seed, interpolation), one
   // line: the journal's header and the paper's job block carry it, and ranks compare it.
   std::string settings;
@@ -43,9 +49,10 @@ struct RankStats {
 
 struct FrameResult {
   bool is_root = true;  // only the root holds the image
-  Image image;
+  FramePixels pixels;
   std::vector<PixelOrigin> origins;  // when RunOptions::keep_origins
   std::vector<double> band_seconds;  // when RunOptions::profile_bands
+  std::vector<uint64_t> band_bytes;  // the same: each band's bytes in a band message
   BandStats stats;                   // summed over all ranks
   double render_seconds = 0;
   int ranks = 1;

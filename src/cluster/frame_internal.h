@@ -1,6 +1,7 @@
 // Shared by the single-process and the MPI frame loops; not part of the public API.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -10,11 +11,16 @@
 namespace rowtrace {
 
 // Opens the journal named by options.checkpoint (none when empty): fresh, or for a resume,
-// in which case the rows it holds are copied into `image` and `origins` (when not empty).
-// `todo` gets the bands still to render, in order; `resumed_rows` how many rows were
-// journalled. Throws UsageError on a missing or mismatched journal.
-std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOptions& options, Image* image,
+// in which case the rows it holds are copied into `pixels` (whose linear rows must be
+// allocated), whole bands marked linear, and into `origins` (when not empty). `todo` gets
+// the bands still to render, in order; `resumed_rows` how many rows were journalled.
+// Throws UsageError on a missing or mismatched journal.
+std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOptions& options, FramePixels* pixels,
                                         std::vector<PixelOrigin>* origins, std::vector<int>* todo,
                                         int* resumed_rows);
+
+// The forms the root keeps its own bands in: the options' choice, and linear rows
+// whenever a journal is written from them.
+uint8_t KeptForm(const RunOptions& options);
 
 }  // namespace rowtrace

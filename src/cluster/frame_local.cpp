@@ -30,7 +30,11 @@ Schedule ParseSchedule(const std::string& name) {
   throw UsageError("--schedule: expected paper, interleaved or dynamic, not '" + name + "'");
 }
 
-std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOptions& options, Image* image,
+uint8_t KeptForm(const RunOptions& options) {
+  return options.keep_form | (options.checkpoint.empty() ? 0 : kBandLinear);
+}
+
+std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOptions& options, FramePixels* pixels,
                                         std::vector<PixelOrigin>* origins, std::vector<int>* todo,
                                         int* resumed_rows) {
   todo->clear();
@@ -45,7 +49,7 @@ std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOpti
     JournalContents contents;
     journal = Journal::Resume(options.checkpoint, options.settings, width, bands.height(), &contents);
     for (const JournalRow& row : contents.rows) {
-      std::memcpy(image->row(row.row), row.colors.data(), sizeof(RGB) * width);
+      std::memcpy(pixels->LinearRow(row.row), row.colors.data(), sizeof(RGB) * width);
       if (!origins->empty())
         std::memcpy(origins->data() + static_cast<size_t>(row.row) * width, row.origins.data(), width);
       if (!have[row.row]) ++*resumed_rows;
@@ -56,6 +60,7 @@ std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOpti
     bool done = true;
     for (int y = bands.FirstRow(band); y < bands.FirstRow(band) + bands.RowsIn(band); ++y) done = done && have[y];
     if (!done) todo->push_back(band);
+    else pixels->forms[band] |= kBandLinear;
   }
   return journal;
 }
@@ -63,14 +68,19 @@ std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOpti
 FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& options, int threads) {
   const int width = bands.width();
   FrameResult result;
-  result.image = Image(width, bands.height());
+  const uint8_t keep = KeptForm(options);
+  result.pixels = FramePixels(width, bands.height(), bands.BandHeight());
+  result.pixels.Allocate(keep);
   // The journal keeps how each pixel was made, so a resumed traced-pixel map is whole.
   const bool need_origins = options.keep_origins || !options.checkpoint.empty();
   if (need_origins) result.origins.resize(static_cast<size_t>(width) * bands.height());
-  if (options.profile_bands) result.band_seconds.resize(bands.BandCount());
+  if (options.profile_bands) {
+    result.band_seconds.resize(bands.BandCount());
+    result.band_bytes.resize(bands.BandCount());
+  }
   std::vector<int> todo;
   std::unique_ptr<Journal> journal =
-      OpenCheckpoint(bands, options, &result.image, &result.origins, &todo, &result.resumed_rows);
+      OpenCheckpoint(bands, options, &result.pixels, &result.origins, &todo, &result.resumed_rows);
   std::mutex journal_mutex;
 
   std::unique_ptr<tbb::global_control> limit;
@@ -81,30 +91,50 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
 
   Progress progress("render", bands.height(), options.progress);
   progress.Add(result.resumed_rows, 0);
-  tbb::enumerable_thread_specific<BandStats> per_thread;
+  struct Lane {
+    BandStats stats;
+    std::vector<RGB> pixels;
+    std::vector<uint8_t> scratch;
+    std::string message;
+  };
+  tbb::enumerable_thread_specific<Lane> lanes;
   const double start = WallSeconds();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-    BandStats& stats = per_thread.local();
+    Lane& lane = lanes.local();
+    BandStats& stats = lane.stats;
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const int band = todo[i];
       const double t0 = options.profile_bands ? WallSeconds() : 0;
-      const int y0 = bands.FirstRow(band);
+      const int y0 = bands.FirstRow(band), rows = bands.RowsIn(band);
       const uint64_t rays_before = stats.rays.Total();
       PixelOrigin* origins = need_origins ? result.origins.data() + static_cast<size_t>(y0) * width : nullptr;
-      bands.RenderBand(band, result.image.row(y0), origins, &stats);
-      if (options.profile_bands) result.band_seconds[band] = WallSeconds() - t0;
+      RGB* px;
+      if (keep & kBandLinear) {
+        px = result.pixels.LinearRow(y0);
+      } else {
+        lane.pixels.resize(static_cast<size_t>(rows) * width);
+        px = lane.pixels.data();
+      }
+      bands.RenderBand(band, px, origins, &stats);
+      StoreBand(band, keep, px, &result.pixels, &lane.scratch);
+      if (options.profile_bands) {
+        result.band_seconds[band] = WallSeconds() - t0;
+        lane.message.clear();
+        result.band_bytes[band] = AppendBand(&lane.message, options.wire, BandFacts{band, 0, 0, 0}, px,
+                                             options.keep_origins ? origins : nullptr, width, rows);
+      }
       if (journal) {
         std::lock_guard<std::mutex> lock(journal_mutex);
-        for (int k = 0; k < bands.RowsIn(band); ++k)
-          journal->Append(y0 + k, result.image.row(y0 + k), origins + static_cast<size_t>(k) * width);
+        for (int k = 0; k < rows; ++k)
+          journal->Append(y0 + k, px + static_cast<size_t>(k) * width, origins + static_cast<size_t>(k) * width);
       }
-      progress.Add(bands.RowsIn(band), stats.rays.Total() - rays_before);
+      progress.Add(rows, stats.rays.Total() - rays_before);
     }
   });
   result.render_seconds = WallSeconds() - start;
   if (journal) journal->Sync();
   progress.Finish();
-  for (const BandStats& s : per_thread) result.stats += s;
+  for (const Lane& lane : lanes) result.stats += lane.stats;
   if (!options.keep_origins) result.origins = {};
 
   RankStats rank;

@@ -105,16 +105,25 @@ struct FinishedBand {
   int band = 0;
   uint64_t rays = 0;
   double seconds = 0;
-  std::vector<std::string> rows;  // encoded row messages (workers only)
+  std::string message;  // the band encoded for the root (workers only)
+};
+
+// Where render lanes put a finished band: a worker encodes it for the wire, the root
+// keeps it in its frame.
+struct LaneOutput {
+  bool encode = false;  // worker
+  Wire wire = Wire::kFloat;
+  uint8_t keep = 0;             // root: BandForm bits
+  FramePixels* frame = nullptr;  // root
+  std::vector<PixelOrigin>* origins = nullptr;  // root, when the map is gathered
 };
 
 // Runs `threads` render lanes over the queue in a TBB arena, off the main thread.
 class RenderLanes {
  public:
-  RenderLanes(const BandRenderer& bands, BandQueue& queue, int threads, bool encode_rows, bool need_origins,
-              Image* image, std::vector<PixelOrigin>* origins)
-      : bands_(bands), queue_(queue), threads_(threads), encode_(encode_rows), need_origins_(need_origins),
-        image_(image), origins_(origins), stats_(threads), busy_(threads, 0.0) {}
+  RenderLanes(const BandRenderer& bands, BandQueue& queue, int threads, LaneOutput output, bool need_origins)
+      : bands_(bands), queue_(queue), threads_(threads), output_(output), need_origins_(need_origins),
+        stats_(threads), busy_(threads, 0.0) {}
   ~RenderLanes() { Join(); }
 
   void Start() {
@@ -167,6 +176,7 @@ class RenderLanes {
     const int width = bands_.width();
     std::vector<RGB> pixels;
     std::vector<PixelOrigin> origins;
+    std::vector<uint8_t> scratch;
     int band;
     try {
       while (queue_.Pop(&band)) {
@@ -175,39 +185,31 @@ class RenderLanes {
         const int rows = bands_.RowsIn(band);
         const uint64_t rays_before = stats_[lane].rays.Total();
         RGB* px;
-        PixelOrigin* org = nullptr;
-        if (encode_) {
+        if (!output_.encode && (output_.keep & kBandLinear)) {
+          px = output_.frame->LinearRow(y0);
+        } else {
           pixels.resize(static_cast<size_t>(rows) * width);
           px = pixels.data();
-          if (need_origins_) {
-            origins.resize(pixels.size());
+        }
+        PixelOrigin* org = nullptr;
+        if (need_origins_) {
+          if (output_.encode) {
+            origins.resize(static_cast<size_t>(rows) * width);
             org = origins.data();
+          } else {
+            org = output_.origins->data() + static_cast<size_t>(y0) * width;
           }
-        } else {
-          px = image_->row(y0);
-          if (need_origins_) org = origins_->data() + static_cast<size_t>(y0) * width;
         }
         bands_.RenderBand(band, px, org, &stats_[lane]);
         FinishedBand f;
         f.band = band;
         f.seconds = WallSeconds() - t0;
         f.rays = stats_[lane].rays.Total() - rays_before;
-        busy_[lane] += f.seconds;
-        if (encode_) {
-          for (int k = 0; k < rows; ++k) {
-            RowHeader h;
-            h.row = y0 + k;
-            if (k == 0) {
-              h.flags = kRowFirstOfBand;
-              h.rays = f.rays;
-              h.band_seconds = f.seconds;
-            }
-            std::string msg(RowMessageBytes(width, org != nullptr), '\0');
-            EncodeRow(h, px + static_cast<size_t>(k) * width, org ? org + static_cast<size_t>(k) * width : nullptr,
-                      width, msg.data());
-            f.rows.push_back(std::move(msg));
-          }
-        }
+        if (output_.encode)
+          AppendBand(&f.message, output_.wire, BandFacts{band, f.rays, f.seconds, 0}, px, org, width, rows);
+        else
+          StoreBand(band, output_.keep, px, output_.frame, &scratch);
+        busy_[lane] += WallSeconds() - t0;
         std::lock_guard<std::mutex> l(m_);
         finished_.push_back(std::move(f));
       }
@@ -231,9 +233,8 @@ class RenderLanes {
   const BandRenderer& bands_;
   BandQueue& queue_;
   const int threads_;
-  const bool encode_, need_origins_;
-  Image* image_;
-  std::vector<PixelOrigin>* origins_;
+  const LaneOutput output_;
+  const bool need_origins_;
   std::vector<BandStats> stats_;
   std::vector<double> busy_;
   std::unique_ptr<tbb::global_control> limit_;
@@ -342,28 +343,34 @@ void RunWorker(const BandRenderer& bands, const RunOptions& options, Cluster& cl
     queue.Close();
   }
 
-  RenderLanes lanes(bands, queue, threads, /*encode_rows=*/true, need_origins, nullptr, nullptr);
+  LaneOutput output;
+  output.encode = true;
+  output.wire = options.wire;
+  RenderLanes lanes(bands, queue, threads, output, need_origins);
   lanes.Start();
   bool asked = false, no_more = options.schedule != Schedule::kDynamic;
   int64_t rows_sent = 0;
   out.last_send = WallSeconds();
   std::string bytes;
-  auto send_row = [&](std::string row) {
-    ++rows_sent;
+  // Every band finished since the last pass goes in one message.
+  auto send_bands = [&](std::string message) {
     if (options.schedule == Schedule::kPaper) {
-      MPI_Send(row.data(), static_cast<int>(row.size()), MPI_BYTE, 0, kTagRow, MPI_COMM_WORLD);
-      out.Count(row.size());
+      MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kTagBands, MPI_COMM_WORLD);
+      out.Count(message.size());
     } else {
-      out.Send(std::move(row), 0, kTagRow);
+      out.Send(std::move(message), 0, kTagBands);
     }
   };
   for (;;) {
     bool active = false;
     const bool lanes_done = lanes.done();  // read first: every band finished before it is taken below
+    std::string message;
     for (FinishedBand& f : lanes.Take()) {
       active = true;
-      for (std::string& row : f.rows) send_row(std::move(row));
+      rows_sent += bands.RowsIn(f.band);
+      message += f.message;
     }
+    if (!message.empty()) send_bands(std::move(message));
     out.Poll();
     if (failure.empty()) lanes.failed(&failure, &failure_code);
     if (!failure.empty()) {
@@ -459,14 +466,18 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
 
   Progress progress("render", bands.height(), options.progress);
   progress.Add(result->resumed_rows, 0);
-  RenderLanes lanes(bands, queue, threads, /*encode_rows=*/false, need_origins, &result->image, &result->origins);
+  LaneOutput output;
+  output.keep = KeptForm(options);
+  output.frame = &result->pixels;
+  output.origins = &result->origins;
+  RenderLanes lanes(bands, queue, threads, output, need_origins);
   if (root_renders) lanes.Start();
   bool root_lanes_done = !root_renders;
 
   auto journal_rows = [&](int y0, int rows) {
     if (!journal) return;
     for (int k = 0; k < rows; ++k)
-      journal->Append(y0 + k, result->image.row(y0 + k),
+      journal->Append(y0 + k, result->pixels.LinearRow(y0 + k),
                       result->origins.data() + static_cast<size_t>(y0 + k) * width);
   };
   std::string bytes;
@@ -499,22 +510,26 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
       const int src = status.MPI_SOURCE;
       last_heard[src] = WallSeconds();
       switch (status.MPI_TAG) {
-        case kTagRow: {
-          RowHeader h;
-          if (bytes.size() < kRowHeaderBytes) throw RuntimeFailure("malformed row message");
-          std::memcpy(&h.row, bytes.data(), 4);
-          if (h.row < 0 || h.row >= bands.height())
-            cluster.Abort("rank " + std::to_string(src) + " on " + cluster.HostOf(src) + " sent row " +
-                              std::to_string(h.row) + " of an image " + std::to_string(bands.height()) + " rows high",
+        case kTagBands: {
+          std::vector<BandFacts> got;
+          try {
+            got = AcceptBands(bytes, &result->pixels, need_origins ? result->origins.data() : nullptr);
+          } catch (const RuntimeFailure& e) {
+            cluster.Abort("rank " + std::to_string(src) + " on " + cluster.HostOf(src) + " sent a bad message: " +
+                              e.what(),
                           1);
-          h = DecodeRow(bytes.data(), bytes.size(), width, result->image.row(h.row),
-                        need_origins ? result->origins.data() + static_cast<size_t>(h.row) * width : nullptr);
-          journal_rows(h.row, 1);
-          progress.Add(1, h.rays);
-          ++rows_got;
+          }
+          for (const BandFacts& f : got) {
+            const int y0 = bands.FirstRow(f.band), rows = bands.RowsIn(f.band);
+            journal_rows(y0, rows);
+            progress.Add(rows, f.rays);
+            rows_got += rows;
+            if (options.profile_bands) {
+              result->band_seconds[f.band] = f.seconds;
+              result->band_bytes[f.band] = f.bytes;
+            }
+          }
           last_row_at = MPI_Wtime();
-          if (options.profile_bands && (h.flags & kRowFirstOfBand))
-            result->band_seconds[h.row / bands.BandHeight()] = h.band_seconds;
           break;
         }
         case kTagRequest: {
@@ -616,9 +631,13 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
   std::string message;
   const bool need_origins = options.keep_origins || !options.checkpoint.empty();
   if (cluster.is_root()) {
-    result.image = Image(bands.width(), bands.height());
+    result.pixels = FramePixels(bands.width(), bands.height(), bands.BandHeight());
+    result.pixels.Allocate(KeptForm(options) | DeliveredForm(options.wire));
     if (need_origins) result.origins.resize(static_cast<size_t>(bands.width()) * bands.height());
-    if (options.profile_bands) result.band_seconds.resize(bands.BandCount());
+    if (options.profile_bands) {
+      result.band_seconds.resize(bands.BandCount());
+      result.band_bytes.resize(bands.BandCount());
+    }
     for (int r = 1; r < ranks && code == 0; ++r) {
       if (info[r].scene_hash != mine.scene_hash) {
         char buf[160];
@@ -635,7 +654,7 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
     }
     if (code == 0) {
       try {
-        journal = OpenCheckpoint(bands, options, &result.image, &result.origins, &todo, &result.resumed_rows);
+        journal = OpenCheckpoint(bands, options, &result.pixels, &result.origins, &todo, &result.resumed_rows);
       } catch (const Error& e) {
         code = e.exit_code();
         message = e.what();

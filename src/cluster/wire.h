@@ -16,7 +16,7 @@ enum WireTag : int {
   kTagJob = 1,        // root -> worker: JobBlock (paper schedule)
   kTagRequest = 2,    // worker -> root: wants a chunk (dynamic schedule); no payload
   kTagChunk = 3,      // root -> worker: Span of positions; empty means no more work
-  kTagRow = 4,        // worker -> root: one finished row
+  kTagBands = 4,      // worker -> root: finished bands (band_wire.h)
   kTagDone = 5,       // worker -> root: RankReport, after its last row
   kTagFailed = 6,     // worker -> root: why it cannot go on, as text
   kTagHeartbeat = 7,  // worker -> root: alive; no payload
@@ -37,25 +37,6 @@ JobBlock DecodeJobBlock(const std::string& bytes);  // throws RuntimeFailure whe
 
 std::string EncodeSpan(int begin, int end);
 void DecodeSpan(const std::string& bytes, int* begin, int* end);
-
-// A finished row: row number, then the row's colours (and, when asked for, how each
-// pixel was made). The first row of a band also carries the band's rays and time.
-struct RowHeader {
-  int32_t row = 0;
-  uint32_t flags = 0;
-  uint64_t rays = 0;
-  double band_seconds = 0;
-};
-constexpr uint32_t kRowHasOrigins = 1;
-constexpr uint32_t kRowFirstOfBand = 2;
-constexpr size_t kRowHeaderBytes = 24;
-
-size_t RowMessageBytes(int width, bool origins);
-// Writes the message into `out` (RowMessageBytes long).
-void EncodeRow(const RowHeader& header, const RGB* colors, const PixelOrigin* origins, int width, char* out);
-// Reads a row message of `size` bytes for an image `width` wide; colours (and origins,
-// when present and `origins` is not null) go to the given rows. Throws when malformed.
-RowHeader DecodeRow(const char* bytes, size_t size, int width, RGB* colors, PixelOrigin* origins);
 
 // What a worker tells the root when it is done.
 struct RankReport {

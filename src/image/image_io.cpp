@@ -6,17 +6,22 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfThreading.h>
 #include <png.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -56,18 +61,6 @@ void Atomically(const std::string& path, WriteFn write) {
   }
 }
 
-std::vector<uint8_t> ToBytes(const Image& image) {
-  std::vector<uint8_t> bytes(static_cast<size_t>(image.width()) * image.height() * 3);
-  size_t i = 0;
-  for (const RGB& c : image.pixels()) {
-    const Display8 d = ToDisplay8(c);
-    bytes[i++] = d.r;
-    bytes[i++] = d.g;
-    bytes[i++] = d.b;
-  }
-  return bytes;
-}
-
 struct FileCloser {
   void operator()(FILE* f) const { if (f) std::fclose(f); }
 };
@@ -79,42 +72,148 @@ FilePtr OpenForWrite(const std::string& tmp, const std::string& path) {
   return f;
 }
 
+// The data reach the disk before the rename makes them the file: a crash leaves the old
+// file or the new one, never an empty one.
 void CloseChecked(FilePtr f, const std::string& path) {
-  if (std::fflush(f.get()) != 0 || std::ferror(f.get()) || std::fclose(f.release()) != 0)
+  if (std::fflush(f.get()) != 0 || std::ferror(f.get()) || ::fsync(::fileno(f.get())) != 0 ||
+      std::fclose(f.release()) != 0)
     throw RuntimeFailure(path + ": cannot write: " + std::strerror(errno));
 }
 
-void WritePng(const std::string& tmp, const std::string& path, const Image& image) {
+void Put(FILE* f, const void* bytes, size_t size) { std::fwrite(bytes, 1, size, f); }
+
+// A frame's pixels, whichever holds the linear rows: the frame itself, or an Image
+// written on its own.
+struct Pixels {
+  const FramePixels& frame;
+  const Image& linear;
+
+  // Band `band` as 8-bit rows, from the form it has.
+  const uint8_t* Display(int band, std::vector<uint8_t>* scratch) const {
+    const int y0 = frame.FirstRow(band), rows = frame.RowsIn(band);
+    if (frame.Has(band, kBandDisplay)) return frame.DisplayRow(y0);
+    if (!frame.Has(band, kBandLinear)) throw RuntimeFailure("band " + std::to_string(band) + " has no pixels");
+    scratch->resize(static_cast<size_t>(rows) * frame.width * 3);
+    EncodeDisplayRows(linear.row(y0), static_cast<size_t>(rows) * frame.width, scratch->data());
+    return scratch->data();
+  }
+};
+
+// Segments the frame lacks, made on every core: each is a pure function of its rows, so
+// the bytes do not depend on which thread makes them.
+std::vector<PngSegment> MissingSegments(const Pixels& pixels) {
+  const FramePixels& frame = pixels.frame;
+  std::vector<PngSegment> made(static_cast<size_t>(frame.bands()));
+  std::vector<int> missing;
+  for (int b = 0; b < frame.bands(); ++b)
+    if (!frame.Has(b, kBandPng)) missing.push_back(b);
+  if (missing.empty()) return made;
+  const int threads = static_cast<int>(std::min<size_t>(std::max(1u, std::thread::hardware_concurrency()), missing.size()));
+  std::atomic<size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto work = [&] {
+    std::vector<uint8_t> scratch;
+    try {
+      for (size_t i; (i = next++) < missing.size();) {
+        const int b = missing[i];
+        made[b] = EncodePngSegment(pixels.Display(b, &scratch), frame.width, frame.RowsIn(b));
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      failure = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  return made;
+}
+
+void PutChunk(FILE* f, const char* type, const std::string& data) {
+  uint8_t length[4];
+  for (int i = 0; i < 4; ++i) length[i] = static_cast<uint8_t>(data.size() >> (24 - 8 * i));
+  Put(f, length, 4);
+  Put(f, type, 4);
+  Put(f, data.data(), data.size());
+  const uint32_t crc = Crc32(data.data(), data.size(), Crc32(type, 4));
+  uint8_t crc_bytes[4];
+  for (int i = 0; i < 4; ++i) crc_bytes[i] = static_cast<uint8_t>(crc >> (24 - 8 * i));
+  Put(f, crc_bytes, 4);
+}
+
+std::string BigEndian32(uint32_t v) {
+  std::string s(4, '\0');
+  for (int i = 0; i < 4; ++i) s[i] = static_cast<char>(v >> (24 - 8 * i));
+  return s;
+}
+
+// The file is written by hand around the segments: signature, IHDR, the sRGB chunk with
+// its gAMA and cHRM fallbacks, IDAT chunks of whole segments, IEND.
+void WritePng(const std::string& tmp, const std::string& path, const Pixels& pixels) {
+  const FramePixels& frame = pixels.frame;
+  const std::vector<PngSegment> made = MissingSegments(pixels);
+  std::vector<const PngSegment*> segments;
+  for (int b = 0; b < frame.bands(); ++b) segments.push_back(frame.Has(b, kBandPng) ? &frame.segments[b] : &made[b]);
+  const PngStreamPieces ends = PngStreamEnds(segments);
+
   FilePtr f = OpenForWrite(tmp, path);
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info) {
-    png_destroy_write_struct(&png, &info);
-    throw RuntimeFailure(path + ": cannot start the PNG encoder");
+  if (frame.width < 1 || frame.height < 1)
+    throw RuntimeFailure(path + ": PNG cannot hold an image of " + std::to_string(frame.width) + "x" +
+                         std::to_string(frame.height) + " pixels");
+  Put(f.get(), "\x89PNG\r\n\x1a\n", 8);
+  PutChunk(f.get(), "IHDR", BigEndian32(frame.width) + BigEndian32(frame.height) + std::string("\x08\x02\x00\x00\x00", 5));
+  PutChunk(f.get(), "sRGB", std::string(1, '\0'));  // perceptual intent
+  PutChunk(f.get(), "gAMA", BigEndian32(45455));
+  std::string chrm;
+  for (uint32_t v : {31270u, 32900u, 64000u, 33000u, 30000u, 60000u, 15000u, 6000u}) chrm += BigEndian32(v);
+  PutChunk(f.get(), "cHRM", chrm);
+
+  // IDAT chunks of about 1 MiB: the CRC of each is combined from its pieces' CRCs.
+  constexpr size_t kChunkBytes = 1 << 20;
+  size_t i = 0;
+  bool head_done = false;
+  while (i < segments.size() || !head_done) {
+    std::vector<const std::string*> parts;
+    uint32_t crc = Crc32("IDAT", 4);
+    uint64_t length = 0;
+    if (!head_done) {
+      parts.push_back(&ends.head);
+      crc = Crc32Combine(crc, ends.head_crc, ends.head.size());
+      length += ends.head.size();
+      head_done = true;
+    }
+    while (i < segments.size() && (length == 0 || length + segments[i]->deflated.size() <= kChunkBytes)) {
+      parts.push_back(&segments[i]->deflated);
+      crc = Crc32Combine(crc, segments[i]->crc, segments[i]->deflated.size());
+      length += segments[i]->deflated.size();
+      ++i;
+    }
+    if (i == segments.size()) {
+      parts.push_back(&ends.tail);
+      crc = Crc32Combine(crc, ends.tail_crc, ends.tail.size());
+      length += ends.tail.size();
+    }
+    const std::string length_bytes = BigEndian32(static_cast<uint32_t>(length));
+    Put(f.get(), length_bytes.data(), 4);
+    Put(f.get(), "IDAT", 4);
+    for (const std::string* part : parts) Put(f.get(), part->data(), part->size());
+    const std::string crc_bytes = BigEndian32(crc);
+    Put(f.get(), crc_bytes.data(), 4);
   }
-  const std::vector<uint8_t> bytes = ToBytes(image);
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    throw RuntimeFailure(path + ": PNG encoding failed");
-  }
-  png_init_io(png, f.get());
-  png_set_IHDR(png, info, image.width(), image.height(), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
-  png_set_compression_level(png, 6);
-  png_write_info(png, info);
-  for (int y = 0; y < image.height(); ++y)
-    png_write_row(png, bytes.data() + static_cast<size_t>(y) * image.width() * 3);
-  png_write_end(png, info);
-  png_destroy_write_struct(&png, &info);
+  PutChunk(f.get(), "IEND", std::string());
   CloseChecked(std::move(f), path);
 }
 
-void WritePpm(const std::string& tmp, const std::string& path, const Image& image) {
+void WritePpm(const std::string& tmp, const std::string& path, const Pixels& pixels) {
+  const FramePixels& frame = pixels.frame;
   FilePtr f = OpenForWrite(tmp, path);
-  std::fprintf(f.get(), "P6\n%d %d\n255\n", image.width(), image.height());
-  const std::vector<uint8_t> bytes = ToBytes(image);
-  std::fwrite(bytes.data(), 1, bytes.size(), f.get());
+  std::fprintf(f.get(), "P6\n%d %d\n255\n", frame.width, frame.height);
+  std::vector<uint8_t> scratch;
+  for (int b = 0; b < frame.bands(); ++b)
+    Put(f.get(), pixels.Display(b, &scratch), static_cast<size_t>(frame.RowsIn(b)) * frame.width * 3);
   CloseChecked(std::move(f), path);
 }
 
@@ -134,6 +233,12 @@ void WriteExr(const std::string& tmp, const std::string& path, const Image& imag
     header.channels().insert("G", Imf::Channel(Imf::FLOAT));
     header.channels().insert("B", Imf::Channel(Imf::FLOAT));
     header.compression() = Imf::ZIP_COMPRESSION;
+    // OpenEXR compresses its line blocks on this many threads.
+    static const bool threads_set = [] {
+      Imf::setGlobalThreadCount(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+      return true;
+    }();
+    (void)threads_set;
     Imf::OutputFile file(tmp.c_str(), header);
     Imf::FrameBuffer fb;
     char* base = reinterpret_cast<char*>(const_cast<RGB*>(image.pixels().data()));
@@ -316,17 +421,44 @@ void CheckOutputPath(const std::string& path) {
   if (fs::is_directory(p, ec)) throw UsageError(path + ": is a folder");
 }
 
-void WriteImage(const std::string& path, const Image& image) {
+namespace {
+
+// Rows of a plain image go into PNG segments of this many rows.
+constexpr int kPlainImageSegmentRows = 8;
+
+void WritePixels(const std::string& path, const Pixels& pixels) {
   const ImageFormat format = FormatFromPath(path);
   CheckOutputPath(path);
+  if ((format == ImageFormat::kPfm || format == ImageFormat::kExr) && !pixels.frame.AllHave(kBandLinear))
+    throw RuntimeFailure(path + ": a float image needs linear rows, and this frame was gathered as 8-bit");
   Atomically(path, [&](const std::string& tmp) {
     switch (format) {
-      case ImageFormat::kPng: WritePng(tmp, path, image); break;
-      case ImageFormat::kPpm: WritePpm(tmp, path, image); break;
-      case ImageFormat::kPfm: WritePfm(tmp, path, image); break;
-      case ImageFormat::kExr: WriteExr(tmp, path, image); break;
+      case ImageFormat::kPng: WritePng(tmp, path, pixels); break;
+      case ImageFormat::kPpm: WritePpm(tmp, path, pixels); break;
+      case ImageFormat::kPfm: WritePfm(tmp, path, pixels.linear); break;
+      case ImageFormat::kExr: WriteExr(tmp, path, pixels.linear); break;
     }
   });
+}
+
+}  // namespace
+
+void WriteImage(const std::string& path, const Image& image) {
+  FramePixels frame(image.width(), image.height(), kPlainImageSegmentRows);
+  for (uint8_t& form : frame.forms) form = kBandLinear;
+  WritePixels(path, Pixels{frame, image});
+}
+
+void WriteImage(const std::string& path, const FramePixels& frame) { WritePixels(path, Pixels{frame, frame.linear}); }
+
+BandForm NativeForm(ImageFormat format) {
+  switch (format) {
+    case ImageFormat::kPng: return kBandPng;
+    case ImageFormat::kPpm: return kBandDisplay;
+    case ImageFormat::kPfm:
+    case ImageFormat::kExr: return kBandLinear;
+  }
+  return kBandLinear;
 }
 
 Image ReadImage(const std::string& path) {

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "core/frame_pixels.h"
 #include "core/image.h"
 
 namespace rowtrace {
@@ -16,6 +17,12 @@ ImageFormat FormatFromPath(const std::string& path);
 // Throws UsageError when the folder does not exist, RuntimeFailure when writing fails; never
 // leaves a partial file at `path`.
 void WriteImage(const std::string& path, const Image& image);
+// The same for a gathered frame: each band is taken in the form it holds (a PNG file from
+// its segments, a PPM from its 8-bit rows) and converted only where it lacks the form the
+// file needs. PFM and EXR need every band linear.
+void WriteImage(const std::string& path, const FramePixels& frame);
+// Which BandForm a file of `format` is made from without conversion.
+BandForm NativeForm(ImageFormat format);
 
 // Reads any format above (8-bit files are decoded to linear radiance). Throws InputError.
 Image ReadImage(const std::string& path);

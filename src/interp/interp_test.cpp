@@ -222,7 +222,7 @@ class InterpScene : public ::testing::Test {
     run.keep_origins = true;
     const FrameResult f = RenderFrameLocal(bands, run, threads);
     Rendered r;
-    r.pixels = f.image.pixels();
+    r.pixels = f.pixels.linear.pixels();
     r.origins = f.origins;
     r.stats = f.stats;
     if (interp.step > 1) lost_ = CountLostObjects(bands.source(), w, h, bands.BandHeight(), f.origins);

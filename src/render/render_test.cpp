@@ -24,7 +24,7 @@ Image RenderScene(const Scene& scene, int w, int h, int spp, int threads) {
   const BandRenderer bands(renderer, InterpSettings{});
   RunOptions run;
   run.progress = false;
-  return RenderFrameLocal(bands, run, threads).image;
+  return RenderFrameLocal(bands, run, threads).pixels.linear;
 }
 
 TEST(Camera, CentrePixelLooksAtLookAt) {

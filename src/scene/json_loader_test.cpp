@@ -70,7 +70,7 @@ Image Render(const Scene& scene, int w, int h) {
   const BandRenderer bands(renderer, InterpSettings{});
   RunOptions run;
   run.progress = false;
-  return RenderFrameLocal(bands, run, 2).image;
+  return RenderFrameLocal(bands, run, 2).pixels.linear;
 }
 
 void ExpectSameMaterial(const Material& a, const Material& b) {

@@ -1,0 +1,72 @@
+// Fields in and out of a message, in the host's byte order (see wire.h).
+#pragma once
+
+#include <cstring>
+#include <string>
+#include <type_traits>
+
+#include "core/error.h"
+
+namespace rowtrace {
+
+class WireWriter {
+ public:
+  template <typename T>
+  void Put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void PutString(const std::string& s) {
+    Put(static_cast<uint32_t>(s.size()));
+    out_ += s;
+  }
+  std::string Take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+class WireReader {
+ public:
+  WireReader(const std::string& bytes, const char* what) : bytes_(bytes), what_(what) {}
+  template <typename T>
+  T Get() {
+    T v;
+    Need(sizeof v);
+    std::memcpy(&v, bytes_.data() + at_, sizeof v);
+    at_ += sizeof v;
+    return v;
+  }
+  // The next `n` bytes, in place.
+  const char* GetBytes(size_t n) {
+    Need(n);
+    const char* p = bytes_.data() + at_;
+    at_ += n;
+    return p;
+  }
+  std::string GetString() {
+    const uint32_t n = Get<uint32_t>();
+    Need(n);
+    std::string s = bytes_.substr(at_, n);
+    at_ += n;
+    return s;
+  }
+  bool AtEnd() const { return at_ == bytes_.size(); }
+  size_t Offset() const { return at_; }
+  void End() const {
+    if (at_ != bytes_.size()) Fail();
+  }
+
+ private:
+  void Need(size_t n) const {
+    if (bytes_.size() - at_ < n) Fail();
+  }
+  [[noreturn]] void Fail() const {
+    throw RuntimeFailure(std::string("malformed ") + what_ + " message (" + std::to_string(bytes_.size()) + " bytes)");
+  }
+  const std::string& bytes_;
+  const char* what_;
+  size_t at_ = 0;
+};
+
+}  // namespace rowtrace

@@ -1,0 +1,119 @@
+#include "core/png_segment.h"
+
+#include <zlib.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace rowtrace {
+namespace {
+
+enum Filter : uint8_t { kNone = 0, kSub = 1, kUp = 2, kAverage = 3, kPaeth = 4 };
+constexpr int kBytesPerPixel = 3;
+
+inline uint8_t PaethPredictor(int a, int b, int c) {
+  const int p = a + b - c;
+  const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  if (pa <= pb && pa <= pc) return static_cast<uint8_t>(a);
+  return static_cast<uint8_t>(pb <= pc ? b : c);
+}
+
+// Writes filter byte and filtered row to `out`; returns the sum of |signed byte| that
+// the heuristic ranks filters by.
+uint64_t FilterRow(Filter filter, const uint8_t* row, const uint8_t* above, size_t n, uint8_t* out) {
+  out[0] = filter;
+  uint64_t sum = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const int a = i >= kBytesPerPixel ? row[i - kBytesPerPixel] : 0;
+    int predicted = 0;
+    switch (filter) {
+      case kNone: break;
+      case kSub: predicted = a; break;
+      case kUp: predicted = above[i]; break;
+      case kAverage: predicted = (a + above[i]) / 2; break;
+      case kPaeth: predicted = PaethPredictor(a, above[i], i >= kBytesPerPixel ? above[i - kBytesPerPixel] : 0); break;
+    }
+    const uint8_t v = static_cast<uint8_t>(row[i] - predicted);
+    out[i + 1] = v;
+    sum += v < 128 ? v : 256 - v;
+  }
+  return sum;
+}
+
+}  // namespace
+
+void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display) {
+  for (size_t i = 0; i < pixels; ++i) {
+    display[3 * i] = EncodeDisplay8(linear[i].r);
+    display[3 * i + 1] = EncodeDisplay8(linear[i].g);
+    display[3 * i + 2] = EncodeDisplay8(linear[i].b);
+  }
+}
+
+PngSegment EncodePngSegment(const uint8_t* display, int width, int rows) {
+  const size_t row_bytes = static_cast<size_t>(width) * kBytesPerPixel;
+  std::string filtered(static_cast<size_t>(rows) * (row_bytes + 1), '\0');
+  std::string trial(row_bytes + 1, '\0');
+  for (int y = 0; y < rows; ++y) {
+    const uint8_t* row = display + static_cast<size_t>(y) * row_bytes;
+    const uint8_t* above = y > 0 ? row - row_bytes : nullptr;
+    auto* best = reinterpret_cast<uint8_t*>(filtered.data() + static_cast<size_t>(y) * (row_bytes + 1));
+    uint64_t best_sum = FilterRow(kNone, row, above, row_bytes, best);
+    const Filter last = above ? kPaeth : kSub;
+    for (int f = kSub; f <= last; ++f) {
+      const uint64_t sum =
+          FilterRow(static_cast<Filter>(f), row, above, row_bytes, reinterpret_cast<uint8_t*>(trial.data()));
+      if (sum < best_sum) {
+        best_sum = sum;
+        std::memcpy(best, trial.data(), trial.size());
+      }
+    }
+  }
+
+  PngSegment segment;
+  segment.filtered_bytes = filtered.size();
+  segment.adler = static_cast<uint32_t>(adler32(1, reinterpret_cast<const Bytef*>(filtered.data()),
+                                                static_cast<uInt>(filtered.size())));
+  z_stream z{};
+  if (deflateInit2(&z, kPngDeflateLevel, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw RuntimeFailure("cannot start zlib's deflate");
+  segment.deflated.resize(deflateBound(&z, static_cast<uLong>(filtered.size())) + 16);
+  z.next_in = reinterpret_cast<Bytef*>(filtered.data());
+  z.avail_in = static_cast<uInt>(filtered.size());
+  z.next_out = reinterpret_cast<Bytef*>(segment.deflated.data());
+  z.avail_out = static_cast<uInt>(segment.deflated.size());
+  // A sync flush ends on a byte boundary with a non-final block, so segments join.
+  const int rc = deflate(&z, Z_SYNC_FLUSH);
+  segment.deflated.resize(segment.deflated.size() - z.avail_out);
+  deflateEnd(&z);
+  if (rc != Z_OK || z.avail_in != 0) throw RuntimeFailure("zlib's deflate failed on a PNG segment");
+  segment.crc = Crc32(segment.deflated.data(), segment.deflated.size());
+  return segment;
+}
+
+PngStreamPieces PngStreamEnds(const std::vector<const PngSegment*>& segments) {
+  PngStreamPieces pieces;
+  // CMF 0x78: deflate with a 32 KiB window; FLG 0x9c: level 6's "default" flag, and the
+  // check bits that make the pair a multiple of 31.
+  pieces.head = std::string("\x78\x9c", 2);
+  // The final block: an empty fixed-Huffman block with BFINAL set, as deflate writes it.
+  pieces.tail = std::string("\x03\x00", 2);
+  uint32_t adler = 1;
+  for (const PngSegment* s : segments) adler = static_cast<uint32_t>(adler32_combine(adler, s->adler, static_cast<z_off_t>(s->filtered_bytes)));
+  for (int shift = 24; shift >= 0; shift -= 8) pieces.tail += static_cast<char>((adler >> shift) & 0xff);
+  pieces.head_crc = Crc32(pieces.head.data(), pieces.head.size());
+  pieces.tail_crc = Crc32(pieces.tail.data(), pieces.tail.size());
+  return pieces;
+}
+
+uint32_t Crc32(const void* bytes, size_t size, uint32_t crc) {
+  return static_cast<uint32_t>(crc32(crc, static_cast<const Bytef*>(bytes), static_cast<uInt>(size)));
+}
+
+uint32_t Crc32Combine(uint32_t crc_a, uint32_t crc_b, uint64_t length_b) {
+  return static_cast<uint32_t>(crc32_combine(crc_a, crc_b, static_cast<z_off_t>(length_b)));
+}
+
+}  // namespace rowtrace
