@@ -12,6 +12,17 @@ float SrgbToLinear(float encoded) {
   return static_cast<float>(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
 }
 
+float SrgbToLinearExtended(float encoded) {
+  if (encoded < 0) return -SrgbToLinearExtended(-encoded);
+  if (encoded <= 1) return SrgbToLinear(encoded);
+  return static_cast<float>(std::pow((static_cast<double>(encoded) + 0.055) / 1.055, 2.4));
+}
+
+RGB SrgbColorToLinear(const RGB& encoded) {
+  return {SrgbToLinearExtended(encoded.r), SrgbToLinearExtended(encoded.g),
+          SrgbToLinearExtended(encoded.b)};
+}
+
 namespace {
 
 // thresholds[i] is the smallest linear value that encodes to i + 1; thresholds[255] stops

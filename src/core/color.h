@@ -41,6 +41,15 @@ constexpr RGB Lerp(const RGB& a, const RGB& b, float t) {
 float LinearToSrgb(float linear);
 float SrgbToLinear(float encoded);
 
+// Decodes an sRGB display value (what NFF and MTL colours are) to linear. On [0, 1] this
+// is SrgbToLinear, the curve whose midpoints EncodeDisplay8 rounds at, so a value v there
+// comes back out of an 8-bit file as round(255 v). Outside [0, 1] the curve extends as
+// extended-range sRGB does: the power segment goes on above 1 (a light brighter than
+// white) and negative values mirror positive ones. Above about 1.1e16 the result is
+// infinite.
+float SrgbToLinearExtended(float encoded);
+RGB SrgbColorToLinear(const RGB& encoded);  // per channel
+
 // Encodes one linear channel as an 8-bit sRGB value, rounding to nearest. Exact and fast:
 // a comparison against the 255 decision thresholds, so the result never depends on libm.
 uint8_t EncodeDisplay8(float linear);

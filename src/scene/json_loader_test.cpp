@@ -325,6 +325,35 @@ TEST(JsonInclude, PlacesFilesWithTransformsAndTakesLightsOnRequest) {
   EXPECT_GE(s.materials.size(), 2u);
 }
 
+// JSON colours are linear and taken as written; the NFF and MTL files a scene includes keep
+// their own convention, sRGB display values decoded to linear.
+TEST(JsonInclude, JsonColoursAreLinearIncludedFilesAreDecoded) {
+  const Scene s = Load("{" + kCam + R"(, "background": [0.5, 0.25, 1], "ambient": 0.5,
+      "lights": [{"position": [9, 9, 9], "color": 0.5}],
+      "materials": [{"name": "m", "color": [0.5, 0.25, 1], "reflection": 0.5}],
+      "objects": [
+        {"type": "sphere", "center": [0, 0, 5], "radius": 1, "material": "m"},
+        {"type": "include", "file": "ball.nff", "lights": true},
+        {"type": "include", "file": "tri.obj"}
+      ]})",
+                       {{"dir/ball.nff", "l 1 2 3 0.5 0.5 0.5\nf 0.5 0.5 0.5 0.5 0.5 10 0 1\ns 0 0 0 1\n"},
+                        {"dir/tri.obj", std::string("mtllib tri.mtl\nusemtl k\n") + kTriangleObj},
+                        {"dir/tri.mtl", "newmtl k\nKd 0.5 0.5 0.5\n"}});
+  EXPECT_EQ(s.background, RGB(0.5f, 0.25f, 1));
+  EXPECT_EQ(s.ambient, RGB(0.5f));
+  ASSERT_EQ(s.lights.size(), 2u);
+  EXPECT_EQ(s.lights[0].color, RGB(0.5f));
+  EXPECT_NEAR(s.lights[1].color.r, 0.21404f, 1e-5f);  // the NFF file's
+  ASSERT_EQ(s.materials.size(), 3u);
+  EXPECT_EQ(s.materials[0].pigment.color, RGB(0.5f, 0.25f, 1));
+  EXPECT_EQ(s.materials[0].reflection, RGB(0.5f));
+  for (size_t i = 1; i < 3; ++i) {
+    SCOPED_TRACE(s.materials[i].name);
+    EXPECT_NEAR(s.materials[i].pigment.color.r, 0.21404f, 1e-5f);
+  }
+  EXPECT_EQ(s.materials[1].diffuse, 0.5f);  // NFF's Kd is a weight, not a colour
+}
+
 TEST(JsonInclude, ErrorsPointAtTheInclude) {
   EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "gone.obj"})")),
             "dir/scene.json:1:124: dir/gone.obj: file was not sent with the scene")

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <tuple>
 
+#include "core/color.h"
 #include "core/error.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
@@ -87,10 +88,12 @@ class Tokenizer {
     throw InputError(Loc(t), message);
   }
 
-  // A finite number that fits a float; `what` names it in messages.
-  float Number(const char* what) {
+  // A finite number that fits a float; `what` names it in messages, `where` (if given)
+  // receives its token.
+  float Number(const char* what, Token* where = nullptr) {
     const auto t = Next();
     if (!t) throw InputError(EndLoc(), std::string("unexpected end of file: expected ") + what);
+    if (where) *where = *t;
     const auto v = ParseDouble(t->text);
     if (!v) Fail(*t, std::string("expected a number (") + what + "), got " + Quote(t->text));
     if (!std::isfinite(*v)) Fail(*t, std::string(what) + " is not finite: " + Quote(t->text));
@@ -104,6 +107,21 @@ class Tokenizer {
     const float y = Number(what);
     const float z = Number(what);
     return {x, y, z};
+  }
+
+  // A colour as NFF writes it: sRGB display values, what the screen shows (the format has
+  // no notion of gamma), decoded to the linear values shading works in. `what` is the
+  // colour's name in messages ("background", ...).
+  RGB Colour(const std::string& what) {
+    float linear[3];
+    const char* channels[] = {" red", " green", " blue"};
+    for (int i = 0; i < 3; ++i) {
+      const std::string name = what + channels[i];
+      Token t;
+      linear[i] = SrgbToLinearExtended(Number(name.c_str(), &t));
+      if (!std::isfinite(linear[i])) Fail(t, name + " is too large for a colour: " + Quote(t.text));
+    }
+    return {linear[0], linear[1], linear[2]};
   }
 
   long long Integer(const char* what, Token* where) {
@@ -172,7 +190,8 @@ class Tokenizer {
   int line_ = 1;
 };
 
-// NFF's `f`: colour, Kd, Ks, Shine, T, index of refraction.
+// NFF's `f`: colour (decoded to linear), Kd, Ks, Shine, T, index of refraction. Only the
+// colour is a display value; the others are weights and stay as written.
 struct Fill {
   float r, g, b, kd, ks, shine, t, ior;
   auto Key() const { return std::tie(r, g, b, kd, ks, shine, t, ior); }
@@ -209,10 +228,7 @@ class NffParser {
       if (k == "v") {
         View(*t);
       } else if (k == "b") {
-        const float r = in_.Number("background red");
-        const float g = in_.Number("background green");
-        const float b = in_.Number("background blue");
-        scene_.background = RGB(r, g, b);
+        scene_.background = in_.Colour("background");
       } else if (k == "l") {
         Light();
       } else if (k == "f") {
@@ -296,10 +312,7 @@ class NffParser {
     l.position = in_.Vector("light position");
     bool has_colour = false;
     if (in_.NextIsNumber()) {
-      const float r = in_.Number("light red");
-      const float g = in_.Number("light green");
-      const float b = in_.Number("light blue");
-      l.color = RGB(r, g, b);
+      l.color = in_.Colour("light");
       has_colour = true;
     }
     lights_.emplace_back(l, has_colour);
@@ -307,9 +320,10 @@ class NffParser {
 
   void FillColour(const Token& f) {
     Fill fill{};
-    fill.r = in_.Number("fill red");
-    fill.g = in_.Number("fill green");
-    fill.b = in_.Number("fill blue");
+    const RGB colour = in_.Colour("fill");
+    fill.r = colour.r;
+    fill.g = colour.g;
+    fill.b = colour.b;
     fill.kd = in_.Number("fill Kd");
     fill.ks = in_.Number("fill Ks");
     fill.shine = in_.Number("fill Shine");

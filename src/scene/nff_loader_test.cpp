@@ -1,15 +1,20 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <string>
 
 #include "accel/accel.h"
+#include "core/color.h"
 #include "core/error.h"
+#include "image/image_io.h"
 #include "render/renderer.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
@@ -72,6 +77,20 @@ class NffTest : public ::testing::Test {
 const char* kView =
     "v\nfrom 0 -10 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0.1\nresolution 64 48\n";
 
+// The sRGB decoding curve (IEC 61966-2-1), written out here rather than taken from
+// core/color so that a wrong curve there cannot pass.
+float Linear(double display) {
+  return static_cast<float>(display <= 0.04045 ? display / 12.92
+                                               : std::pow((display + 0.055) / 1.055, 2.4));
+}
+RGB Linear(double r, double g, double b) { return RGB(Linear(r), Linear(g), Linear(b)); }
+
+void ExpectRgbNear(const RGB& got, const RGB& want) {
+  EXPECT_NEAR(got.r, want.r, 1e-6f * std::max(1.0f, want.r));
+  EXPECT_NEAR(got.g, want.g, 1e-6f * std::max(1.0f, want.g));
+  EXPECT_NEAR(got.b, want.b, 1e-6f * std::max(1.0f, want.b));
+}
+
 TEST_F(NffTest, ViewSetsCameraAndSize) {
   const Scene s = Load(kView);
   EXPECT_EQ(s.camera.eye, Vec3f(0, -10, 0));
@@ -88,12 +107,12 @@ TEST_F(NffTest, ViewSetsCameraAndSize) {
 
 TEST_F(NffTest, BackgroundAndLights) {
   const Scene s = Load(std::string(kView) + "b 0.1 0.2 0.3\nl 1 2 3\nl 4 5 6 0.5 0.25 1\nl 7 8 9\n");
-  EXPECT_EQ(s.background, RGB(0.1f, 0.2f, 0.3f));
+  ExpectRgbNear(s.background, Linear(0.1, 0.2, 0.3));  // colours are sRGB display values
   ASSERT_EQ(s.lights.size(), 3u);
-  const float share = 1.0f / std::sqrt(3.0f);
+  const float share = 1.0f / std::sqrt(3.0f);  // an intensity, not a colour: not decoded
   EXPECT_EQ(s.lights[0].position, Vec3f(1, 2, 3));
   EXPECT_EQ(s.lights[0].color, RGB(share));
-  EXPECT_EQ(s.lights[1].color, RGB(0.5f, 0.25f, 1));  // its own colour, not scaled
+  ExpectRgbNear(s.lights[1].color, Linear(0.5, 0.25, 1));  // its own colour, not scaled
   EXPECT_EQ(s.lights[2].position, Vec3f(7, 8, 9));
   EXPECT_EQ(s.lights[2].color, RGB(share));
 }
@@ -102,7 +121,7 @@ TEST_F(NffTest, FillMapsToWhittedMaterial) {
   const Scene s = Load(std::string(kView) + "f 1 0.5 0.25 0.7 0.3 20 0.4 1.5\ns 0 0 0 1\n");
   ASSERT_EQ(s.materials.size(), 1u);
   const Material& m = s.materials[0];
-  EXPECT_EQ(m.pigment.color, RGB(1, 0.5f, 0.25f));
+  ExpectRgbNear(m.pigment.color, Linear(1, 0.5, 0.25));
   EXPECT_FLOAT_EQ(m.diffuse, 0.7f);
   EXPECT_FLOAT_EQ(m.specular, 0.3f);
   EXPECT_EQ(m.reflection, RGB(0.3f));
@@ -111,6 +130,30 @@ TEST_F(NffTest, FillMapsToWhittedMaterial) {
   EXPECT_FLOAT_EQ(m.ior, 1.5f);
   EXPECT_FLOAT_EQ(m.ambient, 0);
   EXPECT_FALSE(m.fresnel);
+}
+
+TEST_F(NffTest, FillColourIsDecodedButItsWeightsAreNot) {
+  const Scene s = Load(std::string(kView) + "f 0.5 0 1 0.5 0.5 0.5 0.5 1.5\ns 0 0 0 1\n");
+  ASSERT_EQ(s.materials.size(), 1u);
+  const Material& m = s.materials[0];
+  EXPECT_NEAR(m.pigment.color.r, 0.21404f, 1e-5f);
+  EXPECT_EQ(m.pigment.color.g, 0);
+  EXPECT_EQ(m.pigment.color.b, 1);
+  EXPECT_EQ(m.diffuse, 0.5f);
+  EXPECT_EQ(m.specular, 0.5f);
+  EXPECT_EQ(m.reflection, RGB(0.5f));
+  EXPECT_EQ(m.shininess, 0.5f);
+  EXPECT_EQ(m.transmission, RGB(0.5f));
+  EXPECT_EQ(m.ior, 1.5f);
+}
+
+TEST_F(NffTest, ColoursOutsideZeroToOneExtendTheCurve) {
+  const Scene s = Load(std::string(kView) + "l 0 0 0 2 1 0.04\nb -0.5 0 0\n");
+  ASSERT_EQ(s.lights.size(), 1u);
+  ExpectRgbNear(s.lights[0].color, Linear(2, 1, 0.04));  // brighter than white stays so
+  EXPECT_NEAR(s.background.r, -Linear(0.5), 1e-6f);
+  EXPECT_EQ(ErrorOf(std::string(kView) + "l 0 0 0 1 1e17 1\n"),
+            "scene.nff:8:11: light green is too large for a colour: '1e17'");
 }
 
 TEST_F(NffTest, IdenticalFillsShareAMaterial) {
@@ -351,6 +394,62 @@ TEST_F(NffTest, CommandLineExitsWith2AndLocation) {
   EXPECT_NE(err.find("bad.nff:9:1: unexpected end of file: expected sphere radius"), std::string::npos) << err;
 }
 
+// The bytes of a binary 8-bit PPM ("P6 w h 255"), checked against the size asked for.
+std::vector<uint8_t> ReadPpmBytes(const std::string& path, int width, int height) {
+  std::ifstream in(path, std::ios::binary);
+  std::string magic;
+  int w = 0, h = 0, maxval = 0;
+  in >> magic >> w >> h >> maxval;
+  in.get();  // the one whitespace byte after the header
+  EXPECT_EQ(magic, "P6");
+  EXPECT_EQ(w, width);
+  EXPECT_EQ(h, height);
+  EXPECT_EQ(maxval, 255);
+  std::vector<uint8_t> bytes(static_cast<size_t>(width) * height * 3);
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  EXPECT_EQ(in.gcount(), static_cast<std::streamsize>(bytes.size()));
+  return bytes;
+}
+
+// What Tachyon and POV-Ray show for SPD's backgrounds: the background's display value
+// itself, round(255 b), in every pixel that sees nothing. Rendered by the command line,
+// with antialiasing and an object (behind the camera) and a light in the scene.
+TEST_F(NffTest, PixelsSeeingOnlyTheBackgroundAreItsDisplayValue) {
+  const int width = 7, height = 5;
+  for (const std::string background : {
+           "0.078 0.361 0.753",  // the SPD scenes' blue
+           "0.2 0.4 0.6",
+           "0 1 0.02",  // the ends of the range, and the curve's linear segment
+       }) {
+    SCOPED_TRACE(background);
+    std::array<double, 3> b{};
+    std::istringstream(background) >> b[0] >> b[1] >> b[2];
+    const std::string scene =
+        Write("bg.nff", "v from 0 0 0 at 0 0 1 up 0 1 0 angle 40 hither 0 resolution 7 5\nb " +
+                            background + "\nl 0 5 -5\nf 1 0 0 1 0 1 0 1\ns 0 0 -10 1\n");
+    const std::string ppm = (dir_ / "bg.ppm").string(), png = (dir_ / "bg.png").string();
+    for (const std::string& out : {ppm, png}) {
+      const std::string cmd = std::string(ROWTRACE_BINARY) + " render " + scene + " --aa 4 -q -o " + out;
+      ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    }
+    const std::array<long, 3> want = {std::lround(255 * b[0]), std::lround(255 * b[1]),
+                                      std::lround(255 * b[2])};
+    const std::vector<uint8_t> bytes = ReadPpmBytes(ppm, width, height);
+    for (size_t i = 0; i < bytes.size(); ++i)
+      ASSERT_EQ(long{bytes[i]}, want[i % 3]) << "PPM pixel " << i / 3 << " channel " << i % 3;
+    const Image image = ReadImage(png);  // 8-bit codes decoded; encoding gives them back
+    ASSERT_EQ(image.width(), width);
+    ASSERT_EQ(image.height(), height);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) {
+        const Display8 got = ToDisplay8(image.at(x, y));
+        ASSERT_EQ(long{got.r}, want[0]) << "PNG pixel " << x << "," << y;
+        ASSERT_EQ(long{got.g}, want[1]) << "PNG pixel " << x << "," << y;
+        ASSERT_EQ(long{got.b}, want[2]) << "PNG pixel " << x << "," << y;
+      }
+  }
+}
+
 // ---- Haines' Standard Procedural Databases ----
 
 std::string Spd(const std::string& name) { return std::string(ROWTRACE_SOURCE_DIR) + "/scenes/spd/" + name; }
@@ -366,7 +465,7 @@ TEST(NffSpd, Balls) {
   ASSERT_EQ(b4.meshes.size(), 1u);  // the floor
   EXPECT_EQ(b4.meshes[0].TriangleCount(), 2u);
   EXPECT_EQ(b4.width, 512);
-  EXPECT_EQ(b4.background, RGB(0.078f, 0.361f, 0.753f));
+  ExpectRgbNear(b4.background, Linear(0.078, 0.361, 0.753));
   EXPECT_EQ(b4.camera.eye, Vec3f(2.1f, 1.3f, 1.7f));
   b4.Validate();
 }

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "core/color.h"
 #include "core/error.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
@@ -267,8 +268,14 @@ class SceneFilesMaterialReader : public tinyobj::MaterialReader {
   std::vector<std::string> loaded_from_;
 };
 
-float Mean(const tinyobj::real_t* c) { return (c[0] + c[1] + c[2]) / 3.0f; }
-RGB ToRgb(const tinyobj::real_t* c) { return RGB(c[0], c[1], c[2]); }
+float Mean(const RGB& c) { return (c.r + c.g + c.b) / 3.0f; }
+
+// An MTL colour, written as sRGB display values (what the modeller's swatch showed, as
+// for NFF), decoded to linear.
+RGB ToLinearRgb(const tinyobj::real_t* c) {
+  return SrgbColorToLinear(
+      RGB(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])));
+}
 
 bool Finite3(const tinyobj::real_t* c) {
   return std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2]);
@@ -283,15 +290,16 @@ Material ToMaterial(const tinyobj::material_t& src, bool has_illum) {
   Material m;
   m.name = src.name;
   const int illum = has_illum ? src.illum : 2;
-  m.pigment.color = ToRgb(src.diffuse);
+  m.pigment.color = ToLinearRgb(src.diffuse);
   const float d = std::clamp(static_cast<float>(src.dissolve), 0.0f, 1.0f);
-  m.ambient = Mean(src.ambient);
+  const RGB specular = ToLinearRgb(src.specular);
+  m.ambient = Mean(ToLinearRgb(src.ambient));
   m.diffuse = d;
-  m.specular = illum >= 2 ? Mean(src.specular) : 0.0f;
+  m.specular = illum >= 2 ? Mean(specular) : 0.0f;
   m.shininess = std::max(1.0f, static_cast<float>(src.shininess));
   const bool mirror = illum >= 3 && illum <= 8 && illum != 9;
-  if (mirror) m.reflection = ToRgb(src.specular);
-  RGB filter = ToRgb(src.transmittance);
+  if (mirror) m.reflection = specular;
+  RGB filter = ToLinearRgb(src.transmittance);
   if (filter.IsBlack()) filter = RGB(1);
   if (d < 1) m.transmission = filter * (1 - d);
   if ((illum == 6 || illum == 7) && d >= 1) m.transmission = filter;
@@ -370,7 +378,13 @@ Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions&
         !std::isfinite(src.dissolve))
       throw InputError(FileLoc{lib, line, 0}, "material '" + Printable(src.name) + "' has a non-finite value");
     const bool has_illum = info && info->has_illum.count(src.name) > 0;
-    material_index.emplace(src.name, static_cast<int>(scene.AddMaterial(ToMaterial(src, has_illum))));
+    const Material material = ToMaterial(src, has_illum);
+    if (!material.pigment.color.IsFinite() || !std::isfinite(material.ambient) ||
+        !std::isfinite(material.specular) || !material.reflection.IsFinite() ||
+        !material.transmission.IsFinite())
+      throw InputError(FileLoc{lib, line, 0},
+                       "material '" + Printable(src.name) + "' has a colour too large to decode");
+    material_index.emplace(src.name, static_cast<int>(scene.AddMaterial(material)));
   }
   for (const auto& [name, line] : scan.usemtl())
     if (!material_index.count(name))

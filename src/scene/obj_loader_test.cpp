@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -32,6 +33,19 @@ std::string ErrorOf(std::map<std::string, std::string> files_map, const std::str
   return "";
 }
 
+// The sRGB decoding curve (IEC 61966-2-1), written out here rather than taken from
+// core/color so that a wrong curve there cannot pass: MTL colours are display values.
+float Linear(double display) {
+  return static_cast<float>(display <= 0.04045 ? display / 12.92
+                                               : std::pow((display + 0.055) / 1.055, 2.4));
+}
+
+void ExpectRgbNear(const RGB& got, const RGB& want) {
+  EXPECT_NEAR(got.r, want.r, 1e-6f);
+  EXPECT_NEAR(got.g, want.g, 1e-6f);
+  EXPECT_NEAR(got.b, want.b, 1e-6f);
+}
+
 const char* kCube =
     "# unit cube, quads, with a material library\n"
     "mtllib cube.mtl\n"
@@ -59,18 +73,18 @@ TEST(ObjLoader, QuadsWithMtl) {
   const Material& red = s.materials[m.face_materials[0]];
   const Material& glass = s.materials[m.face_materials[11]];
   EXPECT_EQ(red.name, "red");
-  EXPECT_EQ(red.pigment.color, RGB(0.8f, 0.1f, 0.1f));
-  EXPECT_FLOAT_EQ(red.ambient, 0.1f);
+  ExpectRgbNear(red.pigment.color, RGB(Linear(0.8), Linear(0.1), Linear(0.1)));
+  EXPECT_FLOAT_EQ(red.ambient, Linear(0.1));
   EXPECT_FLOAT_EQ(red.diffuse, 1);
-  EXPECT_FLOAT_EQ(red.specular, 0.5f);
+  EXPECT_FLOAT_EQ(red.specular, Linear(0.5));
   EXPECT_FLOAT_EQ(red.shininess, 50);
   EXPECT_TRUE(red.reflection.IsBlack());  // illum 2: highlight only
   EXPECT_TRUE(red.transmission.IsBlack());
   EXPECT_EQ(glass.name, "glass");
   EXPECT_FLOAT_EQ(glass.ior, 1.5f);
   EXPECT_TRUE(glass.fresnel);  // illum 7
-  EXPECT_EQ(glass.reflection, RGB(0.1f));
-  EXPECT_NEAR(glass.transmission.r, 0.8f * 0.9f, 1e-6f);
+  ExpectRgbNear(glass.reflection, RGB(Linear(0.1)));
+  EXPECT_NEAR(glass.transmission.r, 0.8f * Linear(0.9), 1e-6f);
   EXPECT_NEAR(glass.transmission.g, 0.8f, 1e-6f);
   EXPECT_NEAR(glass.diffuse, 0.2f, 1e-6f);
   s.Validate();
@@ -92,13 +106,39 @@ TEST(ObjLoader, IllumModelsAndDefaults) {
   const Material& matte = s.materials[1];
   EXPECT_FLOAT_EQ(matte.specular, 0);
   const Material& mirror = s.materials[2];
-  EXPECT_EQ(mirror.reflection, RGB(0.9f, 0.8f, 0.7f));
+  ExpectRgbNear(mirror.reflection, RGB(Linear(0.9), Linear(0.8), Linear(0.7)));
   const Material& unsaid = s.materials[3];  // no illum: read as 2
-  EXPECT_FLOAT_EQ(unsaid.specular, 0.3f);
+  EXPECT_FLOAT_EQ(unsaid.specular, Linear(0.3));
   EXPECT_FLOAT_EQ(unsaid.shininess, 1);  // Ns 0 raised to 1
   EXPECT_FLOAT_EQ(unsaid.ior, 1);        // Ni 0 read as 1
   EXPECT_TRUE(unsaid.reflection.IsBlack());
   s.Validate();
+}
+
+TEST(ObjLoader, MtlColoursAreDecodedScalarsAreNot) {
+  const char* mtl =
+      "newmtl m\nKa 0.5 0.5 0.5\nKd 0.5 0.02 1\nKs 0.5 0.25 0\nTf 0.5 0.5 0.5\n"
+      "Ns 0.5\nNi 0.5\nd 0.5\nillum 3\n";
+  const Scene s = ImportFromMap({{"a.obj", "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n"},
+                                 {"a.mtl", mtl}},
+                                "a.obj");
+  ASSERT_EQ(s.materials.size(), 1u);
+  const Material& m = s.materials[0];
+  EXPECT_NEAR(m.pigment.color.r, 0.21404f, 1e-5f);
+  EXPECT_NEAR(m.pigment.color.g, 0.02f / 12.92f, 1e-7f);  // the curve's linear segment
+  EXPECT_EQ(m.pigment.color.b, 1);
+  EXPECT_NEAR(m.ambient, 0.21404f, 1e-5f);
+  EXPECT_NEAR(m.specular, (Linear(0.5) + Linear(0.25)) / 3, 1e-6f);
+  ExpectRgbNear(m.reflection, RGB(Linear(0.5), Linear(0.25), 0));
+  ExpectRgbNear(m.transmission, RGB(0.5f * Linear(0.5)));  // (1 - d) x Tf: d is not a colour
+  EXPECT_EQ(m.diffuse, 0.5f);
+  EXPECT_EQ(m.shininess, 1);  // Ns 0.5 raised to 1
+  EXPECT_EQ(m.ior, 0.5f);
+}
+
+TEST(ObjLoader, ErrorColourTooLargeToDecode) {
+  EXPECT_EQ(ErrorOf({{"m.obj", "mtllib a.mtl\n"}, {"a.mtl", "newmtl big\nKd 1 1e30 1\n"}}),
+            "a.mtl:1: material 'big' has a colour too large to decode");
 }
 
 TEST(ObjLoader, NgonsAndNegativeIndices) {
@@ -189,7 +229,10 @@ TEST(ObjLoader, ErrorNonFiniteValues) {
 
 TEST(ObjLoader, ErrorTooManyFaceCorners) {
   std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
-  for (int i = 0; i < 300; ++i) obj += " " + std::to_string(i % 3 + 1);
+  for (int i = 0; i < 300; ++i) {
+    obj += ' ';
+    obj += std::to_string(i % 3 + 1);
+  }
   EXPECT_EQ(ErrorOf({{"m.obj", obj + "\n"}}), "m.obj:4: face has 300 vertices; at most 255 are supported");
 }
 
