@@ -85,7 +85,9 @@ void Plot(const std::string& png, const std::string& title, const nlohmann::orde
 void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
   app.add_option("--profile", o.profile, "Per-band render times from `rowtrace render --profile`")->required();
   AddWholeOption(app, "--width", o.width, 1, 32768, "Image width in pixels, for the row messages (default: the profile's)");
-  app.add_option("--network", o.network, "Link between nodes: local|1gbe|10gbe|ib100")->capture_default_str();
+  app.add_option("--network", o.network,
+                 "Link between nodes: local|1gbe|10gbe|ib100, or BANDWIDTH[,LATENCY] such as 100mbit,200us")
+      ->capture_default_str();
   AddRealOption(app, "--latency-us", o.latency_us, 0, 1e7, false, "Override the preset's one-way latency, microseconds");
   AddRealOption(app, "--bandwidth-mbs", o.bandwidth_mbs, 0, 1e7, true, "Override the preset's bandwidth, MB/s");
   AddRealOption(app, "--message-us", o.message_us, 0, 1e7, false,
@@ -101,6 +103,8 @@ void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
                                "Scale the costs so that one thread takes this long (47.7 for the paper's 600x600)"));
   AddRealOption(app, "--poll-us", o.poll_us, 0, 1e7, false, "Mean delay before a rank's idle main loop notices a message");
   app.add_flag("--origins", o.origins, "Rows carry the traced-pixel map (--traced-map, --checkpoint)");
+  app.add_flag("--raw-bands", o.raw_bands,
+               "Bands weigh 12 bytes a pixel (--wire raw) instead of the bytes the profile measured");
   app.add_flag("--json", o.json, "Print one JSON record per schedule and rank count instead of the table");
   app.add_option("--plot", o.plot, "Write speedup against ranks per schedule to this PNG");
 }
@@ -124,6 +128,7 @@ int RunSimulate(const SimulateOptions& o) {
   base.cost_scale = o.serial_seconds ? *o.serial_seconds / profile.Total() : o.cost_scale.value_or(1);
   base.poll = o.poll_us * 1e-6;
   base.origins = o.origins;
+  base.raw_bands = o.raw_bands || profile.bytes.empty();
   std::vector<Schedule> schedules;
   if (o.schedule == "all") schedules = {Schedule::kPaper, Schedule::kInterleaved, Schedule::kDynamic};
   else schedules = {ParseSchedule(o.schedule)};
@@ -145,9 +150,10 @@ int RunSimulate(const SimulateOptions& o) {
 
   char title[400];
   std::snprintf(title, sizeof title,
-                "%s: %zu bands, %d px rows, %.3f s on one thread\n%s (%.1f us, %.0f MB/s); %d cores/node, "
+                "%s: %zu bands, %d px rows, %.3f s on one thread, %s\n%s (%.1f us, %.0f MB/s); %d cores/node, "
                 "%d ranks/node, %d thread%s/rank",
-                o.profile.substr(o.profile.find_last_of('/') + 1).c_str(), profile.seconds.size(), base.width, profile.Total() * base.cost_scale,
+                o.profile.substr(o.profile.find_last_of('/') + 1).c_str(), profile.seconds.size(), base.width,
+                profile.Total() * base.cost_scale, base.raw_bands ? "raw bands" : ("wire " + profile.wire).c_str(),
                 base.network.name.c_str(), base.network.latency * 1e6, base.network.bandwidth / 1e6,
                 base.cores_per_node, base.ranks_per_node, base.threads, base.threads == 1 ? "" : "s");
   std::vector<std::string> summary;

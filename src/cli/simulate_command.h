@@ -27,6 +27,7 @@ struct SimulateOptions {
   std::optional<double> serial_seconds;  // scale the profile to this serial time (another CPU)
   double poll_us = 500;
   bool origins = false;
+  bool raw_bands = false;  // bands at 12 bytes a pixel, not the profile's bytes
   bool json = false;
   std::string plot;  // PNG of speedup against ranks
 };

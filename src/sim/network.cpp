@@ -1,4 +1,7 @@
 #include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
 
 #include "core/error.h"
 #include "sim/sim.h"
@@ -19,14 +22,43 @@ const Network kPresets[] = {
     {"ib100", 1.2e-6, 12e9, 0.3e-6, 8192},  // 100 Gb/s InfiniBand (EDR)
 };
 
+// "100mbit" -> 12.5e6 bytes/s; "200us" -> 200e-6 s. Returns false on anything else.
+bool ParseQuantity(const std::string& text, const std::vector<std::pair<std::string, double>>& units, double* out) {
+  size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  const std::string unit = text.substr(used);
+  for (const auto& [name, scale] : units)
+    if (unit == name && value > 0 && std::isfinite(value)) {
+      *out = value * scale;
+      return true;
+    }
+  return false;
+}
+
 }  // namespace
 
 Network NetworkPreset(const std::string& name) {
   for (const Network& n : kPresets)
     if (n.name == name) return n;
-  std::string names;
-  for (const std::string& n : NetworkPresetNames()) names += (names.empty() ? "" : ", ") + n;
-  throw UsageError("--network: expected one of " + names + ", not '" + name + "'");
+  const size_t comma = name.find(',');
+  const std::string bandwidth = name.substr(0, comma);
+  const std::string latency = comma == std::string::npos ? "50us" : name.substr(comma + 1);
+  Network link = NetworkPreset("1gbe");
+  link.name = name;
+  if (!ParseQuantity(bandwidth, {{"bit", 1 / 8.0}, {"kbit", 1e3 / 8}, {"mbit", 1e6 / 8}, {"gbit", 1e9 / 8}},
+                     &link.bandwidth) ||
+      !ParseQuantity(latency, {{"us", 1e-6}, {"ms", 1e-3}, {"s", 1}}, &link.latency)) {
+    std::string names;
+    for (const std::string& n : NetworkPresetNames()) names += (names.empty() ? "" : ", ") + n;
+    throw UsageError("--network: expected one of " + names + ", or BANDWIDTH[,LATENCY] such as 100mbit,200us, not '" +
+                     name + "'");
+  }
+  return link;
 }
 
 std::vector<std::string> NetworkPresetNames() {

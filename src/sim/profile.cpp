@@ -51,7 +51,7 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
   std::istringstream in(text);
   std::string line;
   int line_no = 0;
-  int col_band = -1, col_rows = -1, col_seconds = -1, col_width = -1;
+  int col_band = -1, col_rows = -1, col_seconds = -1, col_width = -1, col_bytes = -1;
   size_t columns = 0;
   bool header = false;
   while (std::getline(in, line)) {
@@ -62,6 +62,8 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
     if (line[0] == '#') {
       const size_t at = line.find("width=");
       if (at != std::string::npos) p.width = static_cast<int>(ParseNumber(line.substr(at + 6, line.find(' ', at) - at - 6), loc, "width"));
+      const size_t wire_at = line.find("wire=");
+      if (wire_at != std::string::npos) p.wire = line.substr(wire_at + 5, line.find(' ', wire_at) - wire_at - 5);
       continue;
     }
     const std::vector<std::string> fields = SplitCsv(line);
@@ -72,6 +74,7 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
         else if (fields[i] == "rows") col_rows = c;
         else if (fields[i] == "seconds") col_seconds = c;
         else if (fields[i] == "width") col_width = c;
+        else if (fields[i] == "bytes") col_bytes = c;
       }
       if (col_band < 0 || col_rows < 0 || col_seconds < 0)
         throw InputError(loc, "expected a header naming the columns band, rows and seconds (rowtrace render --profile)");
@@ -90,6 +93,11 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
     const double seconds = ParseNumber(fields[col_seconds], loc, "seconds");
     if (seconds < 0) throw InputError(loc, "seconds: must not be negative, not '" + fields[col_seconds] + "'");
     if (col_width >= 0) p.width = static_cast<int>(ParseNumber(fields[col_width], loc, "width"));
+    if (col_bytes >= 0) {
+      const double bytes = ParseNumber(fields[col_bytes], loc, "bytes");
+      if (bytes < 0) throw InputError(loc, "bytes: must not be negative, not '" + fields[col_bytes] + "'");
+      p.bytes.push_back(bytes);
+    }
     p.seconds.push_back(seconds);
     p.rows.push_back(static_cast<int>(rows));
   }

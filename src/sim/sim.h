@@ -26,22 +26,28 @@ struct Network {
   double eager_limit = 65536;  // bytes
 };
 
-// local (shared memory, as measured on this machine), 1gbe (NeClus), 10gbe, ib100.
-Network NetworkPreset(const std::string& name);  // throws UsageError on an unknown name
+// local (shared memory, as measured on this machine), 1gbe (NeClus), 10gbe, ib100; or a
+// link given as BANDWIDTH[,LATENCY] in tc's units, such as "100mbit,200us" or "1gbit"
+// (bit, kbit, mbit, gbit; latency in us, ms or s, 50 us when left off), with the
+// per-message cost and eager limit of TCP (as 1gbe). Throws UsageError naming --network.
+Network NetworkPreset(const std::string& name);
 std::vector<std::string> NetworkPresetNames();
 
 // Per-band render times of a real render, one thread's seconds per band.
 struct Profile {
   std::vector<double> seconds;  // by band
   std::vector<int> rows;        // rows in each band
+  std::vector<double> bytes;    // each band's bytes in a band message; empty when not given
+  std::string wire;             // the wire those bytes were measured for
   int width = 0;                // pixels per row; 0 when the file does not say
   double Total() const;
   int Rows() const;
 };
 
 // Reads `rowtrace render --profile` output: a header naming at least band, rows and
-// seconds (first_row and width are optional), then one line per band. Lines starting with
-// '#' may carry "width=N". Throws InputError with file:line on malformed input.
+// seconds (first_row, width and bytes are optional), then one line per band. Lines
+// starting with '#' may carry "width=N" and "wire=NAME". Throws InputError with file:line
+// on malformed input.
 Profile ParseProfile(const std::string& text, const std::string& file);
 Profile ReadProfile(const std::string& path);
 
@@ -58,8 +64,11 @@ struct Config {
   // Mean delay before a rank's main loop sees a finished band or a message: the loops
   // sleep 1 ms when idle (cluster/frame_mpi.cpp), so half of that.
   double poll = 500e-6;
-  int width = 0;             // pixels per row, for the size of row messages
-  bool origins = false;      // rows carry the traced-pixel map (1 byte per pixel)
+  int width = 0;             // pixels per row, for the size of raw bands
+  bool origins = false;      // bands carry the traced-pixel map (1 byte per pixel)
+  // Bands weigh what the profile measured (its bytes column); without one, or with this
+  // set, they travel raw: 12 bytes a pixel.
+  bool raw_bands = false;
   int job_bytes = 200;       // the paper's job block: ints, hash and the settings line
 };
 

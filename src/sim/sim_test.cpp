@@ -61,7 +61,7 @@ TEST(SimOneWorker, IsTheSumOfCostsPlusTheJobAndTheLastRow) {
   c.poll = 1e-4;
   const Result r = Simulate(p, c);
   const double job = c.network.latency + c.network.per_message + c.job_bytes / c.network.bandwidth + c.poll;
-  const double row = c.poll + c.network.latency + c.network.per_message + (24 + 12.0 * 100) / c.network.bandwidth + c.poll;
+  const double row = c.poll + c.network.latency + c.network.per_message + (26 + 12.0 * 100) / c.network.bandwidth + c.poll;
   EXPECT_NEAR(r.seconds, job + p.Total() + row, 1e-9);
   EXPECT_EQ(r.messages, 1u + 40u);
   EXPECT_EQ(r.render_threads, 1);
@@ -103,22 +103,53 @@ TEST(SimPaper, OneSlowBlockBoundsTheMakespan) {
   EXPECT_LT(Simulate(p, FreeNetwork(Schedule::kDynamic, 5)).seconds, 0.25 / 2);
 }
 
-TEST(SimPaper, RowsAboveTheEagerLimitWaitForRankZeroOneByOne) {
-  // The paper's worker sends each row by a blocking MPI_Send: past the eager limit every
-  // row waits until rank 0's main loop has taken the one before.
-  Profile p = Uniform(10, 0);
-  p.width = 1000;  // 12 KB rows
+TEST(SimPaper, MessagesAboveTheEagerLimitHoldTheNextOnesBack) {
+  // The paper's worker sends by a blocking MPI_Send: past the eager limit it waits until
+  // rank 0 has taken a message, and the bands finished meanwhile go together in the next.
+  Profile p = Uniform(20, 1.5e-3);
+  p.width = 1000;  // 12 KB bands
   Config c = FreeNetwork(Schedule::kPaper, 2);
   c.width = 1000;
   c.ranks_per_node = 2;
   c.cores_per_node = 2;
   c.poll = 1e-3;
-  c.local.eager_limit = 4096;
-  const Result blocking = Simulate(p, c);
-  EXPECT_GE(blocking.seconds, 10 * c.poll);  // each row waits for a pass of rank 0's loop
+  c.local.latency = 5e-3;
   c.local.eager_limit = 1 << 20;
   const Result eager = Simulate(p, c);
-  EXPECT_LE(eager.seconds, 4 * c.poll + 1e-9);  // all rows go at once
+  EXPECT_EQ(eager.messages, 1u + 20u);  // the job, then each band alone
+  c.local.eager_limit = 4096;
+  const Result blocking = Simulate(p, c);
+  EXPECT_LT(blocking.messages, eager.messages);
+  EXPECT_GE(blocking.seconds, eager.seconds);
+}
+
+TEST(SimBands, WeighWhatTheProfileMeasured) {
+  // The same bands, raw (12 bytes a pixel) and at the bytes a compact wire gave them, on
+  // a slow link: the compact ones finish far sooner.
+  Profile p = Uniform(200, 1e-4);
+  p.width = 1000;
+  p.bytes.assign(200, 300.0);  // 0.3 bytes a pixel
+  Config c = FreeNetwork(Schedule::kInterleaved, 3);
+  c.width = 1000;
+  c.network = NetworkPreset("10mbit,100us");
+  EXPECT_NEAR(c.network.bandwidth, 10e6 / 8, 1e-6);
+  EXPECT_NEAR(c.network.latency, 100e-6, 1e-12);
+  const Result compact = Simulate(p, c);
+  EXPECT_LT(compact.bytes, 200u * 400u);
+  c.raw_bands = true;
+  const Result raw = Simulate(p, c);
+  EXPECT_GT(raw.bytes, 130u * 12000u);  // the bands of ranks 1 and 2
+  EXPECT_GT(raw.seconds, 10 * compact.seconds);
+  EXPECT_EQ(raw.limit, "link");
+}
+
+TEST(SimNetwork, ParsesBandwidthAndLatency) {
+  EXPECT_NEAR(NetworkPreset("1gbit").bandwidth, 125e6, 1e-3);
+  EXPECT_NEAR(NetworkPreset("1gbit").latency, 50e-6, 1e-12);
+  EXPECT_NEAR(NetworkPreset("20mbit,2ms").latency, 2e-3, 1e-12);
+  EXPECT_NEAR(NetworkPreset("800kbit,1s").bandwidth, 1e5, 1e-6);
+  for (const char* bad : {"fast", "100", "100mbit,", "100mbit,5", "-1gbit", "0mbit", "1gbit,1xs", "nangbit"})
+    EXPECT_THROW(NetworkPreset(bad), UsageError) << bad;
 }
 
 TEST(SimLink, SaturatesWithCheapRowsAndLowBandwidth) {

@@ -2,15 +2,17 @@
 // is handed out, where the MPI code starts MPI_Wtime). What the model keeps of the MPI code:
 //
 // - paper: rank 0 sends each worker its block (PaperBlock) one blocking send after the
-//   other and renders nothing; each worker renders its block and sends every finished row
-//   by a blocking send, so rows above the channel's eager limit go one at a time, each
-//   waiting for rank 0's main loop to take it.
+//   other and renders nothing; each worker renders its block and sends its finished bands
+//   by a blocking send, so a message above the channel's eager limit waits for rank 0's
+//   main loop to take it before the next one goes.
 // - interleaved: position i belongs to rank i mod N (InterleavedOwns); rank 0 renders its
 //   own and receives the others' rows.
 // - dynamic: every rank starts with an empty queue; rank 0 takes DynamicChunk for itself
 //   whenever its queue holds RequestAheadThreshold bands or fewer, a worker sends a request
 //   then and rank 0 answers with the next DynamicChunk (an empty one ends the worker's work).
 //
+// A worker's main loop picks finished bands up `poll` after the first of them finished
+// and sends all it has in one message, each band weighing what the profile measured.
 // A rank's threads take bands from its queue in order. Threads on one node share its cores
 // evenly (processor sharing), so a node running more threads than it has cores slows them
 // all down. A message uses the sender's and the receiver's end of the link one at a time
@@ -28,11 +30,12 @@
 namespace rowtrace::sim {
 namespace {
 
-constexpr size_t kRowHeaderBytes = 24;  // cluster/wire.h: row, flags, rays, band seconds
+// cluster/band_wire.cpp: band, form, origins flag, rays, seconds, payload length.
+constexpr size_t kBandHeaderBytes = 26;
 constexpr int kSpanBytes = 8;           // a chunk: begin and end
 
-enum class EventKind { kNodeDone, kReachesReceiver, kDelivered };
-enum class MessageKind { kJob, kRequest, kChunk, kRow };
+enum class EventKind { kNodeDone, kReachesReceiver, kDelivered, kFlush };
+enum class MessageKind { kJob, kRequest, kChunk, kBands };
 
 struct Event {
   double t;
@@ -53,6 +56,7 @@ struct Message {
   bool local = false;
   bool blocking = false;  // the sender waits until it is delivered
   int begin = 0, end = 0;  // job and chunk spans
+  int rows = 0;            // bands: rows they hold
 };
 
 struct Lane {
@@ -72,8 +76,10 @@ struct Rank {
   double finish = 0;
   double recv_free = 0;  // shared-memory receive end
   double recv_busy = 0;
-  int rows_to_send = 0;  // finished rows behind a blocking rendezvous send (paper)
-  bool sending = false;
+  double pending_bytes = 0;  // finished bands the main loop has not sent yet
+  int pending_rows = 0;
+  bool flush_due = false;  // the main loop will take them
+  bool sending = false;    // in a blocking rendezvous send (paper)
 };
 
 struct Running {
@@ -109,6 +115,7 @@ class Simulation {
         case EventKind::kNodeDone: NodeDone(e.index, e.version); break;
         case EventKind::kReachesReceiver: ReachesReceiver(e.index); break;
         case EventKind::kDelivered: Delivered(e.index); break;
+        case EventKind::kFlush: Flush(e.index); break;
       }
     }
     if (rows_got_ != p_.Rows()) throw std::logic_error("simulation ended with rows missing");
@@ -125,7 +132,8 @@ class Simulation {
     if (c_.width < 1) throw UsageError("the row width is unknown: pass --width");
     if (c_.network.bandwidth <= 0 || c_.local.bandwidth <= 0) throw UsageError("bandwidth must be positive");
     count_ = static_cast<int>(p_.seconds.size());
-    row_bytes_ = static_cast<double>(kRowHeaderBytes) + c_.width * (12.0 + (c_.origins ? 1 : 0));
+    if (!c_.raw_bands && !p_.bytes.empty() && p_.bytes.size() != p_.seconds.size())
+      throw UsageError("the profile's bytes column does not cover every band");
     nodes_.resize((n + c_.ranks_per_node - 1) / c_.ranks_per_node);
     for (Node& node : nodes_) node.cores = c_.cores_per_node;
     ranks_.resize(n);
@@ -232,12 +240,12 @@ class Simulation {
         for (int i = m.begin; i < m.end; ++i) to.queue.push_back(i);
         TryStart(m.dst);
         break;
-      case MessageKind::kRow:
-        ++rows_got_;
+      case MessageKind::kBands:
+        rows_got_ += m.rows;
         last_row_ = std::max(last_row_, now_);
         if (m.blocking) {
           ranks_[m.src].sending = false;
-          SendBlockedRows(m.src, 0);  // its main thread waits in MPI_Send, no loop delay
+          Flush(m.src);  // its main thread waited in MPI_Send, and takes what finished meanwhile
         }
         break;
     }
@@ -328,28 +336,39 @@ class Simulation {
     if (r == 0) {
       rows_got_ += rows;
       last_row_ = std::max(last_row_, now_ + c_.poll);
-    } else if (c_.schedule == Schedule::kPaper && row_bytes_ > Channel(r, 0).eager_limit) {
-      rank.rows_to_send += rows;
-      SendBlockedRows(r, c_.poll);
     } else {
-      // The main loop picks the band up and sends its rows one by one.
-      for (int k = 0; k < rows; ++k) Send(MessageKind::kRow, r, 0, row_bytes_, now_ + c_.poll);
+      rank.pending_bytes += BandBytes(band);
+      rank.pending_rows += rows;
+      if (!rank.flush_due && !rank.sending) {
+        rank.flush_due = true;
+        Push(now_ + c_.poll, EventKind::kFlush, r);
+      }
     }
     TryStart(r);
   }
 
-  const Network& Channel(int a, int b) const {
-    return ranks_[a].node == ranks_[b].node ? c_.local : c_.network;
+  double BandBytes(int band) const {
+    if (!c_.raw_bands && !p_.bytes.empty()) return p_.bytes[band];
+    return static_cast<double>(kBandHeaderBytes) + static_cast<double>(p_.rows[band]) * c_.width * (12.0 + (c_.origins ? 1 : 0));
   }
 
-  // A rendezvous send returns once rank 0 has taken the row; then the next one goes.
-  void SendBlockedRows(int r, double delay) {
+  // The worker's main loop sends every finished band in one message; under paper by a
+  // blocking send, which above the eager limit returns only once rank 0 has taken it.
+  void Flush(int r) {
     Rank& rank = ranks_[r];
-    if (rank.sending || rank.rows_to_send == 0) return;
-    --rank.rows_to_send;
-    rank.sending = true;
-    Send(MessageKind::kRow, r, 0, row_bytes_, now_ + delay);
-    messages_list_.back().blocking = true;
+    rank.flush_due = false;
+    if (rank.sending || rank.pending_rows == 0) return;
+    const bool blocking = c_.schedule == Schedule::kPaper && rank.pending_bytes > Channel(r, 0).eager_limit;
+    Send(MessageKind::kBands, r, 0, rank.pending_bytes, now_);
+    messages_list_.back().rows = rank.pending_rows;
+    messages_list_.back().blocking = blocking;
+    rank.sending = blocking;
+    rank.pending_bytes = 0;
+    rank.pending_rows = 0;
+  }
+
+  const Network& Channel(int a, int b) const {
+    return ranks_[a].node == ranks_[b].node ? c_.local : c_.network;
   }
 
   Result Finish() {
@@ -388,7 +407,6 @@ class Simulation {
   int count_ = 0;
   int next_ = 0;  // first position not yet handed out (dynamic)
   int total_threads_ = 0;
-  double row_bytes_ = 0;
   int rows_got_ = 0;
   double last_row_ = 0;
   double busy_ = 0, wait_ = 0;
