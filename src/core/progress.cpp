@@ -41,7 +41,10 @@ std::string Progress::Format(const std::string& title, int64_t done, int64_t tot
   std::string line = title + " ";
   if (bar_width > 0) {
     const int filled = static_cast<int>(fraction * bar_width + 0.5);
-    line += "[" + std::string(filled, '#') + std::string(bar_width - filled, ' ') + "] ";
+    line += '[';
+    line.append(static_cast<size_t>(filled), '#');
+    line.append(static_cast<size_t>(bar_width - filled), ' ');
+    line += "] ";
   }
   char buf[160];
   const double rate = elapsed > 0 ? static_cast<double>(rays) / elapsed : 0.0;
