@@ -101,7 +101,8 @@ void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
   AddRealOption(app, "--cost-scale", o.cost_scale, 0, 1e6, true, "Multiply every band's cost (a slower or faster CPU)")
       ->excludes(AddRealOption(app, "--serial-seconds", o.serial_seconds, 0, 1e9, true,
                                "Scale the costs so that one thread takes this long (47.7 for the paper's 600x600)"));
-  AddRealOption(app, "--poll-us", o.poll_us, 0, 1e7, false, "Mean delay before a rank's idle main loop notices a message");
+  AddRealOption(app, "--poll-us", o.poll_us, 0, 1e7, false,
+                "Mean delay before a main loop notices a message (default: as rowtrace's loops look)");
   app.add_flag("--origins", o.origins, "Rows carry the traced-pixel map (--traced-map, --checkpoint)");
   app.add_flag("--raw-bands", o.raw_bands,
                "Bands weigh 12 bytes a pixel (--wire raw) instead of the bytes the profile measured");
@@ -126,7 +127,7 @@ int RunSimulate(const SimulateOptions& o) {
     throw UsageError("--width: " + o.profile + " does not say how wide the image is; pass the render's width");
   if (profile.Total() <= 0) throw InputError(o.profile + ": every band took 0 s");
   base.cost_scale = o.serial_seconds ? *o.serial_seconds / profile.Total() : o.cost_scale.value_or(1);
-  base.poll = o.poll_us * 1e-6;
+  if (o.poll_us) base.poll = base.worker_poll = *o.poll_us * 1e-6;
   base.origins = o.origins;
   base.raw_bands = o.raw_bands || profile.bytes.empty();
   std::vector<Schedule> schedules;

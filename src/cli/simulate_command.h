@@ -25,7 +25,7 @@ struct SimulateOptions {
   std::string schedule = "all";
   std::optional<double> cost_scale;      // unset: 1, or what --serial-seconds implies
   std::optional<double> serial_seconds;  // scale the profile to this serial time (another CPU)
-  double poll_us = 500;
+  std::optional<double> poll_us;  // unset: as the MPI code's loops look
   bool origins = false;
   bool raw_bands = false;  // bands at 12 bytes a pixel, not the profile's bytes
   bool json = false;

@@ -58,9 +58,10 @@ TEST(ClusterSchedule, InterleavedIsTachyonsModulo) {
 }
 
 TEST(ClusterSchedule, DynamicChunksShrinkAndCoverTheWork) {
-  // Two ranks of one thread on 1200 rows: half the fair share first, then less and less.
-  EXPECT_EQ(DynamicChunk(1200, 1, 2), 300);
-  EXPECT_EQ(DynamicChunk(900, 1, 2), 225);
+  // Two ranks of one thread on 1200 rows: a third of the fair share first, then less and
+  // less.
+  EXPECT_EQ(DynamicChunk(1200, 1, 2), 200);
+  EXPECT_EQ(DynamicChunk(1000, 1, 2), 167);
   EXPECT_EQ(DynamicChunk(1, 1, 2), 1);
   EXPECT_EQ(DynamicChunk(0, 1, 2), 0);
   // Never less than one band per thread, never more than is left.

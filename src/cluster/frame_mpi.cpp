@@ -33,12 +33,11 @@ namespace rowtrace {
 namespace {
 
 constexpr double kHeartbeatSeconds = 0.5;
-// How long an idle main loop sleeps. Beside render threads, shorter costs them: on 2
-// cores, 200 us gave dynamic -np 2 1.83x over one process, 1 ms 1.94x (whitted
-// 1800x1200); a band takes about a millisecond and ranks ask for work ahead of need.
-// A root that only gathers (paper) sleeps briefly: its workers block in each row's send.
-constexpr auto kIdleSleep = std::chrono::microseconds(1000);
-constexpr auto kGatherOnlySleep = std::chrono::microseconds(100);
+// An idle main loop waits for a finished band at most this long before it looks for MPI
+// messages again (cluster/schedule.h). Beside render threads, looking often costs them:
+// on 2 cores, a 200 us loop gave dynamic -np 2 1.83x over one process, 1 ms 1.94x
+// (whitted 1800x1200), so only a loop that expects an answer looks often.
+std::chrono::microseconds Poll(int us) { return std::chrono::microseconds(us); }
 
 // Seconds without a word from a rank before the root gives up on it.
 double RankTimeout() {
@@ -140,12 +139,19 @@ class RenderLanes {
                           tbb::simple_partitioner());
       });
       done_ = true;
+      { std::lock_guard<std::mutex> l(m_); }  // a waiter between its check and its wait still wakes
+      finished_cv_.notify_all();
     });
   }
   void Join() {
     if (driver_.joinable()) driver_.join();
   }
   bool done() const { return done_; }
+  // Returns once a band has finished (or the lanes have), or after `timeout`.
+  void WaitForBand(std::chrono::microseconds timeout) {
+    std::unique_lock<std::mutex> l(m_);
+    finished_cv_.wait_for(l, timeout, [&] { return !finished_.empty() || !failure_.empty() || done_; });
+  }
   std::deque<FinishedBand> Take() {
     std::lock_guard<std::mutex> l(m_);
     std::deque<FinishedBand> out;
@@ -210,8 +216,11 @@ class RenderLanes {
         else
           StoreBand(band, output_.keep, px, output_.frame, &scratch);
         busy_[lane] += WallSeconds() - t0;
-        std::lock_guard<std::mutex> l(m_);
-        finished_.push_back(std::move(f));
+        {
+          std::lock_guard<std::mutex> l(m_);
+          finished_.push_back(std::move(f));
+        }
+        finished_cv_.notify_one();
       }
     } catch (const Error& e) {
       Fail(e.what(), e.exit_code());
@@ -228,6 +237,7 @@ class RenderLanes {
       }
     }
     queue_.Stop();
+    finished_cv_.notify_all();
   }
 
   const BandRenderer& bands_;
@@ -241,6 +251,7 @@ class RenderLanes {
   std::thread driver_;
   std::atomic<bool> done_{false};
   std::mutex m_;
+  std::condition_variable finished_cv_;
   std::deque<FinishedBand> finished_;
   std::string failure_;
   int failure_code_ = 1;
@@ -348,7 +359,8 @@ void RunWorker(const BandRenderer& bands, const RunOptions& options, Cluster& cl
   output.wire = options.wire;
   RenderLanes lanes(bands, queue, threads, output, need_origins);
   lanes.Start();
-  bool asked = false, no_more = options.schedule != Schedule::kDynamic;
+  // Under dynamic, rank 0 sends the first chunk unasked.
+  bool asked = options.schedule == Schedule::kDynamic, no_more = options.schedule != Schedule::kDynamic;
   int64_t rows_sent = 0;
   out.last_send = WallSeconds();
   std::string bytes;
@@ -398,7 +410,7 @@ void RunWorker(const BandRenderer& bands, const RunOptions& options, Cluster& cl
     }
     if (lanes_done && out.empty()) break;
     if (WallSeconds() - out.last_send > kHeartbeatSeconds) out.Send(std::string(), 0, kTagHeartbeat);
-    if (!active) std::this_thread::sleep_for(kIdleSleep);
+    if (!active) lanes.WaitForBand(Poll(asked ? kWorkerWaitingPollUs : kWorkerIdlePollUs));
   }
   lanes.Join();
   RankReport report;
@@ -450,6 +462,13 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
     for (int i = 0; i < count; ++i)
       if (InterleavedOwns(i, 0, ranks)) queue.Add(todo[i]);
     queue.Close();
+  } else {
+    // Every worker's first chunk, unasked: an empty one tells it there is no work.
+    for (int w = 1; w < ranks; ++w) {
+      const int n = DynamicChunk(count - next, info[w].threads, total_threads);
+      out.Send(EncodeSpan(next, next + n), w, kTagChunk);
+      next += n;
+    }
   }
 
   int64_t rows_expected = 0;
@@ -568,7 +587,7 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
         cluster.Abort(line, 1);
       }
     if (rows_got >= rows_expected && workers_left == 0 && root_lanes_done && out.empty()) break;
-    if (!active) std::this_thread::sleep_for(root_renders ? kIdleSleep : kGatherOnlySleep);
+    if (!active) lanes.WaitForBand(Poll(root_renders ? RootPollUs(ranks - 1) : kGatherOnlyPollUs));
   }
   lanes.Join();
   result->render_seconds = last_row_at - t0;

@@ -18,7 +18,7 @@ int DynamicChunk(int remaining, int threads, int total_threads) {
   threads = std::max(threads, 1);
   total_threads = std::max(total_threads, threads);
   const int64_t share = (static_cast<int64_t>(remaining) * threads + total_threads - 1) / total_threads;
-  const int64_t chunk = std::max<int64_t>((share + 1) / 2, threads);
+  const int64_t chunk = std::max<int64_t>((share + 2) / 3, threads);
   return static_cast<int>(std::min<int64_t>(chunk, remaining));
 }
 

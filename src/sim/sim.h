@@ -61,9 +61,12 @@ struct Config {
   Network network;         // between nodes
   Network local;           // between ranks of one node
   double cost_scale = 1;   // multiplies every band's cost (another CPU's speed)
-  // Mean delay before a rank's main loop sees a finished band or a message: the loops
-  // sleep 1 ms when idle (cluster/frame_mpi.cpp), so half of that.
-  double poll = 500e-6;
+  // Mean delay before a main loop notices a message from another rank: rank 0's, and a
+  // worker's while it waits for a chunk. Negative: as the MPI code looks, half of its
+  // interval (cluster/schedule.h: RootPollUs, kGatherOnlyPollUs, kWorkerWaitingPollUs).
+  // A finished band wakes its rank's loop at once.
+  double poll = -1;
+  double worker_poll = -1;
   int width = 0;             // pixels per row, for the size of raw bands
   bool origins = false;      // bands carry the traced-pixel map (1 byte per pixel)
   // Bands weigh what the profile measured (its bytes column); without one, or with this

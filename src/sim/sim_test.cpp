@@ -35,6 +35,7 @@ Config FreeNetwork(Schedule schedule, int ranks) {
   c.network = Network{"free", 0, 1e30, 0};
   c.local = c.network;
   c.poll = 0;
+  c.worker_poll = 0;
   c.width = 100;
   return c;
 }
@@ -46,7 +47,7 @@ TEST(SimOneRank, IsTheSumOfCosts) {
     Config c = FreeNetwork(s, 1);
     c.poll = 1e-4;
     const Result r = Simulate(p, c);
-    EXPECT_NEAR(r.seconds, p.Total() + c.poll, 1e-12) << ToString(s);
+    EXPECT_NEAR(r.seconds, p.Total(), 1e-12) << ToString(s);  // a finished band wakes the loop
     EXPECT_EQ(r.messages, 0u);
     EXPECT_NEAR(r.speedup, p.Total() / r.seconds, 1e-12);
   }
@@ -54,14 +55,15 @@ TEST(SimOneRank, IsTheSumOfCosts) {
 
 TEST(SimOneWorker, IsTheSumOfCostsPlusTheJobAndTheLastRow) {
   // Paper with two ranks: rank 0 sends the job block, the one worker renders every band
-  // and sends each row; each row's transfer hides behind the next band but the last.
+  // and sends each at once; each transfer hides behind the next band but the last, which
+  // rank 0 notices `poll` after it arrived.
   const Profile p = Uniform(40, 0.01);
   Config c = FreeNetwork(Schedule::kPaper, 2);
   c.network = Network{"slow", 50e-6, 100e6, 2e-6};
   c.poll = 1e-4;
   const Result r = Simulate(p, c);
-  const double job = c.network.latency + c.network.per_message + c.job_bytes / c.network.bandwidth + c.poll;
-  const double row = c.poll + c.network.latency + c.network.per_message + (26 + 12.0 * 100) / c.network.bandwidth + c.poll;
+  const double job = c.network.latency + c.network.per_message + c.job_bytes / c.network.bandwidth;
+  const double row = c.network.latency + c.network.per_message + (26 + 12.0 * 100) / c.network.bandwidth + c.poll;
   EXPECT_NEAR(r.seconds, job + p.Total() + row, 1e-9);
   EXPECT_EQ(r.messages, 1u + 40u);
   EXPECT_EQ(r.render_threads, 1);

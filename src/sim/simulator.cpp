@@ -11,8 +11,10 @@
 //   whenever its queue holds RequestAheadThreshold bands or fewer, a worker sends a request
 //   then and rank 0 answers with the next DynamicChunk (an empty one ends the worker's work).
 //
-// A worker's main loop picks finished bands up `poll` after the first of them finished
-// and sends all it has in one message, each band weighing what the profile measured.
+// A finished band wakes its rank's main loop, which sends all the bands it finds in one
+// message, each weighing what the profile measured; messages from other ranks are
+// noticed `poll` (rank 0) or `worker_poll` later, as the loops look for them. Under
+// dynamic, rank 0 sends every worker its first chunk unasked.
 // A rank's threads take bands from its queue in order. Threads on one node share its cores
 // evenly (processor sharing), so a node running more threads than it has cores slows them
 // all down. A message uses the sender's and the receiver's end of the link one at a time
@@ -149,6 +151,9 @@ class Simulation {
         nodes_[rank.node].threads += rank.threads;
       }
     }
+    const bool gather_only = c_.schedule == Schedule::kPaper && n > 1;
+    root_poll_ = c_.poll >= 0 ? c_.poll : 0.5e-6 * (gather_only ? kGatherOnlyPollUs : RootPollUs(n - 1));
+    worker_poll_ = c_.worker_poll >= 0 ? c_.worker_poll : 0.5e-6 * kWorkerWaitingPollUs;
     if (c_.schedule == Schedule::kPaper && n > 1) {
       double t = 0;  // blocking sends, one after the other
       for (int w = 1; w < n; ++w) {
@@ -161,6 +166,14 @@ class Simulation {
         for (int i = 0; i < count_; ++i)
           if (InterleavedOwns(i, r, n)) ranks_[r].queue.push_back(i);
         ranks_[r].closed = true;
+      }
+    } else {
+      for (int w = 1; w < n; ++w) {
+        const int chunk = DynamicChunk(count_ - next_, ranks_[w].threads, total_threads_);
+        Send(MessageKind::kChunk, 0, w, kSpanBytes, 0, next_, next_ + chunk);
+        ranks_[w].asked = true;
+        next_ += chunk;
+        if (chunk > 0) ++chunks_;
       }
     }
     for (int r = 0; r < n; ++r)
@@ -215,7 +228,9 @@ class Simulation {
       to.in_busy += occupied;
       done = std::max(to.in_free, m.sender_done + c_.network.latency);
     }
-    Push(done + c_.poll, EventKind::kDelivered, index);
+    // A worker waits for its job inside MPI_Probe, so nothing delays it.
+    const double noticed = m.dst == 0 ? root_poll_ : (m.kind == MessageKind::kJob ? 0 : worker_poll_);
+    Push(done + noticed, EventKind::kDelivered, index);
   }
 
   void Delivered(int index) {
@@ -280,7 +295,7 @@ class Simulation {
     if (dynamic && r > 0 && !rank.closed && !rank.asked &&
         rank.queue.size() <= static_cast<size_t>(RequestAheadThreshold(rank.threads))) {
       rank.asked = true;
-      Send(MessageKind::kRequest, r, 0, 0, now_ + c_.poll);
+      Send(MessageKind::kRequest, r, 0, 0, now_);
     }
   }
 
@@ -335,13 +350,13 @@ class Simulation {
     const int rows = p_.rows[band];
     if (r == 0) {
       rows_got_ += rows;
-      last_row_ = std::max(last_row_, now_ + c_.poll);
+      last_row_ = std::max(last_row_, now_);
     } else {
       rank.pending_bytes += BandBytes(band);
       rank.pending_rows += rows;
       if (!rank.flush_due && !rank.sending) {
         rank.flush_due = true;
-        Push(now_ + c_.poll, EventKind::kFlush, r);
+        Push(now_, EventKind::kFlush, r);
       }
     }
     TryStart(r);
@@ -408,6 +423,7 @@ class Simulation {
   int next_ = 0;  // first position not yet handed out (dynamic)
   int total_threads_ = 0;
   int rows_got_ = 0;
+  double root_poll_ = 0, worker_poll_ = 0;
   double last_row_ = 0;
   double busy_ = 0, wait_ = 0;
   uint64_t messages_ = 0, bytes_ = 0;
