@@ -16,7 +16,6 @@ import os
 import statistics
 import subprocess
 import sys
-import time
 
 build, out, quick = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
 rowtrace = os.path.join(build, "rowtrace")
@@ -39,22 +38,11 @@ def render_seconds(report):
     return json.load(open(report))["seconds"]["render"]
 
 
-def simulate(profile, width, np, threads, schedule, cores_per_node, poll_us):
+def simulate(profile, width, np, threads, schedule, cores_per_node):
     res = subprocess.run([rowtrace, "simulate", "--profile", profile, "--width", str(width), "--network", "local",
                           "--cores-per-node", str(cores_per_node), "--ranks-per-node", "3", "--threads",
-                          str(threads), "--workers", str(np), "--schedule", schedule, "--poll-us", str(poll_us),
-                          "--json"], check=True, capture_output=True, text=True)
+                          str(threads), "--workers", str(np), "--schedule", schedule, "--json"], check=True, capture_output=True, text=True)
     return json.loads(res.stdout)[0]
-
-
-def idle_loop_delay_us():
-    """Mean time a 200 us sleep really takes here now: the MPI loops' idle step."""
-    d = []
-    for _ in range(500):
-        t = time.perf_counter()
-        time.sleep(200e-6)
-        d.append(time.perf_counter() - t)
-    return statistics.mean(d) * 1e6
 
 
 rows = []
@@ -73,12 +61,11 @@ for size in sizes:
                 # profile is taken with as many threads as each rank will have.
                 run([rowtrace, "render", "whitted", "--size", size, "--aa", "4", "--threads", str(threads),
                      "--quiet", "--no-image", "--profile", prof])
-                poll_us = idle_loop_delay_us() / 2
                 run(mpirun + ["-np", str(np), rowtrace, "render", "whitted", "--size", size, "--aa", "4", "--threads",
                               str(threads), "--schedule", schedule, "--quiet", "--no-image", "--report", report, "--profile", own])
                 m = render_seconds(report)
-                c = simulate(prof, width, np, threads, schedule, cores, poll_us)
-                r = simulate(own, width, np, threads, schedule, max(cores, np * threads), poll_us)
+                c = simulate(prof, width, np, threads, schedule, cores)
+                r = simulate(own, width, np, threads, schedule, max(cores, np * threads))
                 oversubscribed = c["oversubscribed"]
                 measured.append(m)
                 cross.append(c["seconds"])
