@@ -52,7 +52,7 @@ void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display) {
   }
 }
 
-PngSegment EncodePngSegment(const uint8_t* display, int width, int rows) {
+PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int level) {
   const size_t row_bytes = static_cast<size_t>(width) * kBytesPerPixel;
   std::string filtered(static_cast<size_t>(rows) * (row_bytes + 1), '\0');
   std::string trial(row_bytes + 1, '\0');
@@ -77,7 +77,7 @@ PngSegment EncodePngSegment(const uint8_t* display, int width, int rows) {
   segment.adler = static_cast<uint32_t>(adler32(1, reinterpret_cast<const Bytef*>(filtered.data()),
                                                 static_cast<uInt>(filtered.size())));
   z_stream z{};
-  if (deflateInit2(&z, kPngDeflateLevel, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+  if (deflateInit2(&z, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
     throw RuntimeFailure("cannot start zlib's deflate");
   segment.deflated.resize(deflateBound(&z, static_cast<uLong>(filtered.size())) + 16);
   z.next_in = reinterpret_cast<Bytef*>(filtered.data());
