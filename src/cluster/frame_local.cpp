@@ -116,13 +116,14 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
         px = lane.pixels.data();
       }
       bands.RenderBand(band, px, origins, &stats);
-      StoreBand(band, keep, px, &result.pixels, &lane.scratch);
       if (options.profile_bands) {
-        result.band_seconds[band] = WallSeconds() - t0;
+        // A band's cost is what a worker pays for it: rendering, and encoding for the wire.
         lane.message.clear();
         result.band_bytes[band] = AppendBand(&lane.message, options.wire, BandFacts{band, 0, 0, 0}, px,
                                              options.keep_origins ? origins : nullptr, width, rows);
+        result.band_seconds[band] = WallSeconds() - t0;
       }
+      StoreBand(band, keep, px, &result.pixels, &lane.scratch);
       if (journal) {
         std::lock_guard<std::mutex> lock(journal_mutex);
         for (int k = 0; k < rows; ++k)
