@@ -6,6 +6,7 @@
 
 #include "cluster/wire_bytes.h"
 #include "core/error.h"
+#include "core/progress.h"
 
 namespace rowtrace {
 namespace {
@@ -107,22 +108,18 @@ BandForm DeliveredForm(Wire wire) {
 
 size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const RGB* pixels,
                   const PixelOrigin* origins, int width, int rows) {
+  const double t0 = WallSeconds();
   const size_t pixel_count = static_cast<size_t>(width) * rows;
-  WireWriter w;
-  w.Put(band.band);
-  w.Put(static_cast<uint8_t>(wire));
-  w.Put(static_cast<uint8_t>(origins != nullptr));
-  w.Put(band.rays);
-  w.Put(band.seconds);
+  WireWriter extra;  // what follows the header before the payload
   std::string payload;
   switch (wire) {
     case Wire::kPng: {
       std::vector<uint8_t> display(pixel_count * 3);
       EncodeDisplayRows(pixels, pixel_count, display.data());
       PngSegment segment = EncodePngSegment(display.data(), width, rows);
-      w.Put(segment.adler);
-      w.Put(segment.crc);
-      w.Put(segment.filtered_bytes);
+      extra.Put(segment.adler);
+      extra.Put(segment.crc);
+      extra.Put(segment.filtered_bytes);
       payload = std::move(segment.deflated);
       break;
     }
@@ -140,9 +137,18 @@ size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const 
     }
     case Wire::kRaw: payload.assign(reinterpret_cast<const char*>(pixels), pixel_count * sizeof(RGB)); break;
   }
-  w.PutString(payload);
-  if (origins) w.PutString(Compress(origins, pixel_count));
-  const std::string bytes = w.Take();
+  const std::string map = origins ? Compress(origins, pixel_count) : std::string();
+  WireWriter w;
+  w.Put(band.band);
+  w.Put(static_cast<uint8_t>(wire));
+  w.Put(static_cast<uint8_t>(origins != nullptr));
+  w.Put(band.rays);
+  w.Put(band.seconds + (WallSeconds() - t0));  // the encoding is part of the band's cost
+  std::string bytes = w.Take() + extra.Take();
+  WireWriter tail;
+  tail.PutString(payload);
+  if (origins) tail.PutString(map);
+  bytes += tail.Take();
   message->append(bytes);
   return bytes.size();
 }

@@ -29,7 +29,7 @@ BandForm DeliveredForm(Wire wire);
 struct BandFacts {
   int32_t band = 0;
   uint64_t rays = 0;
-  double seconds = 0;  // to render it
+  double seconds = 0;  // to render it; AppendBand adds its encoding
   uint64_t bytes = 0;  // its share of the message (AcceptBands fills it in)
 };
 

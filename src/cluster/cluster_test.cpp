@@ -124,7 +124,9 @@ TEST(ClusterWire, EveryWireDeliversItsFormExactly) {
     for (int band = 0; band < 3; ++band) {
       EXPECT_EQ(facts[band].band, band);
       EXPECT_EQ(facts[band].rays, 1000u + band);
-      EXPECT_EQ(facts[band].seconds, 0.5 * band);
+      // The band's seconds plus its encoding, which takes well under a second here.
+      EXPECT_GE(facts[band].seconds, 0.5 * band);
+      EXPECT_LT(facts[band].seconds, 0.5 * band + 1.0);
       EXPECT_EQ(got.forms[band], DeliveredForm(wire));
       bytes += facts[band].bytes;
     }

@@ -209,13 +209,13 @@ class RenderLanes {
         bands_.RenderBand(band, px, org, &stats_[lane]);
         FinishedBand f;
         f.band = band;
-        f.seconds = WallSeconds() - t0;
         f.rays = stats_[lane].rays.Total() - rays_before;
         if (output_.encode)
-          AppendBand(&f.message, output_.wire, BandFacts{band, f.rays, f.seconds, 0}, px, org, width, rows);
+          AppendBand(&f.message, output_.wire, BandFacts{band, f.rays, WallSeconds() - t0, 0}, px, org, width, rows);
         else
           StoreBand(band, output_.keep, px, output_.frame, &scratch);
-        busy_[lane] += WallSeconds() - t0;
+        f.seconds = WallSeconds() - t0;
+        busy_[lane] += f.seconds;
         {
           std::lock_guard<std::mutex> l(m_);
           finished_.push_back(std::move(f));
