@@ -25,6 +25,8 @@ run bench/interp-sweep.sh --build "$build" "${quick[@]}"
 run bench/scaling.sh "$build" "${quick[@]}"
 run bench/paper.sh "$build" "${quick[@]}"
 run bench/simulate-check.sh "$build" "${quick[@]}"
+run bench/wire.sh "$build" "${quick[@]}"
+run bench/shaped-link.sh "$build" "${quick[@]}"
 bench/assemble.sh
 if ((${#failed[@]})); then
   echo "failed: ${failed[*]}" >&2

@@ -40,19 +40,21 @@ for size in "${sizes[@]}"; do
   # Single-threaded ranks: the per-band median of three one-thread profiles, so that one
   # band slowed by other work on this machine does not pass for an expensive band.
   for i in 0 1 2; do
-    "$ROWTRACE" render whitted --size "$size" --aa 4 --threads 1 --quiet --no-image --profile "$out/profile-$size-$i.csv"
+    "$ROWTRACE" render whitted --size "$size" --aa 4 --threads 1 --quiet -o "$out/profile.png" \
+      --profile "$out/profile-$size-$i.csv"
   done
   python3 - "$out/profile-$size.csv" "$out"/profile-"$size"-[0-9].csv <<'EOF'
 import csv, statistics, sys
-# Comment lines ("# width=N") carry the image width; the median profile keeps them.
+# Comment lines ("# width=N wire=png") carry the image width and the wire the bytes are
+# for; the median profile keeps them, and each band's bytes (the same in every run).
 comments = [l for l in open(sys.argv[2]) if l.startswith("#")]
 tables = [list(csv.DictReader(l for l in open(p) if not l.startswith("#"))) for p in sys.argv[2:]]
 with open(sys.argv[1], "w") as f:
     f.writelines(comments)
-    f.write("band,first_row,rows,seconds\n")
+    f.write("band,first_row,rows,seconds,bytes\n")
     for rows in zip(*tables):
         s = statistics.median(float(r["seconds"]) for r in rows)
-        f.write("%s,%s,%s,%.6f\n" % (rows[0]["band"], rows[0]["first_row"], rows[0]["rows"], s))
+        f.write("%s,%s,%s,%.6f,%s\n" % (rows[0]["band"], rows[0]["first_row"], rows[0]["rows"], s, rows[0]["bytes"]))
 EOF
   for speed in here neclus; do
     scale=()
@@ -80,6 +82,23 @@ section=docs/bench/simulate.md
   echo '```'
   cat "$scaling"
   echo '```'
+  echo
+  echo "Dynamic, this machine's band costs, PNG output (bands as the PNG segments they travel as):"
+  echo
+  echo "| image | network | ranks | efficiency | speed-up | bound by |"
+  echo "| --- | --- | ---: | ---: | ---: | --- |"
+  for size in "${sizes[@]}"; do
+    for net in 1gbe ib100; do
+      python3 - "$out/scaling-$size-here-$net.json" "$size" "$net" <<'EOF'
+import json, sys
+runs = json.load(open(sys.argv[1]))
+for r in runs:
+    if r["schedule"] == "dynamic" and r["workers"] in (16, 64, 186):
+        print("| %s | %s | %d | %.1f %% | %.1f | %s |" % (sys.argv[2], sys.argv[3], r["workers"], 100 * r["efficiency"],
+                                                      r["speedup"], r["limit"]))
+EOF
+    done
+  done
 } >"$section.tmp"
 mv "$section.tmp" "$section"
 cat "$section"
