@@ -4,6 +4,7 @@
 // all where the band arrived in the form the file needs.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
