@@ -83,5 +83,30 @@ compgen -G "*.png" >/dev/null && { echo "FAIL --no-image wrote an image"; fail=1
 expect_usage_error "--no-image with -o" "--no-image" render whitted --no-image -o "$tmp/out.png"
 cd "$tmp" || exit 1
 
+# A repeated option takes its last value, so a script's defaults can be overridden.
+"$rowtrace" render whitted --size 8x8 --aa 9 --size 12x10 --aa 4 -q --no-image --report "$tmp/last.json" ||
+  { echo "FAIL repeated options were refused"; fail=1; }
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if (j["width"], j["height"], j["aa"]) == (12, 10, 4) else 1)' \
+  "$tmp/last.json" || { echo "FAIL the last of repeated options did not win"; fail=1; }
+
+# Copies started by srun without an MPI process manager would each render the whole
+# frame: they are refused, the first says why, and none writes the file.
+SLURM_STEP_NUM_TASKS=2 SLURM_PROCID=0 expect_usage_error "bare srun, task 0" "srun --mpi=pmix" render whitted \
+  --size 8x8 -o "$tmp/out.png"
+SLURM_STEP_NUM_TASKS=2 SLURM_PROCID=1 "$rowtrace" render whitted --size 8x8 -o "$tmp/out.png" 2>"$tmp/stderr"
+rc=$?
+if [[ $rc -ne 2 || -s $tmp/stderr || -e $tmp/out.png ]]; then echo "FAIL bare srun, task 1: exit $rc, or it spoke or wrote"; fail=1; fi
+SLURM_STEP_NUM_TASKS=2 PMI_RANK=0 PMI_SIZE=2 expect_usage_error "srun --mpi=pmi2" "pmix" render whitted --size 8x8 \
+  -o "$tmp/out.png"
+PMI_SIZE=3 expect_usage_error "a launcher MPI does not see" "MPI sees 1" render whitted --size 8x8 -o "$tmp/out.png"
+SLURM_STEP_NUM_TASKS=1 "$rowtrace" render whitted --size 8x8 -q -o "$tmp/one.png" || { echo "FAIL srun -n 1 was refused"; fail=1; }
+
+# Threads follow the CPUs this process may run on.
+if command -v taskset >/dev/null; then
+  taskset -c 0 "$rowtrace" render whitted --size 16x16 -q --no-image --report "$tmp/taskset.json" || fail=1
+  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if (j["threads"], j["cpus_allowed"]) == (1, 1) else 1)' \
+    "$tmp/taskset.json" || { echo "FAIL taskset -c 0 did not give 1 thread:"; cat "$tmp/taskset.json"; fail=1; }
+fi
+
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail

@@ -18,6 +18,10 @@ int main(int argc, char** argv) {
   using namespace rowtrace;
   CLI::App app{"rowtrace: renders one image across the ranks of an MPI job, tracing fewer pixels than it has"};
   app.require_subcommand(1);
+  // A repeated option takes its last value, as in most Unix tools and POV-Ray, so that a
+  // job script's defaults can be overridden by the arguments that follow them.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.footer("A repeated option takes its last value.");
   app.set_version_flag("--version", std::string("rowtrace ") + ROWTRACE_VERSION);
 
   RenderOptions render;

@@ -13,6 +13,7 @@
 #include "accel/accel.h"
 #include "cli/number_options.h"
 #include "cluster/cluster.h"
+#include "cluster/launch.h"
 #include "cluster/scene_hash.h"
 #include "core/error.h"
 #include "core/progress.h"
@@ -194,11 +195,16 @@ std::string DefaultOutputName(const std::string& scene) {
 
 int RunRender(const RenderOptions& options) {
   const double t_start = WallSeconds();
+  Cluster cluster;  // joins the MPI job when an MPI launcher started this process
+  if (!cluster.launch_problem().empty()) {
+    // Every copy finds the same problem; the first says it, and none renders or writes.
+    if (LaunchRank() == 0) std::fprintf(stderr, "error: %s\n", cluster.launch_problem().c_str());
+    return 2;
+  }
   RenderOptions o = options;
   const bool default_output = o.output.empty() && !o.no_image;
   if (default_output) o.output = DefaultOutputName(o.scene);
   bool replaces_file = false;
-  Cluster cluster;  // joins the MPI job when an MPI launcher started this process
   std::optional<Scene> loaded;
   std::optional<ResolvedRender> resolved;
   int failed = 0;
@@ -285,6 +291,7 @@ int RunRender(const RenderOptions& options) {
     j["depth"] = settings.render.max_depth;
     j["seed"] = settings.render.seed;
     j["threads"] = frame.per_rank.empty() ? 1 : frame.per_rank[0].threads;
+    j["cpus_allowed"] = AllowedCpus();  // rank 0's affinity mask
     j["seconds"] = {{"total", t_written - t_start},
                     {"load", t_loaded - t_start},
                     {"render", render_s},

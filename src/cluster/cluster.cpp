@@ -1,8 +1,11 @@
 #include "cluster/cluster.h"
 
 #include <mpi.h>
+#include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 
@@ -37,7 +40,25 @@ uint64_t GetU64(const std::string& in, size_t* at) {
   return v;
 }
 
+// A hash of the set of CPUs this process may run on.
+uint64_t AllowedCpusHash() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
+  uint64_t h = 1469598103934665603ull;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+    if (CPU_ISSET(cpu, &set)) h = (h ^ static_cast<uint64_t>(cpu)) * 1099511628211ull;
+  return h;
+}
+
 }  // namespace
+
+int AllowedCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
+  return CPU_COUNT(&set);
+}
 
 std::string HostName() {
   char host[kHostBytes] = {};
@@ -46,7 +67,13 @@ std::string HostName() {
 }
 
 Cluster::Cluster() : host_(HostName()) {
-  if (!LaunchedByMpirun()) return;
+  const auto env = [](const char* name) -> const char* { return std::getenv(name); };
+  launch_problem_ = LaunchProblem(env, 0);
+  if (!launch_problem_.empty()) return;
+  if (!LaunchedByMpirun()) {
+    launch_problem_ = LaunchProblem(env, 1);  // a foreign launcher that set only a size
+    return;
+  }
   const double t0 = WallSeconds();
   int provided = 0;
   // Only the main thread talks MPI; rendering threads never do.
@@ -57,7 +84,13 @@ Cluster::Cluster() : host_(HostName()) {
   MPI_Comm local;
   MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &local);
   MPI_Comm_size(local, &ranks_on_host_);
+  // Ranks bound to the same CPUs share them; ranks bound apart do not.
+  const uint64_t cpus = AllowedCpusHash();
+  std::vector<uint64_t> local_cpus(static_cast<size_t>(ranks_on_host_));
+  MPI_Allgather(&cpus, 1, MPI_UINT64_T, local_cpus.data(), 1, MPI_UINT64_T, local);
+  ranks_sharing_cpus_ = static_cast<int>(std::count(local_cpus.begin(), local_cpus.end(), cpus));
   MPI_Comm_free(&local);
+  launch_problem_ = LaunchProblem(env, size_);
 
   char mine[kHostBytes] = {};
   std::strncpy(mine, host_.c_str(), kHostBytes - 1);

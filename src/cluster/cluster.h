@@ -23,6 +23,12 @@ class Cluster {
   bool is_root() const { return rank_ == 0; }
   const std::string& host() const { return host_; }
   int ranks_on_host() const { return ranks_on_host_; }
+  // Ranks on this host that may run on exactly the CPUs this one may (itself included):
+  // they share those CPUs' threads.
+  int ranks_sharing_cpus() const { return ranks_sharing_cpus_; }
+  // Non-empty when the launcher started copies of rowtrace that are not one MPI job
+  // (LaunchProblem): rendering must not start.
+  const std::string& launch_problem() const { return launch_problem_; }
   double startup_seconds() const { return startup_seconds_; }
 
   // Collective. Every rank says whether its last step failed (exit code, message). If any
@@ -45,11 +51,16 @@ class Cluster {
   int rank_ = 0;
   int size_ = 1;
   int ranks_on_host_ = 1;
+  int ranks_sharing_cpus_ = 1;
+  std::string launch_problem_;
   std::string host_;
   double startup_seconds_ = 0;
   std::vector<std::string> hosts_;
 };
 
 std::string HostName();
+// How many CPUs this process may run on (sched_getaffinity: taskset, cgroups, mpirun's
+// binding); 0 when it cannot be read.
+int AllowedCpus();
 
 }  // namespace rowtrace

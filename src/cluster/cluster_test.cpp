@@ -34,6 +34,37 @@ TEST(ClusterLaunch, DetectsMpirunFromEnvironment) {
   EXPECT_TRUE(LaunchedByMpirun(get));
 }
 
+TEST(ClusterLaunch, RefusesCopiesThatAreNotOneJob) {
+  std::map<std::string, std::string> env;
+  auto get = [&](const char* name) -> const char* {
+    auto it = env.find(name);
+    return it == env.end() ? nullptr : it->second.c_str();
+  };
+  EXPECT_EQ(LaunchProblem(get, 0), "");
+  EXPECT_EQ(LaunchedProcesses(get), 1);
+  // A bare srun -n 3: no PMI at all.
+  env["SLURM_STEP_NUM_TASKS"] = "3";
+  EXPECT_EQ(LaunchedProcesses(get), 3);
+  EXPECT_NE(LaunchProblem(get, 0).find("srun --mpi=pmix -n 3"), std::string::npos);
+  // srun --mpi=pmi2.
+  env["PMI_RANK"] = "0";
+  env["PMI_SIZE"] = "3";
+  EXPECT_NE(LaunchProblem(get, 0).find("PMI-2"), std::string::npos);
+  // srun --mpi=pmix: fine before MPI starts, and once MPI sees all three.
+  env.erase("PMI_RANK");
+  env.erase("PMI_SIZE");
+  env["PMIX_RANK"] = "0";
+  EXPECT_EQ(LaunchProblem(get, 0), "");
+  EXPECT_EQ(LaunchProblem(get, 3), "");
+  // ...but not when MPI finds itself alone.
+  EXPECT_NE(LaunchProblem(get, 1).find("MPI sees 1"), std::string::npos);
+  // srun -n 1, and a single process, are fine.
+  env.clear();
+  env["SLURM_STEP_NUM_TASKS"] = "1";
+  EXPECT_EQ(LaunchProblem(get, 0), "");
+  EXPECT_EQ(LaunchProblem(get, 1), "");
+}
+
 TEST(ClusterSchedule, PaperBlocksCoverEveryPositionOnce) {
   for (int workers = 1; workers <= 7; ++workers)
     for (int count = 0; count <= 40; ++count) {

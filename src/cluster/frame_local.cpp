@@ -83,6 +83,8 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
       OpenCheckpoint(bands, options, &result.pixels, &result.origins, &todo, &result.resumed_rows);
   std::mutex journal_mutex;
 
+  // By default every CPU this process may run on (taskset, cgroups), and no more.
+  if (threads <= 0) threads = AllowedCpus();
   std::unique_ptr<tbb::global_control> limit;
   if (threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);

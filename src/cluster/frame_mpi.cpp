@@ -52,11 +52,6 @@ uint64_t HashText(const std::string& s) {
   return h;
 }
 
-int CoresBound() {
-  cpu_set_t set;
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
-  return CPU_COUNT(&set);
-}
 
 // Bands this rank may start, fed by the main thread and drained by the render threads.
 class BandQueue {
@@ -634,9 +629,10 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
   result.schedule = options.schedule;
 
   RankInfo mine;
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  mine.threads = options.threads > 0 ? options.threads : std::max(1, hw / std::max(1, cluster.ranks_on_host()));
-  mine.cores_bound = CoresBound();
+  // By default the CPUs this rank may run on, shared with the ranks bound to the same ones.
+  const int cpus = AllowedCpus() > 0 ? AllowedCpus() : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  mine.threads = options.threads > 0 ? options.threads : std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus()));
+  mine.cores_bound = AllowedCpus();
   mine.scene_hash = options.scene_hash;
   mine.settings_hash = HashText(options.settings);
   std::vector<RankInfo> info(cluster.is_root() ? ranks : 0);
