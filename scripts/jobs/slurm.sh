@@ -1,22 +1,53 @@
 #!/bin/bash
-# Slurm: one rank per node, every core of the node as that rank's threads.
-#   sbatch scripts/jobs/slurm.sh [scene] [extra rowtrace options]
+# Slurm: one rank per task, --cpus-per-task threads each.
+#   mkdir -p out && sbatch [--nodes=N --ntasks-per-node=R --cpus-per-task=T] scripts/jobs/slurm.sh [scene] [rowtrace options]
+# Options after the scene override the script's own (a repeated rowtrace option takes
+# its last value). The environment sets the rest:
+#   ROWTRACE  the binary (default: build/rowtrace in the folder sbatch was run from)
+#   OUT       the folder for image, report and journal (default: out/ there)
+#   SIZE, AA, THREADS   default 1800x1200, 4, and --cpus-per-task
+#   LAUNCH    mpirun (default) or srun (srun --mpi=pmix)
+#   JOURNAL   the journal: a new job given an old journal continues it
+# The job journals every row. Requeued (scontrol requeue, or a node failure under
+# --requeue), it keeps its job id and so its journal, and renders only the missing rows.
 #SBATCH --job-name=rowtrace
 #SBATCH --nodes=4
 #SBATCH --ntasks-per-node=1
 #SBATCH --cpus-per-task=8
 #SBATCH --time=00:30:00
-#SBATCH --output=rowtrace-%j.log
+#SBATCH --requeue
+#SBATCH --open-mode=append
+#SBATCH --output=out/rowtrace-%j.log
 set -euo pipefail
 SCENE=${1:-whitted}
 shift || true
-ROWTRACE=${ROWTRACE:-$SLURM_SUBMIT_DIR/build/rowtrace}
-OUT=${OUT:-$SLURM_SUBMIT_DIR/out}
+submit=${SLURM_SUBMIT_DIR:-$(pwd)}
+ROWTRACE=${ROWTRACE:-$submit/build/rowtrace}
+OUT=${OUT:-$submit/out}
 mkdir -p "$OUT"
-# mpirun reads the allocation from Slurm; --bind-to none lets each rank's threads use
-# all the cores Slurm gave it.
-mpirun --bind-to none --map-by ppr:1:node \
-  --mca pml ob1 --mca btl vader,self,tcp --mca mtl ^ofi \
-  "$ROWTRACE" render "$SCENE" --threads "$SLURM_CPUS_PER_TASK" --size 1800x1200 --aa 4 \
-  -o "$OUT/$SLURM_JOB_ID.png" --report "$OUT/$SLURM_JOB_ID.json" \
-  --checkpoint "$OUT/$SLURM_JOB_ID.journal" "$@"
+name=rowtrace-$SLURM_JOB_ID
+resume=()
+if [[ -n ${JOURNAL:-} ]]; then
+  [[ -s $JOURNAL ]] && resume=(--resume)
+else
+  JOURNAL=$OUT/$name.journal
+  [[ ${SLURM_RESTART_COUNT:-0} -gt 0 && -s $JOURNAL ]] && resume=(--resume)
+fi
+threads=${THREADS:-${SLURM_CPUS_PER_TASK:-1}}
+args=(render "$SCENE" --size "${SIZE:-1800x1200}" --aa "${AA:-4}" --threads "$threads"
+  -o "$OUT/$name.png" --report "$OUT/$name.json" --checkpoint "$JOURNAL" "${resume[@]}" "$@")
+echo "rowtrace: job $SLURM_JOB_ID, restart ${SLURM_RESTART_COUNT:-0}, ${SLURM_NTASKS:-1} ranks of $threads threads${resume:+, resuming $JOURNAL}"
+if [[ ${LAUNCH:-mpirun} == srun ]]; then
+  srun --mpi=pmix --cpus-per-task="$threads" "$ROWTRACE" "${args[@]}"
+else
+  # One rank per task, placed as Slurm placed the tasks; --bind-to none lets each rank's
+  # threads use every CPU of its task.
+  per_node=${SLURM_NTASKS_PER_NODE%%(*}
+  per_node=${per_node%%,*}
+  map=(--map-by slot)
+  [[ -n $per_node ]] && map=(--map-by "ppr:$per_node:node")
+  mpirun -np "${SLURM_NTASKS:-1}" "${map[@]}" --bind-to none \
+    --mca pml ob1 --mca btl vader,self,tcp --mca mtl ^ofi \
+    "$ROWTRACE" "${args[@]}"
+fi
+echo "image: $OUT/$name.png"

@@ -319,6 +319,7 @@ int RunRender(const RenderOptions& options) {
       j["lost_in_bands"] = lost.lost_band_pairs;
       j["object_bands"] = lost.band_pairs;
     }
+    j["resumed_rows"] = frame.resumed_rows;  // taken from the journal by --resume
     j["non_finite_samples"] = renderer.NonFiniteSamples();
     j["ranks"] = frame.ranks;
     j["schedule"] = ToString(frame.schedule);
