@@ -8,7 +8,7 @@ WERROR ?= OFF
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 
-.PHONY: all build deps run test test-sanitize bench bench-peers fuzz clean
+.PHONY: all build deps run test test-slurm test-sanitize bench bench-peers fuzz clean
 
 all: build
 
@@ -31,6 +31,11 @@ run: build
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# tests/slurm.sh starts and stops a one-node Slurm of its own; this installs Slurm first.
+test-slurm: build
+	@scripts/install-deps.sh slurm
+	@cd $(BUILD) && ctest --output-on-failure -R '^cli\.slurm$$'
 
 test-sanitize: deps
 	@cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROWTRACE_SANITIZE=ON \

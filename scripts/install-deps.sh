@@ -12,13 +12,15 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   iproute2
 )
-# Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang.
+# Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang,
+# `slurm` a Slurm for tests/slurm.sh.
 for group in "$@"; do
   case "$group" in
     bench) packages+=(python3 python3-matplotlib) ;;
     fuzz) packages+=(clang libclang-rt-dev) ;;
     peers) packages+=(tachyon tachyon-bin-nox libtachyon-mt-0 povray hyperfine time python3) ;;
-    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers)" >&2; exit 2 ;;
+    slurm) packages+=(slurm-wlm munge) ;;
+    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm)" >&2; exit 2 ;;
   esac
 done
 
