@@ -129,6 +129,14 @@ else
   echo "ok: a bare srun -n 2 is refused: $(grep '^error' log | cut -c1-90)..."
 fi
 
+timeout 120 srun --mpi=pmi2 -n 2 "$BIN" render whitted "${SMALL[@]}" -q -o pmi2.png >log 2>&1
+rc=$?
+if [[ $rc != 2 || -e pmi2.png || $(grep -c '^error: .*--mpi=pmix' log) != 1 ]]; then
+  echo "FAIL: srun --mpi=pmi2 was not refused with one line (exit $rc):"; cat log; fail=1
+else
+  echo "ok: srun --mpi=pmi2 is refused with one line"
+fi
+
 # Requeued mid-render: the job keeps its id and journal, and renders only what is missing.
 id=$(sbatch --parsable --nodes=1 --ntasks-per-node=2 --cpus-per-task=1 "$ROOT/scripts/jobs/slurm.sh" whitted \
   --size 160x160 --aa 144 -q)
