@@ -57,6 +57,36 @@ target_link_libraries(rowtrace_lib PUBLIC embree TBB::tbb MPI::MPI_CXX PNG::PNG 
 add_executable(rowtrace src/cli/main.cpp)
 target_link_libraries(rowtrace PRIVATE rowtrace_lib)
 
+# Installation: the binary, its scenes (found by name, `rowtrace render teapot-3`), the
+# job scripts, the docs and a man page made from --help. `make deb` packages it.
+include(GNUInstallDirs)
+install(TARGETS rowtrace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rowtrace/scenes)
+install(PROGRAMS scripts/jobs/slurm.sh scripts/jobs/pbs.sh scripts/jobs/hostfile.sh
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/rowtrace/jobs)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+find_program(HELP2MAN help2man)
+if(HELP2MAN)
+  add_custom_command(OUTPUT rowtrace.1
+    COMMAND sh -c "printf '[render options]\\n.nf\\n'; '$<TARGET_FILE:rowtrace>' render --help | sed 1,2d; printf '.fi\\n'" > render.h2m
+    COMMAND ${HELP2MAN} --no-info --name "renders one image across the ranks of an MPI job"
+            --include render.h2m --output rowtrace.1 $<TARGET_FILE:rowtrace>
+    DEPENDS rowtrace VERBATIM)
+  add_custom_target(manpage ALL DEPENDS rowtrace.1)
+  install(FILES ${CMAKE_BINARY_DIR}/rowtrace.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endif()
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME rowtrace)
+set(CPACK_PACKAGE_CONTACT "rowtrace maintainers <rowtrace@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "ray tracer that renders one image across the ranks of an MPI job")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "openmpi-bin")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)
+
 enable_testing()
 find_package(GTest REQUIRED)
 file(GLOB_RECURSE ROWTRACE_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*_test.cpp)

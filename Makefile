@@ -8,7 +8,7 @@ WERROR ?= OFF
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 
-.PHONY: all build deps run test test-slurm test-sanitize bench bench-peers fuzz clean
+.PHONY: all build deps run test test-slurm test-sanitize install deb bench bench-peers fuzz clean
 
 all: build
 
@@ -36,6 +36,18 @@ test: build
 test-slurm: build
 	@scripts/install-deps.sh slurm
 	@cd $(BUILD) && ctest --output-on-failure -R '^cli\.slurm$$'
+
+# make install PREFIX=DIR: the binary, scenes, job scripts, docs and man page.
+PREFIX ?= /usr/local
+install: build
+	@cmake --install $(BUILD) --prefix $(PREFIX)
+
+# A Debian package of a portable build (no -march=native: the nodes may be older than
+# this machine): build-deb/rowtrace_VERSION_ARCH.deb.
+deb: deps
+	@cmake -S . -B build-deb -G Ninja -DCMAKE_BUILD_TYPE=Release -DROWTRACE_NATIVE=OFF -DROWTRACE_WERROR=$(WERROR) >/dev/null
+	@cmake --build build-deb -j $(JOBS) --target rowtrace manpage
+	@cd build-deb && cpack -G DEB >/dev/null && ls $(CURDIR)/build-deb/rowtrace_*.deb
 
 test-sanitize: deps
 	@cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROWTRACE_SANITIZE=ON \
@@ -71,4 +83,4 @@ fuzz:
 	done
 
 clean:
-	rm -rf $(BUILD) build-sanitize build-fuzz
+	rm -rf $(BUILD) build-sanitize build-fuzz build-deb

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config help2man
   libembree-dev libtbb-dev
   openmpi-bin libopenmpi-dev
   libpng-dev zlib1g-dev libopenexr-dev libzstd-dev

@@ -108,5 +108,10 @@ if command -v taskset >/dev/null; then
     "$tmp/taskset.json" || { echo "FAIL taskset -c 0 did not give 1 thread:"; cat "$tmp/taskset.json"; fail=1; }
 fi
 
+# Shipped scenes by name: the source tree's from a build, the installed ones when
+# installed (tests/install.sh).
+"$rowtrace" render teapot-3 --size 8x8 -q -o "$tmp/by-name.png" || { echo "FAIL render teapot-3 by name"; fail=1; }
+"$rowtrace" scenes | grep -q '^teapot-3 .*scenes/spd/teapot-3.nff$' || { echo "FAIL scenes lacks teapot-3"; fail=1; }
+
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail

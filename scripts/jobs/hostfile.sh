@@ -5,12 +5,15 @@
 # hosts.txt holds one line per machine: "node1 slots=1" (one rank per host, threads
 # filling its cores) or "node1 slots=8" (one rank per core). Options after the scene
 # override the defaults here (a repeated option takes its last value); the environment
-# sets ROWTRACE (build/rowtrace here), OUT (out/ here), SIZE and AA (the scene's own).
+# sets ROWTRACE (build/rowtrace here, else the installed one), OUT (out/ here), SIZE and AA (the scene's own).
 set -euo pipefail
 HOSTS=${1:?usage: hostfile.sh HOSTFILE [scene] [options]}
 SCENE=${2:-whitted}
 shift 2 || shift $#
-ROWTRACE=${ROWTRACE:-$(pwd)/build/rowtrace}
+if [[ -z ${ROWTRACE:-} ]]; then  # the build here, else the installed rowtrace
+  ROWTRACE=$(pwd)/build/rowtrace
+  [[ -x $ROWTRACE ]] || ROWTRACE=$(command -v rowtrace || echo "$ROWTRACE")
+fi
 OUT=${OUT:-$(pwd)/out}
 NP=$(awk '!/^#/ && NF { n += ($2 ~ /^slots=/ ? substr($2, 7) : 1) } END { print n }' "$HOSTS")
 mkdir -p "$OUT"

@@ -4,7 +4,7 @@
 #   qsub -v SCENE=whitted,SIZE=600x600 scripts/jobs/pbs.sh
 # The environment sets every render setting: SCENE (whitted), SIZE (1800x1200), AA (4),
 # THREADS (1), SCHEDULE (paper), OUT (out/ in the folder qsub was run from), ROWTRACE
-# (build/rowtrace there), JOURNAL (a journal to continue), and EXTRA, further rowtrace
+# (build/rowtrace there, else the installed one), JOURNAL (a journal to continue), and EXTRA, further rowtrace
 # options, which override the others (a repeated option takes its last value).
 #PBS -N rowtrace
 #PBS -l nodes=5:ppn=1
@@ -12,7 +12,10 @@
 #PBS -j oe
 set -euo pipefail
 cd "${PBS_O_WORKDIR:-.}"
-ROWTRACE=${ROWTRACE:-$(pwd)/build/rowtrace}
+if [[ -z ${ROWTRACE:-} ]]; then  # the build here, else the installed rowtrace
+  ROWTRACE=$(pwd)/build/rowtrace
+  [[ -x $ROWTRACE ]] || ROWTRACE=$(command -v rowtrace || echo "$ROWTRACE")
+fi
 OUT=${OUT:-$(pwd)/out}
 mkdir -p "$OUT"
 name=rowtrace-${PBS_JOBID%%.*}

@@ -3,7 +3,8 @@
 #   mkdir -p out && sbatch [--nodes=N --ntasks-per-node=R --cpus-per-task=T] scripts/jobs/slurm.sh [scene] [rowtrace options]
 # Options after the scene override the script's own (a repeated rowtrace option takes
 # its last value). The environment sets the rest:
-#   ROWTRACE  the binary (default: build/rowtrace in the folder sbatch was run from)
+#   ROWTRACE  the binary (default: build/rowtrace in the folder sbatch was run from, else
+#             the installed one)
 #   OUT       the folder for image, report and journal (default: out/ there)
 #   SIZE, AA, THREADS   default 1800x1200, 4, and --cpus-per-task
 #   LAUNCH    mpirun (default) or srun (srun --mpi=pmix)
@@ -22,7 +23,11 @@ set -euo pipefail
 SCENE=${1:-whitted}
 shift || true
 submit=${SLURM_SUBMIT_DIR:-$(pwd)}
-ROWTRACE=${ROWTRACE:-$submit/build/rowtrace}
+# The build in the submit folder, else the installed rowtrace.
+if [[ -z ${ROWTRACE:-} ]]; then
+  ROWTRACE=$submit/build/rowtrace
+  [[ -x $ROWTRACE ]] || ROWTRACE=$(command -v rowtrace || echo "$ROWTRACE")
+fi
 OUT=${OUT:-$submit/out}
 mkdir -p "$OUT"
 name=rowtrace-$SLURM_JOB_ID

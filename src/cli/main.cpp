@@ -13,6 +13,7 @@
 #include "cluster/launch.h"
 #include "core/error.h"
 #include "scene/builtin_scenes.h"
+#include "scene/load_scene.h"
 
 int main(int argc, char** argv) {
   using namespace rowtrace;
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
   RenderOptions render;
   CLI::App* render_cmd = app.add_subcommand("render", "Render a scene to an image");
   AddRenderOptions(*render_cmd, render);
-  CLI::App* scenes_cmd = app.add_subcommand("scenes", "List the built-in scenes");
+  CLI::App* scenes_cmd = app.add_subcommand("scenes", "List the built-in scenes and the shipped scene files");
   CLI::App* info_cmd = app.add_subcommand("info", "Print library versions, the CPU ISA and thread count");
   CompareOptions compare;
   CLI::App* compare_cmd = app.add_subcommand("compare", "Compare image B against reference A: PSNR, SSIM, differences");
@@ -56,6 +57,8 @@ int main(int argc, char** argv) {
     if (simulate_cmd->parsed()) return RunSimulate(simulate);
     if (scenes_cmd->parsed()) {
       for (const auto& s : BuiltinScenes()) std::printf("%-12s %s\n", s.name.c_str(), s.summary.c_str());
+      for (const auto& [name, path] : ListShippedScenes())
+        if (!MakeBuiltinScene(name)) std::printf("%-12s %s\n", name.c_str(), path.c_str());
       return 0;
     }
     if (info_cmd->parsed()) {

@@ -47,7 +47,7 @@ constexpr int kMaxStep = 16;
 }  // namespace
 
 void AddRenderOptions(CLI::App& app, RenderOptions& o) {
-  app.add_option("scene", o.scene, "Built-in scene name (see `rowtrace scenes`) or a .json, .nff or .obj file")
+  app.add_option("scene", o.scene, "A built-in or shipped scene's name (`rowtrace scenes` lists them) or a .json, .nff or .obj file")
       ->capture_default_str();
   CLI::Option* output =
       app.add_option("-o,--output", o.output, "Image file to write: .png, .ppm, .pfm or .exr (default: SCENE.png here)");

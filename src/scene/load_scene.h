@@ -3,6 +3,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "scene/scene.h"
 #include "scene/scene_files.h"
@@ -10,8 +12,19 @@
 namespace rowtrace {
 
 // Throws InputError (file:line:col: message) for a bad file, UsageError for an unknown
-// built-in or extension. Validates the scene before returning it.
+// built-in or extension. Validates the scene before returning it. A bare name that is
+// neither a built-in nor a file is looked up among the shipped scenes.
 Scene LoadScene(const std::string& spec, SceneFiles& files);
+
+// Folders of shipped scenes, searched in order: share/rowtrace/scenes beside an installed
+// binary, then the source tree's scenes/ (a binary run from its build folder).
+std::vector<std::string> ShippedSceneFolders();
+// The path of the shipped scene `name` (teapot-3 -> .../scenes/spd/teapot-3.nff) that
+// `files` can read, or empty. The same on every rank: workers find it in the bytes rank 0
+// sent them.
+std::string FindShippedScene(const std::string& name, const SceneFiles& files);
+// Every shipped scene on disk, by name, with its path.
+std::vector<std::pair<std::string, std::string>> ListShippedScenes();
 
 // The loaders. Each reads `path` (and whatever it references) through `files`.
 Scene LoadJsonScene(const std::string& path, SceneFiles& files);

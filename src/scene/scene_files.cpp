@@ -10,6 +10,12 @@
 
 namespace rowtrace {
 
+bool SceneFiles::Has(const std::string& path) const {
+  if (files_.count(path)) return true;
+  std::error_code ec;
+  return disk_allowed_ && std::filesystem::is_regular_file(path, ec);
+}
+
 const std::string& SceneFiles::Read(const std::string& path, const std::string& referenced_from) {
   auto it = files_.find(path);
   if (it != files_.end()) return it->second;

@@ -20,6 +20,8 @@ class SceneFiles {
   const std::string& Read(const std::string& path, const std::string& referenced_from = "");
 
   const std::map<std::string, std::string>& files() const { return files_; }
+  // Whether Read(path) would find the file: in the map, or on disk when disk is allowed.
+  bool Has(const std::string& path) const;
 
  private:
   std::map<std::string, std::string> files_;
