@@ -84,7 +84,7 @@ void Plot(const std::string& png, const std::string& title, const nlohmann::orde
 
 void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
   app.add_option("--profile", o.profile, "Per-band render times from `rowtrace render --profile`")->required();
-  AddWholeOption(app, "--width", o.width, 1, 32768, "Image width in pixels, for the row messages (default: the profile's)");
+  AddWholeOption(app, "--width", o.width, 1, 32768, "Image width in pixels, for the size of raw bands (default: the profile's)");
   app.add_option("--network", o.network,
                  "Link between nodes: local|1gbe|10gbe|ib100, or BANDWIDTH[,LATENCY] such as 100mbit,200us")
       ->capture_default_str();
