@@ -110,16 +110,13 @@ size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const 
                   const PixelOrigin* origins, int width, int rows) {
   const double t0 = WallSeconds();
   const size_t pixel_count = static_cast<size_t>(width) * rows;
-  WireWriter extra;  // what follows the header before the payload
+  PngSegment segment;  // png only: its checks go in the header
   std::string payload;
   switch (wire) {
     case Wire::kPng: {
       std::vector<uint8_t> display(pixel_count * 3);
       EncodeDisplayRows(pixels, pixel_count, display.data());
-      PngSegment segment = EncodePngSegment(display.data(), width, rows);
-      extra.Put(segment.adler);
-      extra.Put(segment.crc);
-      extra.Put(segment.filtered_bytes);
+      segment = EncodePngSegment(display.data(), width, rows);
       payload = std::move(segment.deflated);
       break;
     }
@@ -138,19 +135,21 @@ size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const 
     case Wire::kRaw: payload.assign(reinterpret_cast<const char*>(pixels), pixel_count * sizeof(RGB)); break;
   }
   const std::string map = origins ? Compress(origins, pixel_count) : std::string();
-  WireWriter w;
+  const size_t start = message->size();
+  WireWriter w(message);
   w.Put(band.band);
   w.Put(static_cast<uint8_t>(wire));
   w.Put(static_cast<uint8_t>(origins != nullptr));
   w.Put(band.rays);
   w.Put(band.seconds + (WallSeconds() - t0));  // the encoding is part of the band's cost
-  std::string bytes = w.Take() + extra.Take();
-  WireWriter tail;
-  tail.PutString(payload);
-  if (origins) tail.PutString(map);
-  bytes += tail.Take();
-  message->append(bytes);
-  return bytes.size();
+  if (wire == Wire::kPng) {
+    w.Put(segment.adler);
+    w.Put(segment.crc);
+    w.Put(segment.filtered_bytes);
+  }
+  w.PutString(payload);
+  if (origins) w.PutString(map);
+  return message->size() - start;
 }
 
 std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* frame, PixelOrigin* origins) {

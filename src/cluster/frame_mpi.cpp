@@ -630,9 +630,9 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
 
   RankInfo mine;
   // By default the CPUs this rank may run on, shared with the ranks bound to the same ones.
-  const int cpus = AllowedCpus() > 0 ? AllowedCpus() : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  mine.threads = options.threads > 0 ? options.threads : std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus()));
   mine.cores_bound = AllowedCpus();
+  const int cpus = mine.cores_bound > 0 ? mine.cores_bound : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  mine.threads = options.threads > 0 ? options.threads : std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus()));
   mine.scene_hash = options.scene_hash;
   mine.settings_hash = HashText(options.settings);
   std::vector<RankInfo> info(cluster.is_root() ? ranks : 0);

@@ -11,19 +11,23 @@ namespace rowtrace {
 
 class WireWriter {
  public:
+  WireWriter() : out_(&own_) {}
+  // Appends to `out` instead of a string of its own.
+  explicit WireWriter(std::string* out) : out_(out) {}
   template <typename T>
   void Put(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
-    out_.append(reinterpret_cast<const char*>(&v), sizeof v);
+    out_->append(reinterpret_cast<const char*>(&v), sizeof v);
   }
   void PutString(const std::string& s) {
     Put(static_cast<uint32_t>(s.size()));
-    out_ += s;
+    *out_ += s;
   }
-  std::string Take() { return std::move(out_); }
+  std::string Take() { return std::move(own_); }
 
  private:
-  std::string out_;
+  std::string own_;
+  std::string* out_;
 };
 
 class WireReader {
