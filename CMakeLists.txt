@@ -54,6 +54,7 @@ target_compile_definitions(rowtrace_lib PUBLIC ROWTRACE_VERSION="${PROJECT_VERSI
 target_link_libraries(rowtrace_lib PUBLIC embree TBB::tbb MPI::MPI_CXX PNG::PNG ZLIB::ZLIB zstd::libzstd_shared OpenEXR::OpenEXR
   nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
 
+set_source_files_properties(src/cli/info.cpp PROPERTIES COMPILE_DEFINITIONS ROWTRACE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 add_executable(rowtrace src/cli/main.cpp)
 target_link_libraries(rowtrace PRIVATE rowtrace_lib)
 

@@ -24,6 +24,22 @@ void PrintInfo() {
               "unknown"
 #endif
   );
+  std::printf("build     %s, %s vector code%s\n", ROWTRACE_BUILD_TYPE,
+#if defined(__AVX512F__)
+              "AVX-512",
+#elif defined(__AVX2__)
+              "AVX2",
+#elif defined(__SSE4_2__)
+              "SSE4.2",
+#else
+              "SSE2",
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+              ", sanitizers"
+#else
+              ""
+#endif
+  );
   std::printf("embree    %s\n", Accel::EmbreeVersion().c_str());
   std::printf("isa       %s (best this CPU offers Embree)\n", Accel::EmbreeIsa().c_str());
   std::printf("tbb       %s\n", TBB_VERSION_STRING);
