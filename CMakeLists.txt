@@ -42,21 +42,35 @@ find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(Threads REQUIRED)
+find_package(CLI11 REQUIRED)
 
-# One library holds everything; the executables are thin.
-file(GLOB_RECURSE ROWTRACE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
-list(FILTER ROWTRACE_SOURCES EXCLUDE REGEX "_test\\.cpp$")
-list(FILTER ROWTRACE_SOURCES EXCLUDE REGEX "/src/cli/main\\.cpp$")
-add_library(rowtrace_lib STATIC ${ROWTRACE_SOURCES})
-target_include_directories(rowtrace_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_compile_definitions(rowtrace_lib PUBLIC ROWTRACE_VERSION="${PROJECT_VERSION}"
+# One static library per folder of src/, each linking only the layers below it; the
+# libraries that only one layer may use are PRIVATE to it. tests/layers.sh checks the
+# includes against the same order.
+function(rowtrace_layer name)
+  cmake_parse_arguments(LAYER "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX "_test\\.cpp$")
+  list(FILTER sources EXCLUDE REGEX "/src/cli/main\\.cpp$")
+  add_library(rowtrace_${name} STATIC ${sources})
+  target_include_directories(rowtrace_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(rowtrace_${name} PUBLIC ${LAYER_PUBLIC} PRIVATE ${LAYER_PRIVATE})
+endfunction()
+rowtrace_layer(core PRIVATE ZLIB::ZLIB Threads::Threads)
+target_compile_definitions(rowtrace_core PUBLIC ROWTRACE_VERSION="${PROJECT_VERSION}"
   ROWTRACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(rowtrace_lib PUBLIC embree TBB::tbb MPI::MPI_CXX PNG::PNG ZLIB::ZLIB zstd::libzstd_shared OpenEXR::OpenEXR
-  nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
+rowtrace_layer(scene PUBLIC rowtrace_core PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+rowtrace_layer(accel PUBLIC rowtrace_scene PRIVATE embree TBB::tbb)
+rowtrace_layer(render PUBLIC rowtrace_accel)
+rowtrace_layer(interp PUBLIC rowtrace_render)
+rowtrace_layer(cluster PUBLIC rowtrace_interp PRIVATE MPI::MPI_CXX zstd::libzstd_shared Threads::Threads)
+rowtrace_layer(image PUBLIC rowtrace_core PRIVATE PNG::PNG OpenEXR::OpenEXR ZLIB::ZLIB)
+rowtrace_layer(sim PUBLIC rowtrace_cluster nlohmann_json::nlohmann_json)
+rowtrace_layer(cli PUBLIC rowtrace_sim rowtrace_image PRIVATE CLI11::CLI11)
 
 set_source_files_properties(src/cli/info.cpp PROPERTIES COMPILE_DEFINITIONS ROWTRACE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 add_executable(rowtrace src/cli/main.cpp)
-target_link_libraries(rowtrace PRIVATE rowtrace_lib)
+target_link_libraries(rowtrace PRIVATE rowtrace_cli)
 
 # Installation: the binary, its scenes (found by name, `rowtrace render teapot-3`), the
 # job scripts, the docs and a man page made from --help. `make deb` packages it.
@@ -92,7 +106,7 @@ enable_testing()
 find_package(GTest REQUIRED)
 file(GLOB_RECURSE ROWTRACE_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*_test.cpp)
 add_executable(rowtrace_tests ${ROWTRACE_TESTS})
-target_link_libraries(rowtrace_tests PRIVATE rowtrace_lib GTest::gtest GTest::gtest_main)
+target_link_libraries(rowtrace_tests PRIVATE rowtrace_cli PNG::PNG ZLIB::ZLIB GTest::gtest GTest::gtest_main)
 target_compile_definitions(rowtrace_tests PRIVATE
   ROWTRACE_BINARY="$<TARGET_FILE:rowtrace>")
 add_dependencies(rowtrace_tests rowtrace)
@@ -113,7 +127,7 @@ if(benchmark_FOUND)
   foreach(src ${ROWTRACE_BENCH_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE rowtrace_lib benchmark::benchmark)
+    target_link_libraries(${name} PRIVATE rowtrace_cli ZLIB::ZLIB benchmark::benchmark)
   endforeach()
 endif()
 

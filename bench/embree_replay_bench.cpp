@@ -12,6 +12,7 @@
 #include <string>
 
 #include "accel/accel.h"
+#include "accel/parallel.h"
 #include "cli/render_command.h"
 #include "cluster/frame.h"
 #include "interp/band_renderer.h"

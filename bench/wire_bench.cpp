@@ -11,6 +11,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "accel/parallel.h"
 #include "cli/render_command.h"
 #include "cluster/band_wire.h"
 #include "cluster/frame.h"

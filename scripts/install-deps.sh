@@ -10,7 +10,7 @@ packages=(
   libpng-dev zlib1g-dev libopenexr-dev libzstd-dev
   nlohmann-json3-dev libtinyobjloader-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  iproute2
+  iproute2 python3
 )
 # Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang,
 # `slurm` a Slurm for tests/slurm.sh.

@@ -1,15 +1,13 @@
 #include "cli/info.h"
 
-#include <png.h>
-#include <tbb/info.h>
-#include <tbb/version.h>
-
 #include <cstdio>
 #include <string>
 #include <thread>
 
 #include "accel/accel.h"
+#include "accel/parallel.h"
 #include "cluster/mpi_info.h"
+#include "image/image_io.h"
 
 namespace rowtrace {
 
@@ -42,11 +40,11 @@ void PrintInfo() {
   );
   std::printf("embree    %s\n", Accel::EmbreeVersion().c_str());
   std::printf("isa       %s (best this CPU offers Embree)\n", Accel::EmbreeIsa().c_str());
-  std::printf("tbb       %s\n", TBB_VERSION_STRING);
+  std::printf("tbb       %s\n", ThreadPoolVersion().c_str());
   std::printf("mpi       %s\n", MpiLibraryVersion().c_str());
-  std::printf("libpng    %s\n", PNG_LIBPNG_VER_STRING);
+  std::printf("libpng    %s\n", PngLibraryVersion().c_str());
   std::printf("threads   %d (hardware), %d (TBB default)\n", static_cast<int>(std::thread::hardware_concurrency()),
-              tbb::info::default_concurrency());
+              ThreadPoolDefaultThreads());
 }
 
 }  // namespace rowtrace

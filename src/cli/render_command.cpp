@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "accel/accel.h"
+#include "accel/parallel.h"
 #include "cli/number_options.h"
 #include "cluster/cluster.h"
 #include "cluster/launch.h"

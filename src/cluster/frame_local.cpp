@@ -1,12 +1,8 @@
-#include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
-
 #include <cstring>
 #include <memory>
 #include <mutex>
 
+#include "accel/parallel.h"
 #include "cluster/cluster.h"
 #include "cluster/frame_internal.h"
 #include "core/error.h"
@@ -85,11 +81,9 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
 
   // By default every CPU this process may run on (taskset, cgroups), and no more.
   if (threads <= 0) threads = AllowedCpus();
-  std::unique_ptr<tbb::global_control> limit;
-  if (threads > 0)
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
-  const int used_threads = static_cast<int>(
-      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  std::unique_ptr<ThreadLimit> limit;
+  if (threads > 0) limit = std::make_unique<ThreadLimit>(threads);
+  const int used_threads = ThreadLimit::Active();
 
   Progress progress("render", bands.height(), options.progress);
   progress.Add(result.resumed_rows, 0);
@@ -99,12 +93,12 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
     std::vector<uint8_t> scratch;
     std::string message;
   };
-  tbb::enumerable_thread_specific<Lane> lanes;
+  std::vector<Lane> lanes(static_cast<size_t>(ThreadSlots()));
   const double start = WallSeconds();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-    Lane& lane = lanes.local();
+  ParallelFor(0, static_cast<int>(todo.size()), 1, [&](int lo, int hi) {
+    Lane& lane = lanes[static_cast<size_t>(ThreadSlot())];
     BandStats& stats = lane.stats;
-    for (size_t i = r.begin(); i != r.end(); ++i) {
+    for (int i = lo; i != hi; ++i) {
       const int band = todo[i];
       const double t0 = options.profile_bands ? WallSeconds() : 0;
       const int y0 = bands.FirstRow(band), rows = bands.RowsIn(band);

@@ -3,11 +3,6 @@
 // gathers rows into the image, journals them and draws the progress.
 #include <mpi.h>
 #include <sched.h>
-#include <tbb/blocked_range.h>
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -21,6 +16,7 @@
 #include <mutex>
 #include <thread>
 
+#include "accel/parallel.h"
 #include "cluster/cluster.h"
 #include "cluster/frame_internal.h"
 #include "cluster/schedule.h"
@@ -123,16 +119,9 @@ class RenderLanes {
   void Start() {
     // A rank bound to fewer cores than it has threads still gets them all (TBB would cap
     // its workers at the affinity mask); the root warns about the binding instead.
-    limit_ = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads_);
+    limit_ = std::make_unique<ThreadLimit>(threads_);
     driver_ = std::thread([this] {
-      tbb::task_arena arena(threads_);
-      arena.execute([this] {
-        tbb::parallel_for(tbb::blocked_range<int>(0, threads_, 1),
-                          [this](const tbb::blocked_range<int>& r) {
-                            for (int lane = r.begin(); lane != r.end(); ++lane) Lane(lane);
-                          },
-                          tbb::simple_partitioner());
-      });
+      RunLanes(threads_, [this](int lane) { Lane(lane); });
       done_ = true;
       { std::lock_guard<std::mutex> l(m_); }  // a waiter between its check and its wait still wakes
       finished_cv_.notify_all();
@@ -242,7 +231,7 @@ class RenderLanes {
   const bool need_origins_;
   std::vector<BandStats> stats_;
   std::vector<double> busy_;
-  std::unique_ptr<tbb::global_control> limit_;
+  std::unique_ptr<ThreadLimit> limit_;
   std::thread driver_;
   std::atomic<bool> done_{false};
   std::mutex m_;

@@ -488,4 +488,6 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
   });
 }
 
+std::string PngLibraryVersion() { return PNG_LIBPNG_VER_STRING; }
+
 }  // namespace rowtrace

@@ -34,4 +34,7 @@ void CheckOutputPath(const std::string& path);
 // Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 void WriteFileAtomically(const std::string& path, const std::string& contents);
 
+// libpng's version, for `rowtrace info`.
+std::string PngLibraryVersion();
+
 }  // namespace rowtrace

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "accel/accel.h"
+#include "accel/parallel.h"
 #include "cluster/frame.h"
 #include "interp/band_renderer.h"
 #include "interp/lost_objects.h"

@@ -1,10 +1,8 @@
 #include "interp/lost_objects.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 
+#include "accel/parallel.h"
 #include "core/error.h"
 
 namespace rowtrace {
@@ -14,11 +12,11 @@ LostObjects CountLostObjects(const PixelSource& source, int width, int height, i
   if (origins.size() != static_cast<size_t>(width) * height)
     throw RuntimeFailure("lost objects: the traced-pixel map does not cover the image");
   std::vector<uint32_t> objects(static_cast<size_t>(width) * height);
-  tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& r) {
+  ParallelFor(0, height, 1, [&](int lo, int hi) {
     std::vector<int> xs(static_cast<size_t>(width));
     std::vector<ProbeHit> hits(static_cast<size_t>(width));
     for (int x = 0; x < width; ++x) xs[x] = x;
-    for (int y = r.begin(); y != r.end(); ++y) {
+    for (int y = lo; y != hi; ++y) {
       source.Probe(y, xs.data(), width, hits.data());
       for (int x = 0; x < width; ++x) objects[static_cast<size_t>(y) * width + x] = hits[x].object;
     }

@@ -1,9 +1,5 @@
 #include "render/renderer.h"
 
-#include <pmmintrin.h>
-#include <tbb/task_scheduler_observer.h>
-#include <xmmintrin.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -301,32 +297,5 @@ PixelResult Renderer::TracePixel(int x, int y, RayStats* stats) const {
   TracePixels(y, &x, 1, &r, stats);
   return r;
 }
-
-// ---- flush-to-zero in every worker thread ----
-
-namespace {
-
-class FloatModeObserver : public tbb::task_scheduler_observer {
- public:
-  FloatModeObserver() { observe(true); }
-  ~FloatModeObserver() override { observe(false); }
-  void on_scheduler_entry(bool) override {
-    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-  }
-};
-
-}  // namespace
-
-struct FloatModeGuard::Impl {
-  FloatModeObserver observer;
-};
-
-FloatModeGuard::FloatModeGuard() : impl_(new Impl) {
-  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-}
-
-FloatModeGuard::~FloatModeGuard() { delete impl_; }
 
 }  // namespace rowtrace

@@ -114,16 +114,4 @@ class Renderer {
   RayLog* log_ = nullptr;
 };
 
-// Sets flush-to-zero and denormals-are-zero in every thread TBB runs our work on (Embree
-// asks for both), for as long as the guard lives.
-class FloatModeGuard {
- public:
-  FloatModeGuard();
-  ~FloatModeGuard();
-
- private:
-  struct Impl;
-  Impl* impl_;
-};
-
 }  // namespace rowtrace

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "accel/accel.h"
+#include "accel/parallel.h"
 #include "cluster/frame.h"
 #include "core/error.h"
 #include "interp/band_renderer.h"

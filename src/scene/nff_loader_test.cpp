@@ -12,6 +12,7 @@
 #include <string>
 
 #include "accel/accel.h"
+#include "accel/parallel.h"
 #include "core/color.h"
 #include "core/error.h"
 #include "image/image_io.h"
