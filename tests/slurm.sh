@@ -80,7 +80,7 @@ cd "$WORK/jobs" || exit 1
 fail=0
 SMALL=(--size 96x64 --aa 4)
 "$BIN" render whitted "${SMALL[@]}" -q -o ref.png || { echo "FAIL: single-process render"; exit 1; }
-"$BIN" render whitted --size 160x160 --aa 144 -q -o slow-ref.png || { echo "FAIL: single-process render"; exit 1; }
+"$BIN" render whitted --size 160x160 --aa 576 -q -o slow-ref.png || { echo "FAIL: single-process render"; exit 1; }
 
 wait_job() {  # job id: waits until it has left the queue
   for _ in $(seq 600); do
@@ -139,7 +139,7 @@ fi
 
 # Requeued mid-render: the job keeps its id and journal, and renders only what is missing.
 id=$(sbatch --parsable --nodes=1 --ntasks-per-node=2 --cpus-per-task=1 "$ROOT/scripts/jobs/slurm.sh" whitted \
-  --size 160x160 --aa 144 -q)
+  --size 160x160 --aa 576 -q)
 journal=out/rowtrace-$id.journal
 for _ in $(seq 600); do [[ $(stat -c %s "$journal" 2>/dev/null || echo 0) -gt 40000 ]] && break; sleep 0.05; done
 if [[ -n $(squeue -h -j "$id" -o %T) ]]; then
@@ -155,7 +155,7 @@ fi
 
 # A new job pointed at that journal continues it (here: nothing is left to render).
 id2=$(JOURNAL=$PWD/$journal sbatch --parsable --nodes=1 --ntasks-per-node=1 --cpus-per-task=2 \
-  "$ROOT/scripts/jobs/slurm.sh" whitted --size 160x160 --aa 144 -q)
+  "$ROOT/scripts/jobs/slurm.sh" whitted --size 160x160 --aa 576 -q)
 wait_job "$id2" || fail=1
 same_image "a new job given an old journal" "out/rowtrace-$id2.png" slow-ref.png
 python3 -c 'import json,sys; sys.exit(0 if json.load(open(sys.argv[1]))["resumed_rows"] == 160 else 1)' \
