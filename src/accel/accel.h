@@ -7,31 +7,11 @@
 #include <string>
 
 #include "core/color.h"
+#include "core/ray.h"
 #include "core/vec.h"
 #include "scene/scene.h"
 
 namespace rowtrace {
-
-struct Ray {
-  Vec3f org;
-  Vec3f dir;  // need not be unit length; t is measured in units of |dir|
-  float tnear = 0;
-  float tfar = INFINITY;
-};
-
-constexpr uint32_t kNoObject = 0xffffffffu;
-
-// Objects are numbered spheres first, then cones, then one number per mesh: the identity
-// the interpolation's similarity test compares.
-struct Hit {
-  float t = INFINITY;
-  uint32_t object = kNoObject;
-  uint32_t primitive = 0;  // triangle index inside a mesh; 0 otherwise
-  MaterialId material = 0;
-  float u = 0, v = 0;      // barycentrics of a triangle hit
-  Vec3f geometric_normal;  // unnormalised, as the intersector reports it
-  bool valid() const { return object != kNoObject; }
-};
 
 // Up to this many rays go to Embree as one packet.
 constexpr int kPacketSize = 8;

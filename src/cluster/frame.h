@@ -7,15 +7,11 @@
 #include <vector>
 
 #include "cluster/band_wire.h"
+#include "cluster/schedule.h"
 #include "core/frame_pixels.h"
 #include "interp/band_renderer.h"
 
 namespace rowtrace {
-
-enum class Schedule { kPaper, kInterleaved, kDynamic };
-std::string ToString(Schedule schedule);
-// "paper", "interleaved" or "dynamic"; throws UsageError naming --schedule otherwise.
-Schedule ParseSchedule(const std::string& name);
 
 struct RunOptions {
   Schedule schedule = Schedule::kDynamic;

@@ -10,22 +10,6 @@
 
 namespace rowtrace {
 
-std::string ToString(Schedule schedule) {
-  switch (schedule) {
-    case Schedule::kPaper: return "paper";
-    case Schedule::kInterleaved: return "interleaved";
-    case Schedule::kDynamic: return "dynamic";
-  }
-  return "?";
-}
-
-Schedule ParseSchedule(const std::string& name) {
-  if (name == "paper") return Schedule::kPaper;
-  if (name == "interleaved") return Schedule::kInterleaved;
-  if (name == "dynamic") return Schedule::kDynamic;
-  throw UsageError("--schedule: expected paper, interleaved or dynamic, not '" + name + "'");
-}
-
 uint8_t KeptForm(const RunOptions& options) {
   return options.keep_form | (options.checkpoint.empty() ? 0 : kBandLinear);
 }

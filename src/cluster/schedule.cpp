@@ -2,7 +2,25 @@
 
 #include <algorithm>
 
+#include "core/error.h"
+
 namespace rowtrace {
+
+std::string ToString(Schedule schedule) {
+  switch (schedule) {
+    case Schedule::kPaper: return "paper";
+    case Schedule::kInterleaved: return "interleaved";
+    case Schedule::kDynamic: return "dynamic";
+  }
+  return "?";
+}
+
+Schedule ParseSchedule(const std::string& name) {
+  if (name == "paper") return Schedule::kPaper;
+  if (name == "interleaved") return Schedule::kInterleaved;
+  if (name == "dynamic") return Schedule::kDynamic;
+  throw UsageError("expected paper, interleaved or dynamic, not '" + name + "'");
+}
 
 Span PaperBlock(int index, int workers, int count) {
   const int base = count / workers;

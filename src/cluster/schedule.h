@@ -7,6 +7,11 @@
 
 namespace rowtrace {
 
+enum class Schedule { kPaper, kInterleaved, kDynamic };
+std::string ToString(Schedule schedule);
+// "paper", "interleaved" or "dynamic"; throws UsageError otherwise.
+Schedule ParseSchedule(const std::string& name);
+
 struct Span {
   int begin = 0;  // first position
   int end = 0;    // one past the last

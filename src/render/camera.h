@@ -1,7 +1,7 @@
 // Pinhole camera: maps a position on the film (in pixels, y down) to a primary ray.
 #pragma once
 
-#include "accel/accel.h"
+#include "core/ray.h"
 #include "scene/scene.h"
 
 namespace rowtrace {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/color.h"
+#include "core/ray.h"  // MaterialId
 #include "core/vec.h"
 
 namespace rowtrace {
@@ -59,8 +60,6 @@ struct Material {
 
   bool Transmissive() const { return !transmission.IsBlack(); }
 };
-
-using MaterialId = uint32_t;
 
 struct Sphere {
   Vec3f center;

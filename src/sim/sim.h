@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "cluster/frame.h"  // Schedule
+#include "cluster/schedule.h"
 
 namespace rowtrace::sim {
 
