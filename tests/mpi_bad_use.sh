@@ -44,7 +44,7 @@ for launcher in alone mpirun; do
     "${L[@]}" "$BIN" "${R[@]}" --size 24x16 --checkpoint "$WORK/missing.journal" --resume
   expect_usage_error "$launcher: --resume of a journal from --aa 1 with --aa 4" "other settings" \
     "${L[@]}" "$BIN" "${R[@]}" --size 24x16 --aa 4 --checkpoint "$WORK/aa1.journal" --resume
-  expect_usage_error "$launcher: --resume of a journal of another size" "journals a 24x16 image" \
+  expect_usage_error "$launcher: --resume of a journal of another size" "is of a 24x16 image" \
     "${L[@]}" "$BIN" "${R[@]}" --size 32x16 --checkpoint "$WORK/aa1.journal" --resume
   expect_usage_error "$launcher: --resume of a file that is no journal" "not a rowtrace journal" \
     "${L[@]}" "$BIN" "${R[@]}" --size 24x16 --checkpoint "$WORK/junk.journal" --resume

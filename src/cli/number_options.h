@@ -8,6 +8,8 @@
 #include <optional>
 #include <string>
 
+#include "core/error.h"
+
 namespace CLI {
 class App;
 class Option;
@@ -19,6 +21,17 @@ namespace rowtrace {
 int64_t ParseWholeNumber(const std::string& option, const std::string& text, int64_t lo, int64_t hi);
 // `lo_open` excludes `lo` itself ("greater than 0").
 double ParseRealNumber(const std::string& option, const std::string& text, double lo, double hi, bool lo_open);
+
+// Runs `parse` on an option's text: the UsageError of a library parser, which speaks of the
+// value alone, is reported as the option's ("--schedule: expected ...").
+template <class Parse>
+auto ParseOptionText(const std::string& option, Parse&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const UsageError& e) {
+    throw UsageError(option + ": " + e.what());
+  }
+}
 
 CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, int& value, int lo, int hi,
                             const std::string& description);

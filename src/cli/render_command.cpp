@@ -100,7 +100,7 @@ void ResolveWire(const RenderOptions& o, RunOptions* run) {
     else run->wire = Wire::kRgb8;  // an 8-bit file, or none: the cheapest exact form
     return;
   }
-  run->wire = ParseWire(o.wire);
+  run->wire = ParseOptionText("--wire", [&] { return ParseWire(o.wire); });
   const BandForm delivered = DeliveredForm(run->wire);
   if (journal && delivered != kBandLinear)
     throw UsageError("--wire " + o.wire + ": --checkpoint journals float rows; use --wire float, raw or auto");
@@ -147,7 +147,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   else throw UsageError("--intersector: expected auto or embree, not '" + o.intersector + "'");
 
   ResolveWire(o, &r.run);
-  r.run.schedule = ParseSchedule(o.schedule);
+  r.run.schedule = ParseOptionText("--schedule", [&] { return ParseSchedule(o.schedule); });
   if (o.resume && o.checkpoint.empty()) throw UsageError("--resume needs --checkpoint FILE naming the journal");
   r.run.checkpoint = o.checkpoint;
   r.run.resume = o.resume;

@@ -114,7 +114,7 @@ int RunSimulate(const SimulateOptions& o) {
   using namespace sim;
   const Profile profile = ReadProfile(o.profile);
   Config base;
-  base.network = NetworkPreset(o.network);
+  base.network = ParseOptionText("--network", [&] { return NetworkPreset(o.network); });
   if (o.latency_us) base.network.latency = *o.latency_us * 1e-6;
   if (o.bandwidth_mbs) base.network.bandwidth = *o.bandwidth_mbs * 1e6;
   if (o.message_us) base.network.per_message = *o.message_us * 1e-6;
@@ -132,8 +132,8 @@ int RunSimulate(const SimulateOptions& o) {
   base.raw_bands = o.raw_bands || profile.bytes.empty();
   std::vector<Schedule> schedules;
   if (o.schedule == "all") schedules = {Schedule::kPaper, Schedule::kInterleaved, Schedule::kDynamic};
-  else schedules = {ParseSchedule(o.schedule)};
-  const std::vector<int> workers = ParseWorkers(o.workers);
+  else schedules = {ParseOptionText("--schedule", [&] { return ParseSchedule(o.schedule); })};
+  const std::vector<int> workers = ParseOptionText("--workers", [&] { return ParseWorkers(o.workers); });
   if (!o.plot.empty() && o.plot.size() < 4) throw UsageError("--plot: expected a .png file name");
 
   std::map<Schedule, std::vector<SimRun>> runs;

@@ -93,7 +93,7 @@ Wire ParseWire(const std::string& name) {
   if (name == "rgb8") return Wire::kRgb8;
   if (name == "float") return Wire::kFloat;
   if (name == "raw") return Wire::kRaw;
-  throw UsageError("--wire: expected auto, png, rgb8, float or raw, not '" + name + "'");
+  throw UsageError("expected auto, png, rgb8, float or raw, not '" + name + "'");
 }
 
 BandForm DeliveredForm(Wire wire) {

@@ -33,7 +33,7 @@ void WriteAll(int fd, const std::string& bytes, const std::string& path) {
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw RuntimeFailure("--checkpoint: cannot write " + path + ": " + std::strerror(errno));
+    if (n < 0) throw RuntimeFailure("cannot write the journal " + path + ": " + std::strerror(errno));
     done += static_cast<size_t>(n);
   }
 }
@@ -61,7 +61,7 @@ std::string JournalRecord(int row, const RGB* colors, const PixelOrigin* origins
 
 JournalContents ParseJournal(const std::string& bytes, const std::string& path) {
   JournalContents c;
-  const auto bad = [&](const std::string& why) { return UsageError("--resume: " + path + " is not a rowtrace journal: " + why); };
+  const auto bad = [&](const std::string& why) { return UsageError(path + " is not a rowtrace journal: " + why); };
   size_t at = 0;
   auto line = [&]() {
     const size_t nl = bytes.find('\n', at);
@@ -113,7 +113,7 @@ Journal::~Journal() {
 std::unique_ptr<Journal> Journal::Create(const std::string& path, const std::string& settings, int width,
                                          int height) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw UsageError("--checkpoint: cannot create " + path + ": " + std::strerror(errno));
+  if (fd < 0) throw UsageError("cannot create the journal " + path + ": " + std::strerror(errno));
   std::unique_ptr<Journal> j(new Journal(path, fd, width));
   WriteAll(fd, JournalHeader(settings, width, height), path);
   j->Sync();
@@ -123,24 +123,24 @@ std::unique_ptr<Journal> Journal::Create(const std::string& path, const std::str
 std::unique_ptr<Journal> Journal::Resume(const std::string& path, const std::string& settings, int width,
                                          int height, JournalContents* contents) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw UsageError("--resume: cannot open the journal " + path + ": " + std::strerror(errno));
+  if (!in) throw UsageError("cannot open the journal " + path + ": " + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
   *contents = ParseJournal(ss.str(), path);
   if (contents->width != width || contents->height != height)
-    throw UsageError("--resume: " + path + " journals a " + std::to_string(contents->width) + "x" +
+    throw UsageError("the journal " + path + " is of a " + std::to_string(contents->width) + "x" +
                      std::to_string(contents->height) + " image, this render is " + std::to_string(width) + "x" +
                      std::to_string(height));
   if (contents->settings != settings)
-    throw UsageError("--resume: " + path + " was written with other settings or another scene (journal: " +
+    throw UsageError("the journal " + path + " was written with other settings or another scene (journal: " +
                      contents->settings + "; now: " + settings + ")");
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) throw UsageError("--resume: cannot open " + path + " for writing: " + std::strerror(errno));
+  if (fd < 0) throw UsageError("cannot open the journal " + path + " for writing: " + std::strerror(errno));
   if (::ftruncate(fd, static_cast<off_t>(contents->valid_bytes)) != 0 ||
       ::lseek(fd, 0, SEEK_END) < 0) {
     const std::string why = std::strerror(errno);
     ::close(fd);
-    throw RuntimeFailure("--resume: cannot truncate " + path + ": " + why);
+    throw RuntimeFailure("cannot truncate the journal " + path + ": " + why);
   }
   return std::unique_ptr<Journal>(new Journal(path, fd, width));
 }
@@ -151,7 +151,7 @@ void Journal::Append(int row, const RGB* colors, const PixelOrigin* origins) {
 }
 
 void Journal::Sync() {
-  if (::fsync(fd_) != 0) throw RuntimeFailure("--checkpoint: cannot sync " + path_ + ": " + std::strerror(errno));
+  if (::fsync(fd_) != 0) throw RuntimeFailure("cannot sync the journal " + path_ + ": " + std::strerror(errno));
   last_sync_ = WallSeconds();
 }
 

@@ -427,7 +427,7 @@ BandRenderer::BandRenderer(std::shared_ptr<const PixelSource> source, int width,
                            const InterpSettings& settings)
     : source_(std::move(source)), settings_(settings), width_(width), height_(height),
       band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1), id_(NextRendererId()) {
-  if (settings.step < 1) throw UsageError("--step: must be at least 1");
+  if (settings.step < 1) throw UsageError("the interpolation step must be at least 1");
 }
 
 int BandRenderer::RowsIn(int band) const {

@@ -55,7 +55,7 @@ Network NetworkPreset(const std::string& name) {
       !ParseQuantity(latency, {{"us", 1e-6}, {"ms", 1e-3}, {"s", 1}}, &link.latency)) {
     std::string names;
     for (const std::string& n : NetworkPresetNames()) names += (names.empty() ? "" : ", ") + n;
-    throw UsageError("--network: expected one of " + names + ", or BANDWIDTH[,LATENCY] such as 100mbit,200us, not '" +
+    throw UsageError("expected one of " + names + ", or BANDWIDTH[,LATENCY] such as 100mbit,200us, not '" +
                      name + "'");
   }
   return link;

@@ -87,11 +87,11 @@ std::string Describe(const Scaling& s) {
 }
 
 std::vector<int> ParseWorkers(const std::string& text) {
-  auto bad = [&]() { return UsageError("--workers: expected N, A-B or a list such as 1,2,4-8, not '" + text + "'"); };
+  auto bad = [&]() { return UsageError("expected N, A-B or a list such as 1,2,4-8, not '" + text + "'"); };
   auto number = [&](const std::string& part) {
     if (part.empty() || part.size() > 4 || part.find_first_not_of("0123456789") != std::string::npos) throw bad();
     const int v = std::stoi(part);
-    if (v < 1 || v > 4096) throw UsageError("--workers: rank counts must be from 1 to 4096, not '" + text + "'");
+    if (v < 1 || v > 4096) throw UsageError("rank counts must be from 1 to 4096, not '" + text + "'");
     return v;
   };
   std::vector<int> out;

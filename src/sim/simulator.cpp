@@ -127,11 +127,11 @@ class Simulation {
  private:
   void Setup() {
     const int n = c_.ranks;
-    if (n < 1) throw UsageError("--workers: at least one rank");
-    if (c_.threads < 1) throw UsageError("--threads: at least one thread per rank");
-    if (c_.ranks_per_node < 1) throw UsageError("--ranks-per-node: at least one rank per node");
-    if (c_.cores_per_node < 1) throw UsageError("--cores-per-node: at least one core");
-    if (c_.width < 1) throw UsageError("the row width is unknown: pass --width");
+    if (n < 1) throw UsageError("a simulated job needs at least one rank");
+    if (c_.threads < 1) throw UsageError("a simulated rank needs at least one thread");
+    if (c_.ranks_per_node < 1) throw UsageError("a simulated node needs at least one rank");
+    if (c_.cores_per_node < 1) throw UsageError("a simulated node needs at least one core");
+    if (c_.width < 1) throw UsageError("the simulated image's row width is unknown");
     if (c_.network.bandwidth <= 0 || c_.local.bandwidth <= 0) throw UsageError("bandwidth must be positive");
     count_ = static_cast<int>(p_.seconds.size());
     if (!c_.raw_bands && !p_.bytes.empty() && p_.bytes.size() != p_.seconds.size())
