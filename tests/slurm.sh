@@ -143,6 +143,10 @@ id=$(sbatch --parsable --nodes=1 --ntasks-per-node=2 --cpus-per-task=1 "$ROOT/sc
 journal=out/rowtrace-$id.journal
 for _ in $(seq 600); do [[ $(stat -c %s "$journal" 2>/dev/null || echo 0) -gt 40000 ]] && break; sleep 0.05; done
 if [[ -n $(squeue -h -j "$id" -o %T) ]]; then
+  # Killed at once (a requeue's SIGTERM can take seconds to land on a loaded machine, and
+  # the render may finish meanwhile), then requeued as a preempted job would be.
+  scancel --signal=KILL --full "$id"
+  for _ in $(seq 100); do [[ -z $(squeue -h -j "$id" -t R,CG -o %T) ]] && break; sleep 0.1; done
   scontrol requeue "$id" && sleep 0.5 && scontrol update JobId="$id" StartTime=now
   wait_job "$id" || fail=1
   same_image "a requeued job" "out/rowtrace-$id.png" slow-ref.png
