@@ -203,8 +203,8 @@ Accel::Accel(const Scene& scene, Intersector intersector) : scene_(scene), impl_
                                                                              : RTC_BUILD_QUALITY_MEDIUM);
 
   const uint32_t sphere_base = 0;
-  const uint32_t cone_base = static_cast<uint32_t>(scene.spheres.size());
-  const uint32_t mesh_base = cone_base + static_cast<uint32_t>(scene.cones.size());
+  const uint32_t cone_base = scene.FirstConeObject();
+  const uint32_t mesh_base = scene.FirstMeshObject();
 
   // Spheres: Embree's native sphere points, in up to four geometries by visibility rule
   // and by whether they let light through: only those need callbacks on shadow rays.
@@ -287,7 +287,7 @@ Accel::Accel(const Scene& scene, Intersector intersector) : scene_(scene), impl_
 Accel::~Accel() = default;
 
 uint32_t Accel::ObjectCount() const {
-  return static_cast<uint32_t>(scene_.spheres.size() + scene_.cones.size() + scene_.meshes.size());
+  return scene_.ObjectCount();
 }
 
 

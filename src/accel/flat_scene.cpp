@@ -146,8 +146,8 @@ FlatScene::FlatScene(const Scene& scene) : scene_(scene) {
     radius_sq_.push_back(s.radius * s.radius);
     sphere_inside_only_.push_back(s.inside_only ? 1 : 0);
   }
-  cone_base_ = static_cast<uint32_t>(scene.spheres.size());
-  triangle_base_ = cone_base_ + static_cast<uint32_t>(scene.cones.size());
+  cone_base_ = scene.FirstConeObject();
+  triangle_base_ = scene.FirstMeshObject();
   const uint32_t mesh_base = triangle_base_;
   for (uint32_t mi = 0; mi < scene.meshes.size(); ++mi) {
     const TriangleMesh& mesh = scene.meshes[mi];

@@ -47,7 +47,8 @@ fig.tight_layout()
 fig.savefig(sys.argv[2])
 )PY";
 
-std::string Quote(const std::string& s) {
+// A word for sh -c: in single quotes, each quote inside closed, escaped and reopened.
+std::string ShellQuoted(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
@@ -71,7 +72,7 @@ void Plot(const std::string& png, const std::string& title, const nlohmann::orde
   data["runs"] = runs;
   const std::string script = TempFile("plot", kPlotScript);
   const std::string json = TempFile("data", data.dump());
-  const std::string cmd = Quote(python) + " " + Quote(script) + " " + Quote(json) + " " + Quote(png);
+  const std::string cmd = ShellQuoted(python) + " " + ShellQuoted(script) + " " + ShellQuoted(json) + " " + ShellQuoted(png);
   const int rc = std::system(cmd.c_str());
   std::remove(script.c_str());
   std::remove(json.c_str());

@@ -152,6 +152,13 @@ size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const 
   return message->size() - start;
 }
 
+size_t RawBandBytes(int width, int rows, bool with_origins) {
+  // band, wire, map flag, rays, seconds, payload length; the map's length when it travels.
+  constexpr size_t kHeader = sizeof(int32_t) + 2 + sizeof(uint64_t) + sizeof(double) + sizeof(uint32_t);
+  const size_t pixels = static_cast<size_t>(width) * rows;
+  return kHeader + pixels * sizeof(RGB) + (with_origins ? sizeof(uint32_t) + pixels : 0);
+}
+
 std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* frame, PixelOrigin* origins) {
   static_assert(sizeof(PixelOrigin) == 1, "the traced-pixel map travels as one byte a pixel");
   WireReader r(message, "band");

@@ -38,6 +38,11 @@ struct BandFacts {
 size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const RGB* pixels,
                   const PixelOrigin* origins, int width, int rows);
 
+// What AppendBand gives a band of `rows` rows on the raw wire: its header and 12 bytes a
+// pixel, plus one a pixel for the map when it travels (an upper bound: the map is
+// compressed).
+size_t RawBandBytes(int width, int rows, bool with_origins);
+
 // Stores every band of `message` into `frame` (and `origins`, a width x height map, when
 // not null), checked against the frame's shape; the frame must have storage for the
 // forms that arrive (FramePixels::Allocate). Returns each band's facts; throws

@@ -11,6 +11,7 @@
 
 #include "cluster/launch.h"
 #include "core/error.h"
+#include "core/fnv1a.h"
 #include "core/progress.h"
 
 namespace rowtrace {
@@ -45,10 +46,7 @@ uint64_t AllowedCpusHash() {
   cpu_set_t set;
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
-  uint64_t h = 1469598103934665603ull;
-  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
-    if (CPU_ISSET(cpu, &set)) h = (h ^ static_cast<uint64_t>(cpu)) * 1099511628211ull;
-  return h;
+  return Fnv1a(&set, sizeof set);
 }
 
 }  // namespace
@@ -110,6 +108,8 @@ const std::string& Cluster::HostOf(int rank) const {
   return host_;
 }
 
+std::string Cluster::RankName(int rank) const { return "rank " + std::to_string(rank) + " on " + HostOf(rank); }
+
 int Cluster::Agree(int exit_code, const std::string& message) {
   if (!distributed_) {
     if (exit_code != 0) throw Error(message, exit_code);
@@ -138,7 +138,7 @@ int Cluster::Agree(int exit_code, const std::string& message) {
       MPI_Get_count(&status, MPI_CHAR, &n);
       text.assign(static_cast<size_t>(n), '\0');
       MPI_Recv(text.data(), n, MPI_CHAR, verdict[0], kTagAgree, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      text = "rank " + std::to_string(verdict[0]) + " on " + HostOf(verdict[0]) + ": " + text;
+      text = RankName(verdict[0]) + ": " + text;
     }
   }
   // The root says it before anyone leaves: once a rank exits non-zero, mpirun may kill

@@ -45,6 +45,8 @@ class Cluster {
 
   // The host each rank runs on; known on the root only (others see their own).
   const std::string& HostOf(int rank) const;
+  // "rank N on HOST": how messages name a rank.
+  std::string RankName(int rank) const;
 
  private:
   bool distributed_ = false;

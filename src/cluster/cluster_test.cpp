@@ -208,6 +208,19 @@ TEST(ClusterWire, CompactWiresAreSmallerThanRawOnSmoothRows) {
   EXPECT_LT(bytes_per_pixel(Wire::kFloat), 6.0);
 }
 
+// The simulator sizes raw bands by RawBandBytes; it must be what AppendBand writes.
+TEST(ClusterWire, RawBandBytesIsWhatARawBandTakes) {
+  const int width = 37, rows = 3;
+  std::vector<RGB> px(static_cast<size_t>(width) * rows, RGB(0.25f));
+  std::vector<PixelOrigin> origins(px.size(), PixelOrigin::kTraced);
+  std::string m;
+  EXPECT_EQ(AppendBand(&m, Wire::kRaw, BandFacts{}, px.data(), nullptr, width, rows), RawBandBytes(width, rows, false));
+  EXPECT_EQ(m.size(), RawBandBytes(width, rows, false));
+  const size_t with_map = AppendBand(&m, Wire::kRaw, BandFacts{}, px.data(), origins.data(), width, rows);
+  EXPECT_GT(with_map, RawBandBytes(width, rows, false));
+  EXPECT_LE(with_map, RawBandBytes(width, rows, true));
+}
+
 TEST(ClusterWire, JobBlockSpanAndReportRoundTrip) {
   JobBlock job;
   job.begin = 3;

@@ -30,6 +30,10 @@ struct RunOptions {
   // line: the journal's header and the paper's job block carry it, and ranks compare it.
   std::string settings;
   uint64_t scene_hash = 0;
+
+  // Whether each pixel's origin (traced or interpolated) is needed: for the map, or for
+  // the journal, which records it.
+  bool TracksOrigins() const { return keep_origins || !checkpoint.empty(); }
 };
 
 struct RankStats {

@@ -52,7 +52,7 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
   result.pixels = FramePixels(width, bands.height(), bands.BandHeight());
   result.pixels.Allocate(keep);
   // The journal keeps how each pixel was made, so a resumed traced-pixel map is whole.
-  const bool need_origins = options.keep_origins || !options.checkpoint.empty();
+  const bool need_origins = options.TracksOrigins();
   if (need_origins) result.origins.resize(static_cast<size_t>(width) * bands.height());
   if (options.profile_bands) {
     result.band_seconds.resize(bands.BandCount());

@@ -22,6 +22,7 @@
 #include "cluster/schedule.h"
 #include "cluster/wire.h"
 #include "core/error.h"
+#include "core/fnv1a.h"
 #include "core/progress.h"
 #include "render/renderer.h"
 
@@ -40,12 +41,6 @@ double RankTimeout() {
   const char* v = std::getenv("ROWTRACE_RANK_TIMEOUT");
   const double s = v ? std::atof(v) : 0;
   return s > 0 ? s : 10.0;
-}
-
-uint64_t HashText(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  return h;
 }
 
 
@@ -308,7 +303,7 @@ void ParseFailure(const std::string& text, int* code, std::string* message) {
 
 void RunWorker(const BandRenderer& bands, const RunOptions& options, Cluster& cluster, int threads,
                const std::vector<int>& todo, FrameResult* result) {
-  const bool need_origins = options.keep_origins || !options.checkpoint.empty();
+  const bool need_origins = options.TracksOrigins();
   BandQueue queue;
   Outgoing out;
   const int rank = cluster.rank(), ranks = cluster.size();
@@ -374,7 +369,7 @@ void RunWorker(const BandRenderer& bands, const RunOptions& options, Cluster& cl
       const std::string text = FailureText(failure_code, failure);
       MPI_Send(text.data(), static_cast<int>(text.size()), MPI_BYTE, 0, kTagFailed, MPI_COMM_WORLD);
       std::this_thread::sleep_for(std::chrono::seconds(10));
-      cluster.Abort("rank " + std::to_string(rank) + " on " + cluster.host() + ": " + failure, failure_code);
+      cluster.Abort(cluster.RankName(rank) + ": " + failure, failure_code);
     }
     if (!no_more && !asked && queue.Unstarted() <= static_cast<size_t>(RequestAheadThreshold(threads))) {
       out.Send(std::string(), 0, kTagRequest);
@@ -414,7 +409,7 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
              const std::vector<RankInfo>& info, const std::vector<int>& todo, Journal* journal, double t0,
              FrameResult* result) {
   const int ranks = cluster.size(), width = bands.width();
-  const bool need_origins = options.keep_origins || !options.checkpoint.empty();
+  const bool need_origins = options.TracksOrigins();
   const bool root_renders = ranks == 1 || options.schedule != Schedule::kPaper;
   const int threads = info[0].threads;
   BandQueue queue;
@@ -499,7 +494,7 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
       last_row_at = MPI_Wtime();
       if (options.profile_bands) result->band_seconds[f.band] = f.seconds;
     }
-    if (lanes.failed(&message, &code)) cluster.Abort("rank 0 on " + cluster.host() + ": " + message, code);
+    if (lanes.failed(&message, &code)) cluster.Abort(cluster.RankName(0) + ": " + message, code);
     if (root_renders && options.schedule == Schedule::kDynamic && !queue.closed() &&
         queue.Unstarted() <= static_cast<size_t>(RequestAheadThreshold(threads))) {
       const int n = DynamicChunk(count - next, threads, total_threads);
@@ -518,7 +513,7 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
           try {
             got = AcceptBands(bytes, &result->pixels, need_origins ? result->origins.data() : nullptr);
           } catch (const RuntimeFailure& e) {
-            cluster.Abort("rank " + std::to_string(src) + " on " + cluster.HostOf(src) + " sent a bad message: " +
+            cluster.Abort(cluster.RankName(src) + " sent a bad message: " +
                               e.what(),
                           1);
           }
@@ -549,10 +544,10 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
           break;
         case kTagFailed:
           ParseFailure(bytes, &code, &message);
-          cluster.Abort("rank " + std::to_string(src) + " on " + cluster.HostOf(src) + ": " + message, code);
+          cluster.Abort(cluster.RankName(src) + ": " + message, code);
         case kTagHeartbeat: break;
         default:
-          cluster.Abort("rank " + std::to_string(src) + " on " + cluster.HostOf(src) + " sent a message with tag " +
+          cluster.Abort(cluster.RankName(src) + " sent a message with tag " +
                             std::to_string(status.MPI_TAG),
                         1);
       }
@@ -565,10 +560,9 @@ void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& clus
     const double now = WallSeconds();
     for (int r = 1; r < ranks; ++r)
       if (!done[r] && now - last_heard[r] > timeout) {
-        char line[512];
-        std::snprintf(line, sizeof line, "rank %d on %s stopped answering: nothing heard from it for %.0f s", r,
-                      cluster.HostOf(r).c_str(), now - last_heard[r]);
-        cluster.Abort(line, 1);
+        char line[128];
+        std::snprintf(line, sizeof line, " stopped answering: nothing heard from it for %.0f s", now - last_heard[r]);
+        cluster.Abort(cluster.RankName(r) + line, 1);
       }
     if (rows_got >= rows_expected && workers_left == 0 && root_lanes_done && out.empty()) break;
     if (!active) lanes.WaitForBand(Poll(root_renders ? RootPollUs(ranks - 1) : kGatherOnlyPollUs));
@@ -623,7 +617,7 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
   const int cpus = mine.cores_bound > 0 ? mine.cores_bound : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   mine.threads = options.threads > 0 ? options.threads : std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus()));
   mine.scene_hash = options.scene_hash;
-  mine.settings_hash = HashText(options.settings);
+  mine.settings_hash = Fnv1a(options.settings);
   std::vector<RankInfo> info(cluster.is_root() ? ranks : 0);
   MPI_Gather(&mine, sizeof mine, MPI_BYTE, info.data(), sizeof mine, MPI_BYTE, 0, MPI_COMM_WORLD);
 
@@ -633,7 +627,7 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
   std::unique_ptr<Journal> journal;
   int code = 0;
   std::string message;
-  const bool need_origins = options.keep_origins || !options.checkpoint.empty();
+  const bool need_origins = options.TracksOrigins();
   if (cluster.is_root()) {
     result.pixels = FramePixels(bands.width(), bands.height(), bands.BandHeight());
     result.pixels.Allocate(KeptForm(options) | DeliveredForm(options.wire));
@@ -648,10 +642,10 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
         std::snprintf(buf, sizeof buf, "loaded a different scene (hash %016llx; rank 0 has %016llx)",
                       static_cast<unsigned long long>(info[r].scene_hash),
                       static_cast<unsigned long long>(mine.scene_hash));
-        message = "rank " + std::to_string(r) + " on " + cluster.HostOf(r) + " " + buf;
+        message = cluster.RankName(r) + " " + buf;
         code = 1;
       } else if (info[r].settings_hash != mine.settings_hash) {
-        message = "rank " + std::to_string(r) + " on " + cluster.HostOf(r) +
+        message = cluster.RankName(r) +
                   " was started with other render settings than rank 0";
         code = 1;
       }
@@ -667,8 +661,8 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
     for (int r = 0; r < ranks; ++r)
       if (info[r].cores_bound > 0 && info[r].cores_bound < info[r].threads && options.progress)
         std::fprintf(stderr,
-                     "warning: rank %d on %s runs %d threads bound to %d core%s; start mpirun with --bind-to none\n",
-                     r, cluster.HostOf(r).c_str(), info[r].threads, info[r].cores_bound,
+                     "warning: %s runs %d threads bound to %d core%s; start mpirun with --bind-to none\n",
+                     cluster.RankName(r).c_str(), info[r].threads, info[r].cores_bound,
                      info[r].cores_bound == 1 ? "" : "s");
   }
   // Only the root has checked anything here; the others agree to its verdict.
@@ -695,9 +689,9 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
       RunWorker(bands, options, cluster, mine.threads, todo, &result);
     }
   } catch (const Error& e) {
-    cluster.Abort("rank " + std::to_string(cluster.rank()) + " on " + cluster.host() + ": " + e.what(), e.exit_code());
+    cluster.Abort(cluster.RankName(cluster.rank()) + ": " + e.what(), e.exit_code());
   } catch (const std::exception& e) {
-    cluster.Abort("rank " + std::to_string(cluster.rank()) + " on " + cluster.host() + ": " + e.what(), 1);
+    cluster.Abort(cluster.RankName(cluster.rank()) + ": " + e.what(), 1);
   }
   return result;
 }

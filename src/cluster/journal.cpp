@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/fnv1a.h"
 #include "core/progress.h"
 
 namespace rowtrace {
@@ -19,14 +20,6 @@ constexpr char kRecordMagic[4] = {'R', 'O', 'W', '1'};
 constexpr size_t kRecordHeader = 16;
 
 size_t RecordBytes(int width) { return kRecordHeader + static_cast<size_t>(width) * (sizeof(RGB) + 1); }
-
-uint64_t Fnv1a(const char* data, size_t n, uint64_t h = 1469598103934665603ull) {
-  for (size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 void WriteAll(int fd, const std::string& bytes, const std::string& path) {
   size_t done = 0;

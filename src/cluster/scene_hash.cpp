@@ -5,18 +5,14 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/fnv1a.h"
+
 namespace rowtrace {
 namespace {
 
 class Hasher {
  public:
-  void Bytes(const void* data, size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) {
-      h_ ^= p[i];
-      h_ *= 1099511628211ull;
-    }
-  }
+  void Bytes(const void* data, size_t n) { h_ = Fnv1a(data, n, h_); }
   void F(float v) { Bytes(&v, sizeof v); }
   void I(uint64_t v) { Bytes(&v, sizeof v); }
   void B(bool v) { I(v ? 1 : 0); }
@@ -31,7 +27,7 @@ class Hasher {
   uint64_t value() const { return h_; }
 
  private:
-  uint64_t h_ = 1469598103934665603ull;
+  uint64_t h_ = kFnv1aStart;
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/color.h"
+#include "core/error.h"
 #include "core/hash_rng.h"
 #include "core/progress.h"
 #include "core/vec.h"
@@ -130,6 +131,16 @@ TEST(Progress, FormatShowsRowsRateAndEta) {
   EXPECT_NE(line.find("ETA 6.0s"), std::string::npos) << line;
   EXPECT_NE(line.find("[#####               ]"), std::string::npos) << line;
   EXPECT_EQ(Progress::Format("render", 600, 600, 0, 1.0, 0).find("ETA"), std::string::npos);
+}
+
+TEST(Quoted, KeepsTextEscapesBytesAndCutsLongInput) {
+  EXPECT_EQ(Quoted("sphere"), "'sphere'");
+  EXPECT_EQ(Quoted("caf\xc3\xa9"), "'caf\xc3\xa9'");                // well-formed UTF-8 stays
+  EXPECT_EQ(Quoted("a\nb\x7f\xff\xc3"), "'a\\x0ab\\x7f\\xff\\xc3'");  // control, DEL, broken UTF-8
+  EXPECT_EQ(Quoted(std::string(61, 'x')), "'" + std::string(60, 'x') + "...'");
+  EXPECT_EQ(Quoted(std::string(60, 'x')), "'" + std::string(60, 'x') + "'");
+  // A two-byte character that would straddle the limit is left out whole.
+  EXPECT_EQ(Quoted(std::string(59, 'x') + "\xc3\xa9"), "'" + std::string(59, 'x') + "...'");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace rowtrace {
 
@@ -44,6 +45,11 @@ class InputError : public Error {
 };
 
 // Something failed while running (I/O, a dead rank, a library error).
+// Text from an input as a message shows it: in single quotes, at most 60 bytes (then
+// "..."), printable ASCII and well-formed UTF-8 as they are, any other byte as \xNN, so
+// that no input can break the one-line error or the terminal.
+std::string Quoted(std::string_view text);
+
 class RuntimeFailure : public Error {
  public:
   explicit RuntimeFailure(const std::string& message) : Error(message, 1) {}

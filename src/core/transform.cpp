@@ -33,7 +33,7 @@ Transform Transform::Rotate(const Vec3f& axis, float degrees) {
   const double len = std::sqrt(double{axis.x} * axis.x + double{axis.y} * axis.y +
                                double{axis.z} * axis.z);
   const double x = axis.x / len, y = axis.y / len, z = axis.z / len;
-  const double a = degrees * 3.14159265358979323846 / 180.0;
+  const double a = Radians(static_cast<double>(degrees));
   const double c = std::cos(a), s = std::sin(a), k = 1 - c;
   Transform t;
   t.m[0][0] = c + x * x * k;     t.m[0][1] = x * y * k - z * s; t.m[0][2] = x * z * k + y * s;

@@ -80,5 +80,9 @@ struct Bounds3f {
 };
 
 constexpr float kPi = 3.14159265358979323846f;
+constexpr double kPiDouble = 3.14159265358979323846;
+constexpr float Radians(float degrees) { return degrees * kPi / 180.0f; }
+constexpr double Radians(double degrees) { return degrees * kPiDouble / 180.0; }
+constexpr float Degrees(float radians) { return radians * 180.0f / kPi; }
 
 }  // namespace rowtrace

@@ -5,7 +5,7 @@
 namespace rowtrace {
 
 namespace {
-const float kMinNormalCos = std::cos(kMaxNormalAngleDegrees * 3.14159265358979f / 180.0f);
+const float kMinNormalCos = std::cos(Radians(kMaxNormalAngleDegrees));
 }
 
 bool ColorsSimilar(const PixelResult* const* ends, int count, int koef) {

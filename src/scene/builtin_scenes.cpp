@@ -53,7 +53,7 @@ void AddFlake(Scene& s, MaterialId mat, Vec3f center, float radius, Vec3f axis, 
   const float dist = radius + child_r;
   const Vec3f third = Cross(axis, side);
   auto place = [&](float azimuth_deg, float elevation_deg) {
-    const float az = azimuth_deg * kPi / 180.0f, el = elevation_deg * kPi / 180.0f;
+    const float az = Radians(azimuth_deg), el = Radians(elevation_deg);
     const Vec3f dir = Normalize(side * (std::cos(el) * std::cos(az)) +
                                 third * (std::cos(el) * std::sin(az)) + axis * std::sin(el));
     // The child's own frame: its axis points outward, its side stays perpendicular to it.
@@ -62,7 +62,7 @@ void AddFlake(Scene& s, MaterialId mat, Vec3f center, float radius, Vec3f axis, 
     AddFlake(s, mat, center + dir * dist, child_r, dir, child_side, depth - 1);
   };
   for (int k = 0; k < 6; ++k) place(15.0f + 60.0f * k, 0.0f);
-  const float top_elevation = std::asin(2.0f / std::sqrt(6.0f)) * 180.0f / kPi;
+  const float top_elevation = Degrees(std::asin(2.0f / std::sqrt(6.0f)));
   for (int k = 0; k < 3; ++k) place(45.0f + 120.0f * k, top_elevation);
 }
 
@@ -182,7 +182,7 @@ Scene MakeThinScene() {
   const MaterialId red = Add(s, "wire", RGB(0.8f, 0.1f, 0.05f), 0.1f, 0.7f, 0.3f, 20, RGB(0));
   // At 600 pixels, a 40 degree field and the objects' distance of 10, one pixel spans
   // 2 tan(20 deg) * 10 / 600 = 0.01213 units.
-  const float pixel = 2.0f * std::tan(20.0f * kPi / 180.0f) * 10.0f / 600.0f;
+  const float pixel = 2.0f * std::tan(Radians(20.0f)) * 10.0f / 600.0f;
   const float widths[] = {0.3f, 0.5f, 0.75f, 1.0f, 1.5f, 2.0f, 2.5f, 3.0f};
   for (int i = 0; i < 8; ++i) {
     const float x = -3.0f + 0.8f * i + 0.137f;  // off the pixel grid

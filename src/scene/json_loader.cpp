@@ -207,21 +207,6 @@ const char* KindName(Kind k) {
   return "a value";
 }
 
-// Control characters (legal in JSON strings as escapes) are escaped again for messages.
-std::string Quote(std::string_view s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
   for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
@@ -252,7 +237,7 @@ std::string Suggest(std::string_view word, const std::vector<std::string>& candi
     const size_t d = EditDistance(word, c);
     if (d < best_d) best_d = d, best = &c;
   }
-  return best ? "; did you mean " + Quote(*best) + "?" : "";
+  return best ? "; did you mean " + Quoted(*best) + "?" : "";
 }
 
 std::string FormatNumber(double v) {
@@ -326,7 +311,7 @@ class Loader {
         const std::string_view key = l.Str(i);
         const auto [it, fresh] = seen.emplace(key, i);
         if (!fresh)
-          l.Fail(i, "duplicate key " + Quote(key) + " (first at " + l.LineCol(it->second) + ")");
+          l.Fail(i, "duplicate key " + Quoted(key) + " (first at " + l.LineCol(it->second) + ")");
         members_.emplace_back(i, i + 1);
       }
     }
@@ -343,7 +328,7 @@ class Loader {
           continue;
         }
         if (std::find(keys.begin(), keys.end(), key) == keys.end())
-          l_.Fail(k, "unknown key " + Quote(key) + " in " + std::string(kind) + Suggest(key, keys) +
+          l_.Fail(k, "unknown key " + Quoted(key) + " in " + std::string(kind) + Suggest(key, keys) +
                          " (known: " + Join(keys) + ")");
       }
     }
@@ -359,7 +344,7 @@ class Loader {
 
     uint32_t Require(std::string_view key) const {
       if (auto v = Get(key)) return *v;
-      l_.Fail(node_, (kind_.empty() ? std::string("object") : kind_) + ": missing required key " + Quote(key));
+      l_.Fail(node_, (kind_.empty() ? std::string("object") : kind_) + ": missing required key " + Quoted(key));
     }
 
     // Key nodes other than comments, in document order.
@@ -427,7 +412,7 @@ class Loader {
       while (end < text_.size() && IsNumberChar(text_[end]) && end - n.offset < 40) ++end;
       return text_.substr(n.offset, end - n.offset);
     }
-    if (n.kind == Kind::kString) return Quote(Str(node));
+    if (n.kind == Kind::kString) return Quoted(Str(node));
     return KindName(n.kind);
   }
 
@@ -481,7 +466,7 @@ class Loader {
   std::string Choice(uint32_t node, const std::string& what, const std::vector<std::string>& choices) const {
     const std::string s = String(node, what);
     if (std::find(choices.begin(), choices.end(), s) == choices.end())
-      Fail(node, what + ": unknown value " + Quote(s) + Suggest(s, choices) + " (expected one of: " +
+      Fail(node, what + ": unknown value " + Quoted(s) + Suggest(s, choices) + " (expected one of: " +
                      Join(choices) + ")");
     return s;
   }
@@ -525,7 +510,7 @@ class Loader {
     if (it == material_ids_.end()) {
       std::vector<std::string> names;
       for (const auto& [n, id] : material_ids_) names.push_back(n);
-      Fail(node, "unknown material " + Quote(name) + Suggest(name, names) +
+      Fail(node, "unknown material " + Quoted(name) + Suggest(name, names) +
                      (names.empty() ? " (no materials are defined)" : " (defined: " + Join(names) + ")"));
     }
     return it->second;
@@ -720,7 +705,7 @@ Transform Loader::ReadTransformStep(uint32_t node) const {
   const std::vector<uint32_t> keys = m.Keys();
   if (keys.empty()) Fail(node, "a transform step needs one of: " + Join(KeysOf("transform")));
   if (keys.size() > 1)
-    Fail(keys[1], "one operation per transform step: put " + Quote(Str(keys[1])) +
+    Fail(keys[1], "one operation per transform step: put " + Quoted(Str(keys[1])) +
                       " in a step of its own (steps apply in array order)");
   if (auto v = m.Get("translate")) return Transform::Translate(Vec3(*v, "translate"));
   if (auto v = m.Get("scale")) {
@@ -775,7 +760,7 @@ void Loader::ReadInclude(const Members& m, Scene& scene) const {
   const std::string rel = String(file, "file");
   std::string ext = std::filesystem::path(rel).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext != ".nff" && ext != ".obj") Fail(file, "include: expected a .nff or .obj file, not " + Quote(rel));
+  if (ext != ".nff" && ext != ".obj") Fail(file, "include: expected a .nff or .obj file, not " + Quoted(rel));
   const std::filesystem::path dir = std::filesystem::path(path_).parent_path();
   const std::string resolved =
       std::filesystem::path(rel).is_absolute() || dir.empty() ? rel : (dir / rel).string();
@@ -864,7 +849,7 @@ Scene Loader::Load() {
       Material mat = ReadMaterial(e);
       if (material_ids_.count(mat.name)) {
         Members m(*this, e, "material");
-        Fail(*m.Get("name"), "duplicate material name " + Quote(mat.name));
+        Fail(*m.Get("name"), "duplicate material name " + Quoted(mat.name));
       }
       const std::string name = mat.name;
       material_ids_.emplace(name, s.AddMaterial(std::move(mat)));

@@ -25,24 +25,6 @@ bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
 }
 
-// A token as it may appear in a message: at most 40 bytes, unprintable bytes escaped.
-std::string Quote(std::string_view s) {
-  std::string out = "'";
-  const size_t n = std::min<size_t>(s.size(), 40);
-  for (size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    }
-  }
-  if (s.size() > n) out += "...";
-  return out + "'";
-}
-
 struct Token {
   std::string_view text;
   int line = 0;
@@ -95,10 +77,10 @@ class Tokenizer {
     if (!t) throw InputError(EndLoc(), std::string("unexpected end of file: expected ") + what);
     if (where) *where = *t;
     const auto v = ParseDouble(t->text);
-    if (!v) Fail(*t, std::string("expected a number (") + what + "), got " + Quote(t->text));
-    if (!std::isfinite(*v)) Fail(*t, std::string(what) + " is not finite: " + Quote(t->text));
+    if (!v) Fail(*t, std::string("expected a number (") + what + "), got " + Quoted(t->text));
+    if (!std::isfinite(*v)) Fail(*t, std::string(what) + " is not finite: " + Quoted(t->text));
     if (std::abs(*v) > std::numeric_limits<float>::max())
-      Fail(*t, std::string(what) + " is too large for a float: " + Quote(t->text));
+      Fail(*t, std::string(what) + " is too large for a float: " + Quoted(t->text));
     return static_cast<float>(*v);
   }
 
@@ -119,7 +101,7 @@ class Tokenizer {
       const std::string name = what + channels[i];
       Token t;
       linear[i] = SrgbToLinearExtended(Number(name.c_str(), &t));
-      if (!std::isfinite(linear[i])) Fail(t, name + " is too large for a colour: " + Quote(t.text));
+      if (!std::isfinite(linear[i])) Fail(t, name + " is too large for a colour: " + Quoted(t.text));
     }
     return {linear[0], linear[1], linear[2]};
   }
@@ -134,7 +116,7 @@ class Tokenizer {
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     if (ec == std::errc::result_out_of_range) Fail(*t, std::string(what) + " is out of range");
     if (ec != std::errc() || end != s.data() + s.size())
-      Fail(*t, std::string("expected an integer (") + what + "), got " + Quote(t->text));
+      Fail(*t, std::string("expected an integer (") + what + "), got " + Quoted(t->text));
     return v;
   }
 
@@ -145,7 +127,7 @@ class Tokenizer {
       throw InputError(EndLoc(), "unexpected end of file: expected '" + std::string(word) +
                                      "' in " + context);
     if (t->text != word)
-      Fail(*t, "expected '" + std::string(word) + "' in " + context + ", got " + Quote(t->text));
+      Fail(*t, "expected '" + std::string(word) + "' in " + context + ", got " + Quoted(t->text));
     return *t;
   }
 
@@ -242,7 +224,7 @@ class NffParser {
       } else if (k == "pp") {
         Polygon(*t, true);
       } else {
-        in_.Fail(*t, "unknown NFF keyword " + Quote(k) +
+        in_.Fail(*t, "unknown NFF keyword " + Quoted(k) +
                          " (known: v b l f c s p pp, and # comments)");
       }
     }

@@ -507,7 +507,7 @@ Scene LoadObjScene(const std::string& path, SceneFiles& files) {
   c.left_handed = false;
   c.up = Vec3f(0, 1, 0);
   const Vec3f dir = Normalize(Vec3f(0.35f, 0.45f, 1.0f));
-  const float distance = radius / std::sin(0.5f * c.fov_degrees * kPi / 180.0f) * 1.05f;
+  const float distance = radius / std::sin(Radians(0.5f * c.fov_degrees)) * 1.05f;
   c.look_at = center;
   c.eye = center + dir * distance;
   scene.lights = {PointLight{center + Normalize(Vec3f(-0.5f, 1.0f, 0.8f)) * (2 * distance), RGB(1)}};

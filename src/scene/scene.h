@@ -115,6 +115,13 @@ struct Scene {
   }
   size_t TriangleCount() const;
   Bounds3f Bounds() const;
+
+  // Object numbers (Hit::object, what the interpolation's similarity test compares):
+  // spheres first, then cones, then one number per mesh.
+  uint32_t FirstConeObject() const { return static_cast<uint32_t>(spheres.size()); }
+  uint32_t FirstMeshObject() const { return FirstConeObject() + static_cast<uint32_t>(cones.size()); }
+  uint32_t ObjectCount() const { return FirstMeshObject() + static_cast<uint32_t>(meshes.size()); }
+
   // Throws InputError naming the first inconsistency (a material id out of range, an index
   // past the vertex array, a non-finite coordinate, a non-positive radius...).
   void Validate() const;

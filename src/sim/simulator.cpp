@@ -25,6 +25,7 @@
 #include <queue>
 #include <stdexcept>
 
+#include "cluster/band_wire.h"
 #include "cluster/schedule.h"
 #include "core/error.h"
 #include "sim/sim.h"
@@ -32,8 +33,6 @@
 namespace rowtrace::sim {
 namespace {
 
-// cluster/band_wire.cpp: band, form, origins flag, rays, seconds, payload length.
-constexpr size_t kBandHeaderBytes = 26;
 constexpr int kSpanBytes = 8;           // a chunk: begin and end
 
 enum class EventKind { kNodeDone, kReachesReceiver, kDelivered, kFlush };
@@ -364,7 +363,7 @@ class Simulation {
 
   double BandBytes(int band) const {
     if (!c_.raw_bands && !p_.bytes.empty()) return p_.bytes[band];
-    return static_cast<double>(kBandHeaderBytes) + static_cast<double>(p_.rows[band]) * c_.width * (12.0 + (c_.origins ? 1 : 0));
+    return static_cast<double>(RawBandBytes(c_.width, p_.rows[band], c_.origins));
   }
 
   // The worker's main loop sends every finished band in one message; under paper by a
