@@ -71,16 +71,16 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
 
   Progress progress("render", bands.height(), options.progress);
   progress.Add(result.resumed_rows, 0);
-  struct Lane {
+  struct ThreadWork {
     BandStats stats;
     std::vector<RGB> pixels;
     std::vector<uint8_t> scratch;
     std::string message;
   };
-  std::vector<Lane> lanes(static_cast<size_t>(ThreadSlots()));
+  std::vector<ThreadWork> lanes(static_cast<size_t>(ThreadSlots()));
   const double start = WallSeconds();
   ParallelFor(0, static_cast<int>(todo.size()), 1, [&](int lo, int hi) {
-    Lane& lane = lanes[static_cast<size_t>(ThreadSlot())];
+    ThreadWork& lane = lanes[static_cast<size_t>(ThreadSlot())];
     BandStats& stats = lane.stats;
     for (int i = lo; i != hi; ++i) {
       const int band = todo[i];
@@ -115,7 +115,7 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
   result.render_seconds = WallSeconds() - start;
   if (journal) journal->Sync();
   progress.Finish();
-  for (const Lane& lane : lanes) result.stats += lane.stats;
+  for (const ThreadWork& lane : lanes) result.stats += lane.stats;
   if (!options.keep_origins) result.origins = {};
 
   RankStats rank;

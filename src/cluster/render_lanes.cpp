@@ -1,0 +1,60 @@
+#include "cluster/render_lanes.h"
+
+#include "core/error.h"
+#include "core/progress.h"
+
+namespace rowtrace {
+
+void RenderLanes::RunLane(int lane) {
+  FloatModeGuard float_mode;  // this thread may be new to the renderer's float mode
+  const int width = bands_.width();
+  std::vector<RGB> pixels;
+  std::vector<PixelOrigin> origins;
+  std::vector<uint8_t> scratch;
+  int band;
+  try {
+    while (queue_.Pop(&band)) {
+      const double t0 = WallSeconds();
+      const int y0 = bands_.FirstRow(band);
+      const int rows = bands_.RowsIn(band);
+      const uint64_t rays_before = stats_[lane].rays.Total();
+      RGB* px;
+      if (!output_.encode && (output_.keep & kBandLinear)) {
+        px = output_.frame->LinearRow(y0);
+      } else {
+        pixels.resize(static_cast<size_t>(rows) * width);
+        px = pixels.data();
+      }
+      PixelOrigin* org = nullptr;
+      if (need_origins_) {
+        if (output_.encode) {
+          origins.resize(static_cast<size_t>(rows) * width);
+          org = origins.data();
+        } else {
+          org = output_.origins->data() + static_cast<size_t>(y0) * width;
+        }
+      }
+      bands_.RenderBand(band, px, org, &stats_[lane]);
+      FinishedBand f;
+      f.band = band;
+      f.rays = stats_[lane].rays.Total() - rays_before;
+      if (output_.encode)
+        AppendBand(&f.message, output_.wire, BandFacts{band, f.rays, WallSeconds() - t0, 0}, px, org, width, rows);
+      else
+        StoreBand(band, output_.keep, px, output_.frame, &scratch);
+      f.seconds = WallSeconds() - t0;
+      busy_[lane] += f.seconds;
+      {
+        std::lock_guard<std::mutex> l(m_);
+        finished_.push_back(std::move(f));
+      }
+      finished_cv_.notify_one();
+    }
+  } catch (const Error& e) {
+    Fail(e.what(), e.exit_code());
+  } catch (const std::exception& e) {
+    Fail(e.what(), 1);
+  }
+}
+
+}  // namespace rowtrace
