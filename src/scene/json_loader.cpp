@@ -3,8 +3,6 @@
 // every error, semantic ones included, can name its line and column.
 #include "scene/json_loader.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -17,234 +15,15 @@
 #include <string_view>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "core/transform.h"
+#include "scene/json_tree.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
 
 namespace rowtrace {
 
 namespace {
-
-// Deeper nesting than any scene needs; the limit keeps hostile input from exhausting
-// memory or the stack.
-constexpr size_t kMaxDepth = 64;
-
-enum class Kind : uint8_t { kNull, kBool, kNumber, kString, kArray, kObject, kKey };
-
-// One JSON value (or object key), stored in document order: a container's descendants
-// follow it, up to index `end`.
-struct Node {
-  uint64_t offset = 0;  // byte offset of the value's first character
-  double number = 0;    // numbers; booleans as 0 or 1
-  float number_f = 0;   // numbers rounded once from their decimal text
-  uint32_t end = 0;     // one past the last node inside this one
-  uint32_t aux = 0;     // arrays: elements; objects: members; strings, keys: index in strings
-  Kind kind = Kind::kNull;
-  bool integer = false;  // the number was written without fraction or exponent
-};
-
-struct Document {
-  std::vector<Node> nodes;
-  std::vector<std::string> strings;
-};
-
-bool IsJsonSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
-bool IsNumberChar(char c) {
-  return (c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' || c == 'e' || c == 'E';
-}
-
-// Builds the Document from nlohmann's SAX events. Events arrive in token order and every
-// token but ':' and ',' yields one, so each value's start is found by skipping blanks and
-// separators from the end of the previous token.
-class TreeBuilder final : public nlohmann::json_sax<nlohmann::json> {
- public:
-  TreeBuilder(const std::string& text, Document* doc) : text_(text), doc_(doc) {
-    if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // nlohmann skips a BOM too
-  }
-
-  bool null() override { return Scalar(Kind::kNull, 0, 4); }
-  bool boolean(bool v) override { return Scalar(Kind::kBool, v ? 1 : 0, v ? 4 : 5); }
-  bool number_integer(number_integer_t v) override { return Number(static_cast<double>(v), true); }
-  bool number_unsigned(number_unsigned_t v) override { return Number(static_cast<double>(v), true); }
-  bool number_float(number_float_t v, const string_t&) override { return Number(v, false); }
-  bool string(string_t& v) override { return Text(Kind::kString, v); }
-  bool binary(binary_t&) override { return false; }  // never produced by JSON text
-  bool key(string_t& v) override { return Text(Kind::kKey, v); }
-  bool start_object(std::size_t) override { return Open(Kind::kObject); }
-  bool start_array(std::size_t) override { return Open(Kind::kArray); }
-  bool end_object() override { return Close(); }
-  bool end_array() override { return Close(); }
-
-  bool parse_error(std::size_t position, const std::string& last_token,
-                   const nlohmann::detail::exception& ex) override {
-    // Inside a string nlohmann's position is the precise one (`position` counts the
-    // characters read, the offending one included); elsewhere it lies past a lookahead
-    // character, and the start of the bad token is what a reader wants to see.
-    const std::string what = ex.what();
-    const bool in_string = what.find("invalid string") != std::string::npos;
-    error_offset_ = in_string && position > 0 ? position - 1 : TokenStart();
-    const size_t column = what.find("column ");
-    const size_t colon = what.find(": ", column == std::string::npos ? 0 : column);
-    if (ex.id == 406) {
-      error_ = "number " + last_token + " is out of range";
-    } else {
-      std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
-      // Outside strings nlohmann's "last read" may hold earlier tokens too; the location says enough.
-      const size_t last_read = detail.find("; last read:");
-      if (!in_string && last_read != std::string::npos) detail.erase(last_read);
-      error_ = detail.rfind("syntax error", 0) == 0 ? detail : "syntax error: " + detail;
-    }
-    return false;
-  }
-
-  const std::string& error() const { return error_; }
-  uint64_t error_offset() const { return error_offset_; }
-
- private:
-  // Skips blanks, at most one separator, blanks: so that in "[1,,2]" an error points at
-  // the second comma.
-  size_t TokenStart() const {
-    size_t i = pos_;
-    while (i < text_.size() && IsJsonSpace(text_[i])) ++i;
-    if (i < text_.size() && (text_[i] == ',' || text_[i] == ':')) ++i;
-    while (i < text_.size() && IsJsonSpace(text_[i])) ++i;
-    return i;
-  }
-
-  bool Fail(uint64_t offset, std::string message) {
-    error_offset_ = offset;
-    error_ = std::move(message);
-    return false;
-  }
-
-  // Appends a node starting at the next token; counts it in its container.
-  bool Push(Kind kind, size_t start) {
-    if (doc_->nodes.size() >= std::numeric_limits<uint32_t>::max() - 1)
-      return Fail(start, "too many values in one file");
-    if (!stack_.empty()) {
-      Node& parent = doc_->nodes[stack_.back()];
-      if (parent.kind == Kind::kArray || kind == Kind::kKey) ++parent.aux;
-    }
-    Node n;
-    n.offset = start;
-    n.kind = kind;
-    n.end = static_cast<uint32_t>(doc_->nodes.size() + 1);
-    doc_->nodes.push_back(n);
-    return true;
-  }
-
-  bool Scalar(Kind kind, double value, size_t length) {
-    const size_t start = TokenStart();
-    if (!Push(kind, start)) return false;
-    doc_->nodes.back().number = value;
-    pos_ = start + length;
-    return true;
-  }
-
-  bool Number(double value, bool integer) {
-    const size_t start = TokenStart();
-    size_t end = start;
-    while (end < text_.size() && IsNumberChar(text_[end])) ++end;
-    if (!Push(Kind::kNumber, start)) return false;
-    Node& n = doc_->nodes.back();
-    n.number = value;
-    n.integer = integer;
-    // Rounding the decimal text straight to float, not through double, gives the value a
-    // C++ float literal with the same digits has.
-    float f = 0;
-    const auto r = std::from_chars(text_.data() + start, text_.data() + end, f);
-    n.number_f = r.ec == std::errc() ? f : (std::abs(value) > 1 ? INFINITY : 0.0f);
-    if (value < 0 && r.ec != std::errc()) n.number_f = -n.number_f;
-    pos_ = end;
-    return true;
-  }
-
-  bool Text(Kind kind, string_t& value) {
-    const size_t start = TokenStart();
-    size_t i = start + 1;
-    while (i < text_.size() && text_[i] != '"') i += text_[i] == '\\' ? 2 : 1;
-    if (!Push(kind, start)) return false;
-    doc_->nodes.back().aux = static_cast<uint32_t>(doc_->strings.size());
-    doc_->strings.push_back(std::move(value));
-    pos_ = i + 1;
-    return true;
-  }
-
-  bool Open(Kind kind) {
-    const size_t start = TokenStart();
-    if (stack_.size() >= kMaxDepth)
-      return Fail(start, "nesting deeper than " + std::to_string(kMaxDepth) + " levels");
-    if (!Push(kind, start)) return false;
-    stack_.push_back(static_cast<uint32_t>(doc_->nodes.size() - 1));
-    pos_ = start + 1;
-    return true;
-  }
-
-  bool Close() {
-    pos_ = TokenStart() + 1;
-    doc_->nodes[stack_.back()].end = static_cast<uint32_t>(doc_->nodes.size());
-    stack_.pop_back();
-    return true;
-  }
-
-  const std::string& text_;
-  Document* doc_;
-  size_t pos_ = 0;  // just past the previous token
-  std::vector<uint32_t> stack_;
-  std::string error_;
-  uint64_t error_offset_ = 0;
-};
-
-const char* KindName(Kind k) {
-  switch (k) {
-    case Kind::kNull: return "null";
-    case Kind::kBool: return "a boolean";
-    case Kind::kNumber: return "a number";
-    case Kind::kString: case Kind::kKey: return "a string";
-    case Kind::kArray: return "an array";
-    case Kind::kObject: return "an object";
-  }
-  return "a value";
-}
-
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
-size_t EditDistance(std::string_view a, std::string_view b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diag = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// "; did you mean 'x'?" when one candidate is close to `word`, else "".
-std::string Suggest(std::string_view word, const std::vector<std::string>& candidates) {
-  if (word.size() > 64) return "";
-  const std::string* best = nullptr;
-  size_t best_d = 3;
-  for (const auto& c : candidates) {
-    const size_t d = EditDistance(word, c);
-    if (d < best_d) best_d = d, best = &c;
-  }
-  return best ? "; did you mean " + Quoted(*best) + "?" : "";
-}
-
-std::string FormatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 struct Range {
   double lo = -INFINITY, hi = INFINITY;
@@ -294,7 +73,7 @@ const std::vector<std::string> kObjectTypes = {"sphere", "cylinder", "cone", "me
 
 class Loader {
  public:
-  Loader(const std::string& path, const std::string& text, const Document& doc, SceneFiles& files,
+  Loader(const std::string& path, const std::string& text, const JsonDocument& doc, SceneFiles& files,
          std::set<std::string>* used)
       : path_(path), text_(text), doc_(doc), files_(files), used_(used) {}
 
@@ -305,7 +84,7 @@ class Loader {
   class Members {
    public:
     Members(const Loader& l, uint32_t node, std::string_view what) : l_(l), node_(node) {
-      l.Expect(node, Kind::kObject, what);
+      l.Expect(node, JsonKind::kObject, what);
       std::map<std::string_view, uint32_t> seen;
       for (uint32_t i = node + 1; i < l.doc_.nodes[node].end; i = l.doc_.nodes[i + 1].end) {
         const std::string_view key = l.Str(i);
@@ -323,7 +102,7 @@ class Loader {
       for (const auto& [k, v] : members_) {
         const std::string_view key = l_.Str(k);
         if (key == "comment") {
-          l_.Expect(v, Kind::kString, "'comment'");
+          l_.Expect(v, JsonKind::kString, "'comment'");
           l_.Record("*.comment");
           continue;
         }
@@ -368,24 +147,10 @@ class Loader {
 
   FileLoc Loc(uint32_t node) const {
     const uint64_t offset = std::min<uint64_t>(doc_.nodes[node].offset, text_.size());
-    return LocAt(path_, text_, offset);
+    return JsonLocation(path_, text_, offset);
   }
 
  public:
-  static FileLoc LocAt(const std::string& path, const std::string& text, uint64_t offset) {
-    offset = std::min<uint64_t>(offset, text.size());
-    FileLoc loc{path, 1, 1};
-    for (uint64_t i = 0; i < offset; ++i) {
-      const unsigned char c = static_cast<unsigned char>(text[i]);
-      if (c == '\n') {
-        ++loc.line;
-        loc.column = 1;
-      } else if ((c & 0xC0) != 0x80) {  // columns count characters, not UTF-8 bytes
-        ++loc.column;
-      }
-    }
-    return loc;
-  }
 
  private:
   std::string LineCol(uint32_t node) const {
@@ -401,22 +166,22 @@ class Loader {
     if (used_) used_->insert(key);
   }
 
-  const Node& N(uint32_t node) const { return doc_.nodes[node]; }
+  const JsonNode& N(uint32_t node) const { return doc_.nodes[node]; }
   std::string_view Str(uint32_t node) const { return doc_.strings[N(node).aux]; }
 
   // The value as written, for messages.
   std::string Source(uint32_t node) const {
-    const Node& n = N(node);
-    if (n.kind == Kind::kNumber) {
+    const JsonNode& n = N(node);
+    if (n.kind == JsonKind::kNumber) {
       size_t end = n.offset;
-      while (end < text_.size() && IsNumberChar(text_[end]) && end - n.offset < 40) ++end;
+      while (end < text_.size() && IsJsonNumberChar(text_[end]) && end - n.offset < 40) ++end;
       return text_.substr(n.offset, end - n.offset);
     }
-    if (n.kind == Kind::kString) return Quoted(Str(node));
+    if (n.kind == JsonKind::kString) return Quoted(Str(node));
     return KindName(n.kind);
   }
 
-  void Expect(uint32_t node, Kind kind, std::string_view what) const {
+  void Expect(uint32_t node, JsonKind kind, std::string_view what) const {
     if (N(node).kind != kind)
       Fail(node, std::string(what) + ": expected " + KindName(kind) + ", found " + KindName(N(node).kind));
   }
@@ -430,7 +195,7 @@ class Loader {
   // ---- values ----
 
   float Float(uint32_t node, const std::string& what, const Range& range = kAny) const {
-    Expect(node, Kind::kNumber, what);
+    Expect(node, JsonKind::kNumber, what);
     const float v = N(node).number_f;
     if (!std::isfinite(v)) Fail(node, what + ": " + Source(node) + " is out of range of a 32-bit float");
     if (!range.Contains(v)) Fail(node, what + " must be " + range.Describe() + ", not " + Source(node));
@@ -438,12 +203,12 @@ class Loader {
   }
 
   double Double(uint32_t node, const std::string& what) const {
-    Expect(node, Kind::kNumber, what);
+    Expect(node, JsonKind::kNumber, what);
     return N(node).number;
   }
 
   int Int(uint32_t node, const std::string& what, int lo, int hi) const {
-    Expect(node, Kind::kNumber, what);
+    Expect(node, JsonKind::kNumber, what);
     const double v = N(node).number;
     if (!N(node).integer) Fail(node, what + ": expected an integer, found " + Source(node));
     if (v < lo || v > hi)
@@ -453,12 +218,12 @@ class Loader {
   }
 
   bool Bool(uint32_t node, const std::string& what) const {
-    Expect(node, Kind::kBool, what);
+    Expect(node, JsonKind::kBool, what);
     return N(node).number != 0;
   }
 
   std::string String(uint32_t node, const std::string& what) const {
-    Expect(node, Kind::kString, what);
+    Expect(node, JsonKind::kString, what);
     return std::string(Str(node));
   }
 
@@ -472,14 +237,14 @@ class Loader {
   }
 
   void ExpectCount(uint32_t node, const std::string& what, size_t count, const char* of) const {
-    Expect(node, Kind::kArray, what);
+    Expect(node, JsonKind::kArray, what);
     if (N(node).aux != count)
       Fail(node, what + ": expected an array of " + std::to_string(count) + " " + of + ", found " +
                      std::to_string(N(node).aux) + " element" + (N(node).aux == 1 ? "" : "s"));
   }
 
   Vec3f Vec3(uint32_t node, const std::string& what, const Range& range = kAny) const {
-    if (N(node).kind != Kind::kArray)
+    if (N(node).kind != JsonKind::kArray)
       Fail(node, what + ": expected an array of 3 numbers, found " + KindName(N(node).kind));
     ExpectCount(node, what, 3, "numbers");
     float v[3];
@@ -489,15 +254,15 @@ class Loader {
 
   // A grey level or an array of 3 channels.
   RGB Color(uint32_t node, const std::string& what, const Range& range) const {
-    if (N(node).kind == Kind::kNumber) return RGB(Float(node, what, range));
-    if (N(node).kind != Kind::kArray)
+    if (N(node).kind == JsonKind::kNumber) return RGB(Float(node, what, range));
+    if (N(node).kind != JsonKind::kArray)
       Fail(node, what + ": expected a number or an array of 3 numbers, found " + KindName(N(node).kind));
     const Vec3f v = Vec3(node, what, range);
     return RGB(v.x, v.y, v.z);
   }
 
   std::vector<Vec3f> Points(uint32_t node, const std::string& what) const {
-    Expect(node, Kind::kArray, what);
+    Expect(node, JsonKind::kArray, what);
     std::vector<Vec3f> out;
     out.reserve(N(node).aux);  // no more than the input holds: each element is a node
     ForEach(node, [&](uint32_t e, size_t i) { out.push_back(Vec3(e, what + "[" + std::to_string(i) + "]")); });
@@ -533,7 +298,7 @@ class Loader {
 
   const std::string& path_;
   const std::string& text_;
-  const Document& doc_;
+  const JsonDocument& doc_;
   SceneFiles& files_;
   std::set<std::string>* used_;
   std::map<std::string, MaterialId> material_ids_;
@@ -635,18 +400,18 @@ void Loader::ReadMesh(const Members& m, Scene& scene) const {
     });
   }
   const uint32_t faces = m.Require("faces");
-  Expect(faces, Kind::kArray, "faces");
+  Expect(faces, JsonKind::kArray, "faces");
   std::vector<uint32_t> triangles_per_face;
   triangles_per_face.reserve(N(faces).aux);
   std::vector<uint32_t> face;
   ForEach(faces, [&](uint32_t f, size_t fi) {
     const std::string what = "faces[" + std::to_string(fi) + "]";
-    Expect(f, Kind::kArray, what);
+    Expect(f, JsonKind::kArray, what);
     if (N(f).aux < 3) Fail(f, what + ": a face needs at least 3 vertex indices");
     face.clear();
     ForEach(f, [&](uint32_t e, size_t) {
       const double limit = static_cast<double>(nverts) - 1;
-      Expect(e, Kind::kNumber, what);
+      Expect(e, JsonKind::kNumber, what);
       if (!N(e).integer || N(e).number < 0 || N(e).number > limit)
         Fail(e, what + ": vertex index " + Source(e) + " is not an integer from 0 to " +
                     (nverts == 0 ? std::string("-1 (there are no vertices)") : FormatNumber(limit)));
@@ -663,7 +428,7 @@ void Loader::ReadMesh(const Members& m, Scene& scene) const {
     Fail(material ? *face_materials : m.node(), "mesh: give either 'material' or 'face_materials'");
   if (material) mesh.material = MaterialRef(*material, "material");
   if (face_materials) {
-    Expect(*face_materials, Kind::kArray, "face_materials");
+    Expect(*face_materials, JsonKind::kArray, "face_materials");
     if (N(*face_materials).aux != triangles_per_face.size())
       Fail(*face_materials, "'face_materials' has " + std::to_string(N(*face_materials).aux) +
                                 " entries for " + std::to_string(triangles_per_face.size()) +
@@ -710,14 +475,14 @@ Transform Loader::ReadTransformStep(uint32_t node) const {
   if (auto v = m.Get("translate")) return Transform::Translate(Vec3(*v, "translate"));
   if (auto v = m.Get("scale")) {
     Vec3f s;
-    if (N(*v).kind == Kind::kNumber) {
+    if (N(*v).kind == JsonKind::kNumber) {
       const float f = Float(*v, "scale");
       s = Vec3f(f, f, f);
     } else {
       s = Vec3(*v, "scale");
     }
     if (s.x == 0 || s.y == 0 || s.z == 0) Fail(*v, "scale by zero flattens the model");
-    return N(*v).kind == Kind::kNumber ? Transform::Scale(s.x) : Transform::Scale(s);
+    return N(*v).kind == JsonKind::kNumber ? Transform::Scale(s.x) : Transform::Scale(s);
   }
   if (auto v = m.Get("rotate")) {
     Members r(*this, *v, "'rotate'");
@@ -728,7 +493,7 @@ Transform Loader::ReadTransformStep(uint32_t node) const {
     return Transform::Rotate(axis, Float(r.Require("degrees"), "degrees"));
   }
   const uint32_t matrix = *m.Get("matrix");
-  Expect(matrix, Kind::kArray, "matrix");
+  Expect(matrix, JsonKind::kArray, "matrix");
   if (N(matrix).aux != 3 && N(matrix).aux != 4)
     Fail(matrix, "matrix: expected 3 or 4 rows of 4 numbers, found " + std::to_string(N(matrix).aux) + " rows");
   std::array<double, 16> v = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
@@ -746,8 +511,8 @@ Transform Loader::ReadTransformStep(uint32_t node) const {
 }
 
 Transform Loader::ReadTransform(uint32_t node) const {
-  if (N(node).kind == Kind::kObject) return ReadTransformStep(node);
-  if (N(node).kind != Kind::kArray)
+  if (N(node).kind == JsonKind::kObject) return ReadTransformStep(node);
+  if (N(node).kind != JsonKind::kArray)
     Fail(node, std::string("transform: expected a step object or an array of steps, found ") + KindName(N(node).kind));
   Transform t;
   ForEach(node, [&](uint32_t step, size_t) { t = ReadTransformStep(step) * t; });
@@ -827,7 +592,7 @@ void Loader::ReadObject(uint32_t node, Scene& scene) const {
 Scene Loader::Load() {
   Scene s;
   s.name = std::filesystem::path(path_).stem().string();
-  if (N(0).kind != Kind::kObject)
+  if (N(0).kind != JsonKind::kObject)
     Fail(0, std::string("a scene file holds one JSON object, not ") + KindName(N(0).kind));
   Members top(*this, 0, "scene");
   top.Check("scene");
@@ -839,12 +604,12 @@ Scene Loader::Load() {
   if (auto v = top.Get("background")) s.background = Color(*v, "background", kNonNegative);
   if (auto v = top.Get("ambient")) s.ambient = Color(*v, "ambient", kNonNegative);
   if (auto v = top.Get("lights")) {
-    Expect(*v, Kind::kArray, "lights");
+    Expect(*v, JsonKind::kArray, "lights");
     ForEach(*v, [&](uint32_t e, size_t) { s.lights.push_back(ReadLight(e)); });
   }
   // Materials first, wherever the key stands, so objects may name any of them.
   if (auto v = top.Get("materials")) {
-    Expect(*v, Kind::kArray, "materials");
+    Expect(*v, JsonKind::kArray, "materials");
     ForEach(*v, [&](uint32_t e, size_t) {
       Material mat = ReadMaterial(e);
       if (material_ids_.count(mat.name)) {
@@ -856,7 +621,7 @@ Scene Loader::Load() {
     });
   }
   if (auto v = top.Get("objects")) {
-    Expect(*v, Kind::kArray, "objects");
+    Expect(*v, JsonKind::kArray, "objects");
     ForEach(*v, [&](uint32_t e, size_t) { ReadObject(e, s); });
   }
   return s;
@@ -868,10 +633,7 @@ const std::vector<JsonObjectKeys>& JsonSceneKeys() { return kSchema; }
 
 Scene LoadJsonScene(const std::string& path, SceneFiles& files, std::set<std::string>* keys_used) {
   const std::string& text = files.Read(path);
-  Document doc;
-  TreeBuilder builder(text, &doc);
-  if (!nlohmann::json::sax_parse(text, &builder, nlohmann::json::input_format_t::json, true, false))
-    throw InputError(Loader::LocAt(path, text, builder.error_offset()), builder.error());
+  const JsonDocument doc = ParseJsonTree(path, text);
   Loader loader(path, text, doc, files, keys_used);
   return loader.Load();
 }
