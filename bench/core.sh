@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Render time of the built-in scenes on one thread and on all threads: the table of
-# docs/bench/core.md. Usage: bench/core.sh BUILD_DIR [RUNS]
+# docs/bench/core.md. Usage: bench/core.sh BUILD [--quick] [--out DIR] (--quick: 3 runs, not 5)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ROWTRACE=$1/rowtrace
-RUNS=${2:-5}
 source bench/lib.sh
-out=docs/bench/core.md
+bench_args docs/bench "$@"
+RUNS=5
+((quick)) && RUNS=3
+out=$out/core.md
 threads=$(nproc)
 {
   echo "## Render time, single process"
@@ -24,9 +25,9 @@ threads=$(nproc)
         med=$(bench_median $times)
         report=$(mktemp --suffix=.json)
         "$ROWTRACE" render "$scene" --size "$size" --aa 4 --threads "$t" --quiet --no-image --report "$report"
-        rays=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["rays"])' "$report")
+        rays=$(bench_field "$report" '["rays"]')
         rm -f "$report"
-        mrays=$(python3 -c "print('%.1f' % ($rays / $med / 1e6))")
+        mrays=$("$PY" -c "print('%.1f' % ($rays / $med / 1e6))")
         echo "| $scene | $size | $t | $med | $times | $mrays |"
       done
     done

@@ -7,11 +7,8 @@
 # paying. Usage: bench/embree.sh BUILD_DIR [--quick]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=$1
-ROWTRACE=$build/rowtrace
-quick=0
-[[ ${2:-} == --quick ]] && quick=1
 source bench/lib.sh
+bench_args docs/bench "$@"
 for tool in embree_replay_bench flat_vs_bvh_bench; do
   [[ -x $build/$tool ]] || { echo "embree.sh: no $build/$tool (Google Benchmark missing at configure time?)" >&2; exit 2; }
 done
@@ -20,7 +17,7 @@ min_time=1.0
 ((quick)) && reps=3 && min_time=0.2
 size=600x600
 spd=scenes/spd
-out=docs/bench/embree.md
+out=$out/embree.md
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -38,7 +35,7 @@ for scene in "${scenes[@]}"; do
 done
 "$build/flat_vs_bvh_bench" --benchmark_min_time=$min_time --benchmark_format=json >"$work/flat.json" 2>/dev/null
 
-python3 - "$work" "$size" "$reps" "$(bench_machine)" "$(date -u +%Y-%m-%d)" "${scenes[@]}" >"$out.tmp" <<'EOF'
+"$PY" - "$work" "$size" "$reps" "$(bench_machine)" "$(date -u +%Y-%m-%d)" "${scenes[@]}" >"$out.tmp" <<'EOF'
 import json, os, re, sys
 work, size, reps, machine, day = sys.argv[1:6]
 scenes = sys.argv[6:]
@@ -77,6 +74,7 @@ print()
 for scene in scenes:
     name = os.path.basename(scene).removesuffix(".nff")
     if not os.path.exists(f"{work}/{name}.dso"):
+        print(f"- {name}: no profile (`perf` is not installed, or could not record here)")
         continue
     def rows(path, limit):
         out = []

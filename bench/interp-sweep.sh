@@ -7,21 +7,9 @@
 # --quick: whitted and sphereflake at 600x600, steps 2..4, koef 3 and 6 (about 2 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build
-out=docs/bench
-quick=0
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --quick) quick=1 ;;
-    --build) build="$2"; shift ;;
-    --out) out="$2"; shift ;;
-    *) echo "usage: bench/interp-sweep.sh [--quick] [--build DIR] [--out DIR]" >&2; exit 2 ;;
-  esac
-  shift
-done
-bin="$build/rowtrace"
-[ -x "$bin" ] || { echo "error: $bin not found; build first" >&2; exit 2; }
-mkdir -p "$out"
+source bench/lib.sh
+bench_args docs/bench "$@"
+bin=$ROWTRACE
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
@@ -32,7 +20,7 @@ else
   steps="2 3 4"; koefs="1 2 3 4 5 6 7 8"; csv="$out/interp-sweep.csv"
 fi
 
-field() { /usr/bin/python3 -c "import json,sys; v=json.load(open(sys.argv[1])); print(v$2)" "$1"; }
+field() { "$PY" -c "import json,sys; v=json.load(open(sys.argv[1])); print(v$2)" "$1"; }
 
 echo "scene,size,interp,similar,step,koef,render_s,full_render_s,time_ratio,traced_share,psnr,ssim,max_diff,pixels_over_8,lost_objects,lost_in_bands" > "$csv"
 for scene in $scenes; do
@@ -40,8 +28,8 @@ for scene in $scenes; do
   for size in $sizes; do
     ref="$tmp/$name-$size-full.png"
     if ! "$bin" render "$scene" --size "$size" --aa 4 -q -o "$ref" --report "$tmp/full.json" 2> "$tmp/err"; then
-      echo "skipping $scene: $(head -1 "$tmp/err")" >&2
-      continue
+      echo "interp-sweep.sh: the full render of $scene failed: $(head -1 "$tmp/err")" >&2
+      exit 1
     fi
     full_s=$(field "$tmp/full.json" "['seconds']['render']")
     echo "$name,$size,row,object,1,0,$full_s,$full_s,1,1,inf,1,0,0,0,0" >> "$csv"
@@ -52,8 +40,8 @@ for scene in $scenes; do
             img="$tmp/img.png"
             "$bin" render "$scene" --size "$size" --aa 4 -q --interp "$interp" --similar "$similar" \
               --step "$step" --koef "$koef" --check-lost -o "$img" --report "$tmp/r.json"
-            "$bin" compare "$ref" "$img" --json > "$tmp/c.json" || true
-            /usr/bin/python3 - "$tmp/r.json" "$tmp/c.json" "$full_s" >> "$csv" <<'PY'
+            "$bin" compare "$ref" "$img" --json > "$tmp/c.json"
+            "$PY" - "$tmp/r.json" "$tmp/c.json" "$full_s" >> "$csv" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1])); c = json.load(open(sys.argv[2])); full = float(sys.argv[3])
 t = r["seconds"]["render"]
@@ -71,6 +59,6 @@ PY
     done
   done
 done
-/usr/bin/python3 bench/interp-plot.py "$csv" "$out"
-/usr/bin/python3 bench/interp-summary.py "$csv" "$out" "$quick"
+"$PY" bench/interp-plot.py "$csv" "$out"
+"$PY" bench/interp-summary.py "$csv" "$out" "$quick"
 echo "wrote $csv and plots in $out" >&2

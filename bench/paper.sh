@@ -3,24 +3,13 @@
 # step 1/2/3, threshold 1..5, with the paper's method and with rowtrace's defaults. Writes
 # CSV and JSON under --out, the figures under docs/figures/ and docs/bench/paper.md.
 # --quick runs a subset (the paper's best settings included) in under 3 minutes.
-# Usage: bench/paper.sh BUILD_DIR [--quick] [--out DIR]
+# Usage: bench/paper.sh BUILD [--quick] [--out DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=$1
-shift
-quick=0
-out=out/paper
-while [[ $# -gt 0 ]]; do
-  case $1 in
-    --quick) quick=1 ;;
-    --out) out=$2; shift ;;
-    *) echo "paper.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-  shift
-done
-mkdir -p "$out" docs/figures docs/bench
-python3 bench/paper_grid.py "$build" "$out" "$quick"
-# Debian's matplotlib lives with /usr/bin/python3, not with a python3 earlier on PATH.
-/usr/bin/python3 bench/plot_paper.py "$out/paper.json" docs/figures
+source bench/lib.sh
+bench_args out/paper "$@"
+mkdir -p docs/figures docs/bench
+"$PY" bench/paper_grid.py "$build" "$out" "$quick"
+"$PY" bench/plot_paper.py "$out/paper.json" docs/figures
 cp "$out/paper.md" docs/bench/paper.md
 cat docs/bench/paper.md

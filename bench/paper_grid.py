@@ -10,14 +10,16 @@ import json
 import os
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
 import time
 
 build, out, quick = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
 rowtrace = os.path.join(build, "rowtrace")
 cores = os.cpu_count()
-mpirun = ["mpirun", "--oversubscribe", "--bind-to", "none", "--mca", "pml", "ob1", "--mca", "btl",
-          "vader,self,tcp", "--mca", "mtl", "^ofi"]
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+mpirun = common.MPIRUN
+env = common.ENV
 methods = {"paper": ["--schedule", "paper", "--similar", "color"],
            "rowtrace": ["--schedule", "dynamic", "--similar", "object"]}
 # The paper's figures: serial seconds, and its best setting with the gains it reports.

@@ -2,7 +2,7 @@
 # rowtrace against Tachyon and POV-Ray on the same scenes, resolution, samples per pixel
 # and depth, run in alternation; plus rowtrace's peak memory and small-frame wall time.
 # Writes docs/bench/peers.md and docs/bench/peers.csv, both or neither.
-# Usage: bench/peers.sh BUILD_DIR [--quick]    (`make bench-peers` installs the peers)
+# Usage: bench/peers.sh BUILD [--quick] [--out DIR]    (`make bench-peers` installs the peers)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,19 +11,8 @@ die() {
   exit 1
 }
 
-build=build
-quick=0
-for arg in "$@"; do
-  case "$arg" in
-    --quick) quick=1 ;;
-    -*) die "unknown option '$arg' (usage: bench/peers.sh BUILD_DIR [--quick])" ;;
-    *) build=$arg ;;
-  esac
-done
-ROWTRACE=$build/rowtrace
-[[ -x $ROWTRACE ]] || die "no rowtrace binary at $ROWTRACE; build first (make build)"
-ROWTRACE=$(realpath "$ROWTRACE")
 source bench/lib.sh
+bench_args docs/bench "$@"
 
 # Full: the issue's sizes and at least 5 runs. Quick: to try the script (under 3 minutes).
 if ((quick)); then
@@ -83,9 +72,9 @@ run_rowtrace() { # SCENE SIZE THREADS [EXTRA ARGS...]
   start=$EPOCHREALTIME
   "${cmd[@]}" >"$tmp/log" 2>&1 || fail_run "${cmd[*]}"
   end=$EPOCHREALTIME
-  own=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["seconds"]["render"])' "$tmp/r.json") ||
+  own=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["seconds"]["render"])' "$tmp/r.json") ||
     fail_run "${cmd[*]} (no render time in its report)"
-  echo "$own $(python3 -c "print($end - $start)")"
+  echo "$own $("$PY" -c "print($end - $start)")"
 }
 
 run_tachyon() { # NFF WIDTH HEIGHT THREADS
@@ -99,7 +88,7 @@ run_tachyon() { # NFF WIDTH HEIGHT THREADS
   [[ -s $tmp/t.ppm ]] || fail_run "${cmd[*]} (no image written)"
   own=$(tr '\r' '\n' <"$tmp/log" | awk '/Ray Tracing Time:/ {print $4}')
   [[ -n $own ]] || fail_run "${cmd[*]} (no 'Ray Tracing Time' in its output)"
-  echo "$own $(python3 -c "print($end - $start)")"
+  echo "$own $("$PY" -c "print($end - $start)")"
 }
 
 # POV-Ray at twice the width and height with antialiasing off: exactly 4 primary rays
@@ -115,7 +104,7 @@ run_povray() { # POV WIDTH HEIGHT THREADS [HEADER]
   [[ -s $tmp/p.ppm ]] || fail_run "${cmd[*]} (no image written)"
   own=$(sed -n 's/.*Trace Time:.*(\([0-9.]*\) seconds).*/\1/p' "$tmp/log" | head -1)
   [[ -n $own ]] || fail_run "${cmd[*]} (no 'Trace Time' in its output)"
-  echo "$own $(python3 -c "print($end - $start)")"
+  echo "$own $("$PY" -c "print($end - $start)")"
 }
 
 csv=$tmp/peers.csv
@@ -142,11 +131,11 @@ bench_scene() {
     local psnr rays pass=1
     "$ROWTRACE" compare "$tmp/full.png" "$tmp/interp.png" --min-psnr "$min_psnr" --json >"$tmp/cmp.json" ||
       pass=0
-    psnr=$(python3 -c 'import json,sys; print("%.2f" % json.load(open(sys.argv[1]))["psnr"])' "$tmp/cmp.json")
-    rays=$(python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d["rays"] + d["probe_rays"])' \
+    psnr=$("$PY" -c 'import json,sys; print("%.2f" % json.load(open(sys.argv[1]))["psnr"])' "$tmp/cmp.json")
+    rays=$("$PY" -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d["rays"] + d["probe_rays"])' \
       "$tmp/interp.json")
     local traced
-    traced=$(python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("%.1f" % (100.0 * d["traced_pixels"] / d["pixels"]))' \
+    traced=$("$PY" -c 'import json,sys; d=json.load(open(sys.argv[1])); print("%.1f" % (100.0 * d["traced_pixels"] / d["pixels"]))' \
       "$tmp/interp.json")
     tried+=("\`$cand\` $psnr dB, $traced % traced")
     if ((pass)) && { [[ -z $best ]] || ((rays < best_rays)); }; then
@@ -207,17 +196,17 @@ for small in whitted "$(realpath "$spd_dir/balls-4.nff")"; do
   hyperfine -N --style none --warmup 3 --runs "$small_runs" --export-json "$tmp/hf.json" \
     "$ROWTRACE render $small --size 64x64 --quiet -o $tmp/s.png" \
     >"$tmp/log" 2>&1 || fail_run "hyperfine ... rowtrace render $small --size 64x64"
-  python3 -c 'import json,sys; r=json.load(open(sys.argv[1]))["results"][0]; print("small|%s|%.4f|%.4f|%.4f|%d" % (sys.argv[2], r["median"], r["min"], r["max"], len(r["times"])))' \
+  "$PY" -c 'import json,sys; r=json.load(open(sys.argv[1]))["results"][0]; print("small|%s|%.4f|%.4f|%.4f|%d" % (sys.argv[2], r["median"], r["min"], r["max"], len(r["times"])))' \
     "$tmp/hf.json" "$(basename "$small")" >>"$meta"
 done
 
 versions="Tachyon $(dpkg-query -W -f='${Version}' tachyon-bin-nox 2>/dev/null || echo '?') (Debian \`tachyon-bin-nox\`, library \`$(basename "$tachyon_lib")\`), POV-Ray $(dpkg-query -W -f='${Version}' povray 2>/dev/null || echo '?') (Debian \`povray\`)"
-python3 bench/peers-report.py "$csv" "$meta" "$tmp/peers.md" "$(bench_machine)" "$versions" "$quick" "$runs"
+"$PY" bench/peers-report.py "$csv" "$meta" "$tmp/peers.md" "$(bench_machine)" "$versions" "$quick" "$runs"
 # Both files or neither: copy next to their places, then rename (atomic in one folder).
-mkdir -p docs/bench
-cp "$csv" docs/bench/peers.csv.tmp
-cp "$tmp/peers.md" docs/bench/peers.md.tmp
-mv docs/bench/peers.csv.tmp docs/bench/peers.csv
-mv docs/bench/peers.md.tmp docs/bench/peers.md
-cat docs/bench/peers.md
+mkdir -p "$out"
+cp "$csv" "$out"/peers.csv.tmp
+cp "$tmp/peers.md" "$out"/peers.md.tmp
+mv "$out"/peers.csv.tmp "$out"/peers.csv
+mv "$out"/peers.md.tmp "$out"/peers.md
+cat "$out"/peers.md
 bench/assemble.sh

@@ -9,19 +9,15 @@ build=${1:-build}
 [[ -x $build/rowtrace ]] || { echo "run-benchmarks.sh: no $build/rowtrace; build first (make build)" >&2; exit 2; }
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 quick=()
-runs=5
-if [[ ${QUICK:-0} == 1 ]]; then
-  quick=(--quick)
-  runs=3
-fi
+[[ ${QUICK:-0} == 1 ]] && quick=(--quick)
 failed=()
 run() {
   echo "== $*" >&2
   "$@" || failed+=("$1")
 }
-run bench/core.sh "$build" "$runs"
+run bench/core.sh "$build" "${quick[@]}"
 run bench/embree.sh "$build" "${quick[@]}"
-run bench/interp-sweep.sh --build "$build" "${quick[@]}"
+run bench/interp-sweep.sh "$build" "${quick[@]}"
 run bench/scaling.sh "$build" "${quick[@]}"
 run bench/paper.sh "$build" "${quick[@]}"
 run bench/simulate-check.sh "$build" "${quick[@]}"

@@ -4,25 +4,14 @@
 # each schedule (paper also with -np 3: two workers, as the paper counts them). Medians
 # of 3 runs of the render time (MPI_Wtime, start-up excluded; start-up listed apart),
 # speed-up over one thread, and every rank's idle seconds from the median run.
-#   bench/scaling.sh BUILD [--quick | --smoke]
-# --quick: 600x400, 3 runs. --smoke: 96x64 --aa 1, 1 run, table to stdout only (checks
-# the script, measures nothing).
+#   bench/scaling.sh BUILD [--quick] [--out DIR]     (--quick: 600x400)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=${1:-build}
-mode=${2:-}
-export ROWTRACE=$build/rowtrace
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # shellcheck source=bench/lib.sh
 source bench/lib.sh
-size=1800x1200 aa=4 runs=3 out=docs/bench/scaling.md
-case $mode in
-  --quick) size=600x400 ;;
-  --smoke) size=96x64 aa=1 runs=1 out= ;;
-  "") ;;
-  *) echo "usage: bench/scaling.sh BUILD [--quick|--smoke]" >&2; exit 2 ;;
-esac
-MPIRUN=(mpirun --oversubscribe --bind-to none --mca pml ob1 --mca btl vader,self,tcp --mca mtl ^ofi)
+bench_args docs/bench "$@"
+size=1800x1200 aa=4 runs=3 out=$out/scaling.md
+((quick)) && size=600x400
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
@@ -42,7 +31,7 @@ measure() {
 # bytes, idle per rank, and the share of the render the busiest rank was not rendering
 # (communication, waiting and skew together: an upper bound on communication).
 summarise() {
-  python3 - "$tmp" "$runs" "$@" <<'PY'
+  "$PY" - "$tmp" "$runs" "$@" <<'PY'
 import glob, json, statistics, sys
 tmp, runs, scene = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 labels = sys.argv[4:]

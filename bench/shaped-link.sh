@@ -9,21 +9,8 @@
 # Usage: bench/shaped-link.sh BUILD_DIR [--quick] [--out DIR]
 set -uo pipefail
 cd "$(dirname "$0")/.."
-build=$1
-shift
-quick=0
-out=out/shaped-link
-while [[ $# -gt 0 ]]; do
-  case $1 in
-    --quick) quick=1 ;;
-    --out) out=$2; shift ;;
-    *) echo "shaped-link.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-  shift
-done
-ROWTRACE=$(realpath "$build/rowtrace")
 source bench/lib.sh
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+bench_args out/shaped-link "$@"
 if ((quick)); then
   size=600x400 runs=1 rates=(none 100mbit 20mbit)
 else
@@ -52,7 +39,7 @@ for wire in "${wires[@]}"; do
 done
 for ((i = 0; i < runs; i++)); do
   "$ROWTRACE" "${args[@]}" -o "$work/one.png" --report "$work/r.json" || exit 1
-  python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print("%s,one,one,png,%s,0,0" % (sys.argv[2], r["seconds"]["render"]))' \
+  "$PY" -c 'import json,sys; r=json.load(open(sys.argv[1])); print("%s,one,one,png,%s,0,0" % (sys.argv[2], r["seconds"]["render"]))' \
     "$work/r.json" "$i" >>"$csv"
   for rate in "${rates[@]}"; do
     netns_shape "$rate" || { echo "shaped-link.sh: tc refused to shape to $rate" >&2; exit 1; }
@@ -64,7 +51,7 @@ for ((i = 0; i < runs; i++)); do
           echo "shaped-link.sh: $rate $sched $wire failed:" >&2; tail -5 "$work/log" >&2; exit 1
         fi
         cmp -s "$work/out.png" "$work/one.png" || { echo "shaped-link.sh: $rate $sched $wire: image differs" >&2; exit 1; }
-        python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print("%s,%s,%s,%s,%s,%s,%s" % (sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5], r["seconds"]["render"], r["bytes_sent"], r["wire_bytes_per_pixel"]))' \
+        "$PY" -c 'import json,sys; r=json.load(open(sys.argv[1])); print("%s,%s,%s,%s,%s,%s,%s" % (sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5], r["seconds"]["render"], r["bytes_sent"], r["wire_bytes_per_pixel"]))' \
           "$work/r.json" "$i" "$rate" "$sched" "$wire" >>"$csv"
         echo "run $i $rate $sched $wire: $(tail -1 "$csv" | cut -d, -f5) s" >&2
       done
@@ -75,4 +62,4 @@ netns_shape none
 
 # The unshaped veth path's round trip, for the model's latency.
 rtt_ms=$(ip netns exec "${NS[1]}" ping -c 20 -i 0.01 -q "$NET.1" 2>/dev/null | awk -F/ '/rtt/ {print $5}')
-/usr/bin/python3 bench/shaped_link_report.py "$ROWTRACE" "$out" "${rtt_ms:-0.05}" "$(bench_machine)" "$size" "$runs"
+"$PY" bench/shaped_link_report.py "$ROWTRACE" "$out" "${rtt_ms:-0.05}" "$(bench_machine)" "$size" "$runs"

@@ -5,28 +5,15 @@
 # from the report's MPI_Wtime), and the simulator's prediction for each with the `local`
 # network and this machine's cores; then predictions for 1..186 ranks on 1 GbE (NeClus).
 # Writes docs/bench/simulate.md, figures under docs/figures/, CSV and JSON under --out.
-# Usage: bench/simulate-check.sh BUILD_DIR [--quick] [--out DIR]
+# Usage: bench/simulate-check.sh BUILD [--quick] [--out DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=$1
-shift
-quick=0
-out=out/simulate-check
-while [[ $# -gt 0 ]]; do
-  case $1 in
-    --quick) quick=1 ;;
-    --out) out=$2; shift ;;
-    *) echo "simulate-check.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-  shift
-done
-ROWTRACE=$build/rowtrace
 source bench/lib.sh
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-mkdir -p "$out" docs/figures
+bench_args out/simulate-check "$@"
+mkdir -p docs/figures
 # The check: real runs paired with profiles, predicted against measured (check.md).
 status=0
-python3 bench/simulate_check.py "$build" "$out" "$quick" || status=$?
+"$PY" bench/simulate_check.py "$build" "$out" "$quick" || status=$?
 ((status == 0 || status == 3)) || exit "$status"
 
 # Scaling past this machine: 1..186 single-threaded ranks, two per node, on 1 GbE; with
@@ -43,7 +30,7 @@ for size in "${sizes[@]}"; do
     "$ROWTRACE" render whitted --size "$size" --aa 4 --threads 1 --quiet -o "$out/profile.png" \
       --profile "$out/profile-$size-$i.csv"
   done
-  python3 - "$out/profile-$size.csv" "$out"/profile-"$size"-[0-9].csv <<'EOF'
+  "$PY" - "$out/profile-$size.csv" "$out"/profile-"$size"-[0-9].csv <<'EOF'
 import csv, statistics, sys
 # Comment lines ("# width=N wire=png") carry the image width and the wire the bytes are
 # for; the median profile keeps them, and each band's bytes (the same in every run).
@@ -89,7 +76,7 @@ section=docs/bench/simulate.md
   echo "| --- | --- | ---: | ---: | ---: | --- |"
   for size in "${sizes[@]}"; do
     for net in 1gbe ib100; do
-      python3 - "$out/scaling-$size-here-$net.json" "$size" "$net" <<'EOF'
+      "$PY" - "$out/scaling-$size-here-$net.json" "$size" "$net" <<'EOF'
 import json, sys
 runs = json.load(open(sys.argv[1]))
 for r in runs:

@@ -17,6 +17,9 @@ import statistics
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
 build, out, quick = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
 rowtrace = os.path.join(build, "rowtrace")
 cores = os.cpu_count()
@@ -24,9 +27,8 @@ sizes = os.environ.get("SIM_CHECK_SIZES", "600x600 1800x1200").split()
 schedules = ["paper", "interleaved", "dynamic"]
 pairs = {"600x600": 3 if quick else 5, "1800x1200": 1 if quick else 3}
 tolerance = 15.0
-mpirun = ["mpirun", "--oversubscribe", "--bind-to", "none", "--mca", "pml", "ob1", "--mca", "btl",
-          "vader,self,tcp", "--mca", "mtl", "^ofi"]
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+mpirun = common.MPIRUN
+env = common.ENV
 os.makedirs(out, exist_ok=True)
 
 

@@ -7,13 +7,11 @@
 # Usage: bench/wire.sh BUILD_DIR [--quick]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=$1
-quick=${2:-}
-ROWTRACE=$build/rowtrace
 source bench/lib.sh
+bench_args docs/bench "$@"
 [[ -x $build/wire_bench ]] || { echo "wire.sh: no $build/wire_bench (Google Benchmark missing at configure time?)" >&2; exit 2; }
 reps=5 min_time=0.5
-[[ $quick == --quick ]] && reps=3 min_time=0.1
+((quick)) && reps=3 min_time=0.1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 scenes=("whitted 1800x1200" "scenes/spd/teapot-3.nff 1200x1200" "scenes/spd/balls-4.nff 1200x1200")
@@ -23,7 +21,7 @@ for entry in "${scenes[@]}"; do
   "$build/wire_bench" --scene "$scene" --size "$size" --benchmark_repetitions=$reps --benchmark_min_time=$min_time \
     --benchmark_report_aggregates_only=true --benchmark_format=json >"$work/$name.json" 2>/dev/null
 done
-/usr/bin/python3 - "$work" "$reps" "$(bench_machine)" "${scenes[@]}" >docs/bench/wire.md <<'PY'
+"$PY" - "$work" "$reps" "$(bench_machine)" "${scenes[@]}" >"$out/wire.md" <<'PY'
 import json, os, sys
 work, reps, machine, scenes = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 print("## What travels: the wires")
@@ -74,4 +72,4 @@ print("zstd level 1 was chosen for `rgb8` and `float` against LZ4 and zstd level
       "third of the time; on balls-4 zstd 1 0.87 and 6.94, LZ4 1.05 and 7.50. zstd 1 sends 17-28 % "
       "fewer 8-bit bytes than LZ4, for about 20 us more a row.")
 PY
-echo "wrote docs/bench/wire.md"
+echo "wrote $out/wire.md"
