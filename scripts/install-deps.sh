@@ -9,7 +9,7 @@ packages=(
   openmpi-bin libopenmpi-dev
   libpng-dev zlib1g-dev libopenexr-dev libzstd-dev
   nlohmann-json3-dev libtinyobjloader-dev libcli11-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev
   iproute2 python3
 )
 # Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang,

@@ -303,9 +303,8 @@ void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  // Embree's mode for coherent packets pays even for reflected rays. Measured on 1200x1200 aa4,
-  // one thread: teapot-3 0.770 s -> 0.583 s (its floor's reflections are coherent too),
-  // balls-4 2.582 s -> 2.537 s. Shadow packets gained nothing from it.
+  // Embree's mode for coherent packets pays even for reflected rays; shadow packets gain
+  // nothing from it (docs/bench/decisions.md).
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(32) int valid[8];
   alignas(32) RTCRayHit8 rh;

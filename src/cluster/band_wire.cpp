@@ -11,8 +11,8 @@
 namespace rowtrace {
 namespace {
 
-// zstd's fastest level: on rendered rows within 2 % of level 3's size at half its time,
-// and a third smaller than LZ4 (docs/bench/wire.md).
+// zstd's fastest level: on rendered rows nearly as small as its default level, at half the
+// time, and smaller than LZ4 (docs/bench/decisions.md).
 constexpr int kZstdLevel = 1;
 
 std::string Compress(const void* bytes, size_t size) {

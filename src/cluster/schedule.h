@@ -31,9 +31,7 @@ inline bool InterleavedOwns(int position, int rank, int ranks) { return position
 // `remaining` bands are unassigned and the job has `total_threads` threads gets a third of
 // its fair share of what is left, never less than one band per thread nor more than is
 // left. Chunks shrink geometrically, so the last ones are small enough to even out the
-// finish. (A half left 186 ranks on a 100 Gb/s link 73 % efficient in the model, bound by
-// the imbalance of the last chunks; a third gives 83 %, a quarter costs 1 GbE links more
-// requests than it saves; docs/results.md.)
+// finish. Why a third, not a half or a quarter: docs/bench/decisions.md.
 int DynamicChunk(int remaining, int threads, int total_threads);
 
 // A rank asks for its next chunk once this few bands are left unstarted in its queue:

@@ -22,7 +22,6 @@ struct RGB {
   constexpr bool operator==(const RGB&) const = default;
 
   constexpr bool IsBlack() const { return r == 0 && g == 0 && b == 0; }
-  constexpr float MaxComponent() const { return std::max(r, std::max(g, b)); }
   bool IsFinite() const { return std::isfinite(r) && std::isfinite(g) && std::isfinite(b); }
 };
 

@@ -14,8 +14,8 @@
 
 namespace rowtrace {
 
-// zlib level of every segment: about 10 % fewer bytes than level 1 on rendered frames,
-// for under 0.1 ms a 1800-pixel row (docs/bench/wire.md).
+// zlib level of every segment: fewer bytes than level 1 on rendered frames, for little
+// time (docs/bench/decisions.md, docs/bench/wire.md).
 constexpr int kPngDeflateLevel = 6;
 
 struct PngSegment {

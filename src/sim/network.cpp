@@ -11,8 +11,7 @@ namespace {
 
 // Typical MPI ping-pong figures (one-way latency of a small message, streaming bandwidth
 // of large ones) for each kind of link; the per-message cost is the MPI stack's time per
-// message at either end. `local` is this machine's shared memory: a 21.6 KB row (1800 RGB
-// floats and the header) crosses in 5.3 us.
+// message at either end. `local` is this machine's shared memory (docs/bench/decisions.md).
 // Eager limits are Open MPI's defaults: vader (shared memory) 4 KB, tcp 64 KB; UCX on
 // InfiniBand switches to rendezvous near 8 KB.
 const Network kPresets[] = {
