@@ -19,6 +19,10 @@ std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOpti
                                         std::vector<PixelOrigin>* origins, std::vector<int>* todo,
                                         int* resumed_rows);
 
+// The frame's storage in `forms` (BandForm bits), and what is kept beside it: the
+// traced-pixel map when origins are tracked, each band's time and bytes when profiled.
+void PrepareFrameResult(const BandRenderer& bands, const RunOptions& options, uint8_t forms, FrameResult* result);
+
 // The forms the root keeps its own bands in: the options' choice, and linear rows
 // whenever a journal is written from them.
 uint8_t KeptForm(const RunOptions& options);

@@ -10,6 +10,17 @@
 
 namespace rowtrace {
 
+void PrepareFrameResult(const BandRenderer& bands, const RunOptions& options, uint8_t forms, FrameResult* result) {
+  result->pixels = FramePixels(bands.width(), bands.height(), bands.BandHeight());
+  result->pixels.Allocate(forms);
+  // The journal keeps how each pixel was made, so a resumed traced-pixel map is whole.
+  if (options.TracksOrigins()) result->origins.resize(static_cast<size_t>(bands.width()) * bands.height());
+  if (options.profile_bands) {
+    result->band_seconds.resize(bands.BandCount());
+    result->band_bytes.resize(bands.BandCount());
+  }
+}
+
 uint8_t KeptForm(const RunOptions& options) {
   return options.keep_form | (options.checkpoint.empty() ? 0 : kBandLinear);
 }
@@ -49,15 +60,8 @@ FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& option
   const int width = bands.width();
   FrameResult result;
   const uint8_t keep = KeptForm(options);
-  result.pixels = FramePixels(width, bands.height(), bands.BandHeight());
-  result.pixels.Allocate(keep);
-  // The journal keeps how each pixel was made, so a resumed traced-pixel map is whole.
+  PrepareFrameResult(bands, options, keep, &result);
   const bool need_origins = options.TracksOrigins();
-  if (need_origins) result.origins.resize(static_cast<size_t>(width) * bands.height());
-  if (options.profile_bands) {
-    result.band_seconds.resize(bands.BandCount());
-    result.band_bytes.resize(bands.BandCount());
-  }
   std::vector<int> todo;
   std::unique_ptr<Journal> journal =
       OpenCheckpoint(bands, options, &result.pixels, &result.origins, &todo, &result.resumed_rows);

@@ -55,17 +55,6 @@ void WarnAboutBoundRanks(const std::vector<RankInfo>& info, const Cluster& clust
                    info[r].cores_bound == 1 ? "" : "s");
 }
 
-// The root's frame storage, and what it keeps beside: the map, the profile.
-void PrepareRootResult(const BandRenderer& bands, const RunOptions& options, FrameResult* result) {
-  result->pixels = FramePixels(bands.width(), bands.height(), bands.BandHeight());
-  result->pixels.Allocate(KeptForm(options) | DeliveredForm(options.wire));
-  if (options.TracksOrigins()) result->origins.resize(static_cast<size_t>(bands.width()) * bands.height());
-  if (options.profile_bands) {
-    result->band_seconds.resize(bands.BandCount());
-    result->band_bytes.resize(bands.BandCount());
-  }
-}
-
 // The root's list of bands to render reaches every rank.
 void ShareTodo(std::vector<int>* todo) {
   int count = static_cast<int>(todo->size());
@@ -91,7 +80,7 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
   int code = 0;
   std::string message;
   if (cluster.is_root()) {
-    PrepareRootResult(bands, options, &result);
+    PrepareFrameResult(bands, options, KeptForm(options) | DeliveredForm(options.wire), &result);
     message = Disagreement(info, cluster);
     if (!message.empty()) code = 1;
     if (code == 0) {
