@@ -203,7 +203,7 @@ class BandJob {
     });
   }
 
-  // EndsSimilar of the cells' results, with each cell's display colour worked out once.
+  // EndsSimilar of the cells, each cell's display colour worked out once.
   bool Similar(const uint32_t* ends, int count) {
     Display8 d[4];
     for (int i = 0; i < count; ++i) {
@@ -214,11 +214,9 @@ class BandJob {
       }
       d[i] = s_.display[c];
     }
-    if (!DisplaysSimilar(d, count, settings_.koef)) return false;
-    if (settings_.similar == Similarity::kColor) return true;
     const PixelResult* e[4];
     for (int i = 0; i < count; ++i) e[i] = &s_.cells[ends[i]];
-    return SurfacesSimilar(e, count);
+    return EndsSimilar(d, e, count, settings_);
   }
 
   void FlushProbes() {

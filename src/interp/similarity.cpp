@@ -5,14 +5,8 @@
 namespace rowtrace {
 
 namespace {
-const float kMinNormalCos = std::cos(Radians(kMaxNormalAngleDegrees));
-}
 
-bool ColorsSimilar(const PixelResult* const* ends, int count, int koef) {
-  Display8 d[4];
-  for (int i = 0; i < count; ++i) d[i] = ToDisplay8(ends[i]->color);
-  return DisplaysSimilar(d, count, koef);
-}
+const float kMinNormalCos = std::cos(Radians(kMaxNormalAngleDegrees));
 
 bool DisplaysSimilar(const Display8* ends, int count, int koef) {
   int lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
@@ -42,9 +36,18 @@ bool SurfacesSimilar(const PixelResult* const* ends, int count) {
   return true;
 }
 
-bool EndsSimilar(const PixelResult* const* ends, int count, const InterpSettings& settings) {
-  if (!ColorsSimilar(ends, count, settings.koef)) return false;
+}  // namespace
+
+bool EndsSimilar(const Display8* displays, const PixelResult* const* ends, int count,
+                 const InterpSettings& settings) {
+  if (!DisplaysSimilar(displays, count, settings.koef)) return false;
   return settings.similar == Similarity::kColor || SurfacesSimilar(ends, count);
+}
+
+bool EndsSimilar(const PixelResult& a, const PixelResult& b, const InterpSettings& settings) {
+  const Display8 displays[2] = {ToDisplay8(a.color), ToDisplay8(b.color)};
+  const PixelResult* ends[2] = {&a, &b};
+  return EndsSimilar(displays, ends, 2, settings);
 }
 
 }  // namespace rowtrace

@@ -12,22 +12,16 @@ namespace rowtrace {
 // Largest angle between the ends' normals that object mode still calls similar.
 constexpr float kMaxNormalAngleDegrees = 10.0f;
 
-// The paper's test: every channel of the ends' 8-bit display colours lies within `koef` of
-// the others' (for two ends: |a - b| <= koef per channel).
-bool ColorsSimilar(const PixelResult* const* ends, int count, int koef);
-// The same test on display colours already worked out (ToDisplay8 of each end).
-bool DisplaysSimilar(const Display8* ends, int count, int koef);
+// The test of `settings.similar` on 2 (a segment) or 4 (a block's corners) ends, whose
+// display colours (ToDisplay8) the caller has worked out once:
+// - the paper's (color): every channel of the ends' 8-bit display colours lies within
+//   `koef` of the others' (for two ends: |a - b| <= koef per channel);
+// - object mode adds one object and material at every end, normals within
+//   kMaxNormalAngleDegrees of each other, and one path signature, mixed at no end.
+bool EndsSimilar(const Display8* displays, const PixelResult* const* ends, int count,
+                 const InterpSettings& settings);
 
-// The extra demands of object mode: one object and material at every end, normals within
-// kMaxNormalAngleDegrees of each other, and one path signature, mixed at no end.
-bool SurfacesSimilar(const PixelResult* const* ends, int count);
-
-// The whole test of `settings.similar` on 2 (a segment) or 4 (a block's corners) ends.
-bool EndsSimilar(const PixelResult* const* ends, int count, const InterpSettings& settings);
-
-inline bool EndsSimilar(const PixelResult& a, const PixelResult& b, const InterpSettings& settings) {
-  const PixelResult* ends[2] = {&a, &b};
-  return EndsSimilar(ends, 2, settings);
-}
+// The same test of two ends, their display colours worked out here.
+bool EndsSimilar(const PixelResult& a, const PixelResult& b, const InterpSettings& settings);
 
 }  // namespace rowtrace
