@@ -64,17 +64,13 @@ RGB Renderer::SanitizeSample(RGB c, int x, int y) const {
   return RGB(0);
 }
 
-namespace {
-
 // A hit prepared for shading: the point, both normals facing the incoming ray.
-struct Surface {
+struct Renderer::Surface {
   Vec3f p, n, ng, dir;
   bool entering;
   float epsilon;
   RGB pigment;
 };
-
-}  // namespace
 
 void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
   for (int i0 = 0; i0 < count; i0 += kPacketSize) {
@@ -87,6 +83,14 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
 void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                           RGB* colors, RayStats* stats) const {
   Scratch<Surface, kShadeBatch> surf;
+  SetUpSurfaces(rays, hits, count, depth, signatures, surf, colors);
+  AddDirectLight(hits, count, surf, colors, stats);
+  if (depth >= settings_.max_depth) return;
+  FollowSpecular(hits, count, depth, surf, signatures, colors, stats);
+}
+
+void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
+                             Surface* surf, RGB* colors) const {
   const uint32_t nspheres = static_cast<uint32_t>(scene_.spheres.size());
   const uint32_t mesh_base = nspheres + static_cast<uint32_t>(scene_.cones.size());
   for (int k = 0; k < count; ++k) {
@@ -128,8 +132,11 @@ void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth
     s.pigment = m.pigment.ColorAt(s.p);
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
+}
 
-  // Direct light: the batch's shadow rays to each light, packed into packets.
+void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
+                              RayStats* stats) const {
+  // The batch's shadow rays to each light, packed into packets.
   for (const PointLight& light : scene_.lights) {
     Scratch<Ray, kShadeBatch> shadow;
     int lane[kShadeBatch];
@@ -168,8 +175,10 @@ void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth
       colors[k] += light.color * passed[i] * local;
     }
   }
-  if (depth >= settings_.max_depth) return;
+}
 
+void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const Surface* surf, uint64_t* signatures,
+                              RGB* colors, RayStats* stats) const {
   // Reflected and refracted rays, each kind packed into packets and shaded one level deeper.
   Scratch<Ray, kShadeBatch> reflected, refracted;
   Scratch<RGB, kShadeBatch> kr_of, kt_of;
@@ -177,55 +186,40 @@ void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth
   int nrefl = 0, nrefr = 0;
   for (int k = 0; k < count; ++k) {
     if (!hits[k].valid()) continue;
-    const Material& m = scene_.materials[hits[k].material];
     const Surface& s = surf[k];
-    RGB kr = m.reflection;
-    RGB kt = m.transmission;
-    Vec3f tdir;
-    bool has_refraction = false;
-    if (m.Transmissive()) {
-      const float eta_i = s.entering ? 1.0f : m.ior;
-      const float eta_t = s.entering ? m.ior : 1.0f;
-      has_refraction = Refract(s.dir, s.n, eta_i / eta_t, &tdir);
-      if (m.fresnel) {
-        const float f = has_refraction ? FresnelDielectric(-Dot(s.dir, s.n), eta_i, eta_t) : 1.0f;
-        kr = RGB(std::max(kr.r, f), std::max(kr.g, f), std::max(kr.b, f));
-        kt = kt * (RGB(1) - kr);
-      } else if (!has_refraction) {
-        kr += kt;  // total internal reflection: what would have been transmitted is reflected
-      }
-      if (!has_refraction) kt = RGB(0);
-    }
-    if (!kr.IsBlack()) {
+    const Material::SpecularWeights w = scene_.materials[hits[k].material].SpecularAt(s.dir, s.n, s.entering);
+    if (!w.reflect.IsBlack()) {
       Vec3f rdir = Reflect(s.dir, s.n);
       if (Dot(rdir, s.ng) <= 0) rdir = Reflect(s.dir, s.ng);  // smooth normals can point it inside
       reflected[nrefl] = Ray{s.p + s.ng * s.epsilon, rdir, 0.0f, INFINITY};
-      kr_of[nrefl] = kr;
+      kr_of[nrefl] = w.reflect;
       refl_lane[nrefl++] = k;
     }
-    if (!kt.IsBlack() && has_refraction) {
-      refracted[nrefr] = Ray{s.p - s.ng * s.epsilon, tdir, 0.0f, INFINITY};
-      kt_of[nrefr] = kt;
+    if (!w.transmit.IsBlack()) {
+      refracted[nrefr] = Ray{s.p - s.ng * s.epsilon, w.refracted_dir, 0.0f, INFINITY};
+      kt_of[nrefr] = w.transmit;
       refr_lane[nrefr++] = k;
     }
   }
   // Reflection before refraction for every lane, as a recursive tracer would add them.
-  auto follow = [&](const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag) {
-    if (n == 0) return;
-    stats->secondary += static_cast<uint64_t>(n);
-    Scratch<Hit, kShadeBatch> sub_hits;
-    IntersectBatch(sub, n, sub_hits);
-    uint64_t sub_sig[kShadeBatch];
-    Scratch<RGB, kShadeBatch> sub_color;
-    for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
-    ShadeBatch(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
-    for (int i = 0; i < n; ++i) {
-      colors[lanes[i]] += weight[i] * sub_color[i];
-      signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
-    }
-  };
-  follow(reflected, kr_of, refl_lane, nrefl, 0x5245464cu);  // "REFL"
-  follow(refracted, kt_of, refr_lane, nrefr, 0x52465241u);  // "RFRA"
+  ShadeSecondary(reflected, kr_of, refl_lane, nrefl, 0x5245464cu, depth, signatures, colors, stats);  // "REFL"
+  ShadeSecondary(refracted, kt_of, refr_lane, nrefr, 0x52465241u, depth, signatures, colors, stats);  // "RFRA"
+}
+
+void Renderer::ShadeSecondary(const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag, int depth,
+                              uint64_t* signatures, RGB* colors, RayStats* stats) const {
+  if (n == 0) return;
+  stats->secondary += static_cast<uint64_t>(n);
+  Scratch<Hit, kShadeBatch> sub_hits;
+  IntersectBatch(sub, n, sub_hits);
+  uint64_t sub_sig[kShadeBatch];
+  Scratch<RGB, kShadeBatch> sub_color;
+  for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
+  ShadeBatch(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
+  for (int i = 0; i < n; ++i) {
+    colors[lanes[i]] += weight[i] * sub_color[i];
+    signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
+  }
 }
 
 void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats,

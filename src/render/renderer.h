@@ -102,6 +102,17 @@ class Renderer {
   // colour and signature depend on that lane alone.
   void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                   RGB* colors, RayStats* stats) const;
+  struct Surface;
+  // ShadeBatch's stages: each hit's point, normals, pigment and ambient term (the
+  // background for a miss); the lights' share; the mirror and refracted rays' share.
+  void SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
+                     Surface* surf, RGB* colors) const;
+  void AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors, RayStats* stats) const;
+  void FollowSpecular(const Hit* hits, int count, int depth, const Surface* surf, uint64_t* signatures,
+                      RGB* colors, RayStats* stats) const;
+  // Traces `n` secondary rays of one kind from lanes `lanes` and adds weight * colour to them.
+  void ShadeSecondary(const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag, int depth,
+                      uint64_t* signatures, RGB* colors, RayStats* stats) const;
   RGB SanitizeSample(RGB c, int x, int y) const;
 
   const Scene& scene_;
