@@ -12,6 +12,7 @@ checked=0
 
 "$rowtrace" render whitted --size 16x8 -q --profile profile.csv -o ref.png || { echo "FAIL setup render"; exit 1; }
 render=(render whitted --size 8x8 -q --no-image)
+adaptive=(render whitted --size 8x8 -q --no-image --aa-max 1024)
 simulate=(simulate --profile profile.csv --workers 1-2 --schedule dynamic)
 compare=(compare ref.png ref.png)
 
@@ -47,6 +48,9 @@ accepted() {  # option value command...
 # command-array option low high kind(whole|real|real-open: the low end itself excluded)
 table=(
   "render --aa 1 1024 whole"
+  "render --aa-max 4 1024 whole"
+  "adaptive --aa-min 2 1024 whole"
+  "adaptive --aa-threshold 0 255 real-open"
   "render --depth 1 64 whole"
   "render --seed 0 4294967295 whole"
   "render --threads 1 4096 whole"

@@ -22,6 +22,12 @@ expect_usage_error() {  # description, pattern the message must contain, args...
 }
 
 expect_usage_error "aa not square" "perfect square" render whitted --aa 3 -o "$tmp/out.png"
+expect_usage_error "aa-max not square" "--aa-max: must be a perfect square" render whitted --aa-max 10 -o "$tmp/out.png"
+expect_usage_error "aa-min without aa-max" "--aa-min" render whitted --aa-min 4 -o "$tmp/out.png"
+expect_usage_error "aa-threshold without aa-max" "--aa-threshold" render whitted --aa-threshold 2 -o "$tmp/out.png"
+expect_usage_error "aa-min over aa-max" "--aa-min: 25 is more than --aa-max 16" render whitted --aa-max 16 --aa-min 25 \
+  -o "$tmp/out.png"
+expect_usage_error "aa with aa-max" "--aa" render whitted --aa 4 --aa-max 16 -o "$tmp/out.png"
 expect_usage_error "zero size" "--size" render whitted --size 0x10 -o "$tmp/out.png"
 expect_usage_error "huge size" "32768" render whitted --size 40000x10 -o "$tmp/out.png"
 expect_usage_error "garbage size" "--size" render whitted --size 10by10 -o "$tmp/out.png"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The image must not depend on how it was split: mpirun with 1, 2 and 3 ranks, every
 # schedule, several thread counts and interpolation modes, compared byte for byte with
-# one process (no mpirun). Also the traced-pixel map and the report's MPI fields.
+# one process (no mpirun), uniform and adaptive sampling. Also the traced-pixel map and the
+# report's MPI fields.
 set -u
 BIN=$1
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
@@ -118,6 +119,33 @@ if sum(r["traced_pixels"] for r in three["per_rank"]) != three["traced_pixels"]:
 if bad: print("FAIL: counts, %s -np 3: %s" % (sys.argv[3], "; ".join(bad))); sys.exit(1)
 print("ok: counts, %s -np 3 equal one process's" % sys.argv[3])
 PY
+done
+
+# Adaptive sampling: a pixel's corners are shared with whichever pixels are traced along
+# with it and its rounds follow its own samples, so the split must not show in the image,
+# the samples map or the samples histogram.
+ASIZE=(--size 72x45 --threads 1 -q)
+AMODES=("--aa-max 16" "--aa-max 16 --step 3 --similar color" "--aa-max 36 --aa-min 4 --step 2 --interp block")
+for m in "${!AMODES[@]}"; do
+  # shellcheck disable=SC2086
+  "$BIN" render whitted "${ASIZE[@]}" ${AMODES[$m]} -o "$WORK/aref$m.pfm" --traced-map "$WORK/aref$m-map.png" \
+    --report "$WORK/aref$m.json" || { echo "FAIL: single-process adaptive render (${AMODES[$m]})"; exit 1; }
+  for sched in paper interleaved dynamic; do
+    # shellcheck disable=SC2086
+    run "adaptive $sched -np 3 ${AMODES[$m]}" "$WORK/aref$m.pfm" -np 3 "$BIN" render whitted "${ASIZE[@]}" \
+      ${AMODES[$m]} --schedule $sched -o "$WORK/out.pfm" --traced-map "$WORK/amap.png" --report "$WORK/arep.json"
+    cmp -s "$WORK/amap.png" "$WORK/aref$m-map.png" || { echo "FAIL: adaptive samples map differs ($sched)"; fail=1; }
+    python3 - "$WORK/aref$m.json" "$WORK/arep.json" "${AMODES[$m]}" <<'PY' || fail=1
+import json, sys
+one, three = (json.load(open(p)) for p in sys.argv[1:3])
+h = one.get("samples_histogram", {})
+if len(h) < 2: print("FAIL: adaptive histogram %r has fewer than two sample counts" % h); sys.exit(1)
+# Block bands reuse a closing key row their thread has just traced: ray counts follow the split there.
+keys = ("samples_histogram", "traced_pixels") + (() if "block" in sys.argv[3] else ("primary_samples", "rays"))
+for k in keys:
+    if one.get(k) != three.get(k): print("FAIL: adaptive %s %r against %r" % (k, three.get(k), one.get(k))); sys.exit(1)
+PY
+  done
 done
 
 # Rank 0 prints a line per rank when it finishes; rank 0 renders nothing under paper.

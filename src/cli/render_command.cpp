@@ -44,6 +44,15 @@ constexpr int kMaxDepth = 64;
 constexpr uint64_t kMaxSeed = 4294967295;  // 32 bits, as POV-Ray's and most renderers' seeds
 constexpr int kMaxThreads = 4096;
 constexpr int kMaxStep = 16;
+// Adaptive sampling defaults, chosen by bench/quality.sh (docs/interpolation.md).
+constexpr int kDefaultAaMin = 2;
+constexpr double kDefaultAaThreshold = 1.0;
+
+std::string FormatDefault(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
 }  // namespace
 
 void AddRenderOptions(CLI::App& app, RenderOptions& o) {
@@ -54,7 +63,16 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_flag("--no-image", o.no_image, "Write no image: render for --report, --profile or --traced-map only")
       ->excludes(output);
   app.add_option("--size", o.size, "Image size WIDTHxHEIGHT (default: the scene's own)");
-  AddWholeOption(app, "--aa", o.aa, 1, kMaxSamplesPerPixel, "Samples per pixel, a perfect square (1, 4, 9, 16, ...)");
+  CLI::Option* aa =
+      AddWholeOption(app, "--aa", o.aa, 1, kMaxSamplesPerPixel, "Samples per pixel, a perfect square (1, 4, 9, 16, ...)");
+  AddWholeOption(app, "--aa-max", o.aa_max, 4, kMaxSamplesPerPixel,
+                 "Adaptive sampling: at most this many samples a pixel, a perfect square (4, 9, 16, ...)")
+      ->excludes(aa);
+  AddWholeOption(app, "--aa-min", o.aa_min, 2, kMaxSamplesPerPixel,
+                 "Adaptive sampling: samples every pixel takes first (default " + std::to_string(kDefaultAaMin) + ")");
+  AddRealOption(app, "--aa-threshold", o.aa_threshold, 0, 255, true,
+                "Adaptive sampling: a pixel stops when the standard error of its mean is at most this, in 8-bit "
+                "display units (default " + FormatDefault(kDefaultAaThreshold) + ")");
   AddWholeOption(app, "--depth", o.depth, 1, kMaxDepth,
                  "Maximum ray depth; the primary ray is 1 (default: the scene's, usually 5)");
   AddWholeOption(app, "--seed", o.seed, 0, kMaxSeed, "Seed of the sample jitter");
@@ -109,6 +127,23 @@ void ResolveWire(const RenderOptions& o, RunOptions* run) {
     throw UsageError("--wire png: " + o.output + " is not a PNG file; use --wire rgb8, float, raw or auto");
 }
 
+void ResolveAdaptive(const RenderOptions& o, RenderSettings* render) {
+  if (!o.aa_max) {
+    if (o.aa_min) throw UsageError("--aa-min: only with --aa-max, which switches adaptive sampling on");
+    if (o.aa_threshold) throw UsageError("--aa-threshold: only with --aa-max, which switches adaptive sampling on");
+    return;
+  }
+  const int max = *o.aa_max;
+  const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(max))));
+  if (root * root != max)
+    throw UsageError("--aa-max: must be a perfect square (4, 9, 16, ...), not " + std::to_string(max));
+  if (o.aa_min && *o.aa_min > max)
+    throw UsageError("--aa-min: " + std::to_string(*o.aa_min) + " is more than --aa-max " + std::to_string(max));
+  render->adaptive_max = max;
+  render->adaptive_min = o.aa_min.value_or(std::min(kDefaultAaMin, max));
+  render->adaptive_threshold = static_cast<float>(o.aa_threshold.value_or(kDefaultAaThreshold));
+}
+
 struct ResolvedRender {
   RenderSettings render;
   InterpSettings interp;
@@ -126,6 +161,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   if (root * root != o.aa)
     throw UsageError("--aa: samples per pixel must be a perfect square (1, 4, 9, 16, ...), not " + std::to_string(o.aa));
   r.render.samples_per_pixel = o.aa;
+  ResolveAdaptive(o, &r.render);
   r.render.max_depth = o.depth.value_or(scene.max_depth);
   r.render.seed = o.seed;
   r.interp.step = o.step;
@@ -157,14 +193,18 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   return r;
 }
 
-Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height) {
+// Under adaptive sampling a traced pixel's brightness is its samples over the most it may take.
+Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height, const Renderer& renderer) {
   Image map(width, height);
+  const float most = static_cast<float>(renderer.RoundSamples(Renderer::kMaxRounds - 1));
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
-      switch (origins[static_cast<size_t>(y) * width + x]) {
-        case PixelOrigin::kTraced: map.at(x, y) = RGB(1); break;
+      const PixelOrigin o = origins[static_cast<size_t>(y) * width + x];
+      const float v = static_cast<float>(renderer.RoundSamples(OriginRound(o))) / most;
+      switch (OriginKind(o)) {
+        case PixelOrigin::kTraced: map.at(x, y) = RGB(v); break;
         case PixelOrigin::kInterpolated: map.at(x, y) = RGB(0); break;
-        case PixelOrigin::kTracedAfterTest: map.at(x, y) = RGB(1, 0, 0); break;
+        case PixelOrigin::kTracedAfterTest: map.at(x, y) = RGB(v, 0, 0); break;
       }
     }
   return map;
@@ -181,7 +221,13 @@ std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
                 r.render.samples_per_pixel, r.render.max_depth, static_cast<unsigned long long>(r.render.seed),
                 r.interp.step, r.interp.koef, ToString(r.interp.mode).c_str(), ToString(r.interp.similar).c_str(),
                 r.interp.thin_guard ? "on" : "off", r.intersector == Intersector::kEmbree ? "embree" : "auto");
-  return line;
+  std::string text = line;
+  if (r.render.adaptive_max > 0) {
+    std::snprintf(line, sizeof line, " aa_max=%d aa_min=%d aa_threshold=%.9g", r.render.adaptive_max,
+                  r.render.adaptive_min, static_cast<double>(r.render.adaptive_threshold));
+    text += line;
+  }
+  return text;
 }
 
 std::string DefaultOutputName(const std::string& scene) {
@@ -269,7 +315,7 @@ int RunRender(const RenderOptions& options) {
     WriteImage(o.output, frame.pixels);
   }
   if (!o.traced_map.empty())
-    WriteImage(o.traced_map, OriginMap(frame.origins, frame.pixels.width, frame.pixels.height));
+    WriteImage(o.traced_map, OriginMap(frame.origins, frame.pixels.width, frame.pixels.height, renderer));
   if (!o.profile.empty()) {
     std::string csv = "# width=" + std::to_string(bands.width()) + " wire=" + ToString(settings.run.wire) +
                       "\nband,first_row,rows,seconds,bytes\n";
@@ -287,7 +333,13 @@ int RunRender(const RenderOptions& options) {
     j["scene"] = o.scene;
     j["width"] = settings.render.width;
     j["height"] = settings.render.height;
-    j["aa"] = settings.render.samples_per_pixel;
+    if (renderer.Adaptive()) {
+      j["aa_max"] = settings.render.adaptive_max;
+      j["aa_min"] = settings.render.adaptive_min;
+      j["aa_threshold"] = settings.render.adaptive_threshold;
+    } else {
+      j["aa"] = settings.render.samples_per_pixel;
+    }
     j["depth"] = settings.render.max_depth;
     j["seed"] = settings.render.seed;
     j["threads"] = frame.per_rank.empty() ? 1 : frame.per_rank[0].threads;
@@ -312,6 +364,19 @@ int RunRender(const RenderOptions& options) {
     j["traced_pixels"] = frame.stats.traced_pixels;
     j["interpolated_pixels"] = frame.stats.interpolated_pixels;
     j["probe_rays"] = frame.stats.probe_rays;
+    // Traced pixels by the samples each took ("corners": adaptive pixels that kept the mean
+    // of their four corners, which they share with their neighbours).
+    nlohmann::ordered_json histogram = nlohmann::ordered_json::object();
+    for (int round = 0; round < Renderer::kMaxRounds; ++round)
+      if (frame.stats.pixels_by_round[round] > 0) {
+        const std::string key = renderer.Adaptive() && round == 0 ? "corners" : std::to_string(renderer.RoundSamples(round));
+        histogram[key] = histogram.value(key, uint64_t{0}) + frame.stats.pixels_by_round[round];
+      }
+    j["samples_histogram"] = histogram;
+    j["samples_per_traced_pixel"] =
+        frame.stats.traced_pixels > 0
+            ? static_cast<double>(frame.stats.rays.primary) / static_cast<double>(frame.stats.traced_pixels)
+            : 0.0;
     if (o.check_lost) {
       j["objects_seen"] = lost.seen;
       j["lost_objects"] = lost.lost;
@@ -341,8 +406,17 @@ int RunRender(const RenderOptions& options) {
     WriteFileAtomically(o.report, j.dump(2) + "\n");
   }
   if (!o.quiet) {
-    std::fprintf(stderr, "rendered %s at %dx%d, %d spp in %.3f s (%.2f Mrays/s)\n", o.scene.c_str(),
-                 settings.render.width, settings.render.height, settings.render.samples_per_pixel, render_s,
+    char spp[64];
+    if (renderer.Adaptive())
+      std::snprintf(spp, sizeof spp, "%d-%d spp (mean %.2f a traced pixel)", settings.render.adaptive_min,
+                    settings.render.adaptive_max,
+                    frame.stats.traced_pixels > 0
+                        ? static_cast<double>(frame.stats.rays.primary) / static_cast<double>(frame.stats.traced_pixels)
+                        : 0.0);
+    else
+      std::snprintf(spp, sizeof spp, "%d spp", settings.render.samples_per_pixel);
+    std::fprintf(stderr, "rendered %s at %dx%d, %s in %.3f s (%.2f Mrays/s)\n", o.scene.c_str(),
+                 settings.render.width, settings.render.height, spp, render_s,
                  render_s > 0 ? static_cast<double>(rays) / render_s / 1e6 : 0.0);
     if (o.check_lost)
       std::fprintf(stderr, "lost objects: %llu of %llu seen in the full trace (lost in %llu of %llu object-bands)\n",

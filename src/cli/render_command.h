@@ -20,6 +20,9 @@ struct RenderOptions {
   bool no_image = false;   // render for the report, timings or maps only
   std::string size;        // "WxH"; empty keeps the scene's own
   int aa = 1;
+  std::optional<int> aa_max;        // adaptive sampling, when set
+  std::optional<int> aa_min;
+  std::optional<double> aa_threshold;
   std::optional<int> depth;    // unset keeps the scene's own
   uint64_t seed = 0;
   std::optional<int> threads;  // unset: cores per rank on the host

@@ -61,7 +61,8 @@ namespace {
 // The report's fields in wire order, written once for both directions.
 template <class Report, class Visit>
 void VisitReport(Report& report, Visit visit) {
-  static_assert(sizeof(BandStats) == 6 * sizeof(uint64_t), "every BandStats field must travel in the report");
+  static_assert(sizeof(BandStats) == (6 + Renderer::kMaxRounds) * sizeof(uint64_t),
+                "every BandStats field must travel in the report");
   visit(report.rows);
   visit(report.stats.rays.primary);
   visit(report.stats.rays.shadow);
@@ -69,6 +70,7 @@ void VisitReport(Report& report, Visit visit) {
   visit(report.stats.traced_pixels);
   visit(report.stats.interpolated_pixels);
   visit(report.stats.probe_rays);
+  for (auto& count : report.stats.pixels_by_round) visit(count);
   visit(report.busy_seconds);
   visit(report.messages);
   visit(report.bytes_sent);

@@ -16,18 +16,7 @@ std::string ToString(Similarity s) { return s == Similarity::kColor ? "color" : 
 
 // ---- the renderer as a pixel source ----
 
-namespace {
-uint32_t GridOf(int spp) {
-  uint32_t n = 1;
-  while ((n + 1) * (n + 1) <= static_cast<uint32_t>(spp)) ++n;
-  return n;
-}
-}  // namespace
-
-RendererSource::RendererSource(const Renderer& renderer)
-    : renderer_(renderer),
-      camera_(renderer.scene().camera, renderer.settings().width, renderer.settings().height),
-      grid_(GridOf(renderer.settings().samples_per_pixel)) {}
+RendererSource::RendererSource(const Renderer& renderer) : renderer_(renderer) {}
 
 void RendererSource::Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const {
   renderer_.TracePixels(y, xs, count, out, stats);
@@ -55,14 +44,9 @@ void RendererSource::Probe(int y, const int* xs, int count, ProbeHit* out) const
   // The ray of sample 0, built exactly as Renderer::TracePixels builds it.
   Ray rays[kPacketSize];
   Hit hits[kPacketSize];
-  const uint64_t seed = renderer_.settings().seed;
   for (int i0 = 0; i0 < count; i0 += kPacketSize) {
     const int n = std::min(kPacketSize, count - i0);
-    for (int k = 0; k < n; ++k) {
-      const int x = xs[i0 + k];
-      const SampleOffset o = StratifiedSample(static_cast<uint32_t>(x), static_cast<uint32_t>(y), 0, grid_, seed);
-      rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
-    }
+    for (int k = 0; k < n; ++k) rays[k] = renderer_.FirstSampleRay(xs[i0 + k], y);
     renderer_.accel().IntersectPacket(rays, n, hits);
     for (int k = 0; k < n; ++k) out[i0 + k] = ProbeOf(renderer_.scene(), rays[k], hits[k]);
   }
@@ -444,7 +428,8 @@ void BandRenderer::RenderRowTraced(int y, RGB* pixels, PixelOrigin* origins,
     source_->Trace(y, xs, n, results, &stats->rays);
     for (int i = 0; i < n; ++i) {
       pixels[x0 + i] = results[i].color;
-      if (origins) origins[x0 + i] = PixelOrigin::kTraced;
+      ++stats->pixels_by_round[results[i].round];
+      if (origins) origins[x0 + i] = WithRound(PixelOrigin::kTraced, results[i].round);
     }
   }
   stats->traced_pixels += static_cast<uint64_t>(width_);
@@ -506,12 +491,13 @@ void BandRenderer::Interpolate(int band, RGB* pixels, PixelOrigin* origins, Band
       const uint32_t c = job.Cell(x, r);
       pixels[static_cast<size_t>(r) * width_ + x] = s.cells[c].color;
       const uint8_t st = s.state[c];
+      const int round = st == kInterp ? 0 : s.cells[c].round;
       if (st == kInterp) ++stats->interpolated_pixels;
-      else ++stats->traced_pixels;
+      else ++stats->traced_pixels, ++stats->pixels_by_round[round];
       if (origins)
-        origins[static_cast<size_t>(r) * width_ + x] =
-            st == kKey ? PixelOrigin::kTraced
-                       : (st == kInterp ? PixelOrigin::kInterpolated : PixelOrigin::kTracedAfterTest);
+        origins[static_cast<size_t>(r) * width_ + x] = WithRound(
+            st == kKey ? PixelOrigin::kTraced : (st == kInterp ? PixelOrigin::kInterpolated : PixelOrigin::kTracedAfterTest),
+            round);
     }
 }
 

@@ -33,18 +33,27 @@ enum class PixelOrigin : uint8_t {
   kInterpolated = 1,     // filled from key pixels
   kTracedAfterTest = 2,  // traced because the similarity test failed
 };
+// A traced pixel's map entry also holds its adaptive sampling round above these two bits.
+inline PixelOrigin OriginKind(PixelOrigin o) { return static_cast<PixelOrigin>(static_cast<uint8_t>(o) & 3); }
+inline int OriginRound(PixelOrigin o) { return static_cast<uint8_t>(o) >> 2; }
+inline PixelOrigin WithRound(PixelOrigin kind, int round) {
+  return static_cast<PixelOrigin>(static_cast<uint8_t>(kind) | static_cast<uint8_t>(round << 2));
+}
 
 struct BandStats {
   RayStats rays;
   uint64_t traced_pixels = 0;
   uint64_t interpolated_pixels = 0;
   uint64_t probe_rays = 0;  // the thin-object guard's primary rays, not in `rays`
+  // Traced pixels by PixelResult::round: Renderer::RoundSamples(r) samples each.
+  uint64_t pixels_by_round[Renderer::kMaxRounds] = {};
 
   BandStats& operator+=(const BandStats& o) {
     rays += o.rays;
     traced_pixels += o.traced_pixels;
     interpolated_pixels += o.interpolated_pixels;
     probe_rays += o.probe_rays;
+    for (int r = 0; r < Renderer::kMaxRounds; ++r) pixels_by_round[r] += o.pixels_by_round[r];
     return *this;
   }
 };
@@ -87,8 +96,6 @@ class RendererSource : public PixelSource {
 
  private:
   const Renderer& renderer_;
-  PinholeCamera camera_;
-  uint32_t grid_;
 };
 
 class BandRenderer {

@@ -219,5 +219,96 @@ TEST(Render, WhittedMatchesReference) {
   EXPECT_LE(off_by_more, 20);  // a few edge pixels may flip
 }
 
+RenderSettings AdaptiveSettings(int w, int h, int max, int min, float threshold) {
+  RenderSettings rs;
+  rs.width = w;
+  rs.height = h;
+  rs.adaptive_max = max;
+  rs.adaptive_min = min;
+  rs.adaptive_threshold = threshold;
+  return rs;
+}
+
+TEST(Adaptive, PixelDoesNotDependOnItsCompanions) {
+  // The same pixels traced as one run of a row, one by one, and among scattered others:
+  // shared corners and packets change, results must not.
+  const Scene scene = MakeWhittedScene();
+  const Accel accel(scene);
+  const Renderer r(scene, accel, AdaptiveSettings(90, 60, 16, 2, 1.0f));
+  RayStats stats;
+  std::vector<int> xs(90);
+  for (int x = 0; x < 90; ++x) xs[x] = x;
+  for (int y : {20, 31, 44}) {
+    std::vector<PixelResult> row(90);
+    r.TracePixels(y, xs.data(), 90, row.data(), &stats);
+    for (int x = 0; x < 90; ++x) {
+      const PixelResult alone = r.TracePixel(x, y, &stats);
+      ASSERT_EQ(alone.color, row[x].color) << x << "," << y;
+      ASSERT_EQ(alone.signature, row[x].signature) << x << "," << y;
+      ASSERT_EQ(alone.round, row[x].round) << x << "," << y;
+    }
+    const int scattered[] = {3, 4, 17, 40, 41, 42, 89};
+    PixelResult some[7];
+    r.TracePixels(y, scattered, 7, some, &stats);
+    for (int i = 0; i < 7; ++i) EXPECT_EQ(some[i].color, row[scattered[i]].color) << scattered[i];
+  }
+}
+
+TEST(Adaptive, EdgesGetMoreSamplesThanFlatRegions) {
+  // A diffuse sphere on the background: pixels on its rim must be refined, pixels far
+  // from it keep their corners only.
+  Scene s;
+  s.camera.eye = {0, 0, -5};
+  s.camera.look_at = {0, 0, 0};
+  s.camera.fov_degrees = 30;
+  s.background = RGB(0.2f);
+  Material m;
+  m.pigment.color = RGB(0.9f, 0.3f, 0.1f);
+  s.materials.push_back(m);
+  s.spheres.push_back({{0, 0, 0}, 1.0f, 0});
+  s.lights.push_back({{-3, 3, -5}, RGB(1)});
+  const Accel accel(s);
+  const Renderer r(s, accel, AdaptiveSettings(64, 64, 16, 2, 1.0f));
+  RayStats stats;
+  EXPECT_EQ(r.TracePixel(2, 2, &stats).round, 0);  // background corner
+  int refined_on_rim = 0, rim = 0;
+  // A pixel's object is its top-left corner's: where it changes from pixel x to x + 1, the
+  // rim crosses pixel x.
+  for (int x = 0; x + 1 < 64; ++x) {
+    const PixelResult p = r.TracePixel(x, 32, &stats);
+    const bool background_right = r.TracePixel(x + 1, 32, &stats).object == kNoObject;
+    if ((p.object == kNoObject) != background_right) {
+      ++rim;
+      refined_on_rim += r.RoundSamples(p.round) == 16;
+    }
+  }
+  EXPECT_GE(rim, 2);
+  EXPECT_EQ(refined_on_rim, rim);
+}
+
+TEST(Adaptive, RoundsDoubleFromTheMinimumToTheMaximum) {
+  const Scene scene = MakeWhittedScene();
+  const Accel accel(scene);
+  const Renderer r(scene, accel, AdaptiveSettings(8, 8, 36, 3, 1.0f));
+  EXPECT_EQ(r.RoundSamples(0), 4);  // the corners
+  EXPECT_EQ(r.RoundSamples(1), 3);
+  EXPECT_EQ(r.RoundSamples(2), 6);
+  EXPECT_EQ(r.RoundSamples(4), 24);
+  EXPECT_EQ(r.RoundSamples(5), 36);
+  EXPECT_EQ(r.RoundSamples(Renderer::kMaxRounds - 1), 36);
+}
+
+TEST(Adaptive, ImageIndependentOfThreads) {
+  const Scene scene = MakeWhittedScene();
+  const Accel accel(scene);
+  const Renderer r(scene, accel, AdaptiveSettings(60, 40, 16, 2, 1.0f));
+  const BandRenderer bands(r, InterpSettings{});
+  RunOptions run;
+  run.progress = false;
+  const Image one = RenderFrameLocal(bands, run, 1).pixels.linear;
+  const Image two = RenderFrameLocal(bands, run, 2).pixels.linear;
+  ASSERT_EQ(one.pixels(), two.pixels());
+}
+
 }  // namespace
 }  // namespace rowtrace

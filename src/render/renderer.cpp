@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <new>
 
 #include "core/hash_rng.h"
@@ -36,12 +38,43 @@ class Scratch {
   alignas(T) std::byte storage_[sizeof(T) * N];
 };
 
+// The cells of an n x n grid in greedy farthest-point order, ties to the lowest index.
+// Distances wrap around the pixel, so the first cells do not crowd its corners: every
+// prefix of the order spreads over the whole pixel (4 of 16 take one cell per quadrant).
+std::vector<uint16_t> SpreadCellOrder(int n) {
+  const int cells = n * n;
+  std::vector<uint16_t> order;
+  order.reserve(static_cast<size_t>(cells));
+  std::vector<int> dist2(static_cast<size_t>(cells), std::numeric_limits<int>::max());
+  int next = (n / 4) * n + n / 4;
+  while (next >= 0) {
+    order.push_back(static_cast<uint16_t>(next));
+    dist2[next] = -1;
+    const int px = next % n, py = next / n;
+    int best = -1, best_d = -1;
+    for (int c = 0; c < cells; ++c) {
+      if (dist2[c] < 0) continue;
+      int dx = std::abs(c % n - px), dy = std::abs(c / n - py);
+      dx = std::min(dx, n - dx);
+      dy = std::min(dy, n - dy);
+      dist2[c] = std::min(dist2[c], dx * dx + dy * dy);
+      if (dist2[c] > best_d) {
+        best_d = dist2[c];
+        best = c;
+      }
+    }
+    next = best;
+  }
+  return order;
+}
+
 }  // namespace
 
 Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings)
     : scene_(scene), accel_(accel), settings_(settings),
       camera_(scene.camera, settings.width, settings.height),
-      grid_(SqrtExact(settings.samples_per_pixel)) {
+      grid_(SqrtExact(settings.adaptive_max > 0 ? settings.adaptive_max : settings.samples_per_pixel)) {
+  if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
   const Bounds3f b = scene.Bounds();
   float extent = 1;
   if (!b.Empty()) {
@@ -224,6 +257,10 @@ void Renderer::ShadeSecondary(const Ray* sub, const RGB* weight, const int* lane
 
 void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
                            FirstSample* first) const {
+  if (Adaptive()) {
+    TracePixelsAdaptive(y, xs, count, out, stats, first);
+    return;
+  }
   const int spp = settings_.samples_per_pixel;
   const float inv_spp = 1.0f / static_cast<float>(spp);
   // Samples go to the intersector in packets, in (pixel, sample) order; each pixel's sum is
@@ -288,6 +325,226 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
   }
   if (spp > 1)
     for (int i = 0; i < count; ++i) out[i].color *= inv_spp;
+}
+
+// ---- adaptive sampling ----
+
+int Renderer::RoundSamples(int round) const {
+  if (!Adaptive()) return settings_.samples_per_pixel;
+  if (round == 0) return 4;  // the pixel's corners
+  return std::min(settings_.adaptive_max, settings_.adaptive_min << (round - 1));
+}
+
+SampleOffset Renderer::AdaptiveOffset(uint64_t pixel_hash, int sample) const {
+  const uint32_t cell = cell_order_[static_cast<size_t>(sample)];
+  const auto n = static_cast<uint32_t>(grid_);
+  return StratifiedSampleInCell(pixel_hash, static_cast<uint32_t>(sample), cell % n, cell / n, n);
+}
+
+Ray Renderer::FirstSampleRay(int x, int y) const {
+  // Adaptive sampling starts from the pixel's top-left corner.
+  if (Adaptive()) return camera_.GenerateRay(static_cast<float>(x), static_cast<float>(y));
+  const uint64_t hash = PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed);
+  const SampleOffset o = StratifiedSampleInCell(hash, 0, 0, 0, static_cast<uint32_t>(grid_));
+  return camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
+}
+
+// What one sample saw, as adaptive sampling compares samples.
+struct Renderer::SampleView {
+  RGB color;
+  Display8 display;
+  uint64_t signature;
+  uint32_t object;
+  MaterialId material;
+  Vec3f normal;  // geometric, facing the viewer; zero for a miss
+  uint64_t cell;  // the checker cell hit (Pigment::CellKey)
+  bool valid;
+
+  static SampleView Of(const Scene& scene, const RGB& color, uint64_t signature, const Ray& ray, const Hit& hit) {
+    SampleView v{color, ToDisplay8(color), signature, hit.object, hit.material, Vec3f(), 0, hit.valid()};
+    if (v.valid) {
+      v.normal = Normalize(hit.geometric_normal);
+      if (Dot(v.normal, ray.dir) > 0) v.normal = -v.normal;
+      v.cell = scene.materials[hit.material].pigment.CellKey(ray.org + ray.dir * hit.t);
+    }
+    return v;
+  }
+  // Whether two samples hit different things: object, material, checker cell, path signature
+  // or a normal turned by more than about 25 degrees.
+  bool HitsDiffer(const SampleView& o) const {
+    return signature != o.signature || object != o.object || material != o.material || cell != o.cell ||
+           (valid && o.valid && Dot(normal, o.normal) < 0.9f);
+  }
+};
+
+// One pixel's running sums over its inner samples. The display values are whole numbers,
+// so their sums are exact.
+struct Renderer::AdaptivePixel {
+  int taken = 0, target = 0;
+  uint64_t hash = 0;
+  SampleView first;  // the top-left corner's
+  double sum[3] = {}, sum_sq[3] = {};
+  bool hits_differ = false;
+
+  void Add(const SampleView& v) {
+    const double d[3] = {static_cast<double>(v.display.r), static_cast<double>(v.display.g),
+                         static_cast<double>(v.display.b)};
+    for (int ch = 0; ch < 3; ++ch) {
+      sum[ch] += d[ch];
+      sum_sq[ch] += d[ch] * d[ch];
+    }
+    hits_differ = hits_differ || first.HitsDiffer(v);
+  }
+
+  // Whether the pixel may stop: samples that hit different things get at least four times
+  // the minimum, and the standard error of the mean (the samples' spread over the root of
+  // their count) must be at most `threshold` in every channel.
+  // The spread is taken over the corners too: they saw why the pixel was refined.
+  bool Converged(int min_samples, int max_samples, double threshold) const {
+    if (hits_differ && taken < std::min(max_samples, 4 * min_samples)) return false;
+    const double n = static_cast<double>(taken + 4);
+    double worst = 0;
+    for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, (sum_sq[ch] - sum[ch] * sum[ch] / n) / (n - 1));
+    return worst <= threshold * threshold * static_cast<double>(taken);
+  }
+};
+
+void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views, RayStats* stats,
+                            Hit* hits_out) const {
+  Scratch<Hit, kShadeBatch> hits;
+  IntersectBatch(rays, n, hits);
+  stats->primary += static_cast<uint64_t>(n);
+  uint64_t sigs[kShadeBatch] = {};
+  Scratch<RGB, kShadeBatch> colors;
+  ShadeBatch(rays, hits, n, 1, sigs, colors, stats);
+  for (int k = 0; k < n; ++k) {
+    const RGB c = SanitizeSample(colors[k], xs_of[k], y);
+    views[k] = SampleView::Of(scene_, c, sigs[k], rays[k], hits[k]);
+    if (hits_out) hits_out[k] = hits[k];
+  }
+}
+
+void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px, PixelResult* out,
+                           RayStats* stats) const {
+  Scratch<Ray, kShadeBatch> rays;
+  int owner[kShadeBatch], sample_of[kShadeBatch];
+  int n = 0;
+  auto shade = [&] {
+    Scratch<SampleView, kShadeBatch> views;
+    int x_of[kShadeBatch];
+    for (int k = 0; k < n; ++k) x_of[k] = xs[owner[k]];
+    ShadeSamples(y, rays, x_of, n, views, stats, nullptr);
+    for (int k = 0; k < n; ++k) {
+      PixelResult& r = out[owner[k]];
+      px[owner[k]].Add(views[k]);
+      r.color = sample_of[k] == 0 ? views[k].color : r.color + views[k].color;
+      if (views[k].signature != r.signature) r.signature = kMixedSignature;
+    }
+    n = 0;
+  };
+  for (int t = 0; t < ntodo; ++t) {
+    const int i = todo[t];
+    for (int sample = px[i].taken; sample < px[i].target; ++sample) {
+      const SampleOffset o = AdaptiveOffset(px[i].hash, sample);
+      rays[n] = camera_.GenerateRay(static_cast<float>(xs[i]) + o.dx, static_cast<float>(y) + o.dy);
+      owner[n] = i;
+      sample_of[n] = sample;
+      if (++n == kShadeBatch) shade();
+    }
+    px[i].taken = px[i].target;
+  }
+  if (n > 0) shade();
+}
+
+// Round 0: the corners of each pixel, each a pure function of its lattice point and cast
+// once for the pixels of a call that share it. Pixels whose corners hit the same things and
+// whose colours lie within twice the threshold take their mean; the rest go to `todo`.
+int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, PixelResult* out, int* todo,
+                            RayStats* stats, FirstSample* first) const {
+  constexpr int kMaxCorners = 4 * kAdaptiveChunk;
+  Scratch<Ray, kMaxCorners> rays;
+  Scratch<Hit, kMaxCorners> hits;
+  Scratch<SampleView, kMaxCorners> views;
+  int corner_of[kAdaptiveChunk][4];
+  int x_of[kMaxCorners];
+  int n = 0;
+  for (int row = 0; row < 2; ++row)
+    for (int i = 0; i < count; ++i)
+      for (int side = 0; side < 2; ++side) {
+        const int cx = xs[i] + side;
+        if (side == 0 && i > 0 && xs[i - 1] + 1 == cx) {
+          corner_of[i][2 * row] = corner_of[i - 1][2 * row + 1];
+          continue;
+        }
+        rays[n] = camera_.GenerateRay(static_cast<float>(cx), static_cast<float>(y + row));
+        x_of[n] = cx;
+        corner_of[i][2 * row + side] = n++;
+      }
+  for (int k0 = 0; k0 < n; k0 += kShadeBatch)
+    ShadeSamples(y, rays + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0, stats, hits + k0);
+  const double span = 2 * static_cast<double>(settings_.adaptive_threshold);
+  int ntodo = 0;
+  for (int i = 0; i < count; ++i) {
+    const SampleView* c[4] = {&views[corner_of[i][0]], &views[corner_of[i][1]], &views[corner_of[i][2]],
+                              &views[corner_of[i][3]]};
+    PixelResult& r = out[i];
+    r.color = (c[0]->color + c[1]->color + c[2]->color + c[3]->color) * 0.25f;
+    r.object = c[0]->object;
+    r.material = c[0]->material;
+    r.normal = c[0]->normal;
+    r.signature = c[0]->signature;
+    r.round = 0;
+    if (first) first[i] = FirstSample{rays[corner_of[i][0]], hits[corner_of[i][0]]};
+    // Scratch memory: each pixel's sums start here.
+    px[i] = AdaptivePixel{};
+    px[i].first = *c[0];
+    uint8_t lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
+    for (const SampleView* v : c) {
+      px[i].Add(*v);
+      const uint8_t d[3] = {v->display.r, v->display.g, v->display.b};
+      for (int ch = 0; ch < 3; ++ch) lo[ch] = std::min(lo[ch], d[ch]), hi[ch] = std::max(hi[ch], d[ch]);
+      if (c[0]->HitsDiffer(*v)) px[i].hits_differ = true;
+    }
+    if (px[i].hits_differ) r.signature = kMixedSignature;
+    bool calm = !px[i].hits_differ;
+    for (int ch = 0; ch < 3; ++ch) calm = calm && hi[ch] - lo[ch] <= span;
+    if (calm) continue;
+    px[i].hits_differ = true;  // the corners differ: a refined pixel takes at least 4 x the minimum
+    px[i].hash = PixelHash(static_cast<uint32_t>(xs[i]), static_cast<uint32_t>(y), settings_.seed);
+    px[i].target = std::min(settings_.adaptive_min, settings_.adaptive_max);
+    todo[ntodo++] = i;
+  }
+  return ntodo;
+}
+
+void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
+                                   FirstSample* first) const {
+  // Every decision reads the pixel's own corners and samples: its companions in a call
+  // change which packets its rays travel in and which shared corners are cast once, never
+  // its result. Inner samples are summed in sample order.
+  Scratch<AdaptivePixel, kAdaptiveChunk> px;
+  int todo[kAdaptiveChunk];
+  const int lo = settings_.adaptive_min, hi = settings_.adaptive_max;
+  const double threshold = settings_.adaptive_threshold;
+  for (int i0 = 0; i0 < count; i0 += kAdaptiveChunk) {
+    const int n = std::min(kAdaptiveChunk, count - i0);
+    int ntodo = SampleCorners(y, xs + i0, n, px, out + i0, todo, stats, first ? first + i0 : nullptr);
+    for (int round = 1; ntodo > 0; ++round) {
+      CastSamples(y, xs + i0, todo, ntodo, px, out + i0, stats);
+      int still = 0;
+      for (int t = 0; t < ntodo; ++t) {
+        AdaptivePixel& p = px[todo[t]];
+        out[i0 + todo[t]].round = static_cast<uint8_t>(round);
+        if (p.taken >= hi || p.Converged(lo, hi, threshold)) {
+          out[i0 + todo[t]].color *= 1.0f / static_cast<float>(p.taken);
+          continue;
+        }
+        p.target = std::min(hi, 2 * p.taken);
+        todo[still++] = todo[t];
+      }
+      ntodo = still;
+    }
+  }
 }
 
 PixelResult Renderer::TracePixel(int x, int y, RayStats* stats) const {

@@ -7,6 +7,7 @@
 
 #include "accel/accel.h"
 #include "core/color.h"
+#include "core/hash_rng.h"
 #include "render/camera.h"
 #include "scene/scene.h"
 
@@ -35,6 +36,13 @@ struct RenderSettings {
   int samples_per_pixel = 1;  // a perfect square: n x n stratified, jittered samples
   int max_depth = 5;          // the primary ray is depth 1
   uint64_t seed = 0;
+  // Adaptive sampling, on when adaptive_max > 0 (samples_per_pixel is then unused): a pixel
+  // takes adaptive_min samples, then doubles them in rounds until the estimated error of its
+  // mean is at most adaptive_threshold or it holds adaptive_max. The samples are cells of the
+  // adaptive_max grid, taken in an order that spreads every prefix over the pixel.
+  int adaptive_max = 0;            // a perfect square
+  int adaptive_min = 2;
+  float adaptive_threshold = 1.0f;  // standard error of the mean, 8-bit display units
 };
 
 struct RayStats {
@@ -60,6 +68,7 @@ struct PixelResult {
   MaterialId material = 0;
   Vec3f normal;                 // shading normal of that hit, facing the viewer
   uint64_t signature = 0;
+  uint8_t round = 0;            // adaptive sampling: the pixel took RoundSamples(round) samples
 };
 constexpr uint64_t kMixedSignature = ~uint64_t{0};
 
@@ -84,6 +93,13 @@ class Renderer {
   void TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
                    FirstSample* first = nullptr) const;
   PixelResult TracePixel(int x, int y, RayStats* stats) const;
+
+  // The primary ray of pixel (x, y)'s first sample, exactly as TracePixels casts it.
+  Ray FirstSampleRay(int x, int y) const;
+  bool Adaptive() const { return settings_.adaptive_max > 0; }
+  // Samples a pixel of PixelResult::round `round` took; uniform sampling has round 0 only.
+  int RoundSamples(int round) const;
+  static constexpr int kMaxRounds = 16;
 
   // Records every ray packet into `log` from now on (nullptr stops); single thread only.
   void RecordRays(RayLog* log) { log_ = log; }
@@ -114,12 +130,27 @@ class Renderer {
   void ShadeSecondary(const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag, int depth,
                       uint64_t* signatures, RGB* colors, RayStats* stats) const;
   RGB SanitizeSample(RGB c, int x, int y) const;
+  static constexpr int kAdaptiveChunk = 64;  // pixels sampled together
+  struct AdaptivePixel;
+  void TracePixelsAdaptive(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
+                           FirstSample* first) const;
+  int SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, PixelResult* out, int* todo,
+                    RayStats* stats, FirstSample* first) const;
+  // Casts inner samples [taken, target) of each pixel of `todo` and adds them to it.
+  void CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px, PixelResult* out,
+                   RayStats* stats) const;
+  // Traces and shades n <= kShadeBatch primary rays; `hits_out` (may be null) gets their hits.
+  struct SampleView;
+  void ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views, RayStats* stats,
+                    Hit* hits_out) const;
+  SampleOffset AdaptiveOffset(uint64_t pixel_hash, int sample) const;
 
   const Scene& scene_;
   const Accel& accel_;
   RenderSettings settings_;
   PinholeCamera camera_;
-  int grid_;  // sqrt(samples_per_pixel)
+  int grid_;  // sqrt(samples_per_pixel), or sqrt(adaptive_max)
+  std::vector<uint16_t> cell_order_;  // adaptive sampling: sample i lies in cell cell_order_[i]
   float scene_epsilon_;
   mutable std::atomic<uint64_t> non_finite_{0};
   RayLog* log_ = nullptr;
