@@ -52,6 +52,7 @@ table=(
   "adaptive --aa-min 2 1024 whole"
   "adaptive --aa-threshold 0 255 real-open"
   "render --depth 1 64 whole"
+  "render --min-weight 0 1 real"
   "render --seed 0 4294967295 whole"
   "render --threads 1 4096 whole"
   "render --step 1 16 whole"

@@ -47,6 +47,7 @@ constexpr int kMaxStep = 16;
 // Adaptive sampling defaults, chosen by bench/quality.sh (docs/interpolation.md).
 constexpr int kDefaultAaMin = 2;
 constexpr double kDefaultAaThreshold = 1.0;
+constexpr double kDefaultMinWeight = 1.0 / 255;
 
 std::string FormatDefault(double v) {
   char text[32];
@@ -75,6 +76,9 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
                 "display units (default " + FormatDefault(kDefaultAaThreshold) + ")");
   AddWholeOption(app, "--depth", o.depth, 1, kMaxDepth,
                  "Maximum ray depth; the primary ray is 1 (default: the scene's, usually 5)");
+  AddRealOption(app, "--min-weight", o.min_weight, 0, 1, false,
+                "Cast no reflected or refracted ray whose weight (product of the factors along its path) is below "
+                "this; 0 follows every ray to --depth (default 1/255, POV-Ray's adc_bailout)");
   AddWholeOption(app, "--seed", o.seed, 0, kMaxSeed, "Seed of the sample jitter");
   AddWholeOption(app, "--threads", o.threads, 1, kMaxThreads, "Threads per process (default: cores per rank on the host)");
   app.add_option("--report", o.report, "Write a JSON report of the run to this file");
@@ -163,6 +167,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.render.samples_per_pixel = o.aa;
   ResolveAdaptive(o, &r.render);
   r.render.max_depth = o.depth.value_or(scene.max_depth);
+  r.render.min_weight = static_cast<float>(o.min_weight.value_or(kDefaultMinWeight));
   r.render.seed = o.seed;
   r.interp.step = o.step;
   r.interp.koef = o.koef;
@@ -222,6 +227,8 @@ std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
                 r.interp.step, r.interp.koef, ToString(r.interp.mode).c_str(), ToString(r.interp.similar).c_str(),
                 r.interp.thin_guard ? "on" : "off", r.intersector == Intersector::kEmbree ? "embree" : "auto");
   std::string text = line;
+  std::snprintf(line, sizeof line, " min_weight=%.9g", static_cast<double>(r.render.min_weight));
+  text += line;
   if (r.render.adaptive_max > 0) {
     std::snprintf(line, sizeof line, " aa_max=%d aa_min=%d aa_threshold=%.9g", r.render.adaptive_max,
                   r.render.adaptive_min, static_cast<double>(r.render.adaptive_threshold));
@@ -341,6 +348,7 @@ int RunRender(const RenderOptions& options) {
       j["aa"] = settings.render.samples_per_pixel;
     }
     j["depth"] = settings.render.max_depth;
+    j["min_weight"] = settings.render.min_weight;
     j["seed"] = settings.render.seed;
     j["threads"] = frame.per_rank.empty() ? 1 : frame.per_rank[0].threads;
     j["cpus_allowed"] = AllowedCpus();  // rank 0's affinity mask

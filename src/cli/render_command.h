@@ -24,6 +24,7 @@ struct RenderOptions {
   std::optional<int> aa_min;
   std::optional<double> aa_threshold;
   std::optional<int> depth;    // unset keeps the scene's own
+  std::optional<double> min_weight;  // unset: kDefaultMinWeight
   uint64_t seed = 0;
   std::optional<int> threads;  // unset: cores per rank on the host
   std::string report;      // JSON report file

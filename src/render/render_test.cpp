@@ -5,6 +5,7 @@
 #include "accel/accel.h"
 #include "cluster/frame.h"
 #include "image/image_io.h"
+#include "image/metrics.h"
 #include "interp/band_renderer.h"
 #include "render/camera.h"
 #include "render/renderer.h"
@@ -308,6 +309,33 @@ TEST(Adaptive, ImageIndependentOfThreads) {
   const Image one = RenderFrameLocal(bands, run, 1).pixels.linear;
   const Image two = RenderFrameLocal(bands, run, 2).pixels.linear;
   ASSERT_EQ(one.pixels(), two.pixels());
+}
+
+TEST(Render, MinWeightDropsOnlyFaintRays) {
+  // The pile of mirror and glass balls at depth 12: the cut-off must cast fewer secondary
+  // rays, change nothing at 0, and change the image by little at POV-Ray's 1/255.
+  const Scene scene = MakeImbalanceScene();
+  const Accel accel(scene);
+  auto render = [&](float min_weight, RayStats* stats) {
+    RenderSettings rs;
+    rs.width = 60;
+    rs.height = 60;
+    rs.max_depth = 12;
+    rs.min_weight = min_weight;
+    const Renderer r(scene, accel, rs);
+    Image img(rs.width, rs.height);
+    for (int y = 0; y < rs.height; ++y)
+      for (int x = 0; x < rs.width; ++x) img.at(x, y) = r.TracePixel(x, y, stats).color;
+    return img;
+  };
+  RayStats all, cut, none;
+  const Image full = render(0, &all);
+  const Image faint = render(1.0f / 255, &cut);
+  EXPECT_LT(cut.secondary, all.secondary * 9 / 10);
+  EXPECT_GE(CompareImages(full, faint).psnr, 50.0);
+  const Image again = render(0, &none);
+  EXPECT_EQ(full.pixels(), again.pixels());
+  EXPECT_EQ(none.secondary, all.secondary);
 }
 
 }  // namespace

@@ -113,13 +113,13 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
   }
 }
 
-void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
-                          RGB* colors, RayStats* stats) const {
+void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
+                          uint64_t* signatures, RGB* colors, RayStats* stats) const {
   Scratch<Surface, kShadeBatch> surf;
   SetUpSurfaces(rays, hits, count, depth, signatures, surf, colors);
   AddDirectLight(hits, count, surf, colors, stats);
   if (depth >= settings_.max_depth) return;
-  FollowSpecular(hits, count, depth, surf, signatures, colors, stats);
+  FollowSpecular(hits, count, depth, weights, surf, signatures, colors, stats);
 }
 
 void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
@@ -210,37 +210,51 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
   }
 }
 
-void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const Surface* surf, uint64_t* signatures,
-                              RGB* colors, RayStats* stats) const {
+void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float* weights, const Surface* surf,
+                              uint64_t* signatures, RGB* colors, RayStats* stats) const {
   // Reflected and refracted rays, each kind packed into packets and shaded one level deeper.
+  // A ray whose weight (the largest channel of the product of the factors along its path)
+  // falls below min_weight is not cast: it could change the pixel by less than that.
   Scratch<Ray, kShadeBatch> reflected, refracted;
   Scratch<RGB, kShadeBatch> kr_of, kt_of;
+  float refl_weight[kShadeBatch], refr_weight[kShadeBatch];
   int refl_lane[kShadeBatch], refr_lane[kShadeBatch];
   int nrefl = 0, nrefr = 0;
+  const float min_weight = settings_.min_weight;
   for (int k = 0; k < count; ++k) {
     if (!hits[k].valid()) continue;
     const Surface& s = surf[k];
     const Material::SpecularWeights w = scene_.materials[hits[k].material].SpecularAt(s.dir, s.n, s.entering);
-    if (!w.reflect.IsBlack()) {
+    const float weight = weights ? weights[k] : 1.0f;
+    const float wr = weight * w.reflect.MaxComponent(), wt = weight * w.transmit.MaxComponent();
+    if (!w.reflect.IsBlack() && wr >= min_weight) {
       Vec3f rdir = Reflect(s.dir, s.n);
       if (Dot(rdir, s.ng) <= 0) rdir = Reflect(s.dir, s.ng);  // smooth normals can point it inside
       reflected[nrefl] = Ray{s.p + s.ng * s.epsilon, rdir, 0.0f, INFINITY};
       kr_of[nrefl] = w.reflect;
+      refl_weight[nrefl] = wr;
       refl_lane[nrefl++] = k;
     }
-    if (!w.transmit.IsBlack()) {
+    if (!w.transmit.IsBlack() && wt >= min_weight) {
       refracted[nrefr] = Ray{s.p - s.ng * s.epsilon, w.refracted_dir, 0.0f, INFINITY};
       kt_of[nrefr] = w.transmit;
+      refr_weight[nrefr] = wt;
       refr_lane[nrefr++] = k;
     }
   }
   // Reflection before refraction for every lane, as a recursive tracer would add them.
-  ShadeSecondary(reflected, kr_of, refl_lane, nrefl, 0x5245464cu, depth, signatures, colors, stats);  // "REFL"
-  ShadeSecondary(refracted, kt_of, refr_lane, nrefr, 0x52465241u, depth, signatures, colors, stats);  // "RFRA"
+  ShadeSecondary({reflected, kr_of, refl_weight, refl_lane, nrefl}, 0x5245464cu, depth, signatures, colors,
+                 stats);  // "REFL"
+  ShadeSecondary({refracted, kt_of, refr_weight, refr_lane, nrefr}, 0x52465241u, depth, signatures, colors,
+                 stats);  // "RFRA"
 }
 
-void Renderer::ShadeSecondary(const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag, int depth,
-                              uint64_t* signatures, RGB* colors, RayStats* stats) const {
+void Renderer::ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures, RGB* colors,
+                              RayStats* stats) const {
+  const int n = rays.count;
+  const int* lanes = rays.lanes;
+  const RGB* weight = rays.factor;
+  const Ray* sub = rays.rays;
   if (n == 0) return;
   stats->secondary += static_cast<uint64_t>(n);
   Scratch<Hit, kShadeBatch> sub_hits;
@@ -248,7 +262,7 @@ void Renderer::ShadeSecondary(const Ray* sub, const RGB* weight, const int* lane
   uint64_t sub_sig[kShadeBatch];
   Scratch<RGB, kShadeBatch> sub_color;
   for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
-  ShadeBatch(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
+  ShadeBatch(sub, sub_hits, n, depth + 1, rays.weight, sub_sig, sub_color, stats);
   for (int i = 0; i < n; ++i) {
     colors[lanes[i]] += weight[i] * sub_color[i];
     signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
@@ -301,7 +315,7 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
     stats->primary += static_cast<uint64_t>(n);
     uint64_t sigs[kShadeBatch] = {};
     Scratch<RGB, kShadeBatch> colors;
-    ShadeBatch(rays, hits, n, 1, sigs, colors, stats);
+    ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
       const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);
@@ -416,7 +430,7 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, Sam
   stats->primary += static_cast<uint64_t>(n);
   uint64_t sigs[kShadeBatch] = {};
   Scratch<RGB, kShadeBatch> colors;
-  ShadeBatch(rays, hits, n, 1, sigs, colors, stats);
+  ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
     const RGB c = SanitizeSample(colors[k], xs_of[k], y);
     views[k] = SampleView::Of(scene_, c, sigs[k], rays[k], hits[k]);

@@ -35,6 +35,10 @@ struct RenderSettings {
   int height = 600;
   int samples_per_pixel = 1;  // a perfect square: n x n stratified, jittered samples
   int max_depth = 5;          // the primary ray is depth 1
+  // A reflected or refracted ray whose weight, the largest channel of the product of the
+  // reflection and transmission factors along its path, is below this is not cast
+  // (POV-Ray's adc_bailout). 0 follows every ray to max_depth.
+  float min_weight = 0;
   uint64_t seed = 0;
   // Adaptive sampling, on when adaptive_max > 0 (samples_per_pixel is then unused): a pixel
   // takes adaptive_min samples, then doubles them in rounds until the estimated error of its
@@ -116,19 +120,28 @@ class Renderer {
   // Shades `count` (<= kShadeBatch) hits of rays at `depth`: direct light through packets of
   // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
   // colour and signature depend on that lane alone.
-  void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
-                  RGB* colors, RayStats* stats) const;
+  // `weights` (null: all 1) are the rays' weights, for the min_weight cut-off.
+  void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
+                  uint64_t* signatures, RGB* colors, RayStats* stats) const;
   struct Surface;
   // ShadeBatch's stages: each hit's point, normals, pigment and ambient term (the
   // background for a miss); the lights' share; the mirror and refracted rays' share.
   void SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                      Surface* surf, RGB* colors) const;
   void AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors, RayStats* stats) const;
-  void FollowSpecular(const Hit* hits, int count, int depth, const Surface* surf, uint64_t* signatures,
-                      RGB* colors, RayStats* stats) const;
-  // Traces `n` secondary rays of one kind from lanes `lanes` and adds weight * colour to them.
-  void ShadeSecondary(const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag, int depth,
+  void FollowSpecular(const Hit* hits, int count, int depth, const float* weights, const Surface* surf,
                       uint64_t* signatures, RGB* colors, RayStats* stats) const;
+  // Secondary rays of one kind: ray i leaves lane lanes[i], brings back factor[i] times its
+  // colour, and carries weight[i].
+  struct SecondaryRays {
+    const Ray* rays;
+    const RGB* factor;
+    const float* weight;
+    const int* lanes;
+    int count;
+  };
+  void ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures, RGB* colors,
+                      RayStats* stats) const;
   RGB SanitizeSample(RGB c, int x, int y) const;
   static constexpr int kAdaptiveChunk = 64;  // pixels sampled together
   struct AdaptivePixel;
