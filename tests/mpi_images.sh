@@ -121,9 +121,9 @@ print("ok: counts, %s -np 3 equal one process's" % sys.argv[3])
 PY
 done
 
-# Adaptive sampling: a pixel's corners are shared with whichever pixels are traced along
-# with it and its rounds follow its own samples, so the split must not show in the image,
-# the samples map or the samples histogram.
+# Adaptive sampling: a pixel's corners are shared with whichever pixels a thread traced
+# before it and its rounds follow its own samples, so the split must not show in the
+# image, the samples map or the samples histogram.
 ASIZE=(--size 72x45 --threads 1 -q)
 AMODES=("--aa-max 16" "--aa-max 16 --step 3 --similar color" "--aa-max 36 --aa-min 4 --step 2 --interp block")
 for m in "${!AMODES[@]}"; do
@@ -135,14 +135,13 @@ for m in "${!AMODES[@]}"; do
     run "adaptive $sched -np 3 ${AMODES[$m]}" "$WORK/aref$m.pfm" -np 3 "$BIN" render whitted "${ASIZE[@]}" \
       ${AMODES[$m]} --schedule $sched -o "$WORK/out.pfm" --traced-map "$WORK/amap.png" --report "$WORK/arep.json"
     cmp -s "$WORK/amap.png" "$WORK/aref$m-map.png" || { echo "FAIL: adaptive samples map differs ($sched)"; fail=1; }
-    python3 - "$WORK/aref$m.json" "$WORK/arep.json" "${AMODES[$m]}" <<'PY' || fail=1
+    python3 - "$WORK/aref$m.json" "$WORK/arep.json" <<'PY' || fail=1
 import json, sys
 one, three = (json.load(open(p)) for p in sys.argv[1:3])
 h = one.get("samples_histogram", {})
 if len(h) < 2: print("FAIL: adaptive histogram %r has fewer than two sample counts" % h); sys.exit(1)
-# Block bands reuse a closing key row their thread has just traced: ray counts follow the split there.
-keys = ("samples_histogram", "traced_pixels") + (() if "block" in sys.argv[3] else ("primary_samples", "rays"))
-for k in keys:
+# A thread reuses the corners it cast for the row above: ray counts follow the split, samples do not.
+for k in ("samples_histogram", "traced_pixels", "interpolated_pixels"):
     if one.get(k) != three.get(k): print("FAIL: adaptive %s %r against %r" % (k, three.get(k), one.get(k))); sys.exit(1)
 PY
   done

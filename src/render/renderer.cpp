@@ -70,8 +70,15 @@ std::vector<uint16_t> SpreadCellOrder(int n) {
 
 }  // namespace
 
+namespace {
+uint64_t NextRendererId() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1);
+}
+}  // namespace
+
 Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings)
-    : scene_(scene), accel_(accel), settings_(settings),
+    : scene_(scene), accel_(accel), settings_(settings), id_(NextRendererId()),
       camera_(scene.camera, settings.width, settings.height),
       grid_(SqrtExact(settings.adaptive_max > 0 ? settings.adaptive_max : settings.samples_per_pixel)) {
   if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
@@ -162,7 +169,15 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     if (Dot(s.n, s.ng) < 0) s.n = -s.n;
     // The hit point's error grows with the distance travelled; so does the offset.
     s.epsilon = scene_epsilon_ + 1e-6f * hit.t * dir_length;
-    s.pigment = m.pigment.ColorAt(s.p);
+    // Adaptive sampling also tells checker cells apart along the path, such as those seen
+    // through glass; interpolation's signatures stay as they were.
+    if (Adaptive() && m.pigment.checker_other) {
+      uint64_t cell;
+      s.pigment = m.pigment.CellAt(s.p, &cell) == 0 ? m.pigment.color : *m.pigment.checker_other;
+      signatures[k] = Mix64(signatures[k] ^ cell);
+    } else {
+      s.pigment = m.pigment.ColorAt(s.p);
+    }
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
 }
@@ -371,22 +386,20 @@ struct Renderer::SampleView {
   uint32_t object;
   MaterialId material;
   Vec3f normal;  // geometric, facing the viewer; zero for a miss
-  uint64_t cell;  // the checker cell hit (Pigment::CellKey)
   bool valid;
 
-  static SampleView Of(const Scene& scene, const RGB& color, uint64_t signature, const Ray& ray, const Hit& hit) {
-    SampleView v{color, ToDisplay8(color), signature, hit.object, hit.material, Vec3f(), 0, hit.valid()};
+  static SampleView Of(const RGB& color, uint64_t signature, const Ray& ray, const Hit& hit) {
+    SampleView v{color, ToDisplay8(color), signature, hit.object, hit.material, Vec3f(), hit.valid()};
     if (v.valid) {
       v.normal = Normalize(hit.geometric_normal);
       if (Dot(v.normal, ray.dir) > 0) v.normal = -v.normal;
-      v.cell = scene.materials[hit.material].pigment.CellKey(ray.org + ray.dir * hit.t);
     }
     return v;
   }
-  // Whether two samples hit different things: object, material, checker cell, path signature
-  // or a normal turned by more than about 25 degrees.
+  // Whether two samples hit different things: object, material, path signature (with the
+  // checker cells along the path) or a normal turned by more than about 25 degrees.
   bool HitsDiffer(const SampleView& o) const {
-    return signature != o.signature || object != o.object || material != o.material || cell != o.cell ||
+    return signature != o.signature || object != o.object || material != o.material ||
            (valid && o.valid && Dot(normal, o.normal) < 0.9f);
   }
 };
@@ -433,7 +446,7 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, Sam
   ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
     const RGB c = SanitizeSample(colors[k], xs_of[k], y);
-    views[k] = SampleView::Of(scene_, c, sigs[k], rays[k], hits[k]);
+    views[k] = SampleView::Of(c, sigs[k], rays[k], hits[k]);
     if (hits_out) hits_out[k] = hits[k];
   }
 }
@@ -470,37 +483,64 @@ void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, Ada
   if (n > 0) shade();
 }
 
-// Round 0: the corners of each pixel, each a pure function of its lattice point and cast
-// once for the pixels of a call that share it. Pixels whose corners hit the same things and
-// whose colours lie within twice the threshold take their mean; the rest go to `todo`.
+// Corners a thread has cast, by lattice row: a corner is a pure function of its lattice
+// point, so one kept from the row above equals one cast again, bit for bit.
+struct CornerRow {
+  int y = -1;
+  std::vector<uint8_t> known;
+  std::vector<Renderer::SampleView> views;
+  std::vector<Hit> hits;
+  void Reset(int row, int width) {
+    y = row;
+    known.assign(static_cast<size_t>(width) + 1, 0);
+    views.resize(static_cast<size_t>(width) + 1);
+    hits.resize(static_cast<size_t>(width) + 1);
+  }
+};
+struct CornerCache {
+  uint64_t owner = 0;  // Renderer::id_
+  CornerRow rows[2];   // lattice rows y and y + 1 of the pixel row last sampled
+};
+
+// Round 0: the corners of each pixel, cast once per thread and lattice point. Pixels whose
+// corners hit the same things and whose colours lie within twice the threshold take their
+// mean; the rest go to `todo`.
 int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, PixelResult* out, int* todo,
                             RayStats* stats, FirstSample* first) const {
+  static thread_local CornerCache cache;
+  if (cache.owner != id_) cache = CornerCache{id_, {}};
+  CornerRow* rows = cache.rows;
+  if (rows[0].y != y) {
+    if (rows[1].y == y) std::swap(rows[0], rows[1]);
+    else rows[0].Reset(y, settings_.width);
+  }
+  if (rows[1].y != y + 1) rows[1].Reset(y + 1, settings_.width);
   constexpr int kMaxCorners = 4 * kAdaptiveChunk;
   Scratch<Ray, kMaxCorners> rays;
   Scratch<Hit, kMaxCorners> hits;
   Scratch<SampleView, kMaxCorners> views;
-  int corner_of[kAdaptiveChunk][4];
-  int x_of[kMaxCorners];
+  int row_of[kMaxCorners], x_of[kMaxCorners];
   int n = 0;
   for (int row = 0; row < 2; ++row)
     for (int i = 0; i < count; ++i)
-      for (int side = 0; side < 2; ++side) {
-        const int cx = xs[i] + side;
-        if (side == 0 && i > 0 && xs[i - 1] + 1 == cx) {
-          corner_of[i][2 * row] = corner_of[i - 1][2 * row + 1];
-          continue;
-        }
+      for (int cx = xs[i]; cx <= xs[i] + 1; ++cx) {
+        if (rows[row].known[cx]) continue;
+        rows[row].known[cx] = 1;
         rays[n] = camera_.GenerateRay(static_cast<float>(cx), static_cast<float>(y + row));
-        x_of[n] = cx;
-        corner_of[i][2 * row + side] = n++;
+        row_of[n] = row;
+        x_of[n++] = cx;
       }
   for (int k0 = 0; k0 < n; k0 += kShadeBatch)
     ShadeSamples(y, rays + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0, stats, hits + k0);
+  for (int k = 0; k < n; ++k) {
+    rows[row_of[k]].views[x_of[k]] = views[k];
+    rows[row_of[k]].hits[x_of[k]] = hits[k];
+  }
   const double span = 2 * static_cast<double>(settings_.adaptive_threshold);
   int ntodo = 0;
   for (int i = 0; i < count; ++i) {
-    const SampleView* c[4] = {&views[corner_of[i][0]], &views[corner_of[i][1]], &views[corner_of[i][2]],
-                              &views[corner_of[i][3]]};
+    const int x = xs[i];
+    const SampleView* c[4] = {&rows[0].views[x], &rows[0].views[x + 1], &rows[1].views[x], &rows[1].views[x + 1]};
     PixelResult& r = out[i];
     r.color = (c[0]->color + c[1]->color + c[2]->color + c[3]->color) * 0.25f;
     r.object = c[0]->object;
@@ -508,7 +548,7 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
     r.normal = c[0]->normal;
     r.signature = c[0]->signature;
     r.round = 0;
-    if (first) first[i] = FirstSample{rays[corner_of[i][0]], hits[corner_of[i][0]]};
+    if (first) first[i] = FirstSample{FirstSampleRay(x, y), rows[0].hits[x]};
     // Scratch memory: each pixel's sums start here.
     px[i] = AdaptivePixel{};
     px[i].first = *c[0];

@@ -104,6 +104,7 @@ class Renderer {
   // Samples a pixel of PixelResult::round `round` took; uniform sampling has round 0 only.
   int RoundSamples(int round) const;
   static constexpr int kMaxRounds = 16;
+  struct SampleView;  // what one adaptive sample saw
 
   // Records every ray packet into `log` from now on (nullptr stops); single thread only.
   void RecordRays(RayLog* log) { log_ = log; }
@@ -153,7 +154,6 @@ class Renderer {
   void CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px, PixelResult* out,
                    RayStats* stats) const;
   // Traces and shades n <= kShadeBatch primary rays; `hits_out` (may be null) gets their hits.
-  struct SampleView;
   void ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views, RayStats* stats,
                     Hit* hits_out) const;
   SampleOffset AdaptiveOffset(uint64_t pixel_hash, int sample) const;
@@ -161,6 +161,7 @@ class Renderer {
   const Scene& scene_;
   const Accel& accel_;
   RenderSettings settings_;
+  uint64_t id_;  // unique to this renderer: names the corner rows a thread keeps
   PinholeCamera camera_;
   int grid_;  // sqrt(samples_per_pixel), or sqrt(adaptive_max)
   std::vector<uint16_t> cell_order_;  // adaptive sampling: sample i lies in cell cell_order_[i]

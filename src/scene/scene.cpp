@@ -26,11 +26,15 @@ int Pigment::CellAt(const Vec3f& pos) const {
   return static_cast<int>((c.x + c.y + c.z) & 1);
 }
 
-uint64_t Pigment::CellKey(const Vec3f& pos) const {
-  if (!checker_other) return 0;
+int Pigment::CellAt(const Vec3f& pos, uint64_t* key) const {
+  if (!checker_other) {
+    *key = 0;
+    return 0;
+  }
   const CellIndex c = CheckerCell(pos, cell);
   const auto h = [](long long v) { return static_cast<uint64_t>(v) * 0x9e3779b97f4a7c15ULL; };
-  return h(c.x) ^ (h(c.y) << 21 | h(c.y) >> 43) ^ (h(c.z) << 42 | h(c.z) >> 22);
+  *key = h(c.x) ^ (h(c.y) << 21 | h(c.y) >> 43) ^ (h(c.z) << 42 | h(c.z) >> 22);
+  return static_cast<int>((c.x + c.y + c.z) & 1);
 }
 
 size_t Scene::TriangleCount() const {

@@ -37,8 +37,8 @@ struct Pigment {
 
   // Which of the two colours lies at `pos`: 0 for `color`, 1 for `checker_other`.
   int CellAt(const Vec3f& pos) const;
-  // Which cell of the checker `pos` lies in, hashed (0 for a solid colour).
-  uint64_t CellKey(const Vec3f& pos) const;
+  // CellAt, and in `key` which cell of the checker `pos` lies in, hashed (0 for a solid colour).
+  int CellAt(const Vec3f& pos, uint64_t* key) const;
   RGB ColorAt(const Vec3f& pos) const { return CellAt(pos) == 0 ? color : *checker_other; }
 };
 
