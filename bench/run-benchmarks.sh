@@ -27,6 +27,7 @@ run bench/paper.sh "$build" "${quick[@]}"
 run bench/simulate-check.sh "$build" "${quick[@]}"
 run bench/wire.sh "$build" "${quick[@]}"
 run bench/shaped-link.sh "$build" "${quick[@]}"
+run bench/quality.sh "$build" "${quick[@]}"
 bench/assemble.sh
 if ((${#failed[@]})); then
   echo "failed: ${failed[*]}" >&2

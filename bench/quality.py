@@ -1,0 +1,250 @@
+#!/usr/bin/python3
+"""Quality against ground truth: PSNR, SSIM and render time of uniform, interpolated and
+adaptive sampling against a 256-samples-per-pixel reference of each scene, plus the
+adaptive-depth and thin-object checks. Run by bench/quality.sh; see its header."""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+SCENES = [  # name, scene argument, width, height
+    ("whitted", "whitted", 1800, 1200),
+    ("teapot-3", "scenes/spd/teapot-3.nff", 1200, 1200),
+    ("balls-4", "scenes/spd/balls-4.nff", 1200, 1200),
+]
+# label, family, arguments
+SETTINGS = [
+    ("--aa 1", "uniform", ["--aa", "1"]),
+    ("--aa 4", "uniform", ["--aa", "4"]),
+    ("--aa 9", "uniform", ["--aa", "9"]),
+    ("--aa 16", "uniform", ["--aa", "16"]),
+    ("--aa 64", "uniform", ["--aa", "64"]),
+    ("--aa 4 --step 3", "interpolated", ["--aa", "4", "--step", "3"]),
+    ("--aa 4 --step 4 --interp block", "interpolated", ["--aa", "4", "--step", "4", "--interp", "block"]),
+    ("--aa 16 --step 3", "interpolated", ["--aa", "16", "--step", "3"]),
+    ("--aa-max 4", "adaptive", ["--aa-max", "4"]),
+    ("--aa-max 9 --aa-threshold 8", "adaptive", ["--aa-max", "9", "--aa-threshold", "8"]),
+    ("--aa-max 16 --aa-threshold 8", "adaptive", ["--aa-max", "16", "--aa-threshold", "8"]),
+    ("--aa-max 16", "adaptive", ["--aa-max", "16"]),
+    ("--aa-max 16 --aa-threshold 1", "adaptive", ["--aa-max", "16", "--aa-threshold", "1"]),
+    ("--aa-max 16 --aa-min 4", "adaptive", ["--aa-max", "16", "--aa-min", "4"]),
+    ("--aa-max 64", "adaptive", ["--aa-max", "64"]),
+    ("--aa-max 16 --step 3", "adaptive+interpolated", ["--aa-max", "16", "--step", "3"]),
+    ("--aa-max 16 --step 4 --interp block", "adaptive+interpolated",
+     ["--aa-max", "16", "--step", "4", "--interp", "block"]),
+]
+DEFAULT_ADAPTIVE = "--aa-max 16"
+
+
+def run(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode < 0:  # killed by a signal from outside (a shared machine): once more
+        print("quality: %s was killed (signal %d); running it again" % (" ".join(cmd), -r.returncode), file=sys.stderr)
+        r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("quality: %s failed (exit %d): %s" % (" ".join(cmd), r.returncode, r.stderr.strip()))
+    return r.stdout
+
+
+class Bench:
+    def __init__(self, rowtrace, tmp):
+        self.rowtrace = rowtrace
+        self.tmp = tmp
+
+    def render(self, scene, size, args, image=None):
+        report = os.path.join(self.tmp, "report.json")
+        out = ["-o", image] if image else ["--no-image"]
+        run([self.rowtrace, "render", scene, "--size", size, "-q", "--report", report] + out + args)
+        with open(report) as f:
+            return json.load(f)
+
+    def compare(self, ref, image):
+        j = json.loads(run([self.rowtrace, "compare", ref, image, "--json"]))
+        return (float("inf") if j["psnr"] is None else j["psnr"]), j["ssim"]
+
+
+def reference(bench, name, scene, size, outdir):
+    path = os.path.join(outdir, "ref-%s-%s.png" % (name, size))
+    if not os.path.exists(path):
+        print("quality: rendering the 256-spp reference %s (cached for later runs)" % path, file=sys.stderr)
+        tmp = path + ".tmp.png"
+        bench.render(scene, size, ["--aa", "256", "--min-weight", "0"], image=tmp)
+        os.replace(tmp, path)
+    return path
+
+
+def measure_scene(bench, name, scene, size, ref, runs):
+    """Every setting once with its image (quality), then runs - 1 more rounds of all
+    settings in turn without (time): A B C ... A B C ..."""
+    rows = {}
+    image = os.path.join(bench.tmp, "test.png")
+    for label, family, args in SETTINGS:
+        rep = bench.render(scene, size, args, image=image)
+        psnr, ssim = bench.compare(ref, image)
+        rows[label] = {"family": family, "psnr": psnr, "ssim": ssim, "times": [rep["seconds"]["render"]],
+                       "spp": rep["primary_samples"] / rep["pixels"], "rays": rep["rays"],
+                       "histogram": rep.get("samples_histogram", {})}
+    for _ in range(runs - 1):
+        for label, _, args in SETTINGS:
+            rows[label]["times"].append(bench.render(scene, size, args)["seconds"]["render"])
+    base = statistics.median(rows["--aa 4"]["times"])
+    for r in rows.values():
+        r["median"] = statistics.median(r["times"])
+        r["min"] = min(r["times"])
+        r["ratio"] = r["median"] / base
+    return rows
+
+
+def measure_depth(bench, runs):
+    size = "1800x1200"
+    cases = [("--depth 5 --min-weight 0", ["--depth", "5", "--min-weight", "0"]),
+             ("--depth 5", ["--depth", "5"]), ("--depth 30", ["--depth", "30"]),
+             ("--depth 30 --min-weight 0.02", ["--depth", "30", "--min-weight", "0.02"])]
+    rows = {label: {"times": []} for label, _ in cases}
+    images = {}
+    for i in range(runs):
+        for label, args in cases:
+            img = os.path.join(bench.tmp, "depth%d.png" % len(images)) if i == 0 else None
+            rep = bench.render("imbalance", size, ["--aa", "4"] + args, image=img)
+            if img:
+                images[label] = img
+            rows[label]["times"].append(rep["seconds"]["render"])
+            rows[label]["rays"] = rep["rays"]
+    for label, r in rows.items():
+        r["median"] = statistics.median(r["times"])
+        r["min"] = min(r["times"])
+        r["psnr"] = bench.compare(images["--depth 5 --min-weight 0"], images[label])[0] if label.startswith(
+            "--depth 5") else None
+    return rows
+
+
+def measure_thin(bench):
+    rows = []
+    for args in (["--aa-max", "16"], ["--aa-max", "16", "--step", "3"],
+                 ["--aa-max", "16", "--step", "4", "--interp", "block"]):
+        rep = bench.render("thin", "600x600", args + ["--check-lost"])
+        rows.append((" ".join(args), rep["lost_objects"], rep["objects_seen"]))
+    return rows
+
+
+def fmt_psnr(p):
+    return "identical" if p == float("inf") else "%.2f dB" % p
+
+
+def scene_table(name, size, rows, runs):
+    lines = ["### %s %s" % (name, size), "",
+             "| setting | PSNR vs 256 spp | SSIM | primary rays / pixel | render s (median, min of %d) | time vs `--aa 4` |"
+             % runs, "| --- | ---: | ---: | ---: | ---: | ---: |"]
+    for label, _, _ in SETTINGS:
+        r = rows[label]
+        lines.append("| `%s` | %s | %.5f | %.2f | %.3f, %.3f | %.2f |" % (
+            label, fmt_psnr(r["psnr"]), r["ssim"], r["spp"], r["median"], r["min"], r["ratio"]))
+    h = rows[DEFAULT_ADAPTIVE]["histogram"]
+    lines += ["", "`%s` samples histogram (traced pixels): %s" % (
+        DEFAULT_ADAPTIVE, ", ".join("%s: %d" % (k, v) for k, v in h.items())), ""]
+    return lines
+
+
+def targets(all_rows):
+    lines = ["| scene | equal time: `%s` time vs `--aa 4` | its PSNR | `--aa 16` PSNR - 0.5 | met |" % DEFAULT_ADAPTIVE,
+             "| --- | ---: | ---: | ---: | --- |"]
+    for name, rows in all_rows.items():
+        a, u16 = rows[DEFAULT_ADAPTIVE], rows["--aa 16"]
+        met = a["ratio"] <= 1.0 and a["psnr"] >= u16["psnr"] - 0.5
+        lines.append("| %s | %.2f | %s | %.2f dB | %s |" % (name, a["ratio"], fmt_psnr(a["psnr"]), u16["psnr"] - 0.5,
+                                                            "yes" if met else "no"))
+    lines += ["", "| scene | equal quality: fastest setting at or above `--aa 4`'s PSNR | its PSNR | time vs `--aa 4` | met (<= 0.3) |",
+              "| --- | --- | ---: | ---: | --- |"]
+    for name, rows in all_rows.items():
+        goal = rows["--aa 4"]["psnr"]
+        best = min((r["ratio"], label) for label, r in rows.items() if label != "--aa 4" and r["psnr"] >= goal)
+        lines.append("| %s | `%s` | %s | %.2f | %s |" % (name, best[1], fmt_psnr(rows[best[1]]["psnr"]), best[0],
+                                                         "yes" if best[0] <= 0.3 else "no"))
+    return lines
+
+
+def plot(name, size, rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    styles = {"uniform": ("o-", "tab:blue"), "interpolated": ("s", "tab:orange"), "adaptive": ("^", "tab:green"),
+              "adaptive+interpolated": ("D", "tab:red")}
+    for family, (marker, colour) in styles.items():
+        pts = [(r["median"], r["psnr"], label) for label, r in rows.items() if r["family"] == family]
+        if not pts:
+            continue
+        pts.sort()
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker, color=colour, label=family)
+        for t, q, label in pts:
+            ax.annotate(label.replace("--", ""), (t, q), fontsize=6, xytext=(3, 2), textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_xlabel("render seconds (median)")
+    ax.set_ylabel("PSNR against 256 spp (dB)")
+    ax.set_title("%s %s: quality against time" % (name, size))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--scale", type=float, default=1.0, help="image sides times this (the issue's sizes at 1)")
+    ap.add_argument("--scenes", default=",".join(s[0] for s in SCENES))
+    ap.add_argument("--out", default="docs/bench")
+    ap.add_argument("--cache", default="out/quality")
+    a = ap.parse_args()
+    rowtrace = os.path.join(a.build, "rowtrace")
+    os.makedirs(a.out, exist_ok=True)
+    os.makedirs(a.cache, exist_ok=True)
+    machine = subprocess.run(["bash", "-c", "source bench/lib.sh; ROWTRACE=%s bench_machine" % rowtrace],
+                             capture_output=True, text=True).stdout.strip()
+    with tempfile.TemporaryDirectory() as tmp:
+        bench = Bench(rowtrace, tmp)
+        all_rows, md = {}, []
+        for name, scene, w, h in SCENES:
+            if name not in a.scenes.split(","):
+                continue
+            size = "%dx%d" % (round(w * a.scale), round(h * a.scale))
+            ref = reference(bench, name, scene, size, a.cache)
+            rows = measure_scene(bench, name, scene, size, ref, a.runs)
+            all_rows[name] = rows
+            md += scene_table(name, size, rows, a.runs)
+            plot(name, size, rows, os.path.join(a.out, "quality-%s.png" % name))
+            md.append("![%s](quality-%s.png)" % (name, name))
+            md.append("")
+        depth = measure_depth(bench, a.runs)
+        thin = measure_thin(bench)
+    d5 = depth["--depth 5"]["median"]
+    head = ["## Quality against ground truth (`bench/quality.sh`)", "",
+            "Each setting's image against a 256-samples-per-pixel reference of its scene (`--aa 256 --min-weight 0`,",
+            "cached under `out/quality/`), by `rowtrace compare`; render seconds are medians of %d runs, the settings"
+            % a.runs,
+            "taken in turn in each run (A B C ... A B C ...). Machine: %s." % machine, "",
+            "### Targets", ""] + targets(all_rows) + [
+            "", "### Adaptive depth: imbalance 1800x1200 `--aa 4`", "",
+            "| setting | render s (median, min of %d) | vs `--depth 5` | rays | PSNR vs no cut-off |" % a.runs,
+            "| --- | ---: | ---: | ---: | ---: |"]
+    for label, r in depth.items():
+        head.append("| `%s` | %.3f, %.3f | %.2f | %d | %s |" % (label, r["median"], r["min"], r["median"] / d5, r["rays"],
+                                                             fmt_psnr(r["psnr"]) if r["psnr"] is not None else ""))
+    head += ["", "### Thin objects at the adaptive defaults (`thin` 600x600, `--check-lost`)", "",
+             "| setting | lost objects | objects seen |", "| --- | ---: | ---: |"]
+    head += ["| `%s` | %d | %d |" % t for t in thin]
+    head += ["", "### Per scene", ""]
+    with open(os.path.join(a.out, "quality.md"), "w") as f:
+        f.write("\n".join(head + md) + "\n")
+    with open(os.path.join(a.out, "quality.json"), "w") as f:
+        json.dump({"scenes": all_rows, "depth": depth, "thin": thin}, f, indent=1)
+    print("wrote %s/quality.md" % a.out, file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
