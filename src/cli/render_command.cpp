@@ -93,7 +93,9 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("--intersector", o.intersector,
                  "Ray queries: auto (tiny scenes test every primitive, others use Embree's BVH) or embree")
       ->capture_default_str();
-  app.add_option("--traced-map", o.traced_map, "PNG showing traced (white), interpolated (black), retraced (red) pixels");
+  app.add_option("--traced-map", o.traced_map,
+                 "PNG showing traced (white), interpolated (black), retraced (red) pixels; under --aa-max a traced "
+                 "pixel's brightness is its samples over the maximum");
   app.add_flag("--check-lost", o.check_lost, "Also trace every pixel and count objects the interpolation lost");
   app.add_option("--schedule", o.schedule, "Work split across MPI ranks: paper|interleaved|dynamic")
       ->capture_default_str();
