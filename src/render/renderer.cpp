@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <new>
 
 #include "core/hash_rng.h"
@@ -32,12 +34,50 @@ class Scratch {
   alignas(T) std::byte storage_[sizeof(T) * N];
 };
 
+// The cells of an n x n grid in greedy farthest-point order, ties to the lowest index.
+// Distances wrap around the pixel, so the first cells do not crowd its corners: every
+// prefix of the order spreads over the whole pixel (4 of 16 take one cell per quadrant).
+std::vector<uint16_t> SpreadCellOrder(int n) {
+  const int cells = n * n;
+  std::vector<uint16_t> order;
+  order.reserve(static_cast<size_t>(cells));
+  std::vector<int> dist2(static_cast<size_t>(cells), std::numeric_limits<int>::max());
+  int next = (n / 4) * n + n / 4;
+  while (next >= 0) {
+    order.push_back(static_cast<uint16_t>(next));
+    dist2[next] = -1;
+    const int px = next % n, py = next / n;
+    int best = -1, best_d = -1;
+    for (int c = 0; c < cells; ++c) {
+      if (dist2[c] < 0) continue;
+      int dx = std::abs(c % n - px), dy = std::abs(c / n - py);
+      dx = std::min(dx, n - dx);
+      dy = std::min(dy, n - dy);
+      dist2[c] = std::min(dist2[c], dx * dx + dy * dy);
+      if (dist2[c] > best_d) {
+        best_d = dist2[c];
+        best = c;
+      }
+    }
+    next = best;
+  }
+  return order;
+}
+
+}  // namespace
+
+namespace {
+uint64_t NextRendererId() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1);
+}
 }  // namespace
 
 Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings)
-    : scene_(scene), accel_(accel), settings_(settings),
+    : scene_(scene), accel_(accel), settings_(settings), id_(NextRendererId()),
       camera_(scene.camera, settings.width, settings.height),
-      grid_(SqrtExact(settings.samples_per_pixel)) {
+      grid_(SqrtExact(settings.adaptive_max > 0 ? settings.adaptive_max : settings.samples_per_pixel)) {
+  if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
   const Bounds3f b = scene.Bounds();
   float extent = 1;
   if (!b.Empty()) {
@@ -60,17 +100,13 @@ RGB Renderer::SanitizeSample(RGB c, int x, int y) const {
   return RGB(0);
 }
 
-namespace {
-
 // A hit prepared for shading: the point, both normals facing the incoming ray.
-struct Surface {
+struct Renderer::Surface {
   Vec3f p, n, ng, dir;
   bool entering;
   float epsilon;
   RGB pigment;
 };
-
-}  // namespace
 
 void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
   for (int i0 = 0; i0 < count; i0 += kPacketSize) {
@@ -80,9 +116,17 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
   }
 }
 
-void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
-                          RGB* colors, RayStats* stats) const {
+void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
+                          uint64_t* signatures, RGB* colors, RayStats* stats) const {
   Scratch<Surface, kShadeBatch> surf;
+  SetUpSurfaces(rays, hits, count, depth, signatures, surf, colors);
+  AddDirectLight(hits, count, surf, colors, stats);
+  if (depth >= settings_.max_depth) return;
+  FollowSpecular(hits, count, depth, weights, surf, signatures, colors, stats);
+}
+
+void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
+                             Surface* surf, RGB* colors) const {
   const uint32_t nspheres = static_cast<uint32_t>(scene_.spheres.size());
   const uint32_t mesh_base = nspheres + static_cast<uint32_t>(scene_.cones.size());
   for (int k = 0; k < count; ++k) {
@@ -121,11 +165,22 @@ void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth
     if (Dot(s.n, s.ng) < 0) s.n = -s.n;
     // The hit point's error grows with the distance travelled; so does the offset.
     s.epsilon = scene_epsilon_ + 1e-6f * hit.t * dir_length;
-    s.pigment = m.pigment.ColorAt(s.p);
+    // Adaptive sampling also tells checker cells apart along the path, such as those seen
+    // through glass; interpolation's signatures stay as they were.
+    if (Adaptive() && m.pigment.checker_other) {
+      uint64_t cell;
+      s.pigment = m.pigment.CellAt(s.p, &cell) == 0 ? m.pigment.color : *m.pigment.checker_other;
+      signatures[k] = Mix64(signatures[k] ^ cell);
+    } else {
+      s.pigment = m.pigment.ColorAt(s.p);
+    }
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
+}
 
-  // Direct light: the batch's shadow rays to each light, packed into packets.
+void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
+                              RayStats* stats) const {
+  // The batch's shadow rays to each light, packed into packets.
   for (const PointLight& light : scene_.lights) {
     Scratch<Ray, kShadeBatch> shadow;
     int lane[kShadeBatch];
@@ -164,68 +219,73 @@ void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth
       colors[k] += light.color * passed[i] * local;
     }
   }
-  if (depth >= settings_.max_depth) return;
+}
 
+void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float* weights, const Surface* surf,
+                              uint64_t* signatures, RGB* colors, RayStats* stats) const {
   // Reflected and refracted rays, each kind packed into packets and shaded one level deeper.
+  // A ray whose weight (the largest channel of the product of the factors along its path)
+  // falls below min_weight is not cast: it could change the pixel by less than that.
   Scratch<Ray, kShadeBatch> reflected, refracted;
   Scratch<RGB, kShadeBatch> kr_of, kt_of;
+  float refl_weight[kShadeBatch], refr_weight[kShadeBatch];
   int refl_lane[kShadeBatch], refr_lane[kShadeBatch];
   int nrefl = 0, nrefr = 0;
+  const float min_weight = settings_.min_weight;
   for (int k = 0; k < count; ++k) {
     if (!hits[k].valid()) continue;
-    const Material& m = scene_.materials[hits[k].material];
     const Surface& s = surf[k];
-    RGB kr = m.reflection;
-    RGB kt = m.transmission;
-    Vec3f tdir;
-    bool has_refraction = false;
-    if (m.Transmissive()) {
-      const float eta_i = s.entering ? 1.0f : m.ior;
-      const float eta_t = s.entering ? m.ior : 1.0f;
-      has_refraction = Refract(s.dir, s.n, eta_i / eta_t, &tdir);
-      if (m.fresnel) {
-        const float f = has_refraction ? FresnelDielectric(-Dot(s.dir, s.n), eta_i, eta_t) : 1.0f;
-        kr = RGB(std::max(kr.r, f), std::max(kr.g, f), std::max(kr.b, f));
-        kt = kt * (RGB(1) - kr);
-      } else if (!has_refraction) {
-        kr += kt;  // total internal reflection: what would have been transmitted is reflected
-      }
-      if (!has_refraction) kt = RGB(0);
-    }
-    if (!kr.IsBlack()) {
+    const Material::SpecularWeights w = scene_.materials[hits[k].material].SpecularAt(s.dir, s.n, s.entering);
+    const float weight = weights ? weights[k] : 1.0f;
+    const float wr = weight * w.reflect.MaxComponent(), wt = weight * w.transmit.MaxComponent();
+    if (!w.reflect.IsBlack() && wr >= min_weight) {
       Vec3f rdir = Reflect(s.dir, s.n);
       if (Dot(rdir, s.ng) <= 0) rdir = Reflect(s.dir, s.ng);  // smooth normals can point it inside
       reflected[nrefl] = Ray{s.p + s.ng * s.epsilon, rdir, 0.0f, INFINITY};
-      kr_of[nrefl] = kr;
+      kr_of[nrefl] = w.reflect;
+      refl_weight[nrefl] = wr;
       refl_lane[nrefl++] = k;
     }
-    if (!kt.IsBlack() && has_refraction) {
-      refracted[nrefr] = Ray{s.p - s.ng * s.epsilon, tdir, 0.0f, INFINITY};
-      kt_of[nrefr] = kt;
+    if (!w.transmit.IsBlack() && wt >= min_weight) {
+      refracted[nrefr] = Ray{s.p - s.ng * s.epsilon, w.refracted_dir, 0.0f, INFINITY};
+      kt_of[nrefr] = w.transmit;
+      refr_weight[nrefr] = wt;
       refr_lane[nrefr++] = k;
     }
   }
   // Reflection before refraction for every lane, as a recursive tracer would add them.
-  auto follow = [&](const Ray* sub, const RGB* weight, const int* lanes, int n, uint32_t tag) {
-    if (n == 0) return;
-    stats->secondary += static_cast<uint64_t>(n);
-    Scratch<Hit, kShadeBatch> sub_hits;
-    IntersectBatch(sub, n, sub_hits);
-    uint64_t sub_sig[kShadeBatch];
-    Scratch<RGB, kShadeBatch> sub_color;
-    for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
-    ShadeBatch(sub, sub_hits, n, depth + 1, sub_sig, sub_color, stats);
-    for (int i = 0; i < n; ++i) {
-      colors[lanes[i]] += weight[i] * sub_color[i];
-      signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
-    }
-  };
-  follow(reflected, kr_of, refl_lane, nrefl, 0x5245464cu);  // "REFL"
-  follow(refracted, kt_of, refr_lane, nrefr, 0x52465241u);  // "RFRA"
+  ShadeSecondary({reflected, kr_of, refl_weight, refl_lane, nrefl}, 0x5245464cu, depth, signatures, colors,
+                 stats);  // "REFL"
+  ShadeSecondary({refracted, kt_of, refr_weight, refr_lane, nrefr}, 0x52465241u, depth, signatures, colors,
+                 stats);  // "RFRA"
+}
+
+void Renderer::ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures, RGB* colors,
+                              RayStats* stats) const {
+  const int n = rays.count;
+  const int* lanes = rays.lanes;
+  const RGB* weight = rays.factor;
+  const Ray* sub = rays.rays;
+  if (n == 0) return;
+  stats->secondary += static_cast<uint64_t>(n);
+  Scratch<Hit, kShadeBatch> sub_hits;
+  IntersectBatch(sub, n, sub_hits);
+  uint64_t sub_sig[kShadeBatch];
+  Scratch<RGB, kShadeBatch> sub_color;
+  for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
+  ShadeBatch(sub, sub_hits, n, depth + 1, rays.weight, sub_sig, sub_color, stats);
+  for (int i = 0; i < n; ++i) {
+    colors[lanes[i]] += weight[i] * sub_color[i];
+    signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
+  }
 }
 
 void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
                            FirstSample* first) const {
+  if (Adaptive()) {
+    TracePixelsAdaptive(y, xs, count, out, stats, first);
+    return;
+  }
   const int spp = settings_.samples_per_pixel;
   const float inv_spp = 1.0f / static_cast<float>(spp);
   // Samples go to the intersector in packets, in (pixel, sample) order; each pixel's sum is
@@ -266,7 +326,7 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
     stats->primary += static_cast<uint64_t>(n);
     uint64_t sigs[kShadeBatch] = {};
     Scratch<RGB, kShadeBatch> colors;
-    ShadeBatch(rays, hits, n, 1, sigs, colors, stats);
+    ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
       const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);
@@ -290,6 +350,251 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
   }
   if (spp > 1)
     for (int i = 0; i < count; ++i) out[i].color *= inv_spp;
+}
+
+// ---- adaptive sampling ----
+
+int Renderer::RoundSamples(int round) const {
+  if (!Adaptive()) return settings_.samples_per_pixel;
+  if (round == 0) return 4;  // the pixel's corners
+  return std::min(settings_.adaptive_max, settings_.adaptive_min << (round - 1));
+}
+
+SampleOffset Renderer::AdaptiveOffset(uint64_t pixel_hash, int sample) const {
+  const uint32_t cell = cell_order_[static_cast<size_t>(sample)];
+  const auto n = static_cast<uint32_t>(grid_);
+  return StratifiedSampleInCell(pixel_hash, static_cast<uint32_t>(sample), cell % n, cell / n, n);
+}
+
+Ray Renderer::FirstSampleRay(int x, int y) const {
+  // Adaptive sampling starts from the pixel's top-left corner.
+  if (Adaptive()) return camera_.GenerateRay(static_cast<float>(x), static_cast<float>(y));
+  const uint64_t hash = PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed);
+  const SampleOffset o = StratifiedSampleInCell(hash, 0, 0, 0, static_cast<uint32_t>(grid_));
+  return camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
+}
+
+// What one sample saw, as adaptive sampling compares samples.
+struct Renderer::SampleView {
+  RGB color;
+  Display8 display;
+  uint64_t signature;
+  uint32_t object;
+  MaterialId material;
+  Vec3f normal;  // geometric, facing the viewer; zero for a miss
+  bool valid;
+
+  static SampleView Of(const RGB& color, uint64_t signature, const Ray& ray, const Hit& hit) {
+    SampleView v{color, ToDisplay8(color), signature, hit.object, hit.material, Vec3f(), hit.valid()};
+    if (v.valid) {
+      v.normal = Normalize(hit.geometric_normal);
+      if (Dot(v.normal, ray.dir) > 0) v.normal = -v.normal;
+    }
+    return v;
+  }
+  // Whether two samples hit different things: object, material, path signature (with the
+  // checker cells along the path) or a normal turned by more than about 25 degrees.
+  bool HitsDiffer(const SampleView& o) const {
+    return signature != o.signature || object != o.object || material != o.material ||
+           (valid && o.valid && Dot(normal, o.normal) < 0.9f);
+  }
+};
+
+// One pixel's running sums over its inner samples. The display values are whole numbers,
+// so their sums are exact.
+struct Renderer::AdaptivePixel {
+  int taken = 0, target = 0;
+  uint64_t hash = 0;
+  SampleView first;  // the top-left corner's
+  double sum[3] = {}, sum_sq[3] = {};
+  bool hits_differ = false;
+
+  void Add(const SampleView& v) {
+    const double d[3] = {static_cast<double>(v.display.r), static_cast<double>(v.display.g),
+                         static_cast<double>(v.display.b)};
+    for (int ch = 0; ch < 3; ++ch) {
+      sum[ch] += d[ch];
+      sum_sq[ch] += d[ch] * d[ch];
+    }
+    hits_differ = hits_differ || first.HitsDiffer(v);
+  }
+
+  // Whether the pixel may stop: samples that hit different things get at least four times
+  // the minimum, and the standard error of the mean (the samples' spread over the root of
+  // their count) must be at most `threshold` in every channel.
+  // The spread is taken over the corners too: they saw why the pixel was refined.
+  bool Converged(int min_samples, int max_samples, double threshold) const {
+    if (hits_differ && taken < std::min(max_samples, 4 * min_samples)) return false;
+    const double n = static_cast<double>(taken + 4);
+    double worst = 0;
+    for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, (sum_sq[ch] - sum[ch] * sum[ch] / n) / (n - 1));
+    return worst <= threshold * threshold * static_cast<double>(taken);
+  }
+};
+
+void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views, RayStats* stats,
+                            Hit* hits_out) const {
+  Scratch<Hit, kShadeBatch> hits;
+  IntersectBatch(rays, n, hits);
+  stats->primary += static_cast<uint64_t>(n);
+  uint64_t sigs[kShadeBatch] = {};
+  Scratch<RGB, kShadeBatch> colors;
+  ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
+  for (int k = 0; k < n; ++k) {
+    const RGB c = SanitizeSample(colors[k], xs_of[k], y);
+    views[k] = SampleView::Of(c, sigs[k], rays[k], hits[k]);
+    if (hits_out) hits_out[k] = hits[k];
+  }
+}
+
+void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px, PixelResult* out,
+                           RayStats* stats) const {
+  Scratch<Ray, kShadeBatch> rays;
+  int owner[kShadeBatch], sample_of[kShadeBatch];
+  int n = 0;
+  auto shade = [&] {
+    Scratch<SampleView, kShadeBatch> views;
+    int x_of[kShadeBatch];
+    for (int k = 0; k < n; ++k) x_of[k] = xs[owner[k]];
+    ShadeSamples(y, rays, x_of, n, views, stats, nullptr);
+    for (int k = 0; k < n; ++k) {
+      PixelResult& r = out[owner[k]];
+      px[owner[k]].Add(views[k]);
+      r.color = sample_of[k] == 0 ? views[k].color : r.color + views[k].color;
+      if (views[k].signature != r.signature) r.signature = kMixedSignature;
+    }
+    n = 0;
+  };
+  for (int t = 0; t < ntodo; ++t) {
+    const int i = todo[t];
+    for (int sample = px[i].taken; sample < px[i].target; ++sample) {
+      const SampleOffset o = AdaptiveOffset(px[i].hash, sample);
+      rays[n] = camera_.GenerateRay(static_cast<float>(xs[i]) + o.dx, static_cast<float>(y) + o.dy);
+      owner[n] = i;
+      sample_of[n] = sample;
+      if (++n == kShadeBatch) shade();
+    }
+    px[i].taken = px[i].target;
+  }
+  if (n > 0) shade();
+}
+
+// Corners a thread has cast, by lattice row: a corner is a pure function of its lattice
+// point, so one kept from the row above equals one cast again, bit for bit.
+struct CornerRow {
+  int y = -1;
+  std::vector<uint8_t> known;
+  std::vector<Renderer::SampleView> views;
+  std::vector<Hit> hits;
+  void Reset(int row, int width) {
+    y = row;
+    known.assign(static_cast<size_t>(width) + 1, 0);
+    views.resize(static_cast<size_t>(width) + 1);
+    hits.resize(static_cast<size_t>(width) + 1);
+  }
+};
+struct CornerCache {
+  uint64_t owner = 0;  // Renderer::id_
+  CornerRow rows[2];   // lattice rows y and y + 1 of the pixel row last sampled
+};
+
+// Round 0: the corners of each pixel, cast once per thread and lattice point. Pixels whose
+// corners hit the same things and whose colours lie within twice the threshold take their
+// mean; the rest go to `todo`.
+int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, PixelResult* out, int* todo,
+                            RayStats* stats, FirstSample* first) const {
+  static thread_local CornerCache cache;
+  if (cache.owner != id_) cache = CornerCache{id_, {}};
+  CornerRow* rows = cache.rows;
+  if (rows[0].y != y) {
+    if (rows[1].y == y) std::swap(rows[0], rows[1]);
+    else rows[0].Reset(y, settings_.width);
+  }
+  if (rows[1].y != y + 1) rows[1].Reset(y + 1, settings_.width);
+  constexpr int kMaxCorners = 4 * kAdaptiveChunk;
+  Scratch<Ray, kMaxCorners> rays;
+  Scratch<Hit, kMaxCorners> hits;
+  Scratch<SampleView, kMaxCorners> views;
+  int row_of[kMaxCorners], x_of[kMaxCorners];
+  int n = 0;
+  for (int row = 0; row < 2; ++row)
+    for (int i = 0; i < count; ++i)
+      for (int cx = xs[i]; cx <= xs[i] + 1; ++cx) {
+        if (rows[row].known[cx]) continue;
+        rows[row].known[cx] = 1;
+        rays[n] = camera_.GenerateRay(static_cast<float>(cx), static_cast<float>(y + row));
+        row_of[n] = row;
+        x_of[n++] = cx;
+      }
+  for (int k0 = 0; k0 < n; k0 += kShadeBatch)
+    ShadeSamples(y, rays + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0, stats, hits + k0);
+  for (int k = 0; k < n; ++k) {
+    rows[row_of[k]].views[x_of[k]] = views[k];
+    rows[row_of[k]].hits[x_of[k]] = hits[k];
+  }
+  const double span = 2 * static_cast<double>(settings_.adaptive_threshold);
+  int ntodo = 0;
+  for (int i = 0; i < count; ++i) {
+    const int x = xs[i];
+    const SampleView* c[4] = {&rows[0].views[x], &rows[0].views[x + 1], &rows[1].views[x], &rows[1].views[x + 1]};
+    PixelResult& r = out[i];
+    r.color = (c[0]->color + c[1]->color + c[2]->color + c[3]->color) * 0.25f;
+    r.object = c[0]->object;
+    r.material = c[0]->material;
+    r.normal = c[0]->normal;
+    r.signature = c[0]->signature;
+    r.round = 0;
+    if (first) first[i] = FirstSample{FirstSampleRay(x, y), rows[0].hits[x]};
+    // Scratch memory: each pixel's sums start here.
+    px[i] = AdaptivePixel{};
+    px[i].first = *c[0];
+    uint8_t lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
+    for (const SampleView* v : c) {
+      px[i].Add(*v);
+      const uint8_t d[3] = {v->display.r, v->display.g, v->display.b};
+      for (int ch = 0; ch < 3; ++ch) lo[ch] = std::min(lo[ch], d[ch]), hi[ch] = std::max(hi[ch], d[ch]);
+      if (c[0]->HitsDiffer(*v)) px[i].hits_differ = true;
+    }
+    if (px[i].hits_differ) r.signature = kMixedSignature;
+    bool calm = !px[i].hits_differ;
+    for (int ch = 0; ch < 3; ++ch) calm = calm && hi[ch] - lo[ch] <= span;
+    if (calm) continue;
+    px[i].hits_differ = true;  // the corners differ: a refined pixel takes at least 4 x the minimum
+    px[i].hash = PixelHash(static_cast<uint32_t>(xs[i]), static_cast<uint32_t>(y), settings_.seed);
+    px[i].target = std::min(settings_.adaptive_min, settings_.adaptive_max);
+    todo[ntodo++] = i;
+  }
+  return ntodo;
+}
+
+void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
+                                   FirstSample* first) const {
+  // Every decision reads the pixel's own corners and samples: its companions in a call
+  // change which packets its rays travel in and which shared corners are cast once, never
+  // its result. Inner samples are summed in sample order.
+  Scratch<AdaptivePixel, kAdaptiveChunk> px;
+  int todo[kAdaptiveChunk];
+  const int lo = settings_.adaptive_min, hi = settings_.adaptive_max;
+  const double threshold = settings_.adaptive_threshold;
+  for (int i0 = 0; i0 < count; i0 += kAdaptiveChunk) {
+    const int n = std::min(kAdaptiveChunk, count - i0);
+    int ntodo = SampleCorners(y, xs + i0, n, px, out + i0, todo, stats, first ? first + i0 : nullptr);
+    for (int round = 1; ntodo > 0; ++round) {
+      CastSamples(y, xs + i0, todo, ntodo, px, out + i0, stats);
+      int still = 0;
+      for (int t = 0; t < ntodo; ++t) {
+        AdaptivePixel& p = px[todo[t]];
+        out[i0 + todo[t]].round = static_cast<uint8_t>(round);
+        if (p.taken >= hi || p.Converged(lo, hi, threshold)) {
+          out[i0 + todo[t]].color *= 1.0f / static_cast<float>(p.taken);
+          continue;
+        }
+        p.target = std::min(hi, 2 * p.taken);
+        todo[still++] = todo[t];
+      }
+      ntodo = still;
+    }
+  }
 }
 
 PixelResult Renderer::TracePixel(int x, int y, RayStats* stats) const {

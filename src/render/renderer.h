@@ -7,6 +7,7 @@
 
 #include "accel/accel.h"
 #include "core/color.h"
+#include "core/hash_rng.h"
 #include "render/camera.h"
 #include "scene/scene.h"
 
@@ -34,7 +35,18 @@ struct RenderSettings {
   int height = 600;
   int samples_per_pixel = 1;  // a perfect square: n x n stratified, jittered samples
   int max_depth = 5;          // the primary ray is depth 1
+  // A reflected or refracted ray whose weight, the largest channel of the product of the
+  // reflection and transmission factors along its path, is below this is not cast
+  // (POV-Ray's adc_bailout). 0 follows every ray to max_depth.
+  float min_weight = 0;
   uint64_t seed = 0;
+  // Adaptive sampling, on when adaptive_max > 0 (samples_per_pixel is then unused): a pixel
+  // takes adaptive_min samples, then doubles them in rounds until the estimated error of its
+  // mean is at most adaptive_threshold or it holds adaptive_max. The samples are cells of the
+  // adaptive_max grid, taken in an order that spreads every prefix over the pixel.
+  int adaptive_max = 0;            // a perfect square
+  int adaptive_min = 2;
+  float adaptive_threshold = 1.0f;  // standard error of the mean, 8-bit display units
 };
 
 struct RayStats {
@@ -60,6 +72,7 @@ struct PixelResult {
   MaterialId material = 0;
   Vec3f normal;                 // shading normal of that hit, facing the viewer
   uint64_t signature = 0;
+  uint8_t round = 0;            // adaptive sampling: the pixel took RoundSamples(round) samples
 };
 constexpr uint64_t kMixedSignature = ~uint64_t{0};
 
@@ -85,6 +98,14 @@ class Renderer {
                    FirstSample* first = nullptr) const;
   PixelResult TracePixel(int x, int y, RayStats* stats) const;
 
+  // The primary ray of pixel (x, y)'s first sample, exactly as TracePixels casts it.
+  Ray FirstSampleRay(int x, int y) const;
+  bool Adaptive() const { return settings_.adaptive_max > 0; }
+  // Samples a pixel of PixelResult::round `round` took; uniform sampling has round 0 only.
+  int RoundSamples(int round) const;
+  static constexpr int kMaxRounds = 16;
+  struct SampleView;  // what one adaptive sample saw
+
   // Records every ray packet into `log` from now on (nullptr stops); single thread only.
   void RecordRays(RayLog* log) { log_ = log; }
 
@@ -100,15 +121,50 @@ class Renderer {
   // Shades `count` (<= kShadeBatch) hits of rays at `depth`: direct light through packets of
   // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
   // colour and signature depend on that lane alone.
-  void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
-                  RGB* colors, RayStats* stats) const;
+  // `weights` (null: all 1) are the rays' weights, for the min_weight cut-off.
+  void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
+                  uint64_t* signatures, RGB* colors, RayStats* stats) const;
+  struct Surface;
+  // ShadeBatch's stages: each hit's point, normals, pigment and ambient term (the
+  // background for a miss); the lights' share; the mirror and refracted rays' share.
+  void SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
+                     Surface* surf, RGB* colors) const;
+  void AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors, RayStats* stats) const;
+  void FollowSpecular(const Hit* hits, int count, int depth, const float* weights, const Surface* surf,
+                      uint64_t* signatures, RGB* colors, RayStats* stats) const;
+  // Secondary rays of one kind: ray i leaves lane lanes[i], brings back factor[i] times its
+  // colour, and carries weight[i].
+  struct SecondaryRays {
+    const Ray* rays;
+    const RGB* factor;
+    const float* weight;
+    const int* lanes;
+    int count;
+  };
+  void ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures, RGB* colors,
+                      RayStats* stats) const;
   RGB SanitizeSample(RGB c, int x, int y) const;
+  static constexpr int kAdaptiveChunk = 64;  // pixels sampled together
+  struct AdaptivePixel;
+  void TracePixelsAdaptive(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
+                           FirstSample* first) const;
+  int SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, PixelResult* out, int* todo,
+                    RayStats* stats, FirstSample* first) const;
+  // Casts inner samples [taken, target) of each pixel of `todo` and adds them to it.
+  void CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px, PixelResult* out,
+                   RayStats* stats) const;
+  // Traces and shades n <= kShadeBatch primary rays; `hits_out` (may be null) gets their hits.
+  void ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views, RayStats* stats,
+                    Hit* hits_out) const;
+  SampleOffset AdaptiveOffset(uint64_t pixel_hash, int sample) const;
 
   const Scene& scene_;
   const Accel& accel_;
   RenderSettings settings_;
+  uint64_t id_;  // unique to this renderer: names the corner rows a thread keeps
   PinholeCamera camera_;
-  int grid_;  // sqrt(samples_per_pixel)
+  int grid_;  // sqrt(samples_per_pixel), or sqrt(adaptive_max)
+  std::vector<uint16_t> cell_order_;  // adaptive sampling: sample i lies in cell cell_order_[i]
   float scene_epsilon_;
   mutable std::atomic<uint64_t> non_finite_{0};
   RayLog* log_ = nullptr;
