@@ -48,6 +48,8 @@ file(GLOB_RECURSE ROWTRACE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c
 list(FILTER ROWTRACE_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 list(FILTER ROWTRACE_SOURCES EXCLUDE REGEX "/src/cli/main\\.cpp$")
 add_library(rowtrace_lib STATIC ${ROWTRACE_SOURCES})
+# Its numbers must round as tinyobjloader's (built without fused multiply-add) do.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/scene/obj_plain_parser.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(rowtrace_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(rowtrace_lib PUBLIC ROWTRACE_VERSION="${PROJECT_VERSION}"
   ROWTRACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
+#include "scene/obj_geometry.h"
 
 namespace rowtrace {
 
@@ -332,14 +333,187 @@ void Warn(const ImportOptions& options, const std::string& message) {
 
 }  // namespace
 
-Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions& options) {
-  const std::string& text = files.Read(path);
-  ObjScanner scan(path, text, files);
-  scan.Run();
+namespace {
 
-  tinyobj::attrib_t attrib;
-  std::vector<tinyobj::shape_t> shapes;
-  std::vector<tinyobj::material_t> materials;
+// The index of the first `v` with a non-finite coordinate, or -1.
+long FirstBadVertex(const std::vector<float>& vertices) {
+  for (size_t i = 0; i < vertices.size(); ++i)
+    if (!std::isfinite(vertices[i])) return static_cast<long>(i / 3);
+  return -1;
+}
+
+// The index of the first `vn` that is zero or not finite, or -1.
+long FirstBadNormal(const std::vector<float>& normals) {
+  for (size_t i = 0; i < normals.size() / 3; ++i) {
+    const Vec3f n(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
+    if (!IsFinite(n) || !(Length(n) > 0)) return static_cast<long>(i);
+  }
+  return -1;
+}
+
+// One mesh vertex per distinct (position, normal) pair a shape uses, numbered in the order
+// of first use: the first pair of each position in an array, any further pair in a map.
+class VertexRemap {
+ public:
+  explicit VertexRemap(size_t positions) : first_(positions, Entry{kNone, 0}) {}
+
+  // The mesh vertex of position `v` with normal key `key`, and whether it is new.
+  std::pair<uint32_t, bool> Find(int32_t v, uint32_t key, uint32_t next) {
+    Entry& e = first_[static_cast<size_t>(v)];
+    if (e.vertex == kNone) {
+      e = Entry{next, key};
+      touched_.push_back(v);
+      return {next, true};
+    }
+    if (e.key == key) return {e.vertex, false};
+    auto [it, added] = more_.emplace((static_cast<uint64_t>(static_cast<uint32_t>(v)) << 32) | key, next);
+    return {it->second, added};
+  }
+  // Forgets the shape's vertices, for the next shape.
+  void Clear() {
+    for (int32_t v : touched_) first_[static_cast<size_t>(v)].vertex = kNone;
+    touched_.clear();
+    more_.clear();
+  }
+
+ private:
+  static constexpr uint32_t kNone = 0xffffffffu;
+  struct Entry {
+    uint32_t vertex;
+    uint32_t key;
+  };
+  std::vector<Entry> first_;
+  std::vector<int32_t> touched_;
+  std::unordered_map<uint64_t, uint32_t> more_;
+};
+
+// Turns the file's shapes into meshes: fan triangulation, zero-area triangles left out
+// (counted in `degenerate`), materials from MTL by index or the default one.
+class MeshBuilder {
+ public:
+  MeshBuilder(const ObjGeometry& g, size_t mtl_materials, Scene& scene)
+      : g_(g), mtl_materials_(mtl_materials), scene_(scene), remap_(g.vertices.size() / 3) {}
+
+  void Run() {
+    for (const ObjShape& shape : g_.shapes) {
+      TriangleMesh mesh = Build(shape);
+      remap_.Clear();
+      if (!mesh.indices.empty()) scene_.meshes.push_back(std::move(mesh));
+    }
+  }
+  size_t degenerate() const { return degenerate_; }
+
+ private:
+  MaterialId MaterialOf(int32_t id) {
+    if (id >= 0 && static_cast<size_t>(id) < mtl_materials_) return static_cast<MaterialId>(id);
+    if (!default_material_) default_material_ = scene_.AddMaterial(DefaultMaterial());
+    return *default_material_;
+  }
+  Vec3f Position(size_t corner) const {
+    const size_t v = static_cast<size_t>(g_.corner_vertex[corner]);
+    return Vec3f(g_.vertices[3 * v], g_.vertices[3 * v + 1], g_.vertices[3 * v + 2]);
+  }
+  uint32_t Vertex(size_t corner, bool smooth, TriangleMesh& mesh) {
+    const int32_t n = g_.NormalOf(corner);
+    const auto [vertex, added] = remap_.Find(g_.corner_vertex[corner], smooth ? static_cast<uint32_t>(n) : 0u,
+                                             static_cast<uint32_t>(mesh.positions.size()));
+    if (added) {
+      mesh.positions.push_back(Position(corner));
+      if (smooth) {
+        const size_t k = static_cast<size_t>(n);
+        mesh.normals.push_back(Normalize(Vec3f(g_.normals[3 * k], g_.normals[3 * k + 1], g_.normals[3 * k + 2])));
+      }
+    }
+    return vertex;
+  }
+  bool Smooth(const ObjShape& shape) const {
+    if (g_.corner_normal.empty()) return false;
+    for (size_t c = shape.first_corner; c < shape.first_corner + shape.corner_count; ++c)
+      if (g_.corner_normal[c] < 0) return false;
+    return true;
+  }
+  TriangleMesh Build(const ObjShape& shape);
+
+  const ObjGeometry& g_;
+  size_t mtl_materials_;
+  Scene& scene_;
+  VertexRemap remap_;
+  std::optional<MaterialId> default_material_;
+  size_t degenerate_ = 0;
+};
+
+TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
+  TriangleMesh mesh;
+  mesh.name = shape.name;
+  const bool smooth = Smooth(shape);
+  const size_t triangles_at_most = shape.corner_count - 2 * shape.face_count;
+  mesh.indices.reserve(3 * triangles_at_most);
+  std::optional<MaterialId> first_material;
+  size_t offset = shape.first_corner;
+  for (size_t f = shape.first_face; f < shape.first_face + shape.face_count; ++f) {
+    const size_t count = g_.face_size[f];
+    const MaterialId material = MaterialOf(g_.MaterialOf(f));
+    // Fan triangulation from the first corner: exact for convex faces, which is what
+    // OBJ writers produce; triangles of zero area are left out.
+    for (size_t k = 1; k + 1 < count; ++k) {
+      const Vec3f a = Position(offset), e1 = Position(offset + k) - a, e2 = Position(offset + k + 1) - a;
+      const float area2 = Length(Cross(e1, e2));
+      if (!(area2 > 1e-7f * Length(e1) * Length(e2)) || !std::isfinite(area2)) {
+        ++degenerate_;
+        continue;
+      }
+      mesh.indices.insert(mesh.indices.end(), {Vertex(offset, smooth, mesh), Vertex(offset + k, smooth, mesh),
+                                               Vertex(offset + k + 1, smooth, mesh)});
+      // One material for the mesh until a second appears; then one per triangle.
+      if (!first_material) first_material = material;
+      if (mesh.face_materials.empty() && material != *first_material)
+        mesh.face_materials.assign(mesh.indices.size() / 3 - 1, *first_material);
+      if (!mesh.face_materials.empty()) mesh.face_materials.push_back(material);
+    }
+    offset += count;
+  }
+  if (first_material) mesh.material = *first_material;
+  return mesh;
+}
+
+// What tinyobjloader read, checked, with the materials added to `scene`; throws
+// InputError with file:line for what the plain reader declines.
+class TinyObjImport {
+ public:
+  TinyObjImport(const std::string& path, SceneFiles& files) : path_(path), files_(files), scan_(path, files.Read(path), files) {}
+
+  ObjGeometry Run(Scene& scene) {
+    scan_.Run();
+    Load();
+    AddMaterials(scene);
+    const long bad_vertex = FirstBadVertex(attrib_.vertices);
+    if (bad_vertex >= 0)
+      throw InputError(FileLoc{path_, scan_.LineOf("v", static_cast<size_t>(bad_vertex)), 0},
+                       "vertex has a non-finite coordinate");
+    const long bad_normal = FirstBadNormal(attrib_.normals);
+    if (bad_normal >= 0)
+      throw InputError(FileLoc{path_, scan_.LineOf("vn", static_cast<size_t>(bad_normal)), 0},
+                       "normal is zero or not finite");
+    return Geometry();
+  }
+  size_t short_faces() const { return scan_.short_faces(); }
+
+ private:
+  void Load();
+  void AddMaterials(Scene& scene);
+  ObjGeometry Geometry();
+
+  const std::string& path_;
+  SceneFiles& files_;
+  ObjScanner scan_;
+  tinyobj::attrib_t attrib_;
+  std::vector<tinyobj::shape_t> shapes_;
+  std::vector<tinyobj::material_t> materials_;
+  std::vector<std::string> loaded_from_;  // the library of each material
+};
+
+void TinyObjImport::Load() {
+  const std::string& text = files_.Read(path_);
   std::string warn, err;
   // Skin weights (`vw`) are not used, and tinyobjloader converts their joint ids from
   // float to int unchecked (undefined behaviour for large ones): comment them out,
@@ -348,25 +522,25 @@ Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions&
   ForEachLine(text, [&](std::string_view s, int) {
     if (IsCommand(s, "vw")) filtered[static_cast<size_t>(s.data() - text.data())] = '#';
   });
-  SceneFilesMaterialReader reader(path, files);
+  SceneFilesMaterialReader reader(path_, files_);
   std::istringstream in(std::move(filtered));
-  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &reader,
+  const bool ok = tinyobj::LoadObj(&attrib_, &shapes_, &materials_, &warn, &err, &in, &reader,
                                    /*triangulate=*/false, /*default_vcols_fallback=*/false);
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '.')) err.pop_back();
-    throw InputError(FileLoc{path, 0, 0}, err.empty() ? "cannot parse" : err);
+    throw InputError(FileLoc{path_, 0, 0}, err.empty() ? "cannot parse" : err);
   }
+  loaded_from_ = reader.loaded_from();
+}
 
-  Scene scene;
-  scene.name = path;
-
-  // Materials, each checked and reported at its `newmtl` line.
-  std::map<std::string, int> material_index;
-  for (size_t i = 0; i < materials.size(); ++i) {
-    const tinyobj::material_t& src = materials[i];
-    const std::string lib = i < reader.loaded_from().size() ? reader.loaded_from()[i] : path;
+// Materials, each checked and reported at its `newmtl` line.
+void TinyObjImport::AddMaterials(Scene& scene) {
+  std::set<std::string> names;
+  for (size_t i = 0; i < materials_.size(); ++i) {
+    const tinyobj::material_t& src = materials_[i];
+    const std::string lib = i < loaded_from_.size() ? loaded_from_[i] : path_;
     const MtlInfo* info = nullptr;
-    for (const auto& l : scan.libraries())
+    for (const auto& l : scan_.libraries())
       if (l.path == lib) info = &l;
     int line = 0;
     if (info) {
@@ -384,108 +558,72 @@ Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions&
         !material.transmission.IsFinite())
       throw InputError(FileLoc{lib, line, 0},
                        "material '" + Printable(src.name) + "' has a colour too large to decode");
-    material_index.emplace(src.name, static_cast<int>(scene.AddMaterial(material)));
+    scene.AddMaterial(material);
+    names.insert(src.name);
   }
-  for (const auto& [name, line] : scan.usemtl())
-    if (!material_index.count(name))
-      throw InputError(FileLoc{path, line, 0},
+  for (const auto& [name, line] : scan_.usemtl())
+    if (!names.count(name))
+      throw InputError(FileLoc{path_, line, 0},
                        "usemtl '" + Printable(name) + "': no such material in the mtllib files");
-  std::optional<MaterialId> default_material;
-  auto material_of = [&](int id) -> MaterialId {
-    if (id >= 0 && static_cast<size_t>(id) < materials.size()) return static_cast<MaterialId>(id);
-    if (!default_material) default_material = scene.AddMaterial(DefaultMaterial());
-    return *default_material;
-  };
+}
 
-  const size_t nv = attrib.vertices.size() / 3;
-  const size_t nn = attrib.normals.size() / 3;
-  for (size_t i = 0; i < attrib.vertices.size(); ++i)
-    if (!std::isfinite(attrib.vertices[i]))
-      throw InputError(FileLoc{path, scan.LineOf("v", i / 3), 0}, "vertex has a non-finite coordinate");
-  for (size_t i = 0; i < nn; ++i) {
-    const Vec3f n(attrib.normals[3 * i], attrib.normals[3 * i + 1], attrib.normals[3 * i + 2]);
-    if (!IsFinite(n) || !(Length(n) > 0))
-      throw InputError(FileLoc{path, scan.LineOf("vn", i), 0}, "normal is zero or not finite");
-  }
-
-  size_t degenerate = 0;
-  for (const tinyobj::shape_t& shape : shapes) {
+ObjGeometry TinyObjImport::Geometry() {
+  ObjGeometry g;
+  const size_t nv = attrib_.vertices.size() / 3, nn = attrib_.normals.size() / 3;
+  g.vertices = std::move(attrib_.vertices);
+  g.normals = std::move(attrib_.normals);
+  for (const tinyobj::shape_t& shape : shapes_) {
     const tinyobj::mesh_t& sm = shape.mesh;
     size_t corners = 0;
     for (unsigned char n : sm.num_face_vertices) corners += n;
     if (corners != sm.indices.size() || sm.material_ids.size() != sm.num_face_vertices.size())
-      throw InputError(FileLoc{path, 0, 0}, "shape '" + Printable(shape.name) + "': inconsistent faces");
-    bool smooth = !sm.indices.empty();
+      throw InputError(FileLoc{path_, 0, 0}, "shape '" + Printable(shape.name) + "': inconsistent faces");
+    g.shapes.push_back(ObjShape{shape.name, g.face_size.size(), sm.num_face_vertices.size(),
+                                g.corner_vertex.size(), sm.indices.size()});
     for (const tinyobj::index_t& ix : sm.indices) {
       if (ix.vertex_index < 0 || static_cast<size_t>(ix.vertex_index) >= nv)
-        throw InputError(FileLoc{path, 0, 0}, "shape '" + Printable(shape.name) + "': vertex index out of range");
+        throw InputError(FileLoc{path_, 0, 0}, "shape '" + Printable(shape.name) + "': vertex index out of range");
       if (ix.normal_index >= 0 && static_cast<size_t>(ix.normal_index) >= nn)
-        throw InputError(FileLoc{path, 0, 0}, "shape '" + Printable(shape.name) + "': normal index out of range");
-      if (ix.normal_index < 0) smooth = false;
+        throw InputError(FileLoc{path_, 0, 0}, "shape '" + Printable(shape.name) + "': normal index out of range");
+      g.corner_vertex.push_back(ix.vertex_index);
+      g.corner_normal.push_back(ix.normal_index < 0 ? -1 : ix.normal_index);
     }
-
-    TriangleMesh mesh;
-    mesh.name = shape.name;
-    // One vertex per distinct (position, normal) pair the shape uses.
-    std::unordered_map<uint64_t, uint32_t> vertex_of;
-    auto vertex = [&](const tinyobj::index_t& ix) {
-      const uint64_t key = (static_cast<uint64_t>(static_cast<uint32_t>(ix.vertex_index)) << 32) |
-                           (smooth ? static_cast<uint32_t>(ix.normal_index) : 0u);
-      auto [it, added] = vertex_of.emplace(key, static_cast<uint32_t>(mesh.positions.size()));
-      if (added) {
-        const size_t v = static_cast<size_t>(ix.vertex_index);
-        mesh.positions.emplace_back(attrib.vertices[3 * v], attrib.vertices[3 * v + 1],
-                                    attrib.vertices[3 * v + 2]);
-        if (smooth) {
-          const size_t n = static_cast<size_t>(ix.normal_index);
-          mesh.normals.push_back(Normalize(
-              Vec3f(attrib.normals[3 * n], attrib.normals[3 * n + 1], attrib.normals[3 * n + 2])));
-        }
-      }
-      return it->second;
-    };
-    std::vector<MaterialId> face_materials;
-    bool one_material = true;
-    size_t offset = 0;
-    for (size_t f = 0; f < sm.num_face_vertices.size(); ++f) {
-      const size_t count = sm.num_face_vertices[f];
-      const MaterialId material = material_of(sm.material_ids[f]);
-      // Fan triangulation from the first corner: exact for convex faces, which is what
-      // OBJ writers produce; triangles of zero area are left out.
-      for (size_t k = 1; k + 1 < count; ++k) {
-        const tinyobj::index_t& a = sm.indices[offset];
-        const tinyobj::index_t& b = sm.indices[offset + k];
-        const tinyobj::index_t& c = sm.indices[offset + k + 1];
-        auto pos = [&](const tinyobj::index_t& ix) {
-          const size_t v = static_cast<size_t>(ix.vertex_index);
-          return Vec3f(attrib.vertices[3 * v], attrib.vertices[3 * v + 1], attrib.vertices[3 * v + 2]);
-        };
-        const Vec3f e1 = pos(b) - pos(a), e2 = pos(c) - pos(a);
-        const float area2 = Length(Cross(e1, e2));
-        if (!(area2 > 1e-7f * Length(e1) * Length(e2)) || !std::isfinite(area2)) {
-          ++degenerate;
-          continue;
-        }
-        mesh.indices.insert(mesh.indices.end(), {vertex(a), vertex(b), vertex(c)});
-        if (!face_materials.empty() && face_materials.front() != material) one_material = false;
-        face_materials.push_back(material);
-      }
-      offset += count;
-    }
-    if (mesh.indices.empty()) continue;
-    if (one_material) {
-      mesh.material = face_materials.front();
-    } else {
-      mesh.face_materials = std::move(face_materials);
-    }
-    scene.meshes.push_back(std::move(mesh));
+    g.face_size.insert(g.face_size.end(), sm.num_face_vertices.begin(), sm.num_face_vertices.end());
+    g.face_material.insert(g.face_material.end(), sm.material_ids.begin(), sm.material_ids.end());
   }
+  return g;
+}
+
+// The plain reader's geometry when the file is plain and passes every check the
+// tinyobjloader path makes; otherwise nothing, and that path reads it (and reports).
+std::optional<ObjGeometry> ReadPlainObj(const std::string& path, const std::string& text) {
+  std::optional<ObjGeometry> g = ParsePlainObj(text);
+  if (g && (FirstBadVertex(g->vertices) >= 0 || FirstBadNormal(g->normals) >= 0)) g.reset();
+  return g;
+}
+
+}  // namespace
+
+Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions& options) {
+  Scene scene;
+  scene.name = path;
+  size_t short_faces = 0;
+  std::optional<ObjGeometry> geometry = ReadPlainObj(path, files.Read(path));
+  if (!geometry) {
+    TinyObjImport import(path, files);
+    geometry = import.Run(scene);
+    short_faces = import.short_faces();
+  }
+  MeshBuilder builder(*geometry, scene.materials.size(), scene);
+  builder.Run();
+  geometry.reset();
+  const size_t degenerate = builder.degenerate();
   if (degenerate > 0)
     Warn(options, path + ": skipped " + std::to_string(degenerate) + " triangle" +
                       (degenerate == 1 ? "" : "s") + " of zero area");
-  if (scan.short_faces() > 0)
-    Warn(options, path + ": skipped " + std::to_string(scan.short_faces()) + " face" +
-                      (scan.short_faces() == 1 ? "" : "s") + " of fewer than 3 corners");
+  if (short_faces > 0)
+    Warn(options, path + ": skipped " + std::to_string(short_faces) + " face" +
+                      (short_faces == 1 ? "" : "s") + " of fewer than 3 corners");
   if (scene.materials.empty() && !scene.meshes.empty()) scene.AddMaterial(DefaultMaterial());
   return scene;
 }

@@ -84,16 +84,17 @@ void Scene::Validate() const {
           name + "': mesh '" + m.name + "' needs one normal per vertex");
     Check(m.face_materials.empty() || m.face_materials.size() == m.TriangleCount(),
           name + "': mesh '" + m.name + "' needs one material per triangle");
+    // Per element, the message is made only for a bad one: meshes run to millions.
     for (const auto& p : m.positions)
-      Check(IsFinite(p), name + "': mesh '" + m.name + "' has a non-finite vertex");
+      if (!IsFinite(p)) Check(false, name + "': mesh '" + m.name + "' has a non-finite vertex");
     for (const auto& n : m.normals)
-      Check(IsFinite(n), name + "': mesh '" + m.name + "' has a non-finite normal");
+      if (!IsFinite(n)) Check(false, name + "': mesh '" + m.name + "' has a non-finite normal");
     for (uint32_t idx : m.indices)
-      Check(idx < m.positions.size(), name + "': mesh '" + m.name + "' index out of range");
+      if (idx >= m.positions.size()) Check(false, name + "': mesh '" + m.name + "' index out of range");
     Check(m.material < nmat || !m.face_materials.empty(),
           name + "': mesh '" + m.name + "' material out of range");
     for (MaterialId id : m.face_materials)
-      Check(id < nmat, name + "': mesh '" + m.name + "' material out of range");
+      if (id >= nmat) Check(false, name + "': mesh '" + m.name + "' material out of range");
   }
   for (const auto& l : lights)
     Check(IsFinite(l.position) && l.color.IsFinite(), name + "': light has a non-finite value");

@@ -27,10 +27,15 @@ const std::string& SceneFiles::Read(const std::string& path, const std::string& 
   if (!in) throw InputError(where + ": cannot open: " + std::strerror(errno));
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > (uint64_t{4} << 30)) throw InputError(where + ": file larger than 4 GiB");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(where + ": read error");
-  return files_.emplace(path, ss.str()).first->second;
+  // Straight into one string of the file's size: a big mesh is read without regrowing.
+  std::string bytes;
+  if (!ec) bytes.resize(size);
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (in.bad() || static_cast<uint64_t>(in.gcount()) != bytes.size()) throw InputError(where + ": read error");
+  std::ostringstream rest;  // whatever the file grew by since its size was read
+  rest << in.rdbuf();
+  bytes += rest.str();
+  return files_.emplace(path, std::move(bytes)).first->second;
 }
 
 }  // namespace rowtrace
