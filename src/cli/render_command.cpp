@@ -20,6 +20,7 @@
 #include "image/image_io.h"
 #include "interp/lost_objects.h"
 #include "scene/load_scene.h"
+#include "scene/scene_wire.h"
 
 namespace rowtrace {
 
@@ -217,9 +218,10 @@ int RunRender(const RenderOptions& options) {
       why = e.what();
     }
   };
-  // Rank 0 checks what it alone can (output paths, the scene's files on its disk); then the
-  // files' bytes go to every rank, which loads the scene from them.
-  SceneFiles files;
+  // Rank 0 checks what it alone can (output paths, the scene's files on its disk) and
+  // loads the scene; the other ranks receive it loaded, as bytes, and build their own BVH.
+  uint64_t scene_hash = 0;
+  std::string scene_bytes;
   if (cluster.is_root()) attempt([&] {
     // Output paths are checked first, so a bad one costs no render.
     if (!o.output.empty()) {
@@ -233,23 +235,31 @@ int RunRender(const RenderOptions& options) {
     }
     if (!o.report.empty()) CheckOutputPath(o.report);
     if (!o.profile.empty()) CheckOutputPath(o.profile);
-    loaded.emplace(LoadScene(o.scene, files));
+    {
+      SceneFiles files;  // the files' text is let go once the scene is made of it
+      loaded.emplace(LoadScene(o.scene, files));
+    }
     resolved.emplace(Resolve(o, *loaded));
+    scene_hash = HashScene(*loaded);
+    if (cluster.distributed()) scene_bytes = EncodeScene(*loaded, scene_hash);
   });
+  cluster.WaitQuietly();
   if (const int code = cluster.Agree(failed, why)) return code;
   if (cluster.distributed()) {
-    std::map<std::string, std::string> shared = cluster.ShareFiles(files.files());
+    cluster.ShareBytes(&scene_bytes);
     if (!cluster.is_root()) attempt([&] {
-      SceneFiles sent(std::move(shared));
-      loaded.emplace(LoadScene(o.scene, sent));
+      loaded.emplace(DecodeCheckedScene(scene_bytes, &scene_hash));
       resolved.emplace(Resolve(o, *loaded));
     });
+    scene_bytes = std::string();
     if (const int code = cluster.Agree(failed, why)) return code;
   }
   const Scene& scene = *loaded;
   ResolvedRender& settings = *resolved;
-  settings.run.scene_hash = HashScene(scene);
+  settings.run.scene_hash = scene_hash;
   settings.run.settings = SettingsLine(settings, settings.run.scene_hash);
+  // Built before RenderFrame limits the threads to --threads: the BVH build uses every CPU
+  // this rank may run on.
   const Accel accel(scene, settings.intersector);
   const double t_loaded = WallSeconds();
 

@@ -5,9 +5,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <cstdio>
 #include <cstring>
+#include <thread>
 
 #include "cluster/launch.h"
 #include "core/error.h"
@@ -29,15 +31,6 @@ void BroadcastBytes(std::string* bytes, bool root) {
     const int n = static_cast<int>(std::min(kSlice, size - at));
     MPI_Bcast(bytes->data() + at, n, MPI_BYTE, 0, MPI_COMM_WORLD);
   }
-}
-
-void PutU64(std::string* out, uint64_t v) { out->append(reinterpret_cast<const char*>(&v), sizeof v); }
-uint64_t GetU64(const std::string& in, size_t* at) {
-  if (in.size() - *at < 8) throw RuntimeFailure("malformed scene file message");
-  uint64_t v;
-  std::memcpy(&v, in.data() + *at, 8);
-  *at += 8;
-  return v;
 }
 
 // A hash of the set of CPUs this process may run on.
@@ -151,34 +144,17 @@ int Cluster::Agree(int exit_code, const std::string& message) {
   return verdict[1];
 }
 
-std::map<std::string, std::string> Cluster::ShareFiles(const std::map<std::string, std::string>& root_files) {
-  if (!distributed_) return root_files;
-  std::string bytes;
-  if (is_root()) {
-    PutU64(&bytes, root_files.size());
-    for (const auto& [path, data] : root_files) {
-      PutU64(&bytes, path.size());
-      bytes += path;
-      PutU64(&bytes, data.size());
-      bytes += data;
-    }
-  }
-  BroadcastBytes(&bytes, is_root());
-  if (is_root()) return root_files;
-  std::map<std::string, std::string> files;
-  size_t at = 0;
-  const uint64_t count = GetU64(bytes, &at);
-  for (uint64_t i = 0; i < count; ++i) {
-    std::string parts[2];
-    for (std::string& part : parts) {
-      const uint64_t n = GetU64(bytes, &at);
-      if (bytes.size() - at < n) throw RuntimeFailure("malformed scene file message");
-      part = bytes.substr(at, n);
-      at += n;
-    }
-    files.emplace(std::move(parts[0]), std::move(parts[1]));
-  }
-  return files;
+void Cluster::ShareBytes(std::string* bytes) {
+  if (distributed_) BroadcastBytes(bytes, is_root());
+}
+
+void Cluster::WaitQuietly() {
+  if (!distributed_) return;
+  MPI_Request request;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  int done = 0;
+  for (MPI_Test(&request, &done, MPI_STATUS_IGNORE); !done; MPI_Test(&request, &done, MPI_STATUS_IGNORE))
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
 }
 
 void Cluster::Abort(const std::string& line, int exit_code) {

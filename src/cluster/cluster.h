@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -37,8 +36,12 @@ class Cluster {
   // Returns 0 when none failed. Outside an MPI job a failure is thrown as Error.
   int Agree(int exit_code, const std::string& message);
 
-  // Collective: the root's file map reaches every rank.
-  std::map<std::string, std::string> ShareFiles(const std::map<std::string, std::string>& root_files);
+  // Collective: the root's `bytes` replace every other rank's.
+  void ShareBytes(std::string* bytes);
+
+  // Collective: returns once every rank has called it. A rank waiting here sleeps rather
+  // than polls, leaving its CPUs to the root while the root loads the scene.
+  void WaitQuietly();
 
   // Prints `line` on stderr and ends the whole job with `exit_code`, from any rank.
   [[noreturn]] void Abort(const std::string& line, int exit_code);

@@ -1,9 +1,13 @@
 #include "cluster/scene_hash.h"
 
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#include "core/error.h"
+#include "scene/scene_wire.h"
 
 namespace rowtrace {
 namespace {
@@ -75,6 +79,20 @@ uint64_t HashScene(const Scene& s) {
   h.I(static_cast<uint64_t>(s.height));
   h.I(static_cast<uint64_t>(s.max_depth));
   return h.value();
+}
+
+Scene DecodeCheckedScene(std::string_view bytes, uint64_t* hash) {
+  uint64_t sent = 0;
+  Scene scene = DecodeScene(bytes, &sent);
+  const uint64_t got = HashScene(scene);
+  if (got != sent) {
+    char line[160];
+    std::snprintf(line, sizeof line, "the scene received from rank 0 fails its hash check (%016llx, sent as %016llx)",
+                  static_cast<unsigned long long>(got), static_cast<unsigned long long>(sent));
+    throw RuntimeFailure(line);
+  }
+  *hash = got;
+  return scene;
 }
 
 }  // namespace rowtrace

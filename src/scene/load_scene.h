@@ -20,8 +20,7 @@ Scene LoadScene(const std::string& spec, SceneFiles& files);
 // binary, then the source tree's scenes/ (a binary run from its build folder).
 std::vector<std::string> ShippedSceneFolders();
 // The path of the shipped scene `name` (teapot-3 -> .../scenes/spd/teapot-3.nff) that
-// `files` can read, or empty. The same on every rank: workers find it in the bytes rank 0
-// sent them.
+// `files` can read, or empty.
 std::string FindShippedScene(const std::string& name, const SceneFiles& files);
 // Every shipped scene on disk, by name, with its path.
 std::vector<std::pair<std::string, std::string>> ListShippedScenes();

@@ -1,0 +1,103 @@
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+
+#include "accel/accel.h"
+#include "cluster/frame.h"
+#include "cluster/scene_hash.h"
+#include "core/error.h"
+#include "interp/band_renderer.h"
+#include "render/renderer.h"
+#include "scene/builtin_scenes.h"
+#include "scene/load_scene.h"
+#include "scene/scene_wire.h"
+
+namespace rowtrace {
+namespace {
+
+std::vector<RGB> Render(const Scene& scene) {
+  const Accel accel(scene);
+  RenderSettings rs;
+  rs.width = 48;
+  rs.height = 32;
+  rs.samples_per_pixel = 4;
+  rs.max_depth = scene.max_depth;
+  const Renderer renderer(scene, accel, rs);
+  const BandRenderer bands(renderer, InterpSettings{});
+  RunOptions run;
+  run.progress = false;
+  const Image image = RenderFrameLocal(bands, run, 1).pixels.linear;
+  return image.pixels();
+}
+
+// Every kind of object and field: spheres (one inside-only), cones, a smooth mesh with
+// per-triangle materials, checkers, glass, lights.
+std::vector<Scene> Scenes() {
+  std::vector<Scene> scenes;
+  scenes.push_back(*MakeBuiltinScene("whitted"));
+  SceneFiles files;
+  scenes.push_back(LoadScene(std::string(ROWTRACE_SOURCE_DIR) + "/scenes/spd/teapot-3.nff", files));
+  Scene mesh = *MakeBuiltinScene("whitted");
+  TriangleMesh m;
+  m.name = "wedge";
+  m.positions = {Vec3f(-1, 0, 2), Vec3f(1, 0, 2), Vec3f(0, 1.5f, 2.5f), Vec3f(0, -1, 3)};
+  m.normals = {Vec3f(0, 0, -1), Vec3f(0, 0, -1), Vec3f(0, 0.6f, -0.8f), Vec3f(0, -0.6f, -0.8f)};
+  m.indices = {0, 1, 2, 0, 3, 1};
+  m.face_materials = {0, static_cast<MaterialId>(mesh.materials.size() - 1)};
+  mesh.meshes.push_back(m);
+  mesh.spheres.at(0).inside_only = true;
+  scenes.push_back(mesh);
+  return scenes;
+}
+
+TEST(SceneWire, RoundTripsToTheSameHashAndImage) {
+  for (const Scene& scene : Scenes()) {
+    const uint64_t hash = HashScene(scene);
+    uint64_t got_hash = 0;
+    const Scene decoded = DecodeCheckedScene(EncodeScene(scene, hash), &got_hash);
+    EXPECT_EQ(got_hash, hash) << scene.name;
+    EXPECT_EQ(decoded.materials.size(), scene.materials.size());
+    EXPECT_EQ(decoded.TriangleCount(), scene.TriangleCount());
+    EXPECT_EQ(Render(decoded), Render(scene)) << scene.name;
+  }
+}
+
+std::string ErrorOf(const std::string& bytes) {
+  try {
+    uint64_t hash = 0;
+    DecodeCheckedScene(bytes, &hash);
+  } catch (const RuntimeFailure& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(SceneWire, RefusesAChangedScene) {
+  const Scene scene = Scenes()[1];  // teapot-3: its mesh is most of the bytes
+  const std::string bytes = EncodeScene(scene, HashScene(scene));
+  // One bit of one vertex, two thirds in: the bytes still decode, to another scene.
+  std::string flipped = bytes;
+  flipped[flipped.size() * 2 / 3] ^= 0x10;
+  EXPECT_NE(ErrorOf(flipped).find("fails its hash check"), std::string::npos) << ErrorOf(flipped);
+  // The right scene under another hash is refused too.
+  const std::string other_hash = EncodeScene(scene, HashScene(scene) ^ 1);
+  EXPECT_NE(ErrorOf(other_hash).find("fails its hash check"), std::string::npos);
+}
+
+TEST(SceneWire, RefusesMalformedBytes) {
+  const Scene scene = Scenes()[0];
+  const std::string bytes = EncodeScene(scene, HashScene(scene));
+  EXPECT_NE(ErrorOf(bytes.substr(0, bytes.size() - 1)).find("malformed scene message"), std::string::npos);
+  EXPECT_NE(ErrorOf(bytes + "x").find("malformed scene message"), std::string::npos);
+  EXPECT_NE(ErrorOf("RTSCENE0" + bytes.substr(8)).find("not a scene"), std::string::npos);
+  EXPECT_NE(ErrorOf("").find("not a scene"), std::string::npos);
+  // A count far beyond the message's size is refused before anything is allocated for it.
+  std::string huge = bytes;
+  const uint64_t count = ~uint64_t{0} / 2;
+  std::memcpy(huge.data() + 8 + 8, &count, sizeof count);  // the scene name's length
+  EXPECT_NE(ErrorOf(huge).find("malformed scene message"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rowtrace
