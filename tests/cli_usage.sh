@@ -113,5 +113,14 @@ fi
 "$rowtrace" render teapot-3 --size 8x8 -q -o "$tmp/by-name.png" || { echo "FAIL render teapot-3 by name"; fail=1; }
 "$rowtrace" scenes | grep -q '^teapot-3 .*scenes/spd/teapot-3.nff$' || { echo "FAIL scenes lacks teapot-3"; fail=1; }
 
+# The report splits the load into parse, broadcast (none in one process) and BVH build,
+# and gives the peak memory.
+"$rowtrace" render pyramid --size 16x12 -q --no-image --report "$tmp/parts.json" 2>/dev/null ||
+  { echo "FAIL render pyramid for the load's parts"; fail=1; }
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); s=j["seconds"]
+sys.exit(0 if s["parse"] > 0 and s["broadcast"] == 0 and s["build"] > 0 and s["parse"] + s["build"] <= s["load"]
+         and 1 < j["peak_memory_mb"] < 4096 else 1)' "$tmp/parts.json" ||
+  { echo "FAIL the report's load parts or peak memory:"; cat "$tmp/parts.json"; fail=1; }
+
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail

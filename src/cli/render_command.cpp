@@ -1,6 +1,7 @@
 #include "cli/render_command.h"
 
 #include <CLI/CLI.hpp>
+#include <sys/resource.h>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -171,6 +172,19 @@ Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height) 
   return map;
 }
 
+// Seconds of the load's parts on this rank: parsing the files (rank 0), encoding, sending
+// and decoding the loaded scene (under MPI), building the BVH.
+struct LoadTimes {
+  double parse = 0, broadcast = 0, build = 0;
+};
+
+// The most memory this process has held (its peak resident set), in MB.
+double PeakMemoryMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) * 1024 / 1e6;
+}
+
 }  // namespace
 
 // What every pixel depends on, one line, for the journal and for ranks to compare.
@@ -220,6 +234,9 @@ int RunRender(const RenderOptions& options) {
   };
   // Rank 0 checks what it alone can (output paths, the scene's files on its disk) and
   // loads the scene; the other ranks receive it loaded, as bytes, and build their own BVH.
+  LoadTimes times;
+  std::optional<LoadProgress> load_progress;
+  if (cluster.is_root()) load_progress.emplace(!o.quiet);
   uint64_t scene_hash = 0;
   std::string scene_bytes;
   if (cluster.is_root()) attempt([&] {
@@ -235,17 +252,26 @@ int RunRender(const RenderOptions& options) {
     }
     if (!o.report.empty()) CheckOutputPath(o.report);
     if (!o.profile.empty()) CheckOutputPath(o.profile);
+    double t = WallSeconds();
     {
       SceneFiles files;  // the files' text is let go once the scene is made of it
       loaded.emplace(LoadScene(o.scene, files));
     }
     resolved.emplace(Resolve(o, *loaded));
     scene_hash = HashScene(*loaded);
-    if (cluster.distributed()) scene_bytes = EncodeScene(*loaded, scene_hash);
+    times.parse = WallSeconds() - t;
+    if (cluster.distributed()) {
+      t = WallSeconds();
+      scene_bytes = EncodeScene(*loaded, scene_hash);
+      times.broadcast = WallSeconds() - t;
+    }
   });
   cluster.WaitQuietly();
   if (const int code = cluster.Agree(failed, why)) return code;
   if (cluster.distributed()) {
+    const double t = WallSeconds();
+    if (load_progress)
+      load_progress->Stage("sending the scene to " + std::to_string(cluster.size() - 1) + (cluster.size() == 2 ? " rank" : " ranks"));
     cluster.ShareBytes(&scene_bytes);
     if (!cluster.is_root()) attempt([&] {
       loaded.emplace(DecodeCheckedScene(scene_bytes, &scene_hash));
@@ -253,6 +279,7 @@ int RunRender(const RenderOptions& options) {
     });
     scene_bytes = std::string();
     if (const int code = cluster.Agree(failed, why)) return code;
+    times.broadcast += WallSeconds() - t;
   }
   const Scene& scene = *loaded;
   ResolvedRender& settings = *resolved;
@@ -260,7 +287,12 @@ int RunRender(const RenderOptions& options) {
   settings.run.settings = SettingsLine(settings, settings.run.scene_hash);
   // Built before RenderFrame limits the threads to --threads: the BVH build uses every CPU
   // this rank may run on.
+  const double t_build = WallSeconds();
+  if (load_progress && scene.TriangleCount() > 0)
+    load_progress->Stage("building the BVH of " + std::to_string(scene.TriangleCount()) + " triangles");
   const Accel accel(scene, settings.intersector);
+  times.build = WallSeconds() - t_build;
+  load_progress.reset();
   const double t_loaded = WallSeconds();
 
   FloatModeGuard float_mode;
@@ -304,9 +336,13 @@ int RunRender(const RenderOptions& options) {
     j["cpus_allowed"] = AllowedCpus();  // rank 0's affinity mask
     j["seconds"] = {{"total", t_written - t_start},
                     {"load", t_loaded - t_start},
+                    {"parse", times.parse},
+                    {"broadcast", times.broadcast},
+                    {"build", times.build},
                     {"render", render_s},
                     {"startup", frame.startup_seconds},
                     {"write", t_written - t_rendered}};
+    j["peak_memory_mb"] = PeakMemoryMb();  // rank 0's
     j["pixels"] = static_cast<uint64_t>(settings.render.width) * settings.render.height;
     j["primary_samples"] = frame.stats.rays.primary;
     j["rays"] = rays;

@@ -132,5 +132,22 @@ TEST(Progress, FormatShowsRowsRateAndEta) {
   EXPECT_EQ(Progress::Format("render", 600, 600, 0, 1.0, 0).find("ETA"), std::string::npos);
 }
 
+TEST(LoadProgress, FormatShowsPercentAndMegabytes) {
+  EXPECT_EQ(LoadProgress::Format("loading big.obj", 69'000'000, 113'000'000), "loading big.obj: 61 % (69 of 113 MB)");
+  EXPECT_EQ(LoadProgress::Format("loading big.obj", 200, 100), "loading big.obj: 100 % (0 of 0 MB)");
+  EXPECT_EQ(LoadProgress::Format("building the BVH", 5, 0), "building the BVH");
+}
+
+TEST(LoadProgress, LoadersFindTheOneInEffect) {
+  EXPECT_EQ(LoadProgress::Active(), nullptr);
+  EXPECT_FALSE(LoadProgress::Reporter());
+  {
+    LoadProgress progress(false);
+    EXPECT_EQ(LoadProgress::Active(), &progress);
+    ASSERT_TRUE(LoadProgress::Reporter());
+  }
+  EXPECT_EQ(LoadProgress::Active(), nullptr);
+}
+
 }  // namespace
 }  // namespace rowtrace

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -92,6 +93,83 @@ void Progress::Finish() {
   }
   wake_.notify_all();
   thread_.join();
+}
+
+namespace {
+std::atomic<LoadProgress*> active_load{nullptr};
+constexpr double kLoadQuietSeconds = 1.0;  // loads shorter than this show nothing
+}  // namespace
+
+LoadProgress::LoadProgress(bool enabled) : enabled_(enabled), terminal_(::isatty(STDERR_FILENO) == 1) {
+  active_load.store(this);
+  if (enabled_) thread_ = std::thread([this] { Run(); });
+}
+
+LoadProgress::~LoadProgress() {
+  active_load.store(nullptr);
+  if (!enabled_) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+  if (drawn_ && terminal_) std::fprintf(stderr, "\n");
+}
+
+LoadProgress* LoadProgress::Active() { return active_load.load(); }
+
+std::function<void(size_t)> LoadProgress::Reporter() {
+  LoadProgress* p = Active();
+  if (!p) return {};
+  return [p](size_t bytes) { p->SetDone(bytes); };
+}
+
+void LoadProgress::Stage(const std::string& what, uint64_t total_bytes) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  what_ = what;
+  total_ = total_bytes;
+  done_.store(0);
+  stage_changed_ = true;
+}
+
+std::string LoadProgress::Format(const std::string& what, uint64_t done, uint64_t total) {
+  if (total == 0) return what;
+  done = std::min(done, total);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, ": %d %% (%.0f of %.0f MB)",
+                static_cast<int>(100 * static_cast<double>(done) / static_cast<double>(total)),
+                static_cast<double>(done) / 1e6, static_cast<double>(total) / 1e6);
+  return what + buf;
+}
+
+void LoadProgress::Draw() {
+  const std::string line = Format(what_, done_.load(std::memory_order_relaxed), total_);
+  if (line.empty()) return;
+  if (terminal_) {
+    std::fprintf(stderr, "\r\033[K%s", line.c_str());
+  } else {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+void LoadProgress::Run() {
+  const double start = WallSeconds();
+  const auto period = std::chrono::milliseconds(terminal_ ? 200 : 1000);
+  double last_line = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!wake_.wait_for(lock, period, [this] { return stop_; })) {
+    const double now = WallSeconds();
+    if (now - start < kLoadQuietSeconds) continue;
+    // In a log: a line when the stage changes, and every 5 s within one.
+    if (terminal_ || stage_changed_ || now - last_line >= 5) {
+      Draw();
+      last_line = now;
+      stage_changed_ = false;
+    }
+  }
 }
 
 }  // namespace rowtrace

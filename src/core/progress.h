@@ -5,6 +5,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -46,6 +47,44 @@ class Progress {
   bool finished_ = false;
   std::thread thread_;
   double start_;
+};
+
+// What a long scene load is doing, on stderr once it has taken a second: a line such as
+// "loading big.obj: 61 % (69 of 113 MB)", then "building the BVH of 3000000 triangles";
+// redrawn in place on a terminal, a line per stage (and every 5 s) otherwise. Loaders find
+// the one in effect through Active(), so that they need no parameter for it.
+class LoadProgress {
+ public:
+  explicit LoadProgress(bool enabled);  // in effect until destroyed
+  ~LoadProgress();
+  LoadProgress(const LoadProgress&) = delete;
+  LoadProgress& operator=(const LoadProgress&) = delete;
+
+  // A new stage; with `total_bytes` > 0 the line shows how many of them are done.
+  void Stage(const std::string& what, uint64_t total_bytes = 0);
+  void SetDone(uint64_t bytes) { done_.store(bytes, std::memory_order_relaxed); }
+
+  static LoadProgress* Active();
+  // A callback setting the active display's done bytes (from any thread), or an empty one.
+  static std::function<void(size_t)> Reporter();
+  // "what: 61 % (69 of 113 MB)", or `what` alone when `total` is 0.
+  static std::string Format(const std::string& what, uint64_t done, uint64_t total);
+
+ private:
+  void Run();
+  void Draw();
+
+  bool enabled_;
+  bool terminal_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  bool drawn_ = false;
+  bool stage_changed_ = false;
+  std::string what_;
+  uint64_t total_ = 0;
+  std::atomic<uint64_t> done_{0};
+  std::thread thread_;
 };
 
 double WallSeconds();

@@ -22,6 +22,7 @@
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
 #include "scene/obj_geometry.h"
+#include "core/progress.h"
 
 namespace rowtrace {
 
@@ -597,8 +598,12 @@ ObjGeometry TinyObjImport::Geometry() {
 // The plain reader's geometry when the file is plain and passes every check the
 // tinyobjloader path makes; otherwise nothing, and that path reads it (and reports).
 std::optional<ObjGeometry> ReadPlainObj(const std::string& path, const std::string& text) {
-  std::optional<ObjGeometry> g = ParsePlainObj(text);
+  const std::string title = "loading " + std::filesystem::path(path).filename().string();
+  LoadProgress* progress = LoadProgress::Active();
+  if (progress) progress->Stage(title, text.size());
+  std::optional<ObjGeometry> g = ParsePlainObj(text, LoadProgress::Reporter());
   if (g && (FirstBadVertex(g->vertices) >= 0 || FirstBadNormal(g->normals) >= 0)) g.reset();
+  if (!g && progress) progress->Stage(title + " (with tinyobjloader)");
   return g;
 }
 
