@@ -152,8 +152,11 @@ class ChunkParser {
     if (negative) ++p_;
     int64_t value = 0;
     int digits = 0;
-    for (; p_ < end_ && IsDigit(*p_); ++p_, ++digits) value = value * 10 + (*p_ - '0');
-    if (digits == 0 || digits > kMaxIndexDigits || value == 0) return false;
+    for (; p_ < end_ && IsDigit(*p_); ++p_) {
+      if (++digits > kMaxIndexDigits) return false;
+      value = value * 10 + (*p_ - '0');
+    }
+    if (digits == 0 || value == 0) return false;
     if (!negative) {
       out_.max_index[kind] = std::max(out_.max_index[kind], value - 1);
       *out = static_cast<int32_t>(value - 1);

@@ -126,7 +126,8 @@ TEST(ObjPlainParser, DeclinesWhatItDoesNotRead) {
   for (const char* text : {"mtllib a.mtl\nv 0 0 0\n", "v 0 0 0\nusemtl red\n", "v 1 2\n", "v 1 2 3 4\n",
                            "v 1x 2 3\n", "v 1 2 3\nv 1 2 4\nv 2 2 2\nf 1 2\n", "v 0 0 0\nf 1 2 0\n",
                            "v 0 0 0\nf 1 2 4\n", "v 0 0 0\nf -2 1 1\n", "v 0 0 0\nf 1/ 1 1\n", "l 1 2\n",
-                           "v 1e 0 0\n", "v 0 0 0\nf 1 1 1 # corner\n"})
+                           "v 1e 0 0\n", "v 0 0 0\nf 1 1 1 # corner\n",
+                           "v 0 0 0\nf 1 1 16666666666666666666666666666/1\n"})
     EXPECT_FALSE(ParsePlainObj(text).has_value()) << text;
   EXPECT_FALSE(ParsePlainObj(std::string("v 0 0 0\0\n", 10)).has_value());
 }
