@@ -1,6 +1,7 @@
 #include "accel/accel.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <cstdio>
@@ -50,7 +51,12 @@ struct ShadowContext {
   }
 };
 
+// Build quality by primitive count (docs/benchmarks.md, "Loading big meshes"): the
+// high-quality build (spatial splits) pays for itself on small and middling scenes; above
+// kLowQualityBuildLimit the Morton-code build takes a quarter of the time of the medium one
+// (3M triangles: 0.3-0.5 s against 1.3-2.2 s on two cores) and traced as fast in our runs.
 constexpr size_t kHighQualityBuildLimit = 200000;
+constexpr size_t kLowQualityBuildLimit = 500000;
 
 // Returns true when the hit should stop the shadow ray (it is opaque enough); otherwise
 // folds the surface's transmission into the context and lets the ray go on.
@@ -187,7 +193,7 @@ struct Accel::Impl {
   }
 };
 
-Accel::Accel(const Scene& scene, Intersector intersector) : scene_(scene), impl_(std::make_unique<Impl>()) {
+Accel::Accel(const Scene& scene, Intersector intersector, int build_threads) : scene_(scene), impl_(std::make_unique<Impl>()) {
   if (intersector == Intersector::kFlat || (intersector == Intersector::kAuto && FlatScene::Suits(scene))) {
     impl_->flat = std::make_unique<FlatScene>(scene);
     return;
@@ -196,11 +202,11 @@ Accel::Accel(const Scene& scene, Intersector intersector) : scene_(scene), impl_
   if (!impl_->device) throw RuntimeFailure("embree: cannot create a device");
   rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
-  // The high-quality build (spatial splits) pays for itself on small and middling scenes;
-  // on a million triangles it takes seconds for little gain in tracing.
   const size_t primitives = scene.spheres.size() + scene.cones.size() + scene.TriangleCount();
-  rtcSetSceneBuildQuality(impl_->scene, primitives <= kHighQualityBuildLimit ? RTC_BUILD_QUALITY_HIGH
-                                                                             : RTC_BUILD_QUALITY_MEDIUM);
+  const RTCBuildQuality quality = primitives <= kHighQualityBuildLimit  ? RTC_BUILD_QUALITY_HIGH
+                                  : primitives <= kLowQualityBuildLimit ? RTC_BUILD_QUALITY_MEDIUM
+                                                                        : RTC_BUILD_QUALITY_LOW;
+  rtcSetSceneBuildQuality(impl_->scene, quality);
 
   const uint32_t sphere_base = 0;
   const uint32_t cone_base = static_cast<uint32_t>(scene.spheres.size());
@@ -259,6 +265,8 @@ Accel::Accel(const Scene& scene, Intersector intersector) : scene_(scene), impl_
     info->object_base = mesh_base + mi;
     info->mesh = mi;
     RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // A low-quality scene is two-level: each mesh's own BVH is what the Morton build makes.
+    if (quality == RTC_BUILD_QUALITY_LOW) rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_LOW);
     // Embree reads vertices with 16-byte loads: its own buffer carries the padding.
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
         g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
@@ -279,7 +287,12 @@ Accel::Accel(const Scene& scene, Intersector intersector) : scene_(scene), impl_
     if (transmissive) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
     impl_->Attach(g, std::move(info));
   }
-  rtcCommitScene(impl_->scene);
+  // Embree's builders run as TBB tasks in the arena of the thread that commits.
+  if (build_threads > 0) {
+    tbb::task_arena(build_threads).execute([&] { rtcCommitScene(impl_->scene); });
+  } else {
+    rtcCommitScene(impl_->scene);
+  }
   if (rtcGetDeviceError(impl_->device) != RTC_ERROR_NONE)
     throw RuntimeFailure("embree: building the acceleration structure failed");
 }

@@ -285,12 +285,14 @@ int RunRender(const RenderOptions& options) {
   ResolvedRender& settings = *resolved;
   settings.run.scene_hash = scene_hash;
   settings.run.settings = SettingsLine(settings, settings.run.scene_hash);
-  // Built before RenderFrame limits the threads to --threads: the BVH build uses every CPU
-  // this rank may run on.
+  // The BVH build takes every CPU this rank may run on, whatever --threads says for
+  // rendering; ranks bound to the same CPUs build at the same time, so each takes its share.
+  const int cpus = AllowedCpus();
+  const int build_threads = cpus > 0 ? std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus())) : 0;
   const double t_build = WallSeconds();
   if (load_progress && scene.TriangleCount() > 0)
     load_progress->Stage("building the BVH of " + std::to_string(scene.TriangleCount()) + " triangles");
-  const Accel accel(scene, settings.intersector);
+  const Accel accel(scene, settings.intersector, build_threads);
   times.build = WallSeconds() - t_build;
   load_progress.reset();
   const double t_loaded = WallSeconds();
