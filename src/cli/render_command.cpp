@@ -178,6 +178,45 @@ struct LoadTimes {
   double parse = 0, broadcast = 0, build = 0;
 };
 
+// The scene, its settings and hash on one rank, and the bytes rank 0 sends the others.
+struct LoadedScene {
+  std::optional<Scene> scene;
+  std::optional<ResolvedRender> settings;
+  uint64_t hash = 0;
+  std::string bytes;
+  LoadTimes times;
+};
+
+// Rank 0's part: the scene from its files (whose text is let go once parsed), checked
+// against the options, hashed, and encoded for the other ranks when there are any.
+void LoadFromFiles(const RenderOptions& o, bool distributed, LoadedScene* out) {
+  double t = WallSeconds();
+  {
+    SceneFiles files;
+    out->scene.emplace(LoadScene(o.scene, files));
+  }
+  out->settings.emplace(Resolve(o, *out->scene));
+  out->hash = HashScene(*out->scene);
+  out->times.parse = WallSeconds() - t;
+  if (distributed) {
+    t = WallSeconds();
+    out->bytes = EncodeScene(*out->scene, out->hash);
+    out->times.broadcast = WallSeconds() - t;
+  }
+}
+
+// The BVH build takes every CPU this rank may run on, whatever --threads says for
+// rendering; ranks bound to the same CPUs build at the same time, so each takes its share.
+void BuildAccel(const Cluster& cluster, LoadProgress* progress, LoadedScene* load, std::optional<Accel>* out) {
+  const int cpus = AllowedCpus();
+  const int threads = cpus > 0 ? std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus())) : 0;
+  const double t = WallSeconds();
+  const size_t triangles = load->scene->TriangleCount();
+  if (progress && triangles > 0) progress->Stage("building the BVH of " + std::to_string(triangles) + " triangles");
+  out->emplace(*load->scene, load->settings->intersector, threads);
+  load->times.build = WallSeconds() - t;
+}
+
 // The most memory this process has held (its peak resident set), in MB.
 double PeakMemoryMb() {
   rusage usage{};
@@ -220,8 +259,6 @@ int RunRender(const RenderOptions& options) {
   const bool default_output = o.output.empty() && !o.no_image;
   if (default_output) o.output = DefaultOutputName(o.scene);
   bool replaces_file = false;
-  std::optional<Scene> loaded;
-  std::optional<ResolvedRender> resolved;
   int failed = 0;
   std::string why;
   auto attempt = [&](auto step) {
@@ -234,11 +271,9 @@ int RunRender(const RenderOptions& options) {
   };
   // Rank 0 checks what it alone can (output paths, the scene's files on its disk) and
   // loads the scene; the other ranks receive it loaded, as bytes, and build their own BVH.
-  LoadTimes times;
+  LoadedScene load;
   std::optional<LoadProgress> load_progress;
   if (cluster.is_root()) load_progress.emplace(!o.quiet);
-  uint64_t scene_hash = 0;
-  std::string scene_bytes;
   if (cluster.is_root()) attempt([&] {
     // Output paths are checked first, so a bad one costs no render.
     if (!o.output.empty()) {
@@ -252,48 +287,37 @@ int RunRender(const RenderOptions& options) {
     }
     if (!o.report.empty()) CheckOutputPath(o.report);
     if (!o.profile.empty()) CheckOutputPath(o.profile);
-    double t = WallSeconds();
-    {
-      SceneFiles files;  // the files' text is let go once the scene is made of it
-      loaded.emplace(LoadScene(o.scene, files));
-    }
-    resolved.emplace(Resolve(o, *loaded));
-    scene_hash = HashScene(*loaded);
-    times.parse = WallSeconds() - t;
-    if (cluster.distributed()) {
-      t = WallSeconds();
-      scene_bytes = EncodeScene(*loaded, scene_hash);
-      times.broadcast = WallSeconds() - t;
-    }
+    LoadFromFiles(o, cluster.distributed(), &load);
   });
   cluster.WaitQuietly();
   if (const int code = cluster.Agree(failed, why)) return code;
   if (cluster.distributed()) {
     const double t = WallSeconds();
-    if (load_progress)
-      load_progress->Stage("sending the scene to " + std::to_string(cluster.size() - 1) + (cluster.size() == 2 ? " rank" : " ranks"));
-    cluster.ShareBytes(&scene_bytes);
+    const int others = cluster.size() - 1;
+    if (load_progress) load_progress->Stage("sending the scene to " + std::to_string(others) + (others == 1 ? " rank" : " ranks"));
+    cluster.ShareBytes(&load.bytes);
     if (!cluster.is_root()) attempt([&] {
-      loaded.emplace(DecodeCheckedScene(scene_bytes, &scene_hash));
-      resolved.emplace(Resolve(o, *loaded));
+      load.scene.emplace(DecodeCheckedScene(load.bytes, &load.hash));
+      load.settings.emplace(Resolve(o, *load.scene));
     });
-    scene_bytes = std::string();
-    if (const int code = cluster.Agree(failed, why)) return code;
-    times.broadcast += WallSeconds() - t;
+    load.bytes = std::string();
+    load.times.broadcast += WallSeconds() - t;
   }
-  const Scene& scene = *loaded;
-  ResolvedRender& settings = *resolved;
-  settings.run.scene_hash = scene_hash;
-  settings.run.settings = SettingsLine(settings, settings.run.scene_hash);
-  // The BVH build takes every CPU this rank may run on, whatever --threads says for
-  // rendering; ranks bound to the same CPUs build at the same time, so each takes its share.
-  const int cpus = AllowedCpus();
-  const int build_threads = cpus > 0 ? std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus())) : 0;
-  const double t_build = WallSeconds();
-  if (load_progress && scene.TriangleCount() > 0)
-    load_progress->Stage("building the BVH of " + std::to_string(scene.TriangleCount()) + " triangles");
-  const Accel accel(scene, settings.intersector, build_threads);
-  times.build = WallSeconds() - t_build;
+  // Rank 0 builds its BVH while the others decode and check the scene; they agree after.
+  std::optional<Accel> built;
+  if (!failed) {
+    load.settings->run.scene_hash = load.hash;
+    load.settings->run.settings = SettingsLine(*load.settings, load.hash);
+    BuildAccel(cluster, load_progress ? &*load_progress : nullptr, &load, &built);
+  }
+  if (cluster.distributed()) {
+    cluster.WaitQuietly();  // a rank done first sleeps, leaving the CPUs to those still building
+    if (const int code = cluster.Agree(failed, why)) return code;
+  }
+  const Scene& scene = *load.scene;
+  ResolvedRender& settings = *load.settings;
+  const Accel& accel = *built;
+  LoadTimes& times = load.times;
   load_progress.reset();
   const double t_loaded = WallSeconds();
 

@@ -481,7 +481,8 @@ TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
 // InputError with file:line for what the plain reader declines.
 class TinyObjImport {
  public:
-  TinyObjImport(const std::string& path, SceneFiles& files) : path_(path), files_(files), scan_(path, files.Read(path), files) {}
+  TinyObjImport(const std::string& path, SceneFiles& files)
+      : path_(path), files_(files), scan_(path, files.Read(path), files) {}
 
   ObjGeometry Run(Scene& scene) {
     scan_.Run();
