@@ -14,8 +14,7 @@ target_compile_definitions(rowtrace_fuzz_lib PUBLIC ROWTRACE_VERSION="${PROJECT_
   ROWTRACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(rowtrace_fuzz_lib PUBLIC -g -fno-omit-frame-pointer
   -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
-# core/png_segment.cpp needs zlib; scene/obj_plain_parser.cpp TBB.
-target_link_libraries(rowtrace_fuzz_lib PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB TBB::tbb)
+target_link_libraries(rowtrace_fuzz_lib PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB)  # core/png_segment.cpp
 
 foreach(name nff obj json)
   add_executable(fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp)

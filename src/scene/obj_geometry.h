@@ -38,7 +38,8 @@ using ParseProgress = std::function<void(size_t parsed_bytes)>;
 
 // Reads an OBJ file that uses only what big meshes use: `v` and `vn` with three plain
 // decimal numbers, `vt`, `f` with 3 to 255 valid corners, `o`, `g`, `s` and comments.
-// Lines are split into chunks parsed on every core TBB may use when the text is big.
+// Lines are split into chunks parsed on every CPU the process may run on when the text
+// is big.
 // Returns nothing for anything else (materials, other statements, any number or index
 // out of the plain forms, a NUL byte): tinyobjloader and the checks that report problems
 // with file:line read those files. Numbers are converted exactly as tinyobjloader does.

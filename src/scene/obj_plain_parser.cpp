@@ -1,10 +1,11 @@
 // The fast OBJ reader for plain files (see obj_geometry.h). Built with -ffp-contract=off
 // (CMakeLists.txt): its number conversion must round exactly as tinyobjloader's does.
-#include <tbb/parallel_for.h>
+#include <sched.h>
 
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include "scene/obj_geometry.h"
 
@@ -237,6 +238,23 @@ class ChunkParser {
   const char* reported_;
 };
 
+// Calls work(i) for every i < count, on as many threads as this process may run on CPUs.
+template <typename F>
+void ForEachChunk(size_t count, F&& work) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  const int cpus = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+  const size_t threads = std::min(count, static_cast<size_t>(std::max(1, cpus)));
+  std::atomic<size_t> next{0};
+  auto run = [&] {
+    for (size_t i = next++; i < count; i = next++) work(i);
+  };
+  std::vector<std::thread> helpers;
+  for (size_t t = 1; t < threads; ++t) helpers.emplace_back(run);
+  run();
+  for (std::thread& h : helpers) h.join();
+}
+
 // Chunk boundaries just after a "\n", so that every chunk starts a line.
 std::vector<std::string_view> SplitAtLines(std::string_view text, size_t chunk_bytes) {
   std::vector<std::string_view> chunks;
@@ -327,7 +345,7 @@ ObjGeometry Merge(std::vector<Chunk>& chunks, const std::vector<ChunkOffsets>& a
   for (const Chunk& c : chunks) any_normal |= !c.corner_normal.empty();
   if (any_normal) g.corner_normal.assign(total.corners, -1);
   g.shapes = CollectShapes(chunks, at, total);
-  tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t i) {
+  ForEachChunk(chunks.size(), [&](size_t i) {
     Chunk& c = chunks[i];
     CopyAt(g.vertices, 3 * at[i].vertices, c.vertices);
     CopyAt(g.normals, 3 * at[i].normals, c.normals);
@@ -350,7 +368,7 @@ std::optional<ObjGeometry> ParsePlainObj(std::string_view text, const ParseProgr
     const size_t now = parsed.fetch_add(bytes, std::memory_order_relaxed) + bytes;
     if (progress) progress(now);
   };
-  tbb::parallel_for(size_t{0}, pieces.size(), [&](size_t i) {
+  ForEachChunk(pieces.size(), [&](size_t i) {
     chunks[i].plain = ChunkParser(pieces[i].data(), pieces[i].data() + pieces[i].size(), chunks[i], add).Run();
   });
   for (const Chunk& c : chunks)

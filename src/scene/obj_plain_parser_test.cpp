@@ -6,7 +6,6 @@
 #include <string>
 #include <string_view>
 
-#include "cluster/scene_hash.h"
 #include "core/error.h"
 #include "scene/mesh_import.h"
 #include "scene/obj_geometry.h"
@@ -71,6 +70,25 @@ Scene Import(const std::string& text, std::vector<std::string>* warnings = nullp
   return ImportObj("m.obj", files, options);
 }
 
+// Every field of the meshes and materials, bit for bit.
+void ExpectSameScene(const Scene& a, const Scene& b) {
+  ASSERT_EQ(a.materials.size(), b.materials.size());
+  for (size_t i = 0; i < a.materials.size(); ++i) EXPECT_EQ(a.materials[i].name, b.materials[i].name);
+  ASSERT_EQ(a.meshes.size(), b.meshes.size());
+  auto same_bytes = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+  };
+  for (size_t i = 0; i < a.meshes.size(); ++i) {
+    const TriangleMesh &m = a.meshes[i], &n = b.meshes[i];
+    EXPECT_EQ(m.name, n.name);
+    EXPECT_TRUE(same_bytes(m.positions, n.positions)) << m.name;
+    EXPECT_TRUE(same_bytes(m.normals, n.normals)) << m.name;
+    EXPECT_EQ(m.indices, n.indices) << m.name;
+    EXPECT_EQ(m.material, n.material);
+    EXPECT_EQ(m.face_materials, n.face_materials);
+  }
+}
+
 void ExpectSameGeometry(const ObjGeometry& a, const ObjGeometry& b) {
   EXPECT_EQ(a.vertices, b.vertices);
   EXPECT_EQ(a.normals, b.normals);
@@ -113,12 +131,8 @@ TEST(ObjPlainParser, ReadsAsTinyObjLoaderDoes) {
     std::vector<std::string> plain_warnings, reference_warnings;
     const Scene plain = Import(text, &plain_warnings), reference = Import(declined, &reference_warnings);
     EXPECT_EQ(plain_warnings, reference_warnings);
-    ASSERT_FALSE(plain.meshes.empty());
-    EXPECT_EQ(HashScene(plain), HashScene(reference)) << "seed " << seed;
-    EXPECT_EQ(plain.meshes.size(), reference.meshes.size());
-    EXPECT_EQ(plain.meshes[0].positions.size(), reference.meshes[0].positions.size());
-    EXPECT_EQ(0, std::memcmp(plain.meshes[0].positions.data(), reference.meshes[0].positions.data(),
-                             plain.meshes[0].positions.size() * sizeof(Vec3f)));
+    ASSERT_GT(plain.meshes.size(), 10u);
+    ExpectSameScene(plain, reference);
   }
 }
 
