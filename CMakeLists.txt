@@ -118,6 +118,9 @@ if(benchmark_FOUND)
   endforeach()
 endif()
 
+# The big meshes bench/load.sh loads, made when it runs rather than kept in the repository.
+add_executable(displaced_sphere bench/displaced_sphere.cpp)
+
 # libFuzzer harnesses for the loaders (clang only); `make fuzz` builds and runs them.
 option(ROWTRACE_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)
 if(ROWTRACE_FUZZ)

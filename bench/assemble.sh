@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
   echo "Written by \`make bench\` (\`bench/run-benchmarks.sh\`) and \`make bench-peers\`; each"
   echo "section by its own script, which its heading names. This machine is shared and"
   echo "noisy: medians, with the runs listed where there are several."
-  for section in core embree interp scaling paper simulate wire shaped-link peers; do
+  for section in core embree interp scaling paper simulate wire shaped-link load peers; do
     [[ -f docs/bench/$section.md ]] || continue
     echo
     cat "docs/bench/$section.md"

@@ -27,6 +27,8 @@ run bench/paper.sh "$build" "${quick[@]}"
 run bench/simulate-check.sh "$build" "${quick[@]}"
 run bench/wire.sh "$build" "${quick[@]}"
 run bench/shaped-link.sh "$build" "${quick[@]}"
+# LOAD_BASELINE=PATH/rowtrace adds another binary's loads, alternating with these.
+run bench/load.sh "$build" "${quick[@]}" ${LOAD_BASELINE:+--baseline "$LOAD_BASELINE"}
 bench/assemble.sh
 if ((${#failed[@]})); then
   echo "failed: ${failed[*]}" >&2
