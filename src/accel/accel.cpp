@@ -207,6 +207,10 @@ Accel::Accel(const Scene& scene, Intersector intersector, int build_threads) : s
                                   : primitives <= kLowQualityBuildLimit ? RTC_BUILD_QUALITY_MEDIUM
                                                                         : RTC_BUILD_QUALITY_LOW;
   rtcSetSceneBuildQuality(impl_->scene, quality);
+  // Big scenes are laid out compactly (triangles by index, not copied into the leaves): a
+  // third less memory, and so fewer pages to fault in, made the 10M-triangle build take
+  // 2.2-3.5 s instead of 5.0-5.4 (peak 0.93 GB instead of 1.33), to the same pixels.
+  if (quality == RTC_BUILD_QUALITY_LOW) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_COMPACT);
 
   const uint32_t sphere_base = 0;
   const uint32_t cone_base = static_cast<uint32_t>(scene.spheres.size());
