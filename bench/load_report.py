@@ -101,7 +101,7 @@ for what, got, ok in checks:
 say("")
 say("**BVH build quality** (`src/accel/accel.cpp`) is chosen by primitive count: Embree's "
     "high-quality build (spatial splits) up to 200k, medium to 500k, low (Morton codes, a "
-    "two-level scene) above. The switch was measured once on these spheres, through a "
+    "two-level scene, compact leaves that keep triangles by index) above. The switch was measured once on these spheres, through a "
     "temporary switch between medium and low, three alternating runs each (build seconds; "
     "render seconds at 800x600): 300k triangles, build 0.03-0.11 low against 0.07-0.15 "
     "medium, render at `--aa 36` 0.48-0.71 against 0.58-0.70; 1M, build 0.09-0.14 against "
@@ -110,7 +110,9 @@ say("**BVH build quality** (`src/accel/accel.cpp`) is chosen by primitive count:
     "`--aa 4` in the noise. The images were the same with either. Below 500k the build is a "
     "tenth of a second either way, so medium's better tree is kept; above, the low build "
     "saves more time to first pixel than the slower tracing costs unless the render is "
-    "many times longer than the load.")
+    "many times longer than the load. The compact layout, measured the same way, took the "
+    "10M build from 5.0-5.4 s to 2.2-3.5 s and its peak memory from 1.33 to 0.93 GB, to the "
+    "same image.")
 say("")
 if len(sys.argv) > 6:
     data = json.load(open(sys.argv[6]))
