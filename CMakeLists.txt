@@ -59,7 +59,9 @@ endfunction()
 rowtrace_layer(core PRIVATE ZLIB::ZLIB Threads::Threads)
 target_compile_definitions(rowtrace_core PUBLIC ROWTRACE_VERSION="${PROJECT_VERSION}"
   ROWTRACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-rowtrace_layer(scene PUBLIC rowtrace_core PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+rowtrace_layer(scene PUBLIC rowtrace_core PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
+# Its numbers must round as tinyobjloader's (built without fused multiply-add) do.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/scene/obj_plain_parser.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 rowtrace_layer(accel PUBLIC rowtrace_scene PRIVATE embree TBB::tbb)
 rowtrace_layer(render PUBLIC rowtrace_accel)
 rowtrace_layer(interp PUBLIC rowtrace_render)
@@ -130,6 +132,9 @@ if(benchmark_FOUND)
     target_link_libraries(${name} PRIVATE rowtrace_cli ZLIB::ZLIB benchmark::benchmark)
   endforeach()
 endif()
+
+# The big meshes bench/load.sh loads, made when it runs rather than kept in the repository.
+add_executable(displaced_sphere bench/displaced_sphere.cpp)
 
 # libFuzzer harnesses for the loaders (clang only); `make fuzz` builds and runs them.
 option(ROWTRACE_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)

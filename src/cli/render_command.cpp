@@ -1,6 +1,7 @@
 #include "cli/render_command.h"
 
 #include <CLI/CLI.hpp>
+#include <sys/resource.h>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include "image/image_io.h"
 #include "interp/lost_objects.h"
 #include "scene/load_scene.h"
+#include "scene/scene_wire.h"
 
 namespace rowtrace {
 
@@ -218,6 +220,58 @@ Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height, 
   return map;
 }
 
+// Seconds of the load's parts on this rank: parsing the files (rank 0), encoding, sending
+// and decoding the loaded scene (under MPI), building the BVH.
+struct LoadTimes {
+  double parse = 0, broadcast = 0, build = 0;
+};
+
+// The scene, its settings and hash on one rank, and the bytes rank 0 sends the others.
+struct LoadedScene {
+  std::optional<Scene> scene;
+  std::optional<ResolvedRender> settings;
+  uint64_t hash = 0;
+  std::string bytes;
+  LoadTimes times;
+};
+
+// Rank 0's part: the scene from its files (whose text is let go once parsed), checked
+// against the options, hashed, and encoded for the other ranks when there are any.
+void LoadFromFiles(const RenderOptions& o, bool distributed, LoadedScene* out) {
+  double t = WallSeconds();
+  {
+    SceneFiles files;
+    out->scene.emplace(LoadScene(o.scene, files));
+  }
+  out->settings.emplace(Resolve(o, *out->scene));
+  out->hash = HashScene(*out->scene);
+  out->times.parse = WallSeconds() - t;
+  if (distributed) {
+    t = WallSeconds();
+    out->bytes = EncodeScene(*out->scene, out->hash);
+    out->times.broadcast = WallSeconds() - t;
+  }
+}
+
+// The BVH build takes every CPU this rank may run on, whatever --threads says for
+// rendering; ranks bound to the same CPUs build at the same time, so each takes its share.
+void BuildAccel(const Cluster& cluster, LoadProgress* progress, LoadedScene* load, std::optional<Accel>* out) {
+  const int cpus = AllowedCpus();
+  const int threads = cpus > 0 ? std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus())) : 0;
+  const double t = WallSeconds();
+  const size_t triangles = load->scene->TriangleCount();
+  if (progress && triangles > 0) progress->Stage("building the BVH of " + std::to_string(triangles) + " triangles");
+  out->emplace(*load->scene, load->settings->intersector, threads);
+  load->times.build = WallSeconds() - t;
+}
+
+// The most memory this process has held (its peak resident set), in MB.
+double PeakMemoryMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) * 1024 / 1e6;
+}
+
 }  // namespace
 
 // What every pixel depends on, one line, for the journal and for ranks to compare.
@@ -261,8 +315,6 @@ int RunRender(const RenderOptions& options) {
   const bool default_output = o.output.empty() && !o.no_image;
   if (default_output) o.output = DefaultOutputName(o.scene);
   bool replaces_file = false;
-  std::optional<Scene> loaded;
-  std::optional<ResolvedRender> resolved;
   int failed = 0;
   std::string why;
   auto attempt = [&](auto step) {
@@ -273,9 +325,11 @@ int RunRender(const RenderOptions& options) {
       why = e.what();
     }
   };
-  // Rank 0 checks what it alone can (output paths, the scene's files on its disk); then the
-  // files' bytes go to every rank, which loads the scene from them.
-  SceneFiles files;
+  // Rank 0 checks what it alone can (output paths, the scene's files on its disk) and
+  // loads the scene; the other ranks receive it loaded, as bytes, and build their own BVH.
+  LoadedScene load;
+  std::optional<LoadProgress> load_progress;
+  if (cluster.is_root()) load_progress.emplace(!o.quiet);
   if (cluster.is_root()) attempt([&] {
     // Output paths are checked first, so a bad one costs no render.
     if (!o.output.empty()) {
@@ -289,24 +343,38 @@ int RunRender(const RenderOptions& options) {
     }
     if (!o.report.empty()) CheckOutputPath(o.report);
     if (!o.profile.empty()) CheckOutputPath(o.profile);
-    loaded.emplace(LoadScene(o.scene, files));
-    resolved.emplace(Resolve(o, *loaded));
+    LoadFromFiles(o, cluster.distributed(), &load);
   });
+  cluster.WaitQuietly();
   if (const int code = cluster.Agree(failed, why)) return code;
   if (cluster.distributed()) {
-    std::map<std::string, std::string> shared = cluster.ShareFiles(files.files());
+    const double t = WallSeconds();
+    const int others = cluster.size() - 1;
+    if (load_progress) load_progress->Stage("sending the scene to " + std::to_string(others) + (others == 1 ? " rank" : " ranks"));
+    cluster.ShareBytes(&load.bytes);
     if (!cluster.is_root()) attempt([&] {
-      SceneFiles sent(std::move(shared));
-      loaded.emplace(LoadScene(o.scene, sent));
-      resolved.emplace(Resolve(o, *loaded));
+      load.scene.emplace(DecodeCheckedScene(load.bytes, &load.hash));
+      load.settings.emplace(Resolve(o, *load.scene));
     });
+    load.bytes = std::string();
+    load.times.broadcast += WallSeconds() - t;
+  }
+  // Rank 0 builds its BVH while the others decode and check the scene; they agree after.
+  std::optional<Accel> built;
+  if (!failed) {
+    load.settings->run.scene_hash = load.hash;
+    load.settings->run.settings = SettingsLine(*load.settings, load.hash);
+    BuildAccel(cluster, load_progress ? &*load_progress : nullptr, &load, &built);
+  }
+  if (cluster.distributed()) {
+    cluster.WaitQuietly();  // a rank done first sleeps, leaving the CPUs to those still building
     if (const int code = cluster.Agree(failed, why)) return code;
   }
-  const Scene& scene = *loaded;
-  ResolvedRender& settings = *resolved;
-  settings.run.scene_hash = HashScene(scene);
-  settings.run.settings = SettingsLine(settings, settings.run.scene_hash);
-  const Accel accel(scene, settings.intersector);
+  const Scene& scene = *load.scene;
+  ResolvedRender& settings = *load.settings;
+  const Accel& accel = *built;
+  LoadTimes& times = load.times;
+  load_progress.reset();
   const double t_loaded = WallSeconds();
 
   FloatModeGuard float_mode;
@@ -357,9 +425,13 @@ int RunRender(const RenderOptions& options) {
     j["cpus_allowed"] = AllowedCpus();  // rank 0's affinity mask
     j["seconds"] = {{"total", t_written - t_start},
                     {"load", t_loaded - t_start},
+                    {"parse", times.parse},
+                    {"broadcast", times.broadcast},
+                    {"build", times.build},
                     {"render", render_s},
                     {"startup", frame.startup_seconds},
                     {"write", t_written - t_rendered}};
+    j["peak_memory_mb"] = PeakMemoryMb();  // rank 0's
     j["pixels"] = static_cast<uint64_t>(settings.render.width) * settings.render.height;
     j["primary_samples"] = frame.stats.rays.primary;
     j["rays"] = rays;

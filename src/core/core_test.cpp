@@ -137,10 +137,28 @@ TEST(Quoted, KeepsTextEscapesBytesAndCutsLongInput) {
   EXPECT_EQ(Quoted("sphere"), "'sphere'");
   EXPECT_EQ(Quoted("caf\xc3\xa9"), "'caf\xc3\xa9'");                // well-formed UTF-8 stays
   EXPECT_EQ(Quoted("a\nb\x7f\xff\xc3"), "'a\\x0ab\\x7f\\xff\\xc3'");  // control, DEL, broken UTF-8
-  EXPECT_EQ(Quoted(std::string(61, 'x')), "'" + std::string(60, 'x') + "...'");
-  EXPECT_EQ(Quoted(std::string(60, 'x')), "'" + std::string(60, 'x') + "'");
+  const auto quote = [](size_t xs, const char* tail) { return std::string("'").append(xs, 'x').append(tail); };
+  EXPECT_EQ(Quoted(std::string(61, 'x')), quote(60, "...'"));
+  EXPECT_EQ(Quoted(std::string(60, 'x')), quote(60, "'"));
   // A two-byte character that would straddle the limit is left out whole.
-  EXPECT_EQ(Quoted(std::string(59, 'x') + "\xc3\xa9"), "'" + std::string(59, 'x') + "...'");
+  EXPECT_EQ(Quoted(std::string(59, 'x').append("\xc3\xa9")), quote(59, "...'"));
+}
+
+TEST(LoadProgress, FormatShowsPercentAndMegabytes) {
+  EXPECT_EQ(LoadProgress::Format("loading big.obj", 69'000'000, 113'000'000), "loading big.obj: 61 % (69 of 113 MB)");
+  EXPECT_EQ(LoadProgress::Format("loading big.obj", 200, 100), "loading big.obj: 100 % (0 of 0 MB)");
+  EXPECT_EQ(LoadProgress::Format("building the BVH", 5, 0), "building the BVH");
+}
+
+TEST(LoadProgress, LoadersFindTheOneInEffect) {
+  EXPECT_EQ(LoadProgress::Active(), nullptr);
+  EXPECT_FALSE(LoadProgress::Reporter());
+  {
+    LoadProgress progress(false);
+    EXPECT_EQ(LoadProgress::Active(), &progress);
+    ASSERT_TRUE(LoadProgress::Reporter());
+  }
+  EXPECT_EQ(LoadProgress::Active(), nullptr);
 }
 
 }  // namespace
