@@ -5,7 +5,11 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mapfile -t MPIRUN < <("$PY" bench/common.py mpirun)
 
 # bench_args DEFAULT_OUT "$@": the arguments every script takes, BUILD [--quick] [--out DIR].
-# Sets build, ROWTRACE (absolute), quick (0 or 1) and out (created).
+# Sets build, ROWTRACE (absolute), quick (0 or 1) and out (created). A script with options
+# of its own names them first in bench_options (each takes a value): bench_opt[--name]
+# then holds the value given.
+declare -A bench_opt
+bench_options=()
 bench_args() {
   out=$1
   shift
@@ -17,7 +21,14 @@ bench_args() {
     case $1 in
       --quick) quick=1 ;;
       --out) out=${2:?--out needs a folder}; shift ;;
-      *) echo "$0: unknown option $1 (usage: $0 BUILD [--quick] [--out DIR])" >&2; exit 2 ;;
+      *)
+        if [[ " ${bench_options[*]} " == *" $1 "* && $# -ge 2 ]]; then
+          bench_opt[$1]=$2
+          shift
+        else
+          echo "$0: unknown option $1 (usage: $0 BUILD [--quick] [--out DIR] ${bench_options[*]/%/ V})" >&2
+          exit 2
+        fi ;;
     esac
     shift
   done

@@ -7,27 +7,17 @@
 # from /usr/bin/time (one process) or the report (rank 0 under mpirun). Writes
 # docs/bench/load.md (with obj_import_bench's comparison of the two OBJ readers on small
 # files), docs/bench/load.csv (every run) and the figure docs/bench/load.png.
-# Usage: bench/load.sh BUILD_DIR [--quick] [--baseline PATH/TO/rowtrace] [--runs N]
+# Usage: bench/load.sh BUILD [--quick] [--out DIR] [--baseline PATH/TO/rowtrace] [--runs N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=$1
-shift
-runs=3 sizes=(1000000 3000000 10000000) baseline=""
-while (($#)); do
-  case $1 in
-    --quick) runs=1 sizes=(1000000 3000000) ;;
-    --baseline) baseline=$2; shift ;;
-    --runs) runs=$2; shift ;;
-    *) echo "load.sh: unknown argument $1" >&2; exit 2 ;;
-  esac
-  shift
-done
-ROWTRACE=$build/rowtrace
 source bench/lib.sh
+bench_options=(--baseline --runs)
+bench_args docs/bench "$@"
+runs=${bench_opt[--runs]:-3} sizes=(1000000 3000000 10000000) baseline=${bench_opt[--baseline]:-}
+((quick)) && runs=${bench_opt[--runs]:-1} sizes=(1000000 3000000)
 [[ -x $build/displaced_sphere ]] || { echo "load.sh: no $build/displaced_sphere (make build)" >&2; exit 2; }
 [[ -z $baseline || -x $baseline ]] || { echo "load.sh: baseline $baseline is not executable" >&2; exit 2; }
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-mpirun=(mpirun --oversubscribe --bind-to none --mca pml ob1 --mca btl vader,self,tcp --mca mtl ^ofi -np 2)
+mpirun=("${MPIRUN[@]}" -np 2)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 for n in "${sizes[@]}"; do "$build/displaced_sphere" "$n" "$work/sphere-$n.obj"; done
@@ -54,7 +44,7 @@ measure() {  # binary-name binary config mesh-size run
     echo "load.sh: $name $config $n failed twice; left out" >&2
     return 0
   fi
-  /usr/bin/python3 - "$work/r.json" "$work/rss" "$run,$name,$config,$n" "$(stat -c %s "$mesh")" "$config" >>"$results" <<'PY'
+  "$PY" - "$work/r.json" "$work/rss" "$run,$name,$config,$n" "$(stat -c %s "$mesh")" "$config" >>"$results" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 s = j["seconds"]
@@ -87,4 +77,4 @@ if [[ -x $build/obj_import_bench ]]; then
     --benchmark_format=json >"$readers" 2>/dev/null
 fi
 machine="$(bench_machine); load average $load_start at the start, $(cut -d' ' -f1 /proc/loadavg) at the end"
-/usr/bin/python3 bench/load_report.py "$results" "$runs" "$machine" docs/bench/load.md docs/bench/load.png $readers
+"$PY" bench/load_report.py "$results" "$runs" "$machine" "$out/load.md" "$out/load.png" $readers

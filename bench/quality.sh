@@ -5,16 +5,15 @@
 # SSIM and render time, settings alternating within each run. Also adaptive depth on
 # imbalance and the thin-object check. Writes docs/bench/quality.md, quality.json and a
 # quality-against-time plot per scene, docs/bench/quality-SCENE.png.
-#   bench/quality.sh [BUILD] [--runs N] [--scale F] [--scenes a,b] [--quick]
+#   bench/quality.sh BUILD [--quick] [--out DIR] [--runs N] [--scale F] [--scenes a,b]
 # --scale F renders every image (references included) at F times the sizes above, for a
 # machine too slow for the 256-spp references; --quick is --runs 2 --scale 0.5.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build
-if [[ $# -gt 0 && $1 != --* ]]; then build=$1; shift; fi
-args=()
-for a in "$@"; do
-  if [[ $a == --quick ]]; then args+=(--runs 2 --scale 0.5); else args+=("$a"); fi
-done
-[[ -x $build/rowtrace ]] || { echo "quality.sh: no $build/rowtrace; build first" >&2; exit 2; }
-exec /usr/bin/python3 bench/quality.py --build "$build" "${args[@]}"
+source bench/lib.sh
+bench_options=(--runs --scale --scenes)
+bench_args docs/bench "$@"
+args=(--build "$build" --out "$out")
+((quick)) && args+=(--runs 2 --scale 0.5)
+for o in "${bench_options[@]}"; do [[ -n ${bench_opt[$o]:-} ]] && args+=("$o" "${bench_opt[$o]}"); done
+exec "$PY" bench/quality.py "${args[@]}"
