@@ -1,8 +1,6 @@
 #include "cli/render_command.h"
 
 #include <CLI/CLI.hpp>
-#include <sys/resource.h>
-#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +12,7 @@
 #include "accel/accel.h"
 #include "accel/parallel.h"
 #include "cli/number_options.h"
+#include "cli/render_report.h"
 #include "cluster/cluster.h"
 #include "cluster/launch.h"
 #include "cluster/scene_hash.h"
@@ -153,12 +152,6 @@ void ResolveAdaptive(const RenderOptions& o, RenderSettings* render) {
   render->adaptive_threshold = static_cast<float>(o.aa_threshold.value_or(kDefaultAaThreshold));
 }
 
-struct ResolvedRender {
-  RenderSettings render;
-  InterpSettings interp;
-  RunOptions run;
-  Intersector intersector = Intersector::kAuto;
-};
 
 // Checks every option against the others and the scene before any work starts.
 ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
@@ -220,11 +213,6 @@ Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height, 
   return map;
 }
 
-// Seconds of the load's parts on this rank: parsing the files (rank 0), encoding, sending
-// and decoding the loaded scene (under MPI), building the BVH.
-struct LoadTimes {
-  double parse = 0, broadcast = 0, build = 0;
-};
 
 // The scene, its settings and hash on one rank, and the bytes rank 0 sends the others.
 struct LoadedScene {
@@ -266,15 +254,42 @@ void BuildAccel(const Cluster& cluster, LoadProgress* progress, LoadedScene* loa
 }
 
 // The most memory this process has held (its peak resident set), in MB.
-double PeakMemoryMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) * 1024 / 1e6;
-}
 
 }  // namespace
 
 // What every pixel depends on, one line, for the journal and for ranks to compare.
+namespace {
+
+// Checks every file the render will write before any work; returns whether the image
+// replaces a file that is there.
+bool CheckOutputs(const RenderOptions& o) {
+  bool replaces_file = false;
+  if (!o.output.empty()) {
+    FormatFromPath(o.output);
+    CheckOutputPath(o.output);
+    replaces_file = std::filesystem::exists(o.output);
+  }
+  if (!o.traced_map.empty()) {
+    if (FormatFromPath(o.traced_map) != ImageFormat::kPng) throw UsageError("--traced-map: must be a .png file");
+    CheckOutputPath(o.traced_map);
+  }
+  if (!o.report.empty()) CheckOutputPath(o.report);
+  if (!o.profile.empty()) CheckOutputPath(o.profile);
+  return replaces_file;
+}
+
+// --profile's CSV: each band's rows, render seconds and wire bytes.
+std::string ProfileCsv(const BandRenderer& bands, const FrameResult& frame, Wire wire) {
+  std::string csv = "# width=" + std::to_string(bands.width()) + " wire=" + ToString(wire) +
+                    "\nband,first_row,rows,seconds,bytes\n";
+  for (int b = 0; b < bands.BandCount(); ++b)
+    csv += std::to_string(b) + "," + std::to_string(bands.FirstRow(b)) + "," + std::to_string(bands.RowsIn(b)) + "," +
+           std::to_string(frame.band_seconds[b]) + "," + std::to_string(frame.band_bytes[b]) + "\n";
+  return csv;
+}
+
+}  // namespace
+
 std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
   char line[512];
   std::snprintf(line, sizeof line,
@@ -331,18 +346,7 @@ int RunRender(const RenderOptions& options) {
   std::optional<LoadProgress> load_progress;
   if (cluster.is_root()) load_progress.emplace(!o.quiet);
   if (cluster.is_root()) attempt([&] {
-    // Output paths are checked first, so a bad one costs no render.
-    if (!o.output.empty()) {
-      FormatFromPath(o.output);
-      CheckOutputPath(o.output);
-      replaces_file = std::filesystem::exists(o.output);
-    }
-    if (!o.traced_map.empty()) {
-      if (FormatFromPath(o.traced_map) != ImageFormat::kPng) throw UsageError("--traced-map: must be a .png file");
-      CheckOutputPath(o.traced_map);
-    }
-    if (!o.report.empty()) CheckOutputPath(o.report);
-    if (!o.profile.empty()) CheckOutputPath(o.profile);
+    replaces_file = CheckOutputs(o);  // first, so that a bad path costs no render
     LoadFromFiles(o, cluster.distributed(), &load);
   });
   cluster.WaitQuietly();
@@ -394,121 +398,14 @@ int RunRender(const RenderOptions& options) {
   }
   if (!o.traced_map.empty())
     WriteImage(o.traced_map, OriginMap(frame.origins, frame.pixels.width, frame.pixels.height, renderer));
-  if (!o.profile.empty()) {
-    std::string csv = "# width=" + std::to_string(bands.width()) + " wire=" + ToString(settings.run.wire) +
-                      "\nband,first_row,rows,seconds,bytes\n";
-    for (int b = 0; b < bands.BandCount(); ++b)
-      csv += std::to_string(b) + "," + std::to_string(bands.FirstRow(b)) + "," + std::to_string(bands.RowsIn(b)) +
-             "," + std::to_string(frame.band_seconds[b]) + "," + std::to_string(frame.band_bytes[b]) + "\n";
-    WriteFileAtomically(o.profile, csv);
-  }
+  if (!o.profile.empty()) WriteFileAtomically(o.profile, ProfileCsv(bands, frame, settings.run.wire));
   const double t_written = WallSeconds();
 
-  const uint64_t rays = frame.stats.rays.Total();
-  const double render_s = frame.render_seconds;
-  if (!o.report.empty()) {
-    nlohmann::ordered_json j;
-    j["scene"] = o.scene;
-    j["width"] = settings.render.width;
-    j["height"] = settings.render.height;
-    if (renderer.Adaptive()) {
-      j["aa_max"] = settings.render.adaptive_max;
-      j["aa_min"] = settings.render.adaptive_min;
-      j["aa_threshold"] = settings.render.adaptive_threshold;
-    } else {
-      j["aa"] = settings.render.samples_per_pixel;
-    }
-    j["depth"] = settings.render.max_depth;
-    j["min_weight"] = settings.render.min_weight;
-    j["seed"] = settings.render.seed;
-    j["threads"] = frame.per_rank.empty() ? 1 : frame.per_rank[0].threads;
-    j["cpus_allowed"] = AllowedCpus();  // rank 0's affinity mask
-    j["seconds"] = {{"total", t_written - t_start},
-                    {"load", t_loaded - t_start},
-                    {"parse", times.parse},
-                    {"broadcast", times.broadcast},
-                    {"build", times.build},
-                    {"render", render_s},
-                    {"startup", frame.startup_seconds},
-                    {"write", t_written - t_rendered}};
-    j["peak_memory_mb"] = PeakMemoryMb();  // rank 0's
-    j["pixels"] = static_cast<uint64_t>(settings.render.width) * settings.render.height;
-    j["primary_samples"] = frame.stats.rays.primary;
-    j["rays"] = rays;
-    j["shadow_rays"] = frame.stats.rays.shadow;
-    j["secondary_rays"] = frame.stats.rays.secondary;
-    j["rays_per_second"] = render_s > 0 ? static_cast<double>(rays) / render_s : 0.0;
-    j["intersector"] = accel.IntersectorName();
-    j["step"] = settings.interp.step;
-    j["koef"] = settings.interp.koef;
-    j["interp"] = ToString(settings.interp.mode);
-    j["similar"] = ToString(settings.interp.similar);
-    j["thin_guard"] = settings.interp.thin_guard;
-    j["traced_pixels"] = frame.stats.traced_pixels;
-    j["interpolated_pixels"] = frame.stats.interpolated_pixels;
-    j["probe_rays"] = frame.stats.probe_rays;
-    // Traced pixels by the samples each took ("corners": adaptive pixels that kept the mean
-    // of their four corners, which they share with their neighbours).
-    nlohmann::ordered_json histogram = nlohmann::ordered_json::object();
-    for (int round = 0; round < Renderer::kMaxRounds; ++round)
-      if (frame.stats.pixels_by_round[round] > 0) {
-        const std::string key = renderer.Adaptive() && round == 0 ? "corners" : std::to_string(renderer.RoundSamples(round));
-        histogram[key] = histogram.value(key, uint64_t{0}) + frame.stats.pixels_by_round[round];
-      }
-    j["samples_histogram"] = histogram;
-    j["samples_per_traced_pixel"] =
-        frame.stats.traced_pixels > 0
-            ? static_cast<double>(frame.stats.rays.primary) / static_cast<double>(frame.stats.traced_pixels)
-            : 0.0;
-    if (o.check_lost) {
-      j["objects_seen"] = lost.seen;
-      j["lost_objects"] = lost.lost;
-      j["lost_object_ids"] = lost.lost_ids;
-      j["lost_in_bands"] = lost.lost_band_pairs;
-      j["object_bands"] = lost.band_pairs;
-    }
-    j["resumed_rows"] = frame.resumed_rows;  // taken from the journal by --resume
-    j["non_finite_samples"] = renderer.NonFiniteSamples();
-    j["ranks"] = frame.ranks;
-    j["schedule"] = ToString(frame.schedule);
-    j["messages"] = frame.messages;
-    j["bytes_sent"] = frame.bytes_sent;
-    j["wire"] = ToString(settings.run.wire);
-    // Per pixel that crossed the wire: rows rendered by rank 0 never do.
-    uint64_t sent_rows = 0;
-    for (const RankStats& r : frame.per_rank)
-      if (r.rank != 0) sent_rows += static_cast<uint64_t>(r.rows);
-    j["wire_bytes_per_pixel"] =
-        sent_rows > 0 ? static_cast<double>(frame.bytes_sent) / (static_cast<double>(sent_rows) * settings.render.width) : 0.0;
-    nlohmann::ordered_json per_rank = nlohmann::ordered_json::array();
-    for (const RankStats& r : frame.per_rank)
-      per_rank.push_back({{"rank", r.rank}, {"host", r.host}, {"threads", r.threads}, {"rows", r.rows},
-                          {"traced_pixels", r.traced_pixels}, {"busy_seconds", r.busy_seconds},
-                          {"idle_seconds", r.idle_seconds}, {"finish_seconds", r.finish_seconds}});
-    j["per_rank"] = per_rank;
-    WriteFileAtomically(o.report, j.dump(2) + "\n");
-  }
-  if (!o.quiet) {
-    char spp[64];
-    if (renderer.Adaptive())
-      std::snprintf(spp, sizeof spp, "%d-%d spp (mean %.2f a traced pixel)", settings.render.adaptive_min,
-                    settings.render.adaptive_max,
-                    frame.stats.traced_pixels > 0
-                        ? static_cast<double>(frame.stats.rays.primary) / static_cast<double>(frame.stats.traced_pixels)
-                        : 0.0);
-    else
-      std::snprintf(spp, sizeof spp, "%d spp", settings.render.samples_per_pixel);
-    std::fprintf(stderr, "rendered %s at %dx%d, %s in %.3f s (%.2f Mrays/s)\n", o.scene.c_str(),
-                 settings.render.width, settings.render.height, spp, render_s,
-                 render_s > 0 ? static_cast<double>(rays) / render_s / 1e6 : 0.0);
-    if (o.check_lost)
-      std::fprintf(stderr, "lost objects: %llu of %llu seen in the full trace (lost in %llu of %llu object-bands)\n",
-                   static_cast<unsigned long long>(lost.lost), static_cast<unsigned long long>(lost.seen),
-                   static_cast<unsigned long long>(lost.lost_band_pairs), static_cast<unsigned long long>(lost.band_pairs));
-    if (!o.output.empty())
-      std::fprintf(stderr, "image written to %s%s%s\n", o.output.c_str(), default_output ? " (no -o given)" : "",
-                   replaces_file && !default_output ? ", replacing the file that was there" : "");
-  }
+  const RenderTimes times_of_run{t_start, t_loaded, t_rendered, t_written};
+  if (!o.report.empty())
+    WriteFileAtomically(o.report, RenderReportJson(o, settings, frame, renderer, accel.IntersectorName(), lost, times,
+                                                   times_of_run));
+  if (!o.quiet) PrintRenderSummary(o, settings, frame, renderer, lost, default_output, replaces_file);
   return 0;
 }
 

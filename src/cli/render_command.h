@@ -53,6 +53,21 @@ void AddRenderOptions(CLI::App& app, RenderOptions& options);
 std::string DefaultOutputName(const std::string& scene);
 int RunRender(const RenderOptions& options);
 
+// The options resolved against each other and the scene.
+struct ResolvedRender {
+  RenderSettings render;
+  InterpSettings interp;
+  RunOptions run;
+  Intersector intersector = Intersector::kAuto;
+};
+
+// Seconds of the load's parts on this rank: parsing the files (rank 0), encoding, sending
+// and decoding the loaded scene (under MPI), building the BVH.
+struct LoadTimes {
+  double parse = 0, broadcast = 0, build = 0;
+};
+
+
 // Parses "WxH"; throws UsageError naming the option on anything else or a side outside
 // 1..32768.
 void ParseSize(const std::string& text, int* width, int* height);
