@@ -1,13 +1,13 @@
 #include "accel/accel.h"
 
 #include <embree3/rtcore.h>
-#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include "accel/flat_scene.h"
+#include "accel/parallel.h"
 #include "accel/shapes.h"
 #include "core/error.h"
 
@@ -191,84 +191,63 @@ struct Accel::Impl {
     geoms[id] = std::move(info);
     return geoms[id].get();
   }
-};
-
-Accel::Accel(const Scene& scene, Intersector intersector, int build_threads) : scene_(scene), impl_(std::make_unique<Impl>()) {
-  if (intersector == Intersector::kFlat || (intersector == Intersector::kAuto && FlatScene::Suits(scene))) {
-    impl_->flat = std::make_unique<FlatScene>(scene);
-    return;
-  }
-  impl_->device = rtcNewDevice("verbose=0");
-  if (!impl_->device) throw RuntimeFailure("embree: cannot create a device");
-  rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
-  impl_->scene = rtcNewScene(impl_->device);
-  const size_t primitives = scene.spheres.size() + scene.cones.size() + scene.TriangleCount();
-  const RTCBuildQuality quality = primitives <= kHighQualityBuildLimit  ? RTC_BUILD_QUALITY_HIGH
-                                  : primitives <= kLowQualityBuildLimit ? RTC_BUILD_QUALITY_MEDIUM
-                                                                        : RTC_BUILD_QUALITY_LOW;
-  rtcSetSceneBuildQuality(impl_->scene, quality);
-  // Big scenes are laid out compactly (triangles by index, not copied into the leaves): a
-  // third less memory, and so fewer pages to fault in, made the 10M-triangle build take
-  // 2.2-3.5 s instead of 5.0-5.4 (peak 0.93 GB instead of 1.33), to the same pixels.
-  if (quality == RTC_BUILD_QUALITY_LOW) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_COMPACT);
-
-  const uint32_t sphere_base = 0;
-  const uint32_t cone_base = scene.FirstConeObject();
-  const uint32_t mesh_base = scene.FirstMeshObject();
 
   // Spheres: Embree's native sphere points, in up to four geometries by visibility rule
   // and by whether they let light through: only those need callbacks on shadow rays.
-  for (int group = 0; group < 4; ++group) {
-    const bool inside = group & 1, transmissive = group & 2;
-    auto info = std::make_unique<GeomInfo>();
-    info->kind = GeomKind::kSpheres;
-    info->scene = &scene;
-    info->object_base = sphere_base;
-    info->inside_only = inside;
-    for (uint32_t i = 0; i < scene.spheres.size(); ++i) {
-      const Sphere& sp = scene.spheres[i];
-      if (sp.inside_only == inside && scene.materials[sp.material].Transmissive() == transmissive)
-        info->scene_index.push_back(i);
+  void AttachSpheres(const Scene& scene) {
+    for (int group = 0; group < 4; ++group) {
+      const bool inside = group & 1, transmissive = group & 2;
+      auto info = std::make_unique<GeomInfo>();
+      info->kind = GeomKind::kSpheres;
+      info->scene = &scene;
+      info->object_base = 0;
+      info->inside_only = inside;
+      for (uint32_t i = 0; i < scene.spheres.size(); ++i) {
+        const Sphere& sp = scene.spheres[i];
+        if (sp.inside_only == inside && scene.materials[sp.material].Transmissive() == transmissive)
+          info->scene_index.push_back(i);
+      }
+      if (info->scene_index.empty()) continue;
+      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), info->scene_index.size()));
+      for (size_t k = 0; k < info->scene_index.size(); ++k) {
+        const Sphere& sp = scene.spheres[info->scene_index[k]];
+        v[4 * k + 0] = sp.center.x;
+        v[4 * k + 1] = sp.center.y;
+        v[4 * k + 2] = sp.center.z;
+        v[4 * k + 3] = sp.radius;
+      }
+      if (inside) rtcSetGeometryIntersectFilterFunction(g, InsideOnlyFilter);
+      if (inside || transmissive) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
+      Attach(g, std::move(info));
     }
-    if (info->scene_index.empty()) continue;
-    RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), info->scene_index.size()));
-    for (size_t k = 0; k < info->scene_index.size(); ++k) {
-      const Sphere& sp = scene.spheres[info->scene_index[k]];
-      v[4 * k + 0] = sp.center.x;
-      v[4 * k + 1] = sp.center.y;
-      v[4 * k + 2] = sp.center.z;
-      v[4 * k + 3] = sp.radius;
-    }
-    if (inside) rtcSetGeometryIntersectFilterFunction(g, InsideOnlyFilter);
-    if (inside || transmissive) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
-    impl_->Attach(g, std::move(info));
   }
 
-  if (!scene.cones.empty()) {
+  // Open cones and cylinders: one user geometry.
+  void AttachCones(const Scene& scene) {
     auto info = std::make_unique<GeomInfo>();
     info->kind = GeomKind::kCones;
     info->scene = &scene;
-    info->object_base = cone_base;
+    info->object_base = scene.FirstConeObject();
     for (uint32_t i = 0; i < scene.cones.size(); ++i) info->scene_index.push_back(i);
-    RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(scene.cones.size()));
     rtcSetGeometryBoundsFunction(g, ConeBounds, info.get());
     rtcSetGeometryIntersectFunction(g, ConeIntersect);
     rtcSetGeometryOccludedFunction(g, ConeOccluded);
-    impl_->Attach(g, std::move(info));
+    Attach(g, std::move(info));
   }
 
-  for (uint32_t mi = 0; mi < scene.meshes.size(); ++mi) {
+  void AttachMesh(const Scene& scene, uint32_t mi, RTCBuildQuality quality) {
     const TriangleMesh& mesh = scene.meshes[mi];
-    if (mesh.TriangleCount() == 0) continue;
+    if (mesh.TriangleCount() == 0) return;
     auto info = std::make_unique<GeomInfo>();
     info->kind = GeomKind::kMesh;
     info->scene = &scene;
-    info->object_base = mesh_base + mi;
+    info->object_base = scene.FirstMeshObject() + mi;
     info->mesh = mi;
-    RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // A low-quality scene is two-level: each mesh's own BVH is what the Morton build makes.
     if (quality == RTC_BUILD_QUALITY_LOW) rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_LOW);
     // Embree reads vertices with 16-byte loads: its own buffer carries the padding.
@@ -289,14 +268,32 @@ Accel::Accel(const Scene& scene, Intersector intersector, int build_threads) : s
       for (MaterialId id : mesh.face_materials) transmissive |= scene.materials[id].Transmissive();
     }
     if (transmissive) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
-    impl_->Attach(g, std::move(info));
+    Attach(g, std::move(info));
   }
-  // Embree's builders run as TBB tasks in the arena of the thread that commits.
-  if (build_threads > 0) {
-    tbb::task_arena(build_threads).execute([&] { rtcCommitScene(impl_->scene); });
-  } else {
-    rtcCommitScene(impl_->scene);
+};
+
+Accel::Accel(const Scene& scene, Intersector intersector, int build_threads) : scene_(scene), impl_(std::make_unique<Impl>()) {
+  if (intersector == Intersector::kFlat || (intersector == Intersector::kAuto && FlatScene::Suits(scene))) {
+    impl_->flat = std::make_unique<FlatScene>(scene);
+    return;
   }
+  impl_->device = rtcNewDevice("verbose=0");
+  if (!impl_->device) throw RuntimeFailure("embree: cannot create a device");
+  rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
+  impl_->scene = rtcNewScene(impl_->device);
+  const size_t primitives = scene.spheres.size() + scene.cones.size() + scene.TriangleCount();
+  const RTCBuildQuality quality = primitives <= kHighQualityBuildLimit  ? RTC_BUILD_QUALITY_HIGH
+                                  : primitives <= kLowQualityBuildLimit ? RTC_BUILD_QUALITY_MEDIUM
+                                                                        : RTC_BUILD_QUALITY_LOW;
+  rtcSetSceneBuildQuality(impl_->scene, quality);
+  // Big scenes are laid out compactly (triangles by index, not copied into the leaves):
+  // less memory and fewer pages to fault in, to the same pixels (docs/bench/decisions.md).
+  if (quality == RTC_BUILD_QUALITY_LOW) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_COMPACT);
+  impl_->AttachSpheres(scene);
+  if (!scene.cones.empty()) impl_->AttachCones(scene);
+  for (uint32_t mi = 0; mi < scene.meshes.size(); ++mi) impl_->AttachMesh(scene, mi, quality);
+  // Embree's builders run on the pool's threads, as many as the committing thread's arena has.
+  RunWithThreads(build_threads, [&] { rtcCommitScene(impl_->scene); });
   if (rtcGetDeviceError(impl_->device) != RTC_ERROR_NONE)
     throw RuntimeFailure("embree: building the acceleration structure failed");
 }

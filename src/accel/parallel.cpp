@@ -35,6 +35,11 @@ void RunLanes(int count, const std::function<void(int)>& lane) {
   });
 }
 
+void RunWithThreads(int threads, const std::function<void()>& work) {
+  if (threads <= 0) return work();
+  tbb::task_arena(threads).execute(work);
+}
+
 struct ThreadLimit::Impl {
   tbb::global_control control;
 };

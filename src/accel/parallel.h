@@ -22,6 +22,10 @@ int ThreadSlots();
 // all have returned.
 void RunLanes(int count, const std::function<void(int lane)>& lane);
 
+// Runs `work` in an arena of `threads` threads (of the pool's default when 0 or less):
+// the parallel work it starts, Embree's builders included, uses that many.
+void RunWithThreads(int threads, const std::function<void()>& work);
+
 // Caps the pool at `threads` for as long as it lives.
 class ThreadLimit {
  public:
