@@ -127,8 +127,8 @@ void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth
 
 void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                              Surface* surf, RGB* colors) const {
-  const uint32_t nspheres = static_cast<uint32_t>(scene_.spheres.size());
-  const uint32_t mesh_base = nspheres + static_cast<uint32_t>(scene_.cones.size());
+  const uint32_t nspheres = scene_.FirstConeObject();
+  const uint32_t mesh_base = scene_.FirstMeshObject();
   for (int k = 0; k < count; ++k) {
     const Hit& hit = hits[k];
     signatures[k] = MixSignature(signatures[k], hit.object, static_cast<uint32_t>(depth));

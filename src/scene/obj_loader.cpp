@@ -58,12 +58,6 @@ bool IsCommand(std::string_view s, std::string_view word) {
   return s.size() > word.size() && s.substr(0, word.size()) == word && IsBlank(s[word.size()]);
 }
 
-std::string Printable(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 60)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
-  return out;
-}
-
 // mtllib's file names as tinyobjloader splits them: at spaces, '\' escaping the next byte.
 std::vector<std::string> SplitMtllib(std::string_view s) {
   std::vector<std::string> names;
@@ -178,9 +172,9 @@ class ObjScanner {
     errno = 0;
     char* end = nullptr;
     const long idx = std::strtol(buf.c_str(), &end, 10);
-    if (end == buf.c_str()) Fail(line, std::string("face has a bad ") + what + " index '" + Printable(field) + "'");
+    if (end == buf.c_str()) Fail(line, std::string("face has a bad ") + what + " index " + Quoted(field) + "");
     if (errno == ERANGE || idx > INT_MAX || idx < -static_cast<long>(INT_MAX))
-      Fail(line, std::string("face ") + what + " index " + Printable(field) + " is out of range");
+      Fail(line, std::string("face ") + what + " index " + std::string(field.substr(0, 60)) + " is out of range");
     if (idx == 0) Fail(line, std::string("face ") + what + " index 0 (OBJ counts from 1)");
     if (idx > 0 && idx > total)
       Fail(line, std::string("face ") + what + " index " + std::to_string(idx) + " is out of range (the file has " +
@@ -213,7 +207,7 @@ class ObjScanner {
       if (slash2 != std::string_view::npos) {
         const std::string_view normal = rest.substr(slash2 + 1);
         if (normal.find('/') != std::string_view::npos)
-          Fail(line, "face corner '" + Printable(corner) + "' has more than three parts");
+          Fail(line, "face corner " + Quoted(corner) + " has more than three parts");
         CheckIndex(normal, line, vn, nvn_, "normal");
       }
     }
@@ -552,21 +546,21 @@ void TinyObjImport::AddMaterials(Scene& scene) {
     if (!Finite3(src.ambient) || !Finite3(src.diffuse) || !Finite3(src.specular) ||
         !Finite3(src.transmittance) || !std::isfinite(src.shininess) || !std::isfinite(src.ior) ||
         !std::isfinite(src.dissolve))
-      throw InputError(FileLoc{lib, line, 0}, "material '" + Printable(src.name) + "' has a non-finite value");
+      throw InputError(FileLoc{lib, line, 0}, "material " + Quoted(src.name) + " has a non-finite value");
     const bool has_illum = info && info->has_illum.count(src.name) > 0;
     const Material material = ToMaterial(src, has_illum);
     if (!material.pigment.color.IsFinite() || !std::isfinite(material.ambient) ||
         !std::isfinite(material.specular) || !material.reflection.IsFinite() ||
         !material.transmission.IsFinite())
       throw InputError(FileLoc{lib, line, 0},
-                       "material '" + Printable(src.name) + "' has a colour too large to decode");
+                       "material " + Quoted(src.name) + " has a colour too large to decode");
     scene.AddMaterial(material);
     names.insert(src.name);
   }
   for (const auto& [name, line] : scan_.usemtl())
     if (!names.count(name))
       throw InputError(FileLoc{path_, line, 0},
-                       "usemtl '" + Printable(name) + "': no such material in the mtllib files");
+                       "usemtl " + Quoted(name) + ": no such material in the mtllib files");
 }
 
 ObjGeometry TinyObjImport::Geometry() {
@@ -579,14 +573,14 @@ ObjGeometry TinyObjImport::Geometry() {
     size_t corners = 0;
     for (unsigned char n : sm.num_face_vertices) corners += n;
     if (corners != sm.indices.size() || sm.material_ids.size() != sm.num_face_vertices.size())
-      throw InputError(FileLoc{path_, 0, 0}, "shape '" + Printable(shape.name) + "': inconsistent faces");
+      throw InputError(FileLoc{path_, 0, 0}, "shape " + Quoted(shape.name) + ": inconsistent faces");
     g.shapes.push_back(ObjShape{shape.name, g.face_size.size(), sm.num_face_vertices.size(),
                                 g.corner_vertex.size(), sm.indices.size()});
     for (const tinyobj::index_t& ix : sm.indices) {
       if (ix.vertex_index < 0 || static_cast<size_t>(ix.vertex_index) >= nv)
-        throw InputError(FileLoc{path_, 0, 0}, "shape '" + Printable(shape.name) + "': vertex index out of range");
+        throw InputError(FileLoc{path_, 0, 0}, "shape " + Quoted(shape.name) + ": vertex index out of range");
       if (ix.normal_index >= 0 && static_cast<size_t>(ix.normal_index) >= nn)
-        throw InputError(FileLoc{path_, 0, 0}, "shape '" + Printable(shape.name) + "': normal index out of range");
+        throw InputError(FileLoc{path_, 0, 0}, "shape " + Quoted(shape.name) + ": normal index out of range");
       g.corner_vertex.push_back(ix.vertex_index);
       g.corner_normal.push_back(ix.normal_index < 0 ? -1 : ix.normal_index);
     }
