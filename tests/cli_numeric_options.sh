@@ -57,6 +57,7 @@ table=(
   "render --threads 1 4096 whole"
   "render --step 1 16 whole"
   "render --koef 0 255 whole"
+  "render --threshold 0 255 whole"
   "simulate --width 1 32768 whole"
   "simulate --latency-us 0 10000000 real"
   "simulate --bandwidth-mbs 0 10000000 real-open"

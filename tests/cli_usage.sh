@@ -43,6 +43,7 @@ expect_usage_error "unknown scene" "unknown scene" render nosuchscene -o "$tmp/o
 expect_usage_error "missing file" "missing.nff" render "$tmp/missing.nff" -o "$tmp/out.png"
 expect_usage_error "bad step" "--step" render whitted --step 40 -o "$tmp/out.png"
 expect_usage_error "bad koef" "--koef" render whitted --koef 300 -o "$tmp/out.png"
+expect_usage_error "bad threshold" "--threshold" render whitted --threshold 300 -o "$tmp/out.png"
 expect_usage_error "bad interp" "--interp" render whitted --interp diagonal -o "$tmp/out.png"
 expect_usage_error "bad intersector" "--intersector" render whitted --intersector bvh -o "$tmp/out.png"
 expect_usage_error "bad schedule" "--schedule" render whitted --schedule nonsense -o "$tmp/out.png"
@@ -127,6 +128,14 @@ python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); s=j["seconds"]
 sys.exit(0 if s["parse"] > 0 and s["broadcast"] == 0 and s["build"] > 0 and s["parse"] + s["build"] <= s["load"]
          and 1 < j["peak_memory_mb"] < 4096 else 1)' "$tmp/parts.json" ||
   { echo "FAIL the report's load parts or peak memory:"; cat "$tmp/parts.json"; fail=1; }
+
+# --koef is the paper's name for --threshold: the same image, and not the image of another value.
+for t in "--koef 12" "--threshold 12" "--threshold 0"; do
+  # shellcheck disable=SC2086
+  "$rowtrace" render whitted --size 60x40 --step 3 --similar color $t -q -o "$tmp/t${t// /}.pfm" || fail=1
+done
+cmp -s "$tmp/t--koef12.pfm" "$tmp/t--threshold12.pfm" || { echo "FAIL --koef 12 and --threshold 12 differ"; fail=1; }
+cmp -s "$tmp/t--threshold12.pfm" "$tmp/t--threshold0.pfm" && { echo "FAIL --threshold 12 and 0 give one image"; fail=1; }
 
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail

@@ -86,8 +86,9 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("--report", o.report, "Write a JSON report of the run to this file");
   app.add_flag("-q,--quiet", o.quiet, "No progress display and no summary on stderr");
   AddWholeOption(app, "--step", o.step, 1, kMaxStep, "Interpolation step: trace every K-th pixel (1 traces all)");
-  AddWholeOption(app, "--koef", o.koef, 0, 255,
+  AddWholeOption(app, "--threshold", o.threshold, 0, 255,
                  "Largest per-channel difference (8-bit units) that allows interpolation");
+  AddWholeOption(app, "--koef", o.threshold, 0, 255, "The paper's name for --threshold");
   app.add_option("--interp", o.interp, "Interpolation along rows or over KxK blocks: row|block")->capture_default_str();
   app.add_option("--similar", o.similar, "Similarity test: color (the paper's) or object")->capture_default_str();
   app.add_option("--thin-guard", o.thin_guard, "Guard against losing thin objects: on|off|auto (auto: on with object)")
@@ -168,7 +169,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.render.min_weight = static_cast<float>(o.min_weight.value_or(kDefaultMinWeight));
   r.render.seed = o.seed;
   r.interp.step = o.step;
-  r.interp.koef = o.koef;
+  r.interp.threshold = o.threshold;
   if (o.interp == "row") r.interp.mode = InterpMode::kRow;
   else if (o.interp == "block") r.interp.mode = InterpMode::kBlock;
   else throw UsageError("--interp: expected row or block, not '" + o.interp + "'");
@@ -296,7 +297,7 @@ std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
                 "scene=%016llx size=%dx%d aa=%d depth=%d seed=%llu step=%d koef=%d interp=%s similar=%s thin_guard=%s intersector=%s",
                 static_cast<unsigned long long>(scene_hash), r.render.width, r.render.height,
                 r.render.samples_per_pixel, r.render.max_depth, static_cast<unsigned long long>(r.render.seed),
-                r.interp.step, r.interp.koef, ToString(r.interp.mode).c_str(), ToString(r.interp.similar).c_str(),
+                r.interp.step, r.interp.threshold, ToString(r.interp.mode).c_str(), ToString(r.interp.similar).c_str(),
                 r.interp.thin_guard ? "on" : "off", r.intersector == Intersector::kEmbree ? "embree" : "auto");
   std::string text = line;
   std::snprintf(line, sizeof line, " min_weight=%.9g", static_cast<double>(r.render.min_weight));

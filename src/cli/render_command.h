@@ -31,7 +31,7 @@ struct RenderOptions {
   bool quiet = false;
   // Interpolation.
   int step = 1;
-  int koef = 3;
+  int threshold = 3;  // --threshold, or the paper's --koef
   std::string interp = "row";
   std::string similar = "object";
   std::string thin_guard = "auto";  // auto: on with --similar object

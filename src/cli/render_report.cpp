@@ -63,7 +63,7 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
   j["rays_per_second"] = render_s > 0 ? static_cast<double>(rays) / render_s : 0.0;
   j["intersector"] = intersector;
   j["step"] = settings.interp.step;
-  j["koef"] = settings.interp.koef;
+  j["koef"] = settings.interp.threshold;  // the paper's name, as readers of reports know it
   j["interp"] = ToString(settings.interp.mode);
   j["similar"] = ToString(settings.interp.similar);
   j["thin_guard"] = settings.interp.thin_guard;

@@ -18,7 +18,7 @@ enum class Similarity { kColor, kObject };
 
 struct InterpSettings {
   int step = 1;        // distance between key pixels; 1 traces every pixel
-  int koef = 3;        // largest per-channel difference of the ends, in 8-bit display units
+  int threshold = 3;   // the paper's koef: largest per-channel difference of the ends, in 8-bit display units
   InterpMode mode = InterpMode::kRow;
   Similarity similar = Similarity::kObject;
   bool thin_guard = true;  // guard against thin objects between key pixels (object mode)

@@ -62,7 +62,7 @@ InterpSettings Settings(int step, InterpMode mode, Similarity similar, int koef 
   s.step = step;
   s.mode = mode;
   s.similar = similar;
-  s.koef = koef;
+  s.threshold = koef;
   s.thin_guard = similar == Similarity::kObject;
   return s;
 }
@@ -94,7 +94,7 @@ TEST(InterpSimilarity, ColorTestIsPerChannelOnDisplayValues) {
   InterpSettings s = Settings(3, InterpMode::kRow, Similarity::kColor, 3);
   EXPECT_TRUE(EndsSimilar(a, b, s));
   EXPECT_FALSE(EndsSimilar(a, c, s));
-  s.koef = 4;
+  s.threshold = 4;
   EXPECT_TRUE(EndsSimilar(a, c, s));
 }
 

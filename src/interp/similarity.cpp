@@ -8,7 +8,7 @@ namespace {
 
 const float kMinNormalCos = std::cos(Radians(kMaxNormalAngleDegrees));
 
-bool DisplaysSimilar(const Display8* ends, int count, int koef) {
+bool DisplaysSimilar(const Display8* ends, int count, int threshold) {
   int lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
   for (int i = 0; i < count; ++i) {
     const Display8& d = ends[i];
@@ -18,7 +18,7 @@ bool DisplaysSimilar(const Display8* ends, int count, int koef) {
       hi[c] = std::max(hi[c], v[c]);
     }
   }
-  return hi[0] - lo[0] <= koef && hi[1] - lo[1] <= koef && hi[2] - lo[2] <= koef;
+  return hi[0] - lo[0] <= threshold && hi[1] - lo[1] <= threshold && hi[2] - lo[2] <= threshold;
 }
 
 bool SurfacesSimilar(const PixelResult* const* ends, int count) {
@@ -40,7 +40,7 @@ bool SurfacesSimilar(const PixelResult* const* ends, int count) {
 
 bool EndsSimilar(const Display8* displays, const PixelResult* const* ends, int count,
                  const InterpSettings& settings) {
-  if (!DisplaysSimilar(displays, count, settings.koef)) return false;
+  if (!DisplaysSimilar(displays, count, settings.threshold)) return false;
   return settings.similar == Similarity::kColor || SurfacesSimilar(ends, count);
 }
 

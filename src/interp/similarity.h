@@ -15,7 +15,8 @@ constexpr float kMaxNormalAngleDegrees = 10.0f;
 // The test of `settings.similar` on 2 (a segment) or 4 (a block's corners) ends, whose
 // display colours (ToDisplay8) the caller has worked out once:
 // - the paper's (color): every channel of the ends' 8-bit display colours lies within
-//   `koef` of the others' (for two ends: |a - b| <= koef per channel);
+//   `threshold` (the paper's koef) of the others' (for two ends: |a - b| <= threshold per
+//   channel);
 // - object mode adds one object and material at every end, normals within
 //   kMaxNormalAngleDegrees of each other, and one path signature, mixed at no end.
 bool EndsSimilar(const Display8* displays, const PixelResult* const* ends, int count,
