@@ -15,7 +15,7 @@
 #include "accel/parallel.h"
 #include "cli/render_command.h"
 #include "cluster/frame.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 #include "render/renderer.h"
 #include "scene/load_scene.h"
 
@@ -40,7 +40,7 @@ void RenderFull(benchmark::State& state) {
   Frame& f = TheFrame();
   FloatModeGuard float_mode;
   const Renderer renderer(f.scene, *f.accel, f.settings);
-  const BandRenderer bands(renderer, InterpSettings{});
+  const Interpolator bands(renderer, InterpSettings{});
   RunOptions run;
   run.progress = false;
   uint64_t rays = 0;
@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
   {
     Renderer recorder(f.scene, *f.accel, f.settings);
     recorder.RecordRays(&f.log);
-    const BandRenderer bands(recorder, InterpSettings{});
+    const Interpolator bands(recorder, InterpSettings{});
     RunOptions run;
     run.progress = false;
     RenderFrameLocal(bands, run, 1);

@@ -1,5 +1,5 @@
 // Where the flat intersector stops paying: closest-hit and shadow packets against scenes of
-// N spheres or N triangles, through FlatScene and through Embree's BVH. FlatScene's
+// N spheres or N triangles, through FlatIntersector and through Embree's BVH. FlatIntersector's
 // kMaxPrimitives is set from this.
 //   build/flat_vs_bvh_bench [--benchmark_filter=...]
 #include <benchmark/benchmark.h>

@@ -18,7 +18,7 @@
 #include "core/png_segment.h"
 #include "image/image_io.h"
 #include "accel/accel.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 #include "render/renderer.h"
 #include "scene/load_scene.h"
 
@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
     const Accel accel(s, Intersector::kAuto);
     FloatModeGuard float_mode;
     const Renderer renderer(s, accel, settings);
-    const BandRenderer bands(renderer, InterpSettings{});
+    const Interpolator bands(renderer, InterpSettings{});
     RunOptions run;
     run.progress = false;
     TheImage() = RenderFrameLocal(bands, run, 0).pixels.linear;

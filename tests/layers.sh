@@ -31,7 +31,7 @@ plant() {  # file under src/, the line to add, what the error must say
 }
 plant render/camera.h '#include <embree3/rtcore.h>' 'belongs to embree'
 plant scene/scene.cpp '#include <mpi.h>' 'belongs to MPI'
-plant interp/band_renderer.cpp '#include <tbb/parallel_for.h>' 'belongs to TBB'
+plant interp/interpolator.cpp '#include <tbb/parallel_for.h>' 'belongs to TBB'
 plant cli/info.cpp '#include <png.h>' 'belongs to PNG'
 plant render/renderer.cpp '#include "cluster/frame.h"' 'does not link cluster/'
 plant image/metrics.cpp '#include "scene/scene.h"' 'does not link scene/'

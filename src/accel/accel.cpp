@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "accel/flat_scene.h"
+#include "accel/flat_intersector.h"
 #include "accel/parallel.h"
 #include "accel/shapes.h"
 #include "core/error.h"
@@ -175,7 +175,7 @@ struct Accel::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<std::unique_ptr<GeomInfo>> geoms;  // indexed by Embree geometry id
-  std::unique_ptr<FlatScene> flat;                // instead of Embree, for tiny scenes
+  std::unique_ptr<FlatIntersector> flat;                // instead of Embree, for tiny scenes
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -273,8 +273,8 @@ struct Accel::Impl {
 };
 
 Accel::Accel(const Scene& scene, Intersector intersector, int build_threads) : scene_(scene), impl_(std::make_unique<Impl>()) {
-  if (intersector == Intersector::kFlat || (intersector == Intersector::kAuto && FlatScene::Suits(scene))) {
-    impl_->flat = std::make_unique<FlatScene>(scene);
+  if (intersector == Intersector::kFlat || (intersector == Intersector::kAuto && FlatIntersector::Suits(scene))) {
+    impl_->flat = std::make_unique<FlatIntersector>(scene);
     return;
   }
   impl_->device = rtcNewDevice("verbose=0");

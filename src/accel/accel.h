@@ -16,7 +16,7 @@ namespace rowtrace {
 // Up to this many rays go to Embree as one packet.
 constexpr int kPacketSize = 8;
 
-// kAuto traces scenes of a few primitives without a hierarchy (FlatScene) and the rest
+// kAuto traces scenes of a few primitives without a hierarchy (FlatIntersector) and the rest
 // with Embree's BVH; kEmbree and kFlat choose one whatever the scene (kFlat tests every
 // primitive for every ray: only for comparisons).
 enum class Intersector { kAuto, kEmbree, kFlat };

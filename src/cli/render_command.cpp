@@ -280,7 +280,7 @@ bool CheckOutputs(const RenderOptions& o) {
 }
 
 // --profile's CSV: each band's rows, render seconds and wire bytes.
-std::string ProfileCsv(const BandRenderer& bands, const FrameResult& frame, Wire wire) {
+std::string ProfileCsv(const Interpolator& bands, const FrameResult& frame, Wire wire) {
   std::string csv = "# width=" + std::to_string(bands.width()) + " wire=" + ToString(wire) +
                     "\nband,first_row,rows,seconds,bytes\n";
   for (int b = 0; b < bands.BandCount(); ++b)
@@ -384,7 +384,7 @@ int RunRender(const RenderOptions& options) {
 
   FloatModeGuard float_mode;
   const Renderer renderer(scene, accel, settings.render);
-  const BandRenderer bands(renderer, settings.interp);
+  const Interpolator bands(renderer, settings.interp);
   const FrameResult frame = RenderFrame(bands, settings.run, cluster);
   if (!frame.is_root) return frame.exit_code;
   const double t_rendered = WallSeconds();

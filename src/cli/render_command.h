@@ -5,7 +5,7 @@
 #include <string>
 
 #include "cluster/frame.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 #include "render/renderer.h"
 
 namespace CLI {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "core/frame_pixels.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 
 namespace rowtrace {
 

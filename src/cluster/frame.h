@@ -9,7 +9,7 @@
 #include "cluster/band_wire.h"
 #include "cluster/schedule.h"
 #include "core/frame_pixels.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 
 namespace rowtrace {
 
@@ -72,10 +72,10 @@ class Cluster;
 // Renders all bands in this process with `threads` TBB threads (0 = all cores).
 // With RunOptions::checkpoint, journals finished rows and, with resume, renders only the
 // missing ones.
-FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& options, int threads);
+FrameResult RenderFrameLocal(const Interpolator& bands, const RunOptions& options, int threads);
 
 // Renders the frame across the ranks of `cluster` under options.schedule; in this process
 // alone when the cluster is not distributed. Collective: every rank calls it.
-FrameResult RenderFrame(const BandRenderer& bands, const RunOptions& options, Cluster& cluster);
+FrameResult RenderFrame(const Interpolator& bands, const RunOptions& options, Cluster& cluster);
 
 }  // namespace rowtrace

@@ -10,7 +10,7 @@
 
 namespace rowtrace {
 
-void PrepareFrameResult(const BandRenderer& bands, const RunOptions& options, uint8_t forms, FrameResult* result) {
+void PrepareFrameResult(const Interpolator& bands, const RunOptions& options, uint8_t forms, FrameResult* result) {
   result->pixels = FramePixels(bands.width(), bands.height(), bands.BandHeight());
   result->pixels.Allocate(forms);
   // The journal keeps how each pixel was made, so a resumed traced-pixel map is whole.
@@ -25,7 +25,7 @@ uint8_t KeptForm(const RunOptions& options) {
   return options.keep_form | (options.checkpoint.empty() ? 0 : kBandLinear);
 }
 
-std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOptions& options, FramePixels* pixels,
+std::unique_ptr<Journal> OpenCheckpoint(const Interpolator& bands, const RunOptions& options, FramePixels* pixels,
                                         std::vector<PixelOrigin>* origins, std::vector<int>* todo,
                                         int* resumed_rows) {
   todo->clear();
@@ -56,7 +56,7 @@ std::unique_ptr<Journal> OpenCheckpoint(const BandRenderer& bands, const RunOpti
   return journal;
 }
 
-FrameResult RenderFrameLocal(const BandRenderer& bands, const RunOptions& options, int threads) {
+FrameResult RenderFrameLocal(const Interpolator& bands, const RunOptions& options, int threads) {
   const int width = bands.width();
   FrameResult result;
   const uint8_t keep = KeptForm(options);

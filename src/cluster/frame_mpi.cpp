@@ -63,7 +63,7 @@ void ShareTodo(std::vector<int>* todo) {
   if (count > 0) MPI_Bcast(todo->data(), count, MPI_INT, 0, MPI_COMM_WORLD);
 }
 
-FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options, Cluster& cluster) {
+FrameResult RenderFrameMpi(const Interpolator& bands, const RunOptions& options, Cluster& cluster) {
   const double t_setup = WallSeconds();
   FrameResult result;
   result.ranks = cluster.size();
@@ -123,7 +123,7 @@ FrameResult RenderFrameMpi(const BandRenderer& bands, const RunOptions& options,
 
 }  // namespace
 
-FrameResult RenderFrame(const BandRenderer& bands, const RunOptions& options, Cluster& cluster) {
+FrameResult RenderFrame(const Interpolator& bands, const RunOptions& options, Cluster& cluster) {
   if (!cluster.distributed()) {
     FrameResult result = RenderFrameLocal(bands, options, options.threads);
     result.schedule = options.schedule;

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "core/color.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 
 namespace rowtrace {
 

@@ -17,7 +17,7 @@ namespace {
 
 class Root {
  public:
-  Root(const BandRenderer& bands, const RunOptions& options, Cluster& cluster, const std::vector<RankInfo>& info,
+  Root(const Interpolator& bands, const RunOptions& options, Cluster& cluster, const std::vector<RankInfo>& info,
        const std::vector<int>& todo, Journal* journal, double t0, FrameResult* result)
       : bands_(bands), options_(options), cluster_(cluster), info_(info), todo_(todo), journal_(journal), t0_(t0),
         result_(result), ranks_(cluster.size()), count_(static_cast<int>(todo.size())),
@@ -225,7 +225,7 @@ class Root {
     }
   }
 
-  const BandRenderer& bands_;
+  const Interpolator& bands_;
   const RunOptions& options_;
   Cluster& cluster_;
   const std::vector<RankInfo>& info_;
@@ -253,7 +253,7 @@ class Root {
 
 }  // namespace
 
-void RunRoot(const BandRenderer& bands, const RunOptions& options, Cluster& cluster,
+void RunRoot(const Interpolator& bands, const RunOptions& options, Cluster& cluster,
              const std::vector<RankInfo>& info, const std::vector<int>& todo, Journal* journal, double t0,
              FrameResult* result) {
   Root(bands, options, cluster, info, todo, journal, t0, result).Run();

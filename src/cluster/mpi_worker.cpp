@@ -13,7 +13,7 @@ namespace {
 
 class Worker {
  public:
-  Worker(const BandRenderer& bands, const RunOptions& options, Cluster& cluster, int threads,
+  Worker(const Interpolator& bands, const RunOptions& options, Cluster& cluster, int threads,
          const std::vector<int>& todo)
       : bands_(bands), options_(options), cluster_(cluster), threads_(threads), todo_(todo),
         lanes_(bands, queue_, threads, LaneOutput{true, options.wire, 0, nullptr, nullptr}, options.TracksOrigins()) {}
@@ -127,7 +127,7 @@ class Worker {
     MPI_Barrier(MPI_COMM_WORLD);
   }
 
-  const BandRenderer& bands_;
+  const Interpolator& bands_;
   const RunOptions& options_;
   Cluster& cluster_;
   const int threads_;
@@ -143,7 +143,7 @@ class Worker {
 
 }  // namespace
 
-void RunWorker(const BandRenderer& bands, const RunOptions& options, Cluster& cluster, int threads,
+void RunWorker(const Interpolator& bands, const RunOptions& options, Cluster& cluster, int threads,
                const std::vector<int>& todo, FrameResult* result) {
   Worker(bands, options, cluster, threads, todo).Run();
   result->is_root = false;

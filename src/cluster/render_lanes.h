@@ -16,7 +16,7 @@
 #include "accel/parallel.h"
 #include "cluster/band_wire.h"
 #include "core/frame_pixels.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 
 namespace rowtrace {
 
@@ -82,7 +82,7 @@ struct LaneOutput {
 // Runs `threads` render lanes over the queue on the thread pool, off the main thread.
 class RenderLanes {
  public:
-  RenderLanes(const BandRenderer& bands, BandQueue& queue, int threads, LaneOutput output, bool need_origins)
+  RenderLanes(const Interpolator& bands, BandQueue& queue, int threads, LaneOutput output, bool need_origins)
       : bands_(bands), queue_(queue), threads_(threads), output_(output), need_origins_(need_origins),
         stats_(threads), busy_(threads, 0.0) {}
   ~RenderLanes() { Join(); }
@@ -146,7 +146,7 @@ class RenderLanes {
     finished_cv_.notify_all();
   }
 
-  const BandRenderer& bands_;
+  const Interpolator& bands_;
   BandQueue& queue_;
   const int threads_;
   const LaneOutput output_;

@@ -7,7 +7,7 @@
 #include "cluster/frame.h"
 #include "cluster/scene_hash.h"
 #include "core/error.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 #include "scene/load_scene.h"
@@ -24,7 +24,7 @@ std::vector<RGB> Render(const Scene& scene) {
   rs.samples_per_pixel = 4;
   rs.max_depth = scene.max_depth;
   const Renderer renderer(scene, accel, rs);
-  const BandRenderer bands(renderer, InterpSettings{});
+  const Interpolator bands(renderer, InterpSettings{});
   RunOptions run;
   run.progress = false;
   const Image image = RenderFrameLocal(bands, run, 1).pixels.linear;

@@ -9,7 +9,7 @@
 #include "accel/accel.h"
 #include "accel/parallel.h"
 #include "cluster/frame.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 #include "interp/lost_objects.h"
 #include "interp/similarity.h"
 #include "render/renderer.h"
@@ -45,7 +45,7 @@ struct Rendered {
   BandStats stats;
 };
 
-Rendered RenderAll(const BandRenderer& bands) {
+Rendered RenderAll(const Interpolator& bands) {
   Rendered r;
   const size_t n = static_cast<size_t>(bands.width()) * bands.height();
   r.pixels.resize(n);
@@ -136,7 +136,7 @@ TEST(InterpRow, ColorTestGivesThePapersDecisions) {
     src->at(x, 0) = Surface(RGB(DecodeDisplay8(static_cast<uint8_t>(v[x][0])), DecodeDisplay8(static_cast<uint8_t>(v[x][1])),
                                 DecodeDisplay8(static_cast<uint8_t>(v[x][2]))),
                             static_cast<uint32_t>(x));
-  const BandRenderer bands(keep, 11, 1, Settings(3, InterpMode::kRow, Similarity::kColor));
+  const Interpolator bands(keep, 11, 1, Settings(3, InterpMode::kRow, Similarity::kColor));
   const Rendered r = RenderAll(bands);
   std::string got;
   for (PixelOrigin o : r.origins) got += o == PixelOrigin::kTraced ? 'K' : (o == PixelOrigin::kInterpolated ? 'i' : 'T');
@@ -148,7 +148,7 @@ TEST(InterpRow, ColorTestGivesThePapersDecisions) {
   EXPECT_EQ(r.pixels[1], Lerp(a, b, 1.0f / 3));
   EXPECT_EQ(r.pixels[2], Lerp(a, b, 2.0f / 3));
   // The object test refuses (6, 9): different objects at the ends.
-  const BandRenderer object(keep, 11, 1, Settings(3, InterpMode::kRow, Similarity::kObject));
+  const Interpolator object(keep, 11, 1, Settings(3, InterpMode::kRow, Similarity::kObject));
   const Rendered o = RenderAll(object);
   for (int x = 0; x < 11; ++x) EXPECT_NE(o.origins[x], PixelOrigin::kInterpolated) << x;
 }
@@ -161,7 +161,7 @@ void ExpectExactFill(const std::function<RGB(int, int)>& color, float tolerance)
     for (int x = 0; x < w; ++x) src->at(x, y) = Surface(color(x, y));
   for (InterpMode mode : {InterpMode::kRow, InterpMode::kBlock})
     for (int step : {2, 3, 4, 7}) {
-      const BandRenderer bands(keep, w, h, Settings(step, mode, Similarity::kObject, 255));
+      const Interpolator bands(keep, w, h, Settings(step, mode, Similarity::kObject, 255));
       const Rendered r = RenderAll(bands);
       EXPECT_GT(r.stats.interpolated_pixels, 0u);
       for (int y = 0; y < h; ++y)
@@ -195,8 +195,8 @@ TEST(InterpBlock, ThinFeatureBetweenKeysIsCaughtByTheGuard) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) src->at(x, y) = x == 5 ? Surface(RGB(0.5f), 7) : Surface(RGB(0.5f), 1);
   for (InterpMode mode : {InterpMode::kRow, InterpMode::kBlock}) {
-    const Rendered guarded = RenderAll(BandRenderer(keep, w, h, Settings(4, mode, Similarity::kObject)));
-    const Rendered paper = RenderAll(BandRenderer(keep, w, h, Settings(4, mode, Similarity::kColor)));
+    const Rendered guarded = RenderAll(Interpolator(keep, w, h, Settings(4, mode, Similarity::kObject)));
+    const Rendered paper = RenderAll(Interpolator(keep, w, h, Settings(4, mode, Similarity::kColor)));
     for (int y = 0; y < h; ++y) {
       EXPECT_NE(guarded.origins[static_cast<size_t>(y) * w + 5], PixelOrigin::kInterpolated) << y;
       if (y % 4 != 0 && y != h - 1 && mode == InterpMode::kBlock) {
@@ -217,7 +217,7 @@ class InterpScene : public ::testing::Test {
     const Accel accel(scene);
     FloatModeGuard guard;
     const Renderer renderer(scene, accel, rs);
-    const BandRenderer bands(renderer, interp);
+    const Interpolator bands(renderer, interp);
     RunOptions run;
     run.progress = false;
     run.keep_origins = true;
@@ -325,7 +325,7 @@ TEST_F(InterpScene, KeptKeyRowsChangeNothing) {
   const Renderer renderer(s, accel, rs);
   for (Similarity sim : {Similarity::kColor, Similarity::kObject})
     for (int step : {2, 3, 4}) {
-      const BandRenderer bands(renderer, Settings(step, InterpMode::kBlock, sim));
+      const Interpolator bands(renderer, Settings(step, InterpMode::kBlock, sim));
       const Rendered down = RenderAll(bands);
       Rendered up;
       up.pixels.resize(down.pixels.size());

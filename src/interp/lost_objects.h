@@ -7,7 +7,7 @@
 // renders, so the full trace's objects are found with probe rays (the same first sample
 // rays, unshaded) instead of a second render.
 //
-// The same test band by band (a band being BandRenderer::BandHeight rows) says where an
+// The same test band by band (a band being Interpolator::BandHeight rows) says where an
 // object went missing: (X, band) is lost when the full trace shows X in the band but no
 // traced pixel of the band does. A thin pole lost in most rows but caught in one is not a
 // lost object, yet it is lost in many bands.
@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 
 namespace rowtrace {
 

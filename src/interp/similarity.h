@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 #include "render/renderer.h"
 
 namespace rowtrace {

@@ -6,7 +6,7 @@
 #include "cluster/frame.h"
 #include "image/image_io.h"
 #include "image/metrics.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 #include "render/camera.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
@@ -22,7 +22,7 @@ Image RenderScene(const Scene& scene, int w, int h, int spp, int threads) {
   rs.samples_per_pixel = spp;
   rs.max_depth = scene.max_depth;
   const Renderer renderer(scene, accel, rs);
-  const BandRenderer bands(renderer, InterpSettings{});
+  const Interpolator bands(renderer, InterpSettings{});
   RunOptions run;
   run.progress = false;
   return RenderFrameLocal(bands, run, threads).pixels.linear;
@@ -303,7 +303,7 @@ TEST(Adaptive, ImageIndependentOfThreads) {
   const Scene scene = MakeWhittedScene();
   const Accel accel(scene);
   const Renderer r(scene, accel, AdaptiveSettings(60, 40, 16, 2, 1.0f));
-  const BandRenderer bands(r, InterpSettings{});
+  const Interpolator bands(r, InterpSettings{});
   RunOptions run;
   run.progress = false;
   const Image one = RenderFrameLocal(bands, run, 1).pixels.linear;

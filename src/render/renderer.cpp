@@ -26,7 +26,7 @@ uint64_t MixSignature(uint64_t signature, uint32_t object, uint32_t branch) {
 // and a batch's arrays (some 16 KB per shading call) were being cleared on every call;
 // every element is written before it is read.
 template <typename T, int N>
-class Scratch {
+class BatchArray {
  public:
   operator T*() { return std::launder(reinterpret_cast<T*>(storage_)); }
 
@@ -118,7 +118,7 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
 
 void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
                           uint64_t* signatures, RGB* colors, RayStats* stats) const {
-  Scratch<Surface, kShadeBatch> surf;
+  BatchArray<Surface, kShadeBatch> surf;
   SetUpSurfaces(rays, hits, count, depth, signatures, surf, colors);
   AddDirectLight(hits, count, surf, colors, stats);
   if (depth >= settings_.max_depth) return;
@@ -182,7 +182,7 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
                               RayStats* stats) const {
   // The batch's shadow rays to each light, packed into packets.
   for (const PointLight& light : scene_.lights) {
-    Scratch<Ray, kShadeBatch> shadow;
+    BatchArray<Ray, kShadeBatch> shadow;
     int lane[kShadeBatch];
     float n_dot_l[kShadeBatch];
     int n = 0;
@@ -201,7 +201,7 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
     }
     if (n == 0) continue;
     stats->shadow += static_cast<uint64_t>(n);
-    Scratch<RGB, kShadeBatch> passed;
+    BatchArray<RGB, kShadeBatch> passed;
     for (int i0 = 0; i0 < n; i0 += kPacketSize) {
       const int m = std::min(kPacketSize, n - i0);
       accel_.TransmittancePacket(shadow + i0, m, passed + i0);
@@ -226,8 +226,8 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
   // Reflected and refracted rays, each kind packed into packets and shaded one level deeper.
   // A ray whose weight (the largest channel of the product of the factors along its path)
   // falls below min_weight is not cast: it could change the pixel by less than that.
-  Scratch<Ray, kShadeBatch> reflected, refracted;
-  Scratch<RGB, kShadeBatch> kr_of, kt_of;
+  BatchArray<Ray, kShadeBatch> reflected, refracted;
+  BatchArray<RGB, kShadeBatch> kr_of, kt_of;
   float refl_weight[kShadeBatch], refr_weight[kShadeBatch];
   int refl_lane[kShadeBatch], refr_lane[kShadeBatch];
   int nrefl = 0, nrefr = 0;
@@ -268,10 +268,10 @@ void Renderer::ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth
   const Ray* sub = rays.rays;
   if (n == 0) return;
   stats->secondary += static_cast<uint64_t>(n);
-  Scratch<Hit, kShadeBatch> sub_hits;
+  BatchArray<Hit, kShadeBatch> sub_hits;
   IntersectBatch(sub, n, sub_hits);
   uint64_t sub_sig[kShadeBatch];
-  Scratch<RGB, kShadeBatch> sub_color;
+  BatchArray<RGB, kShadeBatch> sub_color;
   for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
   ShadeBatch(sub, sub_hits, n, depth + 1, rays.weight, sub_sig, sub_color, stats);
   for (int i = 0; i < n; ++i) {
@@ -290,8 +290,8 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
   const float inv_spp = 1.0f / static_cast<float>(spp);
   // Samples go to the intersector in packets, in (pixel, sample) order; each pixel's sum is
   // taken in sample order, so grouping never changes a result.
-  Scratch<Ray, kShadeBatch> rays;
-  Scratch<Hit, kShadeBatch> hits;
+  BatchArray<Ray, kShadeBatch> rays;
+  BatchArray<Hit, kShadeBatch> hits;
   int owner[kShadeBatch];
   for (int i = 0; i < count; ++i) out[i] = PixelResult{};
 
@@ -325,7 +325,7 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
     IntersectBatch(rays, n, hits);
     stats->primary += static_cast<uint64_t>(n);
     uint64_t sigs[kShadeBatch] = {};
-    Scratch<RGB, kShadeBatch> colors;
+    BatchArray<RGB, kShadeBatch> colors;
     ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
@@ -434,11 +434,11 @@ struct Renderer::AdaptivePixel {
 
 void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views, RayStats* stats,
                             Hit* hits_out) const {
-  Scratch<Hit, kShadeBatch> hits;
+  BatchArray<Hit, kShadeBatch> hits;
   IntersectBatch(rays, n, hits);
   stats->primary += static_cast<uint64_t>(n);
   uint64_t sigs[kShadeBatch] = {};
-  Scratch<RGB, kShadeBatch> colors;
+  BatchArray<RGB, kShadeBatch> colors;
   ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
     const RGB c = SanitizeSample(colors[k], xs_of[k], y);
@@ -449,11 +449,11 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, Sam
 
 void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px, PixelResult* out,
                            RayStats* stats) const {
-  Scratch<Ray, kShadeBatch> rays;
+  BatchArray<Ray, kShadeBatch> rays;
   int owner[kShadeBatch], sample_of[kShadeBatch];
   int n = 0;
   auto shade = [&] {
-    Scratch<SampleView, kShadeBatch> views;
+    BatchArray<SampleView, kShadeBatch> views;
     int x_of[kShadeBatch];
     for (int k = 0; k < n; ++k) x_of[k] = xs[owner[k]];
     ShadeSamples(y, rays, x_of, n, views, stats, nullptr);
@@ -512,9 +512,9 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
   }
   if (rows[1].y != y + 1) rows[1].Reset(y + 1, settings_.width);
   constexpr int kMaxCorners = 4 * kAdaptiveChunk;
-  Scratch<Ray, kMaxCorners> rays;
-  Scratch<Hit, kMaxCorners> hits;
-  Scratch<SampleView, kMaxCorners> views;
+  BatchArray<Ray, kMaxCorners> rays;
+  BatchArray<Hit, kMaxCorners> hits;
+  BatchArray<SampleView, kMaxCorners> views;
   int row_of[kMaxCorners], x_of[kMaxCorners];
   int n = 0;
   for (int row = 0; row < 2; ++row)
@@ -572,7 +572,7 @@ void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult*
   // Every decision reads the pixel's own corners and samples: its companions in a call
   // change which packets its rays travel in and which shared corners are cast once, never
   // its result. Inner samples are summed in sample order.
-  Scratch<AdaptivePixel, kAdaptiveChunk> px;
+  BatchArray<AdaptivePixel, kAdaptiveChunk> px;
   int todo[kAdaptiveChunk];
   const int lo = settings_.adaptive_min, hi = settings_.adaptive_max;
   const double threshold = settings_.adaptive_threshold;

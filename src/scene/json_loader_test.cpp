@@ -14,7 +14,7 @@
 #include "accel/parallel.h"
 #include "cluster/frame.h"
 #include "core/error.h"
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 #include "scene/json_loader.h"
@@ -68,7 +68,7 @@ Image Render(const Scene& scene, int w, int h) {
   rs.max_depth = scene.max_depth;
   FloatModeGuard float_mode;
   const Renderer renderer(scene, accel, rs);
-  const BandRenderer bands(renderer, InterpSettings{});
+  const Interpolator bands(renderer, InterpSettings{});
   RunOptions run;
   run.progress = false;
   return RenderFrameLocal(bands, run, 2).pixels.linear;

@@ -1,4 +1,4 @@
-#include "accel/flat_scene.h"
+#include "accel/flat_intersector.h"
 
 #include <gtest/gtest.h>
 
@@ -50,7 +50,7 @@ Ray RandomRay(std::mt19937& rng) {
   return Ray{Vec3f(pos(rng), pos(rng), pos(rng)), dir, 0.0f, segment ? len(rng) : INFINITY};
 }
 
-TEST(FlatScene, ChosenForSmallScenesOnly) {
+TEST(FlatIntersector, ChosenForSmallScenesOnly) {
   Scene s;
   s.AddMaterial(Material{});
   TriangleMesh quad;
@@ -58,19 +58,19 @@ TEST(FlatScene, ChosenForSmallScenesOnly) {
   quad.indices = {0, 1, 2, 0, 2, 3};
   s.meshes.push_back(quad);
   for (int i = 0; i < 12; ++i) s.spheres.push_back(Sphere{{0, 10, 0}, 0.1f, 0, false});
-  ASSERT_TRUE(FlatScene::Suits(s));  // 12 spheres and 2 triangles: cost 16
+  ASSERT_TRUE(FlatIntersector::Suits(s));  // 12 spheres and 2 triangles: cost 16
   EXPECT_EQ(Accel(s).IntersectorName(), "flat");
   EXPECT_EQ(Accel(s, Intersector::kEmbree).IntersectorName(), "embree");
   s.spheres.push_back(Sphere{{0, 10, 0}, 0.1f, 0, false});
-  EXPECT_FALSE(FlatScene::Suits(s));
+  EXPECT_FALSE(FlatIntersector::Suits(s));
   EXPECT_EQ(Accel(s).IntersectorName(), "embree");
   EXPECT_EQ(Accel(s, Intersector::kFlat).IntersectorName(), "flat");
   s.spheres.resize(8);
   s.cones.push_back(Cone{});
-  EXPECT_FALSE(FlatScene::Suits(s));  // a cone weighs eight spheres
+  EXPECT_FALSE(FlatIntersector::Suits(s));  // a cone weighs eight spheres
 }
 
-TEST(FlatScene, AgreesWithEmbreeOnRandomRays) {
+TEST(FlatIntersector, AgreesWithEmbreeOnRandomRays) {
   const Scene s = MixedScene();
   const Accel flat(s, Intersector::kFlat), bvh(s, Intersector::kEmbree);
   std::mt19937 rng(7);
@@ -114,7 +114,7 @@ TEST(FlatScene, AgreesWithEmbreeOnRandomRays) {
   EXPECT_LE(shadow_differs, rays / 1000) << "of " << rays;
 }
 
-TEST(FlatScene, NoRaySlipsThroughSharedEdges) {
+TEST(FlatIntersector, NoRaySlipsThroughSharedEdges) {
   // From inside a closed box every ray must hit it, including rays aimed exactly at the
   // edges where two of its triangles meet. (At a corner, where several meet, a float test
   // may still miss, as Embree's own does unless it is built robust.)

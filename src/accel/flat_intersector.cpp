@@ -1,4 +1,4 @@
-#include "accel/flat_scene.h"
+#include "accel/flat_intersector.h"
 
 #include <algorithm>
 #include <cmath>
@@ -134,11 +134,11 @@ struct Shadow {
 
 }  // namespace
 
-bool FlatScene::Suits(const Scene& scene) {
+bool FlatIntersector::Suits(const Scene& scene) {
   return scene.spheres.size() + 2 * scene.TriangleCount() + 8 * scene.cones.size() <= kMaxCost;
 }
 
-FlatScene::FlatScene(const Scene& scene) : scene_(scene) {
+FlatIntersector::FlatIntersector(const Scene& scene) : scene_(scene) {
   for (const Sphere& s : scene.spheres) {
     cx_.push_back(s.center.x);
     cy_.push_back(s.center.y);
@@ -177,7 +177,7 @@ FlatScene::FlatScene(const Scene& scene) : scene_(scene) {
   }
 }
 
-void FlatScene::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
+void FlatIntersector::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
   Lanes l(rays, count);
   // What each lane hit: a sphere's index, cone_base_ + a cone's, triangle_base_ + a
   // triangle's, or -1.
@@ -240,7 +240,7 @@ void FlatScene::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
   }
 }
 
-void FlatScene::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
+void FlatIntersector::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
   const Lanes l(rays, count);
   Shadow shadow(count);
   for (size_t s = 0; s < cx_.size() && !shadow.AllBlocked(); ++s) {

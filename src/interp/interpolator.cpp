@@ -1,4 +1,4 @@
-#include "interp/band_renderer.h"
+#include "interp/interpolator.h"
 
 #include <algorithm>
 #include <atomic>
@@ -99,7 +99,7 @@ constexpr int kBatch = 64;
 
 }  // namespace
 
-struct BandRenderer::Scratch {
+struct Interpolator::WorkingMemory {
   std::vector<PixelResult> cells;  // grid rows x width
   std::vector<uint8_t> state;
   std::vector<ProbeHit> probe;     // what each cell's probe ray saw
@@ -114,7 +114,7 @@ struct BandRenderer::Scratch {
   // the first row of the band below, which need not work it out again. Every cell of it is
   // a pure function of the row, so a kept row equals a recomputed one bit for bit.
   struct KeptRow {
-    uint64_t owner = 0;  // BandRenderer::id_; 0: none
+    uint64_t owner = 0;  // Interpolator::id_; 0: none
     int y = -1;
     std::vector<PixelResult> cells;
     std::vector<uint8_t> state;
@@ -160,7 +160,7 @@ namespace {
 class BandJob {
  public:
   BandJob(const PixelSource& source, const InterpSettings& settings, bool guard, int width, int y0,
-          BandRenderer::Scratch& s, BandStats* stats)
+          Interpolator::WorkingMemory& s, BandStats* stats)
       : source_(source), settings_(settings), guard_(guard), w_(width), y0_(y0), s_(s), stats_(stats) {}
 
   uint32_t Cell(int x, int r) const { return static_cast<uint32_t>(r) * w_ + x; }
@@ -388,7 +388,7 @@ class BandJob {
   const InterpSettings& settings_;
   bool guard_;
   int w_, y0_;
-  BandRenderer::Scratch& s_;
+  Interpolator::WorkingMemory& s_;
   BandStats* stats_;
 };
 
@@ -401,22 +401,22 @@ uint64_t NextRendererId() {
 }
 }  // namespace
 
-BandRenderer::BandRenderer(const Renderer& renderer, const InterpSettings& settings)
-    : BandRenderer(std::make_shared<RendererSource>(renderer), renderer.settings().width,
+Interpolator::Interpolator(const Renderer& renderer, const InterpSettings& settings)
+    : Interpolator(std::make_shared<RendererSource>(renderer), renderer.settings().width,
                    renderer.settings().height, settings) {}
 
-BandRenderer::BandRenderer(std::shared_ptr<const PixelSource> source, int width, int height,
+Interpolator::Interpolator(std::shared_ptr<const PixelSource> source, int width, int height,
                            const InterpSettings& settings)
     : source_(std::move(source)), settings_(settings), width_(width), height_(height),
       band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1), id_(NextRendererId()) {
   if (settings.step < 1) throw UsageError("the interpolation step must be at least 1");
 }
 
-int BandRenderer::RowsIn(int band) const {
+int Interpolator::RowsIn(int band) const {
   return std::min(band_height_, height_ - FirstRow(band));
 }
 
-void BandRenderer::RenderRowTraced(int y, RGB* pixels, PixelOrigin* origins,
+void Interpolator::RenderRowTraced(int y, RGB* pixels, PixelOrigin* origins,
                                    BandStats* stats) const {
   int xs[kBatch];
   PixelResult results[kBatch];
@@ -433,7 +433,7 @@ void BandRenderer::RenderRowTraced(int y, RGB* pixels, PixelOrigin* origins,
   stats->traced_pixels += static_cast<uint64_t>(width_);
 }
 
-void BandRenderer::RenderBand(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const {
+void Interpolator::RenderBand(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const {
   const int y0 = FirstRow(band);
   const int rows = RowsIn(band);
   if (settings_.step == 1) {
@@ -445,8 +445,8 @@ void BandRenderer::RenderBand(int band, RGB* pixels, PixelOrigin* origins, BandS
   Interpolate(band, pixels, origins, stats);
 }
 
-void BandRenderer::Interpolate(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const {
-  static thread_local Scratch s;
+void Interpolator::Interpolate(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const {
+  static thread_local WorkingMemory s;
   const int y0 = FirstRow(band);
   const int rows = RowsIn(band);
   const int k = settings_.step;

@@ -98,11 +98,11 @@ class RendererSource : public PixelSource {
   const Renderer& renderer_;
 };
 
-class BandRenderer {
+class Interpolator {
  public:
-  BandRenderer(const Renderer& renderer, const InterpSettings& settings);
+  Interpolator(const Renderer& renderer, const InterpSettings& settings);
   // Interpolates pixels of `source`, an image of width x height.
-  BandRenderer(std::shared_ptr<const PixelSource> source, int width, int height,
+  Interpolator(std::shared_ptr<const PixelSource> source, int width, int height,
                const InterpSettings& settings);
 
   int width() const { return width_; }
@@ -120,7 +120,7 @@ class BandRenderer {
   // its first band.
   void RenderBand(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const;
 
- struct Scratch;  // per-thread working memory of Interpolate
+ struct WorkingMemory;  // per thread, of Interpolate
 
  private:
   void RenderRowTraced(int y, RGB* pixels, PixelOrigin* origins, BandStats* stats) const;

@@ -23,15 +23,15 @@ struct FlatTriangle {
   MaterialId material;
 };
 
-class FlatScene {
+class FlatIntersector {
  public:
-  // Whether a FlatScene beats Embree's BVH on this scene: its cost, counted in spheres (a
+  // Whether a FlatIntersector beats Embree's BVH on this scene: its cost, counted in spheres (a
   // triangle costs two, a cone, solved in double one lane at a time, eight), is at most 16.
   // bench/flat_vs_bvh_bench measures where the two meet.
   static bool Suits(const Scene& scene);
   static constexpr size_t kMaxCost = 16;
 
-  explicit FlatScene(const Scene& scene);
+  explicit FlatIntersector(const Scene& scene);
 
   // As Accel's packet queries, for up to kPacketSize rays.
   void IntersectPacket(const Ray* rays, int count, Hit* hits) const;
