@@ -4,13 +4,18 @@
 # packets, then times the full render against replaying those packets through Embree
 # (medians of repetitions, one thread); perf, when present, splits the render's samples by
 # library and function. build/flat_vs_bvh_bench shows where the flat intersector stops
-# paying. Usage: bench/embree.sh BUILD_DIR [--quick]
+# paying. Usage: bench/embree.sh BUILD [--quick] [--out DIR]
+# The replay needs a renderer that records its rays (ROWTRACE_RAY_LOG), which builds
+# that render do not have: it is built beside BUILD, in BUILD-raylog.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source bench/lib.sh
 bench_args docs/bench "$@"
-for tool in embree_replay_bench flat_vs_bvh_bench; do
-  [[ -x $build/$tool ]] || { echo "embree.sh: no $build/$tool (Google Benchmark missing at configure time?)" >&2; exit 2; }
+raylog=$build-raylog
+cmake -S . -B "$raylog" -G Ninja -DCMAKE_BUILD_TYPE=Release -DROWTRACE_RAY_LOG=ON >/dev/null
+cmake --build "$raylog" --target embree_replay_bench >/dev/null
+for tool in "$raylog/embree_replay_bench" "$build/flat_vs_bvh_bench"; do
+  [[ -x $tool ]] || { echo "embree.sh: no $tool (Google Benchmark missing at configure time?)" >&2; exit 2; }
 done
 reps=5
 min_time=1.0
@@ -24,7 +29,7 @@ trap 'rm -rf "$work"' EXIT
 scenes=(whitted "$spd/balls-4.nff" "$spd/teapot-3.nff")
 for scene in "${scenes[@]}"; do
   name=$(basename "$scene" .nff)
-  "$build/embree_replay_bench" --scene "$scene" --size "$size" --aa 4 \
+  "$raylog/embree_replay_bench" --scene "$scene" --size "$size" --aa 4 \
     --benchmark_repetitions=$reps --benchmark_min_time=$min_time --benchmark_report_aggregates_only=true \
     --benchmark_format=json >"$work/$name.json" 2>"$work/$name.log"
   if command -v perf >/dev/null && perf record -q -o "$work/$name.perf" "$ROWTRACE" render "$scene" --size "$size" \

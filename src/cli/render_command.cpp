@@ -143,8 +143,7 @@ void ResolveAdaptive(const RenderOptions& o, RenderSettings* render) {
     return;
   }
   const int max = *o.aa_max;
-  const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(max))));
-  if (root * root != max)
+  if (SampleGridSide(max) == 0)
     throw UsageError("--aa-max: must be a perfect square (4, 9, 16, ...), not " + std::to_string(max));
   if (o.aa_min && *o.aa_min > max)
     throw UsageError("--aa-min: " + std::to_string(*o.aa_min) + " is more than --aa-max " + std::to_string(max));
@@ -160,8 +159,7 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.render.width = scene.width;
   r.render.height = scene.height;
   if (!o.size.empty()) ParseSize(o.size, &r.render.width, &r.render.height);
-  const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(o.aa))));
-  if (root * root != o.aa)
+  if (SampleGridSide(o.aa) == 0)
     throw UsageError("--aa: samples per pixel must be a perfect square (1, 4, 9, 16, ...), not " + std::to_string(o.aa));
   r.render.samples_per_pixel = o.aa;
   ResolveAdaptive(o, &r.render);

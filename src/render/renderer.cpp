@@ -13,10 +13,14 @@ namespace rowtrace {
 
 namespace {
 
-int SqrtExact(int n) {
-  int r = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
-  return r * r == n ? r : 0;
+}  // namespace
+
+int SampleGridSide(int samples) {
+  const int r = static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
+  return r * r == samples ? r : 0;
 }
+
+namespace {
 
 uint64_t MixSignature(uint64_t signature, uint32_t object, uint32_t branch) {
   return Mix64(signature ^ ((static_cast<uint64_t>(branch) << 32) | object));
@@ -76,7 +80,7 @@ uint64_t NextRendererId() {
 Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings)
     : scene_(scene), accel_(accel), settings_(settings), id_(NextRendererId()),
       camera_(scene.camera, settings.width, settings.height),
-      grid_(SqrtExact(settings.adaptive_max > 0 ? settings.adaptive_max : settings.samples_per_pixel)) {
+      grid_(SampleGridSide(settings.adaptive_max > 0 ? settings.adaptive_max : settings.samples_per_pixel)) {
   if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
   const Bounds3f b = scene.Bounds();
   float extent = 1;
@@ -112,7 +116,9 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
   for (int i0 = 0; i0 < count; i0 += kPacketSize) {
     const int n = std::min(kPacketSize, count - i0);
     accel_.IntersectPacket(rays + i0, n, hits + i0);
+#ifdef ROWTRACE_RAY_LOG
     if (log_) log_->Add(RayLog::kClosest, rays + i0, n);
+#endif
   }
 }
 
@@ -205,7 +211,9 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
     for (int i0 = 0; i0 < n; i0 += kPacketSize) {
       const int m = std::min(kPacketSize, n - i0);
       accel_.TransmittancePacket(shadow + i0, m, passed + i0);
+#ifdef ROWTRACE_RAY_LOG
       if (log_) log_->Add(RayLog::kShadow, shadow + i0, m);
+#endif
     }
     for (int i = 0; i < n; ++i) {
       if (passed[i].IsBlack()) continue;

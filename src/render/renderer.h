@@ -30,6 +30,10 @@ struct RayLog {
   }
 };
 
+// The side of the n x n grid of a pixel's `samples` stratified samples; 0 when `samples`
+// is not a perfect square.
+int SampleGridSide(int samples);
+
 struct RenderSettings {
   int width = 600;
   int height = 600;
@@ -107,7 +111,9 @@ class Renderer {
   struct SampleView;  // what one adaptive sample saw
 
   // Records every ray packet into `log` from now on (nullptr stops); single thread only.
+#ifdef ROWTRACE_RAY_LOG
   void RecordRays(RayLog* log) { log_ = log; }
+#endif
 
   // Number of non-finite samples met so far (each was replaced by black).
   uint64_t NonFiniteSamples() const { return non_finite_.load(); }
@@ -167,7 +173,9 @@ class Renderer {
   std::vector<uint16_t> cell_order_;  // adaptive sampling: sample i lies in cell cell_order_[i]
   float scene_epsilon_;
   mutable std::atomic<uint64_t> non_finite_{0};
+#ifdef ROWTRACE_RAY_LOG
   RayLog* log_ = nullptr;
+#endif
 };
 
 }  // namespace rowtrace
