@@ -8,7 +8,7 @@ WERROR ?= OFF
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 
-.PHONY: all build deps run test test-slurm test-sanitize install deb bench bench-peers fuzz clean
+.PHONY: all build deps run test test-slurm test-sanitize install deb bench bench-peers fuzz format format-check clean
 
 all: build
 
@@ -54,6 +54,17 @@ test-sanitize: deps
 	  -DROWTRACE_WERROR=$(WERROR) >/dev/null
 	@cmake --build build-sanitize -j $(JOBS)
 	@cd build-sanitize && ASAN_OPTIONS=detect_leaks=0 ctest --output-on-failure -j $(JOBS)
+
+# The C++ sources in .clang-format's style (Google's, 100 columns): `make format` applies
+# it, `make format-check` (CI) fails on any file that differs.
+FORMAT_FILES = $(shell git ls-files 'src/*.cpp' 'src/*.h' 'bench/*.cpp' 'fuzz/*.cpp')
+format:
+	@scripts/install-deps.sh format
+	@clang-format -i $(FORMAT_FILES)
+
+format-check:
+	@scripts/install-deps.sh format
+	@clang-format --dry-run -Werror $(FORMAT_FILES) && echo "format: $(words $(FORMAT_FILES)) files as .clang-format says"
 
 bench: build
 	@scripts/install-deps.sh bench

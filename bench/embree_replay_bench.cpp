@@ -49,7 +49,8 @@ void RenderFull(benchmark::State& state) {
     rays += r.stats.rays.Total();
     benchmark::DoNotOptimize(r.pixels.linear.pixels().data());
   }
-  state.counters["rays_per_second"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["rays_per_second"] =
+      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 
 // Replays the frame's packets of the kinds asked for: closest hits, shadows or both.
@@ -73,7 +74,8 @@ void Replay(benchmark::State& state, bool closest, bool shadow) {
       }
     }
   }
-  state.counters["rays_per_second"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["rays_per_second"] =
+      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 
 }  // namespace
@@ -84,10 +86,14 @@ int main(int argc, char** argv) {
   // Our options first; the rest goes to Google Benchmark.
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--scene") && i + 1 < argc) scene = argv[++i];
-    else if (!std::strcmp(argv[i], "--size") && i + 1 < argc) size = argv[++i];
-    else if (!std::strcmp(argv[i], "--aa") && i + 1 < argc) aa = std::atoi(argv[++i]);
-    else argv[kept++] = argv[i];
+    if (!std::strcmp(argv[i], "--scene") && i + 1 < argc)
+      scene = argv[++i];
+    else if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
+      size = argv[++i];
+    else if (!std::strcmp(argv[i], "--aa") && i + 1 < argc)
+      aa = std::atoi(argv[++i]);
+    else
+      argv[kept++] = argv[i];
   }
   argc = kept;
   Frame& f = TheFrame();
@@ -109,16 +115,21 @@ int main(int argc, char** argv) {
     run.progress = false;
     RenderFrameLocal(bands, run, 1);
   }
-  std::fprintf(stderr, "%s %s aa %d: %zu rays in %zu packets; the render's intersector: %s\n", scene.c_str(),
-               size.c_str(), aa, f.log.rays.size(), f.log.packets.size(), f.accel->IntersectorName().c_str());
-  benchmark::RegisterBenchmark("render_full", RenderFull)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+  std::fprintf(stderr, "%s %s aa %d: %zu rays in %zu packets; the render's intersector: %s\n",
+               scene.c_str(), size.c_str(), aa, f.log.rays.size(), f.log.packets.size(),
+               f.accel->IntersectorName().c_str());
+  benchmark::RegisterBenchmark("render_full", RenderFull)
+      ->Unit(benchmark::kMillisecond)
+      ->MinTime(2.0);
   benchmark::RegisterBenchmark("replay_embree", [](benchmark::State& s) { Replay(s, true, true); })
       ->Unit(benchmark::kMillisecond)
       ->MinTime(2.0);
-  benchmark::RegisterBenchmark("replay_embree_closest", [](benchmark::State& s) { Replay(s, true, false); })
+  benchmark::RegisterBenchmark("replay_embree_closest",
+                               [](benchmark::State& s) { Replay(s, true, false); })
       ->Unit(benchmark::kMillisecond)
       ->MinTime(2.0);
-  benchmark::RegisterBenchmark("replay_embree_shadow", [](benchmark::State& s) { Replay(s, false, true); })
+  benchmark::RegisterBenchmark("replay_embree_shadow",
+                               [](benchmark::State& s) { Replay(s, false, true); })
       ->Unit(benchmark::kMillisecond)
       ->MinTime(2.0);
   benchmark::Initialize(&argc, argv);

@@ -27,7 +27,8 @@ Scene RandomScene(int n, bool triangles) {
     }
     const float r = size(rng);
     const auto base = static_cast<uint32_t>(mesh.positions.size());
-    mesh.positions.insert(mesh.positions.end(), {c + Vec3f(-r, -r, 0), c + Vec3f(r, -r, 0), c + Vec3f(0, r, r)});
+    mesh.positions.insert(mesh.positions.end(),
+                          {c + Vec3f(-r, -r, 0), c + Vec3f(r, -r, 0), c + Vec3f(0, r, r)});
     mesh.indices.insert(mesh.indices.end(), {base, base + 1, base + 2});
   }
   if (triangles) s.meshes.push_back(mesh);
@@ -39,7 +40,8 @@ std::vector<Ray> Rays() {
   std::vector<Ray> rays;
   for (int y = 0; y < 128; ++y)
     for (int x = 0; x < 128; ++x)
-      rays.push_back(Ray{{0, 0, 0}, Normalize(Vec3f((x - 64) / 96.0f, (y - 64) / 96.0f, 1)), 0, 30});
+      rays.push_back(
+          Ray{{0, 0, 0}, Normalize(Vec3f((x - 64) / 96.0f, (y - 64) / 96.0f, 1)), 0, 30});
   return rays;
 }
 
@@ -64,7 +66,8 @@ void Run(benchmark::State& state, Intersector which, bool triangles, bool shadow
 }
 
 void Register(const char* name, Intersector which, bool triangles, bool shadow) {
-  benchmark::RegisterBenchmark(name, [=](benchmark::State& st) { Run(st, which, triangles, shadow); })
+  benchmark::RegisterBenchmark(name,
+                               [=](benchmark::State& st) { Run(st, which, triangles, shadow); })
       ->RangeMultiplier(2)
       ->Range(4, 64)
       ->Unit(benchmark::kMicrosecond);

@@ -21,8 +21,8 @@ std::string Sphere(long triangles) {
   char line[96];
   auto vertex = [&](double theta, double phi) {
     const double r = 1 + 0.04 * std::sin(9 * theta) * std::sin(7 * phi);
-    std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", r * std::sin(theta) * std::cos(phi), r * std::cos(theta),
-                  r * std::sin(theta) * std::sin(phi));
+    std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", r * std::sin(theta) * std::cos(phi),
+                  r * std::cos(theta), r * std::sin(theta) * std::sin(phi));
     text += line;
   };
   vertex(0, 0);
@@ -56,15 +56,25 @@ void Import(benchmark::State& state, bool through_tinyobj) {
     benchmark::DoNotOptimize(triangles);
   }
   state.counters["triangles"] = static_cast<double>(triangles);
-  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(text.size()) / 1e6 * state.iterations(),
-                                             benchmark::Counter::kIsRate);
+  state.counters["MB/s"] = benchmark::Counter(
+      static_cast<double>(text.size()) / 1e6 * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_PlainReader(benchmark::State& state) { Import(state, false); }
 void BM_TinyObjLoader(benchmark::State& state) { Import(state, true); }
 
-BENCHMARK(BM_PlainReader)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_TinyObjLoader)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlainReader)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TinyObjLoader)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

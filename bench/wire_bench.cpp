@@ -5,19 +5,19 @@
 //   build/wire_bench [--scene whitted] [--size 1800x1200]
 #include <benchmark/benchmark.h>
 #include <png.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
 #include <string>
-#include <unistd.h>
 
+#include "accel/accel.h"
 #include "accel/parallel.h"
 #include "cli/render_command.h"
 #include "cluster/band_wire.h"
 #include "cluster/frame.h"
 #include "core/png_segment.h"
 #include "image/image_io.h"
-#include "accel/accel.h"
 #include "interp/interpolator.h"
 #include "render/renderer.h"
 #include "scene/load_scene.h"
@@ -38,15 +38,17 @@ void EncodeBands(benchmark::State& state, Wire wire) {
   for (auto _ : state) {
     for (int y = 0; y < img.height(); ++y) {
       message.clear();
-      bytes += AppendBand(&message, wire, BandFacts{y, 0, 0, 0}, img.row(y), nullptr, img.width(), 1);
+      bytes +=
+          AppendBand(&message, wire, BandFacts{y, 0, 0, 0}, img.row(y), nullptr, img.width(), 1);
       ++rows;
     }
     benchmark::DoNotOptimize(message.data());
   }
-  state.counters["bytes_per_pixel"] = static_cast<double>(bytes) / (static_cast<double>(rows) * img.width());
+  state.counters["bytes_per_pixel"] =
+      static_cast<double>(bytes) / (static_cast<double>(rows) * img.width());
   // Seconds per row, from the rows encoded per second of the benchmark's time.
-  state.counters["seconds_per_row"] =
-      benchmark::Counter(static_cast<double>(rows), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["seconds_per_row"] = benchmark::Counter(
+      static_cast<double>(rows), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void SegmentLevel(benchmark::State& state) {
@@ -56,11 +58,13 @@ void SegmentLevel(benchmark::State& state) {
   for (auto _ : state) {
     for (int y = 0; y < img.height(); ++y) {
       EncodeDisplayRows(img.row(y), img.width(), display.data());
-      bytes += EncodePngSegment(display.data(), img.width(), 1, static_cast<int>(state.range(0))).deflated.size();
+      bytes += EncodePngSegment(display.data(), img.width(), 1, static_cast<int>(state.range(0)))
+                   .deflated.size();
       ++rows;
     }
   }
-  state.counters["bytes_per_pixel"] = static_cast<double>(bytes) / (static_cast<double>(rows) * img.width());
+  state.counters["bytes_per_pixel"] =
+      static_cast<double>(bytes) / (static_cast<double>(rows) * img.width());
 }
 
 std::string TempPng() { return "/tmp/rowtrace-wire-bench-" + std::to_string(::getpid()) + ".png"; }
@@ -103,7 +107,8 @@ void LibpngAlone(benchmark::State& state) {
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_set_compression_level(png, 6);
     png_write_info(png, info);
-    for (int y = 0; y < img.height(); ++y) png_write_row(png, rgb.data() + static_cast<size_t>(y) * img.width() * 3);
+    for (int y = 0; y < img.height(); ++y)
+      png_write_row(png, rgb.data() + static_cast<size_t>(y) * img.width() * 3);
     png_write_end(png, info);
     png_destroy_write_struct(&png, &info);
     std::fclose(f);
@@ -117,9 +122,12 @@ int main(int argc, char** argv) {
   std::string scene = "whitted", size = "1800x1200";
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--scene") && i + 1 < argc) scene = argv[++i];
-    else if (!std::strcmp(argv[i], "--size") && i + 1 < argc) size = argv[++i];
-    else argv[kept++] = argv[i];
+    if (!std::strcmp(argv[i], "--scene") && i + 1 < argc)
+      scene = argv[++i];
+    else if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
+      size = argv[++i];
+    else
+      argv[kept++] = argv[i];
   }
   argc = kept;
   {
@@ -138,11 +146,16 @@ int main(int argc, char** argv) {
     TheImage() = RenderFrameLocal(bands, run, 0).pixels.linear;
   }
   for (Wire wire : {Wire::kPng, Wire::kRgb8, Wire::kFloat, Wire::kRaw})
-    benchmark::RegisterBenchmark(("encode_" + ToString(wire)).c_str(), [wire](benchmark::State& s) { EncodeBands(s, wire); })
-        ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("png_segment_level", SegmentLevel)->Arg(1)->Arg(6)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("encode_" + ToString(wire)).c_str(), [wire](benchmark::State& s) {
+      EncodeBands(s, wire);
+    })->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("png_segment_level", SegmentLevel)
+      ->Arg(1)
+      ->Arg(6)
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("root_join_segments", JoinSegments)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("root_encode_all_cores", EncodeAtTheEnd)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("root_encode_all_cores", EncodeAtTheEnd)
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("root_libpng_alone", LibpngAlone)->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

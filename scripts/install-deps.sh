@@ -13,14 +13,15 @@ packages=(
   iproute2 python3
 )
 # Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang,
-# `slurm` a Slurm for tests/slurm.sh.
+# `slurm` a Slurm for tests/slurm.sh, `format` clang-format.
 for group in "$@"; do
   case "$group" in
     bench) packages+=(python3 python3-matplotlib) ;;
     fuzz) packages+=(clang libclang-rt-dev) ;;
     peers) packages+=(tachyon tachyon-bin-nox libtachyon-mt-0 povray hyperfine time python3) ;;
     slurm) packages+=(slurm-wlm munge) ;;
-    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm)" >&2; exit 2 ;;
+    format) packages+=(clang-format) ;;
+    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format)" >&2; exit 2 ;;
   esac
 done
 

@@ -21,16 +21,19 @@ enum class GeomKind { kSpheres, kCones, kMesh };
 struct GeomInfo {
   GeomKind kind;
   const Scene* scene;
-  uint32_t object_base = 0;        // object id of primitive 0 (spheres, cones)
+  uint32_t object_base = 0;           // object id of primitive 0 (spheres, cones)
   std::vector<uint32_t> scene_index;  // primitive -> index into scene.spheres / scene.cones
-  uint32_t mesh = 0;               // index into scene.meshes
+  uint32_t mesh = 0;                  // index into scene.meshes
   bool inside_only = false;
 
   MaterialId MaterialOf(uint32_t prim) const {
     switch (kind) {
-      case GeomKind::kSpheres: return scene->spheres[scene_index[prim]].material;
-      case GeomKind::kCones: return scene->cones[scene_index[prim]].material;
-      case GeomKind::kMesh: return scene->meshes[mesh].MaterialOf(prim);
+      case GeomKind::kSpheres:
+        return scene->spheres[scene_index[prim]].material;
+      case GeomKind::kCones:
+        return scene->cones[scene_index[prim]].material;
+      case GeomKind::kMesh:
+        return scene->meshes[mesh].MaterialOf(prim);
     }
     return 0;
   }
@@ -82,9 +85,13 @@ void OcclusionFilter(const RTCFilterFunctionNArguments* args) {
       const float dot = ngx * RTCRayN_dir_x(args->ray, args->N, i) +
                         ngy * RTCRayN_dir_y(args->ray, args->N, i) +
                         ngz * RTCRayN_dir_z(args->ray, args->N, i);
-      if (dot < 0) { args->valid[i] = 0; continue; }
+      if (dot < 0) {
+        args->valid[i] = 0;
+        continue;
+      }
     }
-    if (!AbsorbShadowHit(*info, RTCHitN_primID(args->hit, args->N, i), RTCRayN_id(args->ray, args->N, i), ctx))
+    if (!AbsorbShadowHit(*info, RTCHitN_primID(args->hit, args->N, i),
+                         RTCRayN_id(args->ray, args->N, i), ctx))
       args->valid[i] = 0;
   }
 }
@@ -124,8 +131,8 @@ void ConeIntersect(const RTCIntersectFunctionNArguments* args) {
                     RTCRayN_dir_z(rays, args->N, i));
     float t;
     Vec3f n;
-    if (!IntersectCone(c, org, dir, RTCRayN_tnear(rays, args->N, i),
-                       RTCRayN_tfar(rays, args->N, i), &t, &n))
+    if (!IntersectCone(c, org, dir, RTCRayN_tnear(rays, args->N, i), RTCRayN_tfar(rays, args->N, i),
+                       &t, &n))
       continue;
     RTCRayN_tfar(rays, args->N, i) = t;
     RTCHitN_Ng_x(hits, args->N, i) = n.x;
@@ -175,7 +182,7 @@ struct Accel::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<std::unique_ptr<GeomInfo>> geoms;  // indexed by Embree geometry id
-  std::unique_ptr<FlatIntersector> flat;                // instead of Embree, for tiny scenes
+  std::unique_ptr<FlatIntersector> flat;         // instead of Embree, for tiny scenes
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -209,8 +216,9 @@ struct Accel::Impl {
       }
       if (info->scene_index.empty()) continue;
       RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), info->scene_index.size()));
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                            RTC_FORMAT_FLOAT4, 4 * sizeof(float),
+                                                            info->scene_index.size()));
       for (size_t k = 0; k < info->scene_index.size(); ++k) {
         const Sphere& sp = scene.spheres[info->scene_index[k]];
         v[4 * k + 0] = sp.center.x;
@@ -272,8 +280,10 @@ struct Accel::Impl {
   }
 };
 
-Accel::Accel(const Scene& scene, Intersector intersector, int build_threads) : scene_(scene), impl_(std::make_unique<Impl>()) {
-  if (intersector == Intersector::kFlat || (intersector == Intersector::kAuto && FlatIntersector::Suits(scene))) {
+Accel::Accel(const Scene& scene, Intersector intersector, int build_threads)
+    : scene_(scene), impl_(std::make_unique<Impl>()) {
+  if (intersector == Intersector::kFlat ||
+      (intersector == Intersector::kAuto && FlatIntersector::Suits(scene))) {
     impl_->flat = std::make_unique<FlatIntersector>(scene);
     return;
   }
@@ -300,10 +310,7 @@ Accel::Accel(const Scene& scene, Intersector intersector, int build_threads) : s
 
 Accel::~Accel() = default;
 
-uint32_t Accel::ObjectCount() const {
-  return scene_.ObjectCount();
-}
-
+uint32_t Accel::ObjectCount() const { return scene_.ObjectCount(); }
 
 bool Accel::Intersect(const Ray& ray, Hit* hit) const {
   IntersectPacket(&ray, 1, hit);

@@ -24,7 +24,8 @@ enum class Intersector { kAuto, kEmbree, kFlat };
 class Accel {
  public:
   // `build_threads` > 0 builds the BVH on that many threads; 0 on as many as TBB may use.
-  explicit Accel(const Scene& scene, Intersector intersector = Intersector::kAuto, int build_threads = 0);
+  explicit Accel(const Scene& scene, Intersector intersector = Intersector::kAuto,
+                 int build_threads = 0);
   ~Accel();
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;

@@ -44,7 +44,7 @@ TEST_P(AccelSphere, Misses) {
   const Accel accel(s, GetParam());
   Hit hit;
   EXPECT_FALSE(accel.Intersect(Ray{{0, 0, 0}, {0, 1, 0}}, &hit));
-  EXPECT_FALSE(accel.Intersect(Ray{{1.01f, 0, 0}, {0, 0, 1}}, &hit));  // passes just outside
+  EXPECT_FALSE(accel.Intersect(Ray{{1.01f, 0, 0}, {0, 0, 1}}, &hit));       // passes just outside
   EXPECT_FALSE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}, 0, 3.9f}, &hit));  // stops short
   EXPECT_FALSE(hit.valid());
 }
@@ -176,8 +176,8 @@ TEST_P(AccelShadow, OpaqueBlocksTransparentFilters) {
   glass.transmission = RGB(0.5f, 0.8f, 1.0f);
   s.AddMaterial(opaque);
   s.AddMaterial(glass);
-  s.spheres.push_back(Sphere{{0, 0, 5}, 1, 1, false});   // glass, crossed twice
-  s.spheres.push_back(Sphere{{5, 0, 5}, 1, 0, false});   // opaque
+  s.spheres.push_back(Sphere{{0, 0, 5}, 1, 1, false});  // glass, crossed twice
+  s.spheres.push_back(Sphere{{5, 0, 5}, 1, 0, false});  // opaque
   const Accel accel(s, GetParam());
   const RGB through = accel.Transmittance(Ray{{0, 0, 0}, {0, 0, 1}, 0, 10});
   EXPECT_NEAR(through.r, 0.25f, 1e-6f);
@@ -190,11 +190,21 @@ TEST_P(AccelShadow, OpaqueBlocksTransparentFilters) {
   EXPECT_EQ(accel.Transmittance(Ray{{5, 0, 0}, {0, 0, 1}, 0, 3.5f}), RGB(1));
 }
 
-INSTANTIATE_TEST_SUITE_P(Both, AccelCone, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
-INSTANTIATE_TEST_SUITE_P(Both, AccelMesh, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
-INSTANTIATE_TEST_SUITE_P(Both, AccelPacket, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
-INSTANTIATE_TEST_SUITE_P(Both, AccelShadow, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
-INSTANTIATE_TEST_SUITE_P(Both, AccelSphere, ::testing::Values(Intersector::kFlat, Intersector::kEmbree), IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelCone,
+                         ::testing::Values(Intersector::kFlat, Intersector::kEmbree),
+                         IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelMesh,
+                         ::testing::Values(Intersector::kFlat, Intersector::kEmbree),
+                         IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelPacket,
+                         ::testing::Values(Intersector::kFlat, Intersector::kEmbree),
+                         IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelShadow,
+                         ::testing::Values(Intersector::kFlat, Intersector::kEmbree),
+                         IntersectorLabel);
+INSTANTIATE_TEST_SUITE_P(Both, AccelSphere,
+                         ::testing::Values(Intersector::kFlat, Intersector::kEmbree),
+                         IntersectorLabel);
 
 }  // namespace
 }  // namespace rowtrace

@@ -84,13 +84,16 @@ inline TriangleCrossing CrossTriangle(const Lanes& l, const FlatTriangle& tri) {
     const Vec3f& q = tri.edge_to[e];
     const Floats px = p.x - l.ox, py = p.y - l.oy, pz = p.z - l.oz;
     const Floats qx = q.x - l.ox, qy = q.y - l.oy, qz = q.z - l.oz;
-    w[e] = tri.edge_sign[e] * (l.dx * (py * qz - pz * qy) + l.dy * (pz * qx - px * qz) + l.dz * (px * qy - py * qx));
+    w[e] = tri.edge_sign[e] *
+           (l.dx * (py * qz - pz * qy) + l.dy * (pz * qx - px * qz) + l.dz * (px * qy - py * qx));
   }
   const Floats w0 = w[0], w1 = w[1], w2 = w[2];
   const Mask same_side = ((w0 >= 0) & (w1 >= 0) & (w2 >= 0)) | ((w0 <= 0) & (w1 <= 0) & (w2 <= 0));
   const Floats det = w0 + w1 + w2;
   const Floats inv = 1.0f / det;
-  const Floats t = ((tri.v0.x - l.ox) * tri.ng.x + (tri.v0.y - l.oy) * tri.ng.y + (tri.v0.z - l.oz) * tri.ng.z) * inv;
+  const Floats t =
+      ((tri.v0.x - l.ox) * tri.ng.x + (tri.v0.y - l.oy) * tri.ng.y + (tri.v0.z - l.oz) * tri.ng.z) *
+      inv;
   const Mask ok = same_side & (det != 0) & (t > l.tnear) & (t < l.tfar);
   return TriangleCrossing{t, w1 * inv, w2 * inv, ok};
 }
@@ -198,7 +201,8 @@ void FlatIntersector::IntersectPacket(const Ray* rays, int count, Hit* hits) con
     for (int i = 0; i < count; ++i) {
       float t;
       Vec3f n;
-      if (!IntersectCone(scene_.cones[c], l.Org(i), l.Dir(i), l.tnear[i], l.tfar[i], &t, &n)) continue;
+      if (!IntersectCone(scene_.cones[c], l.Org(i), l.Dir(i), l.tnear[i], l.tfar[i], &t, &n))
+        continue;
       l.tfar[i] = t;
       code[i] = static_cast<int32_t>(cone_base_ + c);
       cone_normal[i] = n;
@@ -278,7 +282,8 @@ void FlatIntersector::TransmittancePacket(const Ray* rays, int count, RGB* out) 
   for (int i = 0; i < count; ++i) {
     const double* t = shadow.t[i];
     out[i] = shadow.blocked[i] ? RGB(0)
-                               : RGB(static_cast<float>(t[0]), static_cast<float>(t[1]), static_cast<float>(t[2]));
+                               : RGB(static_cast<float>(t[0]), static_cast<float>(t[1]),
+                                     static_cast<float>(t[2]));
   }
 }
 

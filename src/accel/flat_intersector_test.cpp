@@ -16,8 +16,10 @@ void AddBox(Scene* s, const Vec3f& lo, const Vec3f& hi, MaterialId material) {
   for (int i = 0; i < 8; ++i)
     box.positions.push_back(Vec3f(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z));
   // Two triangles per face, each face split along a different diagonal than its neighbour.
-  const uint32_t faces[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
-  for (const auto& f : faces) box.indices.insert(box.indices.end(), {f[0], f[1], f[2], f[0], f[2], f[3]});
+  const uint32_t faces[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
+                                {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
+  for (const auto& f : faces)
+    box.indices.insert(box.indices.end(), {f[0], f[1], f[2], f[0], f[2], f[3]});
   s->meshes.push_back(box);
 }
 
@@ -31,7 +33,9 @@ Scene MixedScene() {
   Material tinted;
   tinted.transmission = RGB(0.9f, 0.5f, 0.5f);
   const MaterialId o = s.AddMaterial(opaque), g = s.AddMaterial(glass), t = s.AddMaterial(tinted);
-  s.spheres = {{{0, 0, 0}, 1, o, false}, {{2.5f, 0.5f, 0}, 0.8f, g, false}, {{-2, 1, 1}, 6, o, true},
+  s.spheres = {{{0, 0, 0}, 1, o, false},
+               {{2.5f, 0.5f, 0}, 0.8f, g, false},
+               {{-2, 1, 1}, 6, o, true},
                {{0, 2.2f, -1}, 0.5f, t, false}};
   s.cones = {{{-1.5f, -1, -1}, 0.4f, {-1.5f, 2, -1}, 0.4f, o, false},
              {{1, -1, 2}, 0.7f, {1.5f, 1.5f, 2}, 0.1f, t, false}};

@@ -60,7 +60,8 @@ void RefineSphereHit(const Sphere& s, const Ray& ray, Hit* hit) {
   const Vec3f rel = ray.org - s.center;
   // Within a hundred radii, float keeps r^2 to better than 1e-3 of itself: enough.
   if (Dot(rel, rel) < 1e4f * s.radius * s.radius) return;
-  const double ox = ray.org.x - s.center.x, oy = ray.org.y - s.center.y, oz = ray.org.z - s.center.z;
+  const double ox = ray.org.x - s.center.x, oy = ray.org.y - s.center.y,
+               oz = ray.org.z - s.center.z;
   const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
   const double a = dx * dx + dy * dy + dz * dz;
   const double b = ox * dx + oy * dy + oz * dz;

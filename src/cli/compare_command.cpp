@@ -1,13 +1,12 @@
 #include "cli/compare_command.h"
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
-#include "core/error.h"
 #include "cli/number_options.h"
+#include "core/error.h"
 #include "image/image_io.h"
 #include "image/metrics.h"
 
@@ -17,8 +16,10 @@ void AddCompareOptions(CLI::App& app, CompareOptions& o) {
   app.add_option("A", o.reference, "Reference image (.png, .ppm, .pfm or .exr)")->required();
   app.add_option("B", o.test, "Image compared against the reference")->required();
   app.add_option("--diff", o.diff, "Write |A - B| per channel, scaled by 8, to this image");
-  AddRealOption(app, "--min-psnr", o.min_psnr, 0, 1000, false, "Fail (exit 1) when PSNR in dB is below this");
-  AddRealOption(app, "--min-ssim", o.min_ssim, -1, 1, false, "Fail (exit 1) when SSIM is below this");
+  AddRealOption(app, "--min-psnr", o.min_psnr, 0, 1000, false,
+                "Fail (exit 1) when PSNR in dB is below this");
+  AddRealOption(app, "--min-ssim", o.min_ssim, -1, 1, false,
+                "Fail (exit 1) when SSIM is below this");
   app.add_flag("--json", o.json, "Print the result as JSON");
 }
 
@@ -40,8 +41,10 @@ int RunCompare(const CompareOptions& o) {
     j["width"] = c.width;
     j["height"] = c.height;
     // JSON has no infinity: identical images report a null PSNR and "identical": true.
-    if (std::isinf(c.psnr)) j["psnr"] = nullptr;
-    else j["psnr"] = c.psnr;
+    if (std::isinf(c.psnr))
+      j["psnr"] = nullptr;
+    else
+      j["psnr"] = c.psnr;
     j["identical"] = c.mse == 0;
     j["ssim"] = c.ssim;
     j["mse"] = c.mse;
@@ -53,13 +56,16 @@ int RunCompare(const CompareOptions& o) {
     j["pass"] = pass;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    if (std::isinf(c.psnr)) std::printf("psnr            inf dB (identical)\n");
-    else std::printf("psnr            %.3f dB\n", c.psnr);
+    if (std::isinf(c.psnr))
+      std::printf("psnr            inf dB (identical)\n");
+    else
+      std::printf("psnr            %.3f dB\n", c.psnr);
     std::printf("ssim            %.6f\n", c.ssim);
     std::printf("max difference  %d / 255\n", c.max_difference);
-    std::printf("pixels over 8   %llu of %llu (%.4f %%)\n", static_cast<unsigned long long>(c.pixels_over),
-                static_cast<unsigned long long>(pixels),
-                pixels ? 100.0 * static_cast<double>(c.pixels_over) / static_cast<double>(pixels) : 0.0);
+    std::printf(
+        "pixels over 8   %llu of %llu (%.4f %%)\n", static_cast<unsigned long long>(c.pixels_over),
+        static_cast<unsigned long long>(pixels),
+        pixels ? 100.0 * static_cast<double>(c.pixels_over) / static_cast<double>(pixels) : 0.0);
     if (!psnr_ok) std::printf("FAIL: psnr below %.3f dB\n", *o.min_psnr);
     if (!ssim_ok) std::printf("FAIL: ssim below %.6f\n", *o.min_ssim);
   }

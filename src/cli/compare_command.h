@@ -11,9 +11,9 @@ class App;
 namespace rowtrace {
 
 struct CompareOptions {
-  std::string reference;  // A
-  std::string test;       // B
-  std::string diff;       // image of the differences; empty writes none
+  std::string reference;           // A
+  std::string test;                // B
+  std::string diff;                // image of the differences; empty writes none
   std::optional<double> min_psnr;  // dB; unset: no threshold
   std::optional<double> min_ssim;
   bool json = false;

@@ -23,8 +23,10 @@ class Compare : public ::testing::Test {
     Image a(20, 16), b(20, 16), c(21, 16);
     for (int y = 0; y < 16; ++y)
       for (int x = 0; x < 20; ++x) {
-        a.at(x, y) = RGB(DecodeDisplay8(static_cast<uint8_t>(10 * x)), DecodeDisplay8(100), DecodeDisplay8(static_cast<uint8_t>(12 * y)));
-        b.at(x, y) = RGB(DecodeDisplay8(static_cast<uint8_t>(10 * x + 2)), DecodeDisplay8(102), DecodeDisplay8(static_cast<uint8_t>(12 * y + 2)));
+        a.at(x, y) = RGB(DecodeDisplay8(static_cast<uint8_t>(10 * x)), DecodeDisplay8(100),
+                         DecodeDisplay8(static_cast<uint8_t>(12 * y)));
+        b.at(x, y) = RGB(DecodeDisplay8(static_cast<uint8_t>(10 * x + 2)), DecodeDisplay8(102),
+                         DecodeDisplay8(static_cast<uint8_t>(12 * y + 2)));
       }
     WriteImage(Path("a.png"), a);
     WriteImage(Path("b.png"), b);
@@ -33,7 +35,8 @@ class Compare : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   int Run(const std::string& args) {
-    const std::string cmd = std::string(ROWTRACE_BINARY) + " compare " + args + " > " + Path("out.txt") + " 2>&1";
+    const std::string cmd =
+        std::string(ROWTRACE_BINARY) + " compare " + args + " > " + Path("out.txt") + " 2>&1";
     const int status = std::system(cmd.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }

@@ -43,8 +43,8 @@ void PrintInfo() {
   std::printf("tbb       %s\n", ThreadPoolVersion().c_str());
   std::printf("mpi       %s\n", MpiLibraryVersion().c_str());
   std::printf("libpng    %s\n", PngLibraryVersion().c_str());
-  std::printf("threads   %d (hardware), %d (TBB default)\n", static_cast<int>(std::thread::hardware_concurrency()),
-              ThreadPoolDefaultThreads());
+  std::printf("threads   %d (hardware), %d (TBB default)\n",
+              static_cast<int>(std::thread::hardware_concurrency()), ThreadPoolDefaultThreads());
 }
 
 }  // namespace rowtrace

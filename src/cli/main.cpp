@@ -1,6 +1,5 @@
 // rowtrace: a ray tracer that renders one image across the ranks of an MPI job.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <exception>
 #include <thread>
@@ -17,7 +16,9 @@
 
 int main(int argc, char** argv) {
   using namespace rowtrace;
-  CLI::App app{"rowtrace: renders one image across the ranks of an MPI job, tracing fewer pixels than it has"};
+  CLI::App app{
+      "rowtrace: renders one image across the ranks of an MPI job, tracing fewer pixels than it "
+      "has"};
   app.require_subcommand(1);
   // A repeated option takes its last value, as in most Unix tools and POV-Ray, so that a
   // job script's defaults can be overridden by the arguments that follow them.
@@ -28,14 +29,18 @@ int main(int argc, char** argv) {
   RenderOptions render;
   CLI::App* render_cmd = app.add_subcommand("render", "Render a scene to an image");
   AddRenderOptions(*render_cmd, render);
-  CLI::App* scenes_cmd = app.add_subcommand("scenes", "List the built-in scenes and the shipped scene files");
-  CLI::App* info_cmd = app.add_subcommand("info", "Print library versions, the CPU ISA and thread count");
+  CLI::App* scenes_cmd =
+      app.add_subcommand("scenes", "List the built-in scenes and the shipped scene files");
+  CLI::App* info_cmd =
+      app.add_subcommand("info", "Print library versions, the CPU ISA and thread count");
   CompareOptions compare;
-  CLI::App* compare_cmd = app.add_subcommand("compare", "Compare image B against reference A: PSNR, SSIM, differences");
+  CLI::App* compare_cmd =
+      app.add_subcommand("compare", "Compare image B against reference A: PSNR, SSIM, differences");
   AddCompareOptions(*compare_cmd, compare);
   SimulateOptions simulate;
-  CLI::App* simulate_cmd =
-      app.add_subcommand("simulate", "Predict render time and speedup on many ranks from a --profile of a real render");
+  CLI::App* simulate_cmd = app.add_subcommand(
+      "simulate",
+      "Predict render time and speedup on many ranks from a --profile of a real render");
   AddSimulateOptions(*simulate_cmd, simulate);
 
   try {
@@ -56,7 +61,8 @@ int main(int argc, char** argv) {
     if (compare_cmd->parsed()) return RunCompare(compare);
     if (simulate_cmd->parsed()) return RunSimulate(simulate);
     if (scenes_cmd->parsed()) {
-      for (const auto& s : BuiltinScenes()) std::printf("%-12s %s\n", s.name.c_str(), s.summary.c_str());
+      for (const auto& s : BuiltinScenes())
+        std::printf("%-12s %s\n", s.name.c_str(), s.summary.c_str());
       for (const auto& [name, path] : ListShippedScenes())
         if (!MakeBuiltinScene(name)) std::printf("%-12s %s\n", name.c_str(), path.c_str());
       return 0;

@@ -1,7 +1,6 @@
 #include "cli/number_options.h"
 
 #include <CLI/CLI.hpp>
-
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -20,8 +19,9 @@ std::string Real(double v) {
 
 // A usage error leaves through CLI11's parse, which main prints as one line with exit 2,
 // as it does CLI11's own.
-CLI::Option* AddChecked(CLI::App& app, const std::string& name, const std::string& description, const char* type,
-                        const std::string& range, std::function<void(const std::string&)> assign) {
+CLI::Option* AddChecked(CLI::App& app, const std::string& name, const std::string& description,
+                        const char* type, const std::string& range,
+                        std::function<void(const std::string&)> assign) {
   return app
       .add_option_function<std::string>(
           name,
@@ -46,22 +46,26 @@ std::string RealRange(double lo, double hi, bool lo_open) {
 
 }  // namespace
 
-int64_t ParseWholeNumber(const std::string& option, const std::string& text, int64_t lo, int64_t hi) {
-  const std::string want = option + ": expected a whole number from " + std::to_string(lo) + " to " +
-                           std::to_string(hi) + ", not '" + text + "'";
+int64_t ParseWholeNumber(const std::string& option, const std::string& text, int64_t lo,
+                         int64_t hi) {
+  const std::string want = option + ": expected a whole number from " + std::to_string(lo) +
+                           " to " + std::to_string(hi) + ", not '" + text + "'";
   int64_t value = 0;
   const char* begin = text.data();
   const char* end = text.data() + text.size();
   if (begin != end && *begin == '+') ++begin;  // from_chars takes '-' but not '+'
   const auto [stop, error] = std::from_chars(begin, end, value);
-  if (text.empty() || error != std::errc() || stop != end || value < lo || value > hi) throw UsageError(want);
+  if (text.empty() || error != std::errc() || stop != end || value < lo || value > hi)
+    throw UsageError(want);
   return value;
 }
 
-double ParseRealNumber(const std::string& option, const std::string& text, double lo, double hi, bool lo_open) {
-  const std::string want = option + ": expected a number " + (lo_open ? "greater than " + Real(lo) + " and up to "
-                                                                      : "from " + Real(lo) + " to ") +
-                           Real(hi) + ", not '" + text + "'";
+double ParseRealNumber(const std::string& option, const std::string& text, double lo, double hi,
+                       bool lo_open) {
+  const std::string want =
+      option + ": expected a number " +
+      (lo_open ? "greater than " + Real(lo) + " and up to " : "from " + Real(lo) + " to ") +
+      Real(hi) + ", not '" + text + "'";
   double value = 0;
   const char* begin = text.data();
   const char* end = text.data() + text.size();
@@ -75,38 +79,46 @@ double ParseRealNumber(const std::string& option, const std::string& text, doubl
 
 CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, int& value, int lo, int hi,
                             const std::string& description) {
-  return AddChecked(app, name, description, "INT", WholeRange(lo, hi), [&value, name, lo, hi](const std::string& text) {
-           value = static_cast<int>(ParseWholeNumber(name, text, lo, hi));
-         })->default_str(std::to_string(value));
+  return AddChecked(app, name, description, "INT", WholeRange(lo, hi),
+                    [&value, name, lo, hi](const std::string& text) {
+                      value = static_cast<int>(ParseWholeNumber(name, text, lo, hi));
+                    })
+      ->default_str(std::to_string(value));
 }
 
-CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, std::optional<int>& value, int lo, int hi,
-                            const std::string& description) {
-  return AddChecked(app, name, description, "INT", WholeRange(lo, hi), [&value, name, lo, hi](const std::string& text) {
-    value = static_cast<int>(ParseWholeNumber(name, text, lo, hi));
-  });
+CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, std::optional<int>& value,
+                            int lo, int hi, const std::string& description) {
+  return AddChecked(app, name, description, "INT", WholeRange(lo, hi),
+                    [&value, name, lo, hi](const std::string& text) {
+                      value = static_cast<int>(ParseWholeNumber(name, text, lo, hi));
+                    });
 }
 
-CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, uint64_t& value, uint64_t lo, uint64_t hi,
-                            const std::string& description) {
-  return AddChecked(app, name, description, "UINT", WholeRange(lo, hi), [&value, name, lo, hi](const std::string& text) {
-           value = static_cast<uint64_t>(
-               ParseWholeNumber(name, text, static_cast<int64_t>(lo), static_cast<int64_t>(hi)));
-         })->default_str(std::to_string(value));
+CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, uint64_t& value, uint64_t lo,
+                            uint64_t hi, const std::string& description) {
+  return AddChecked(app, name, description, "UINT", WholeRange(lo, hi),
+                    [&value, name, lo, hi](const std::string& text) {
+                      value = static_cast<uint64_t>(ParseWholeNumber(
+                          name, text, static_cast<int64_t>(lo), static_cast<int64_t>(hi)));
+                    })
+      ->default_str(std::to_string(value));
 }
 
-CLI::Option* AddRealOption(CLI::App& app, const std::string& name, double& value, double lo, double hi,
-                           bool lo_open, const std::string& description) {
-  return AddChecked(app, name, description, "NUMBER", RealRange(lo, hi, lo_open), [&value, name, lo, hi, lo_open](const std::string& text) {
-           value = ParseRealNumber(name, text, lo, hi, lo_open);
-         })->default_str(Real(value));
-}
-
-CLI::Option* AddRealOption(CLI::App& app, const std::string& name, std::optional<double>& value, double lo,
+CLI::Option* AddRealOption(CLI::App& app, const std::string& name, double& value, double lo,
                            double hi, bool lo_open, const std::string& description) {
-  return AddChecked(app, name, description, "NUMBER", RealRange(lo, hi, lo_open), [&value, name, lo, hi, lo_open](const std::string& text) {
-    value = ParseRealNumber(name, text, lo, hi, lo_open);
-  });
+  return AddChecked(app, name, description, "NUMBER", RealRange(lo, hi, lo_open),
+                    [&value, name, lo, hi, lo_open](const std::string& text) {
+                      value = ParseRealNumber(name, text, lo, hi, lo_open);
+                    })
+      ->default_str(Real(value));
+}
+
+CLI::Option* AddRealOption(CLI::App& app, const std::string& name, std::optional<double>& value,
+                           double lo, double hi, bool lo_open, const std::string& description) {
+  return AddChecked(app, name, description, "NUMBER", RealRange(lo, hi, lo_open),
+                    [&value, name, lo, hi, lo_open](const std::string& text) {
+                      value = ParseRealNumber(name, text, lo, hi, lo_open);
+                    });
 }
 
 }  // namespace rowtrace

@@ -18,9 +18,11 @@ class Option;
 namespace rowtrace {
 
 // Strict parsers behind the options, for tests. Each throws UsageError naming `option`.
-int64_t ParseWholeNumber(const std::string& option, const std::string& text, int64_t lo, int64_t hi);
+int64_t ParseWholeNumber(const std::string& option, const std::string& text, int64_t lo,
+                         int64_t hi);
 // `lo_open` excludes `lo` itself ("greater than 0").
-double ParseRealNumber(const std::string& option, const std::string& text, double lo, double hi, bool lo_open);
+double ParseRealNumber(const std::string& option, const std::string& text, double lo, double hi,
+                       bool lo_open);
 
 // Runs `parse` on an option's text: the UsageError of a library parser, which speaks of the
 // value alone, is reported as the option's ("--schedule: expected ...").
@@ -35,13 +37,13 @@ auto ParseOptionText(const std::string& option, Parse&& parse) -> decltype(parse
 
 CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, int& value, int lo, int hi,
                             const std::string& description);
-CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, std::optional<int>& value, int lo, int hi,
-                            const std::string& description);
-CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, uint64_t& value, uint64_t lo, uint64_t hi,
-                            const std::string& description);
-CLI::Option* AddRealOption(CLI::App& app, const std::string& name, double& value, double lo, double hi,
-                           bool lo_open, const std::string& description);
-CLI::Option* AddRealOption(CLI::App& app, const std::string& name, std::optional<double>& value, double lo,
+CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, std::optional<int>& value,
+                            int lo, int hi, const std::string& description);
+CLI::Option* AddWholeOption(CLI::App& app, const std::string& name, uint64_t& value, uint64_t lo,
+                            uint64_t hi, const std::string& description);
+CLI::Option* AddRealOption(CLI::App& app, const std::string& name, double& value, double lo,
                            double hi, bool lo_open, const std::string& description);
+CLI::Option* AddRealOption(CLI::App& app, const std::string& name, std::optional<double>& value,
+                           double lo, double hi, bool lo_open, const std::string& description);
 
 }  // namespace rowtrace

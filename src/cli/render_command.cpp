@@ -1,7 +1,6 @@
 #include "cli/render_command.h"
 
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -28,7 +27,8 @@ namespace rowtrace {
 void ParseSize(const std::string& text, int* width, int* height) {
   const size_t x = text.find_first_of("xX");
   auto parse = [&](const std::string& part) {
-    if (part.empty() || part.size() > 6 || part.find_first_not_of("0123456789") != std::string::npos)
+    if (part.empty() || part.size() > 6 ||
+        part.find_first_not_of("0123456789") != std::string::npos)
       throw UsageError("--size: expected WIDTHxHEIGHT such as 800x600, not '" + text + "'");
     return std::stoi(part);
   };
@@ -59,54 +59,73 @@ std::string FormatDefault(double v) {
 }  // namespace
 
 void AddRenderOptions(CLI::App& app, RenderOptions& o) {
-  app.add_option("scene", o.scene, "A built-in or shipped scene's name (`rowtrace scenes` lists them) or a .json, .nff or .obj file")
+  app.add_option("scene", o.scene,
+                 "A built-in or shipped scene's name (`rowtrace scenes` lists them) or a .json, "
+                 ".nff or .obj file")
       ->capture_default_str();
   CLI::Option* output =
-      app.add_option("-o,--output", o.output, "Image file to write: .png, .ppm, .pfm or .exr (default: SCENE.png here)");
-  app.add_flag("--no-image", o.no_image, "Write no image: render for --report, --profile or --traced-map only")
+      app.add_option("-o,--output", o.output,
+                     "Image file to write: .png, .ppm, .pfm or .exr (default: SCENE.png here)");
+  app.add_flag("--no-image", o.no_image,
+               "Write no image: render for --report, --profile or --traced-map only")
       ->excludes(output);
   app.add_option("--size", o.size, "Image size WIDTHxHEIGHT (default: the scene's own)");
-  CLI::Option* aa =
-      AddWholeOption(app, "--aa", o.aa, 1, kMaxSamplesPerPixel, "Samples per pixel, a perfect square (1, 4, 9, 16, ...)");
-  AddWholeOption(app, "--aa-max", o.aa_max, 4, kMaxSamplesPerPixel,
-                 "Adaptive sampling: at most this many samples a pixel, a perfect square (4, 9, 16, ...)")
+  CLI::Option* aa = AddWholeOption(app, "--aa", o.aa, 1, kMaxSamplesPerPixel,
+                                   "Samples per pixel, a perfect square (1, 4, 9, 16, ...)");
+  AddWholeOption(
+      app, "--aa-max", o.aa_max, 4, kMaxSamplesPerPixel,
+      "Adaptive sampling: at most this many samples a pixel, a perfect square (4, 9, 16, ...)")
       ->excludes(aa);
   AddWholeOption(app, "--aa-min", o.aa_min, 2, kMaxSamplesPerPixel,
-                 "Adaptive sampling: samples every pixel takes first (default " + std::to_string(kDefaultAaMin) + ")");
+                 "Adaptive sampling: samples every pixel takes first (default " +
+                     std::to_string(kDefaultAaMin) + ")");
   AddRealOption(app, "--aa-threshold", o.aa_threshold, 0, 255, true,
-                "Adaptive sampling: a pixel stops when the standard error of its mean is at most this, in 8-bit "
-                "display units (default " + FormatDefault(kDefaultAaThreshold) + ")");
+                "Adaptive sampling: a pixel stops when the standard error of its mean is at most "
+                "this, in 8-bit "
+                "display units (default " +
+                    FormatDefault(kDefaultAaThreshold) + ")");
   AddWholeOption(app, "--depth", o.depth, 1, kMaxDepth,
                  "Maximum ray depth; the primary ray is 1 (default: the scene's, usually 5)");
   AddRealOption(app, "--min-weight", o.min_weight, 0, 1, false,
-                "Cast no reflected or refracted ray whose weight (product of the factors along its path) is below "
+                "Cast no reflected or refracted ray whose weight (product of the factors along its "
+                "path) is below "
                 "this; 0 follows every ray to --depth (default 1/255, POV-Ray's adc_bailout)");
   AddWholeOption(app, "--seed", o.seed, 0, kMaxSeed, "Seed of the sample jitter");
-  AddWholeOption(app, "--threads", o.threads, 1, kMaxThreads, "Threads per process (default: cores per rank on the host)");
+  AddWholeOption(app, "--threads", o.threads, 1, kMaxThreads,
+                 "Threads per process (default: cores per rank on the host)");
   app.add_option("--report", o.report, "Write a JSON report of the run to this file");
   app.add_flag("-q,--quiet", o.quiet, "No progress display and no summary on stderr");
-  AddWholeOption(app, "--step", o.step, 1, kMaxStep, "Interpolation step: trace every K-th pixel (1 traces all)");
+  AddWholeOption(app, "--step", o.step, 1, kMaxStep,
+                 "Interpolation step: trace every K-th pixel (1 traces all)");
   AddWholeOption(app, "--threshold", o.threshold, 0, 255,
                  "Largest per-channel difference (8-bit units) that allows interpolation");
   AddWholeOption(app, "--koef", o.threshold, 0, 255, "The paper's name for --threshold");
-  app.add_option("--interp", o.interp, "Interpolation along rows or over KxK blocks: row|block")->capture_default_str();
-  app.add_option("--similar", o.similar, "Similarity test: color (the paper's) or object")->capture_default_str();
-  app.add_option("--thin-guard", o.thin_guard, "Guard against losing thin objects: on|off|auto (auto: on with object)")
+  app.add_option("--interp", o.interp, "Interpolation along rows or over KxK blocks: row|block")
       ->capture_default_str();
-  app.add_option("--intersector", o.intersector,
-                 "Ray queries: auto (tiny scenes test every primitive, others use Embree's BVH) or embree")
+  app.add_option("--similar", o.similar, "Similarity test: color (the paper's) or object")
+      ->capture_default_str();
+  app.add_option("--thin-guard", o.thin_guard,
+                 "Guard against losing thin objects: on|off|auto (auto: on with object)")
+      ->capture_default_str();
+  app.add_option(
+         "--intersector", o.intersector,
+         "Ray queries: auto (tiny scenes test every primitive, others use Embree's BVH) or embree")
       ->capture_default_str();
   app.add_option("--traced-map", o.traced_map,
-                 "PNG showing traced (white), interpolated (black), retraced (red) pixels; under --aa-max a traced "
+                 "PNG showing traced (white), interpolated (black), retraced (red) pixels; under "
+                 "--aa-max a traced "
                  "pixel's brightness is its samples over the maximum");
-  app.add_flag("--check-lost", o.check_lost, "Also trace every pixel and count objects the interpolation lost");
+  app.add_flag("--check-lost", o.check_lost,
+               "Also trace every pixel and count objects the interpolation lost");
   app.add_option("--schedule", o.schedule, "Work split across MPI ranks: paper|interleaved|dynamic")
       ->capture_default_str();
   app.add_option("--checkpoint", o.checkpoint, "Journal finished rows to this file as they arrive");
   app.add_flag("--resume", o.resume, "Continue the render journalled in --checkpoint");
-  app.add_option("--profile", o.profile, "Write each band's render time and wire bytes to this CSV file");
+  app.add_option("--profile", o.profile,
+                 "Write each band's render time and wire bytes to this CSV file");
   app.add_option("--wire", o.wire,
-                 "How ranks send finished bands: auto (the output file's own form), png (its PNG segments), "
+                 "How ranks send finished bands: auto (the output file's own form), png (its PNG "
+                 "segments), "
                  "rgb8 (8-bit rows, zstd), float (exact floats, zstd) or raw (12 bytes a pixel)")
       ->capture_default_str();
 }
@@ -121,37 +140,46 @@ void ResolveWire(const RenderOptions& o, RunOptions* run) {
   run->keep_form = file_form;
   const bool journal = !o.checkpoint.empty();
   if (o.wire == "auto") {
-    if (journal || file_form == kBandLinear) run->wire = Wire::kFloat;
-    else if (file_form == kBandPng) run->wire = Wire::kPng;
-    else run->wire = Wire::kRgb8;  // an 8-bit file, or none: the cheapest exact form
+    if (journal || file_form == kBandLinear)
+      run->wire = Wire::kFloat;
+    else if (file_form == kBandPng)
+      run->wire = Wire::kPng;
+    else
+      run->wire = Wire::kRgb8;  // an 8-bit file, or none: the cheapest exact form
     return;
   }
   run->wire = ParseOptionText("--wire", [&] { return ParseWire(o.wire); });
   const BandForm delivered = DeliveredForm(run->wire);
   if (journal && delivered != kBandLinear)
-    throw UsageError("--wire " + o.wire + ": --checkpoint journals float rows; use --wire float, raw or auto");
+    throw UsageError("--wire " + o.wire +
+                     ": --checkpoint journals float rows; use --wire float, raw or auto");
   if (file_form == kBandLinear && delivered != kBandLinear)
-    throw UsageError("--wire " + o.wire + ": " + o.output + " stores floats; use --wire float, raw or auto");
+    throw UsageError("--wire " + o.wire + ": " + o.output +
+                     " stores floats; use --wire float, raw or auto");
   if (file_form == kBandDisplay && delivered == kBandPng)
-    throw UsageError("--wire png: " + o.output + " is not a PNG file; use --wire rgb8, float, raw or auto");
+    throw UsageError("--wire png: " + o.output +
+                     " is not a PNG file; use --wire rgb8, float, raw or auto");
 }
 
 void ResolveAdaptive(const RenderOptions& o, RenderSettings* render) {
   if (!o.aa_max) {
-    if (o.aa_min) throw UsageError("--aa-min: only with --aa-max, which switches adaptive sampling on");
-    if (o.aa_threshold) throw UsageError("--aa-threshold: only with --aa-max, which switches adaptive sampling on");
+    if (o.aa_min)
+      throw UsageError("--aa-min: only with --aa-max, which switches adaptive sampling on");
+    if (o.aa_threshold)
+      throw UsageError("--aa-threshold: only with --aa-max, which switches adaptive sampling on");
     return;
   }
   const int max = *o.aa_max;
   if (SampleGridSide(max) == 0)
-    throw UsageError("--aa-max: must be a perfect square (4, 9, 16, ...), not " + std::to_string(max));
+    throw UsageError("--aa-max: must be a perfect square (4, 9, 16, ...), not " +
+                     std::to_string(max));
   if (o.aa_min && *o.aa_min > max)
-    throw UsageError("--aa-min: " + std::to_string(*o.aa_min) + " is more than --aa-max " + std::to_string(max));
+    throw UsageError("--aa-min: " + std::to_string(*o.aa_min) + " is more than --aa-max " +
+                     std::to_string(max));
   render->adaptive_max = max;
   render->adaptive_min = o.aa_min.value_or(std::min(kDefaultAaMin, max));
   render->adaptive_threshold = static_cast<float>(o.aa_threshold.value_or(kDefaultAaThreshold));
 }
-
 
 // Checks every option against the others and the scene before any work starts.
 ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
@@ -160,7 +188,8 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.render.height = scene.height;
   if (!o.size.empty()) ParseSize(o.size, &r.render.width, &r.render.height);
   if (SampleGridSide(o.aa) == 0)
-    throw UsageError("--aa: samples per pixel must be a perfect square (1, 4, 9, 16, ...), not " + std::to_string(o.aa));
+    throw UsageError("--aa: samples per pixel must be a perfect square (1, 4, 9, 16, ...), not " +
+                     std::to_string(o.aa));
   r.render.samples_per_pixel = o.aa;
   ResolveAdaptive(o, &r.render);
   r.render.max_depth = o.depth.value_or(scene.max_depth);
@@ -168,24 +197,38 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.render.seed = o.seed;
   r.interp.step = o.step;
   r.interp.threshold = o.threshold;
-  if (o.interp == "row") r.interp.mode = InterpMode::kRow;
-  else if (o.interp == "block") r.interp.mode = InterpMode::kBlock;
-  else throw UsageError("--interp: expected row or block, not '" + o.interp + "'");
-  if (o.similar == "color" || o.similar == "colour") r.interp.similar = Similarity::kColor;
-  else if (o.similar == "object") r.interp.similar = Similarity::kObject;
-  else throw UsageError("--similar: expected color or object, not '" + o.similar + "'");
-  if (o.thin_guard == "auto") r.interp.thin_guard = r.interp.similar == Similarity::kObject;
-  else if (o.thin_guard == "on") r.interp.thin_guard = true;
-  else if (o.thin_guard == "off") r.interp.thin_guard = false;
-  else throw UsageError("--thin-guard: expected on, off or auto, not '" + o.thin_guard + "'");
+  if (o.interp == "row")
+    r.interp.mode = InterpMode::kRow;
+  else if (o.interp == "block")
+    r.interp.mode = InterpMode::kBlock;
+  else
+    throw UsageError("--interp: expected row or block, not '" + o.interp + "'");
+  if (o.similar == "color" || o.similar == "colour")
+    r.interp.similar = Similarity::kColor;
+  else if (o.similar == "object")
+    r.interp.similar = Similarity::kObject;
+  else
+    throw UsageError("--similar: expected color or object, not '" + o.similar + "'");
+  if (o.thin_guard == "auto")
+    r.interp.thin_guard = r.interp.similar == Similarity::kObject;
+  else if (o.thin_guard == "on")
+    r.interp.thin_guard = true;
+  else if (o.thin_guard == "off")
+    r.interp.thin_guard = false;
+  else
+    throw UsageError("--thin-guard: expected on, off or auto, not '" + o.thin_guard + "'");
 
-  if (o.intersector == "auto") r.intersector = Intersector::kAuto;
-  else if (o.intersector == "embree") r.intersector = Intersector::kEmbree;
-  else throw UsageError("--intersector: expected auto or embree, not '" + o.intersector + "'");
+  if (o.intersector == "auto")
+    r.intersector = Intersector::kAuto;
+  else if (o.intersector == "embree")
+    r.intersector = Intersector::kEmbree;
+  else
+    throw UsageError("--intersector: expected auto or embree, not '" + o.intersector + "'");
 
   ResolveWire(o, &r.run);
   r.run.schedule = ParseOptionText("--schedule", [&] { return ParseSchedule(o.schedule); });
-  if (o.resume && o.checkpoint.empty()) throw UsageError("--resume needs --checkpoint FILE naming the journal");
+  if (o.resume && o.checkpoint.empty())
+    throw UsageError("--resume needs --checkpoint FILE naming the journal");
   r.run.checkpoint = o.checkpoint;
   r.run.resume = o.resume;
   r.run.threads = o.threads.value_or(0);  // 0: RenderFrame's own choice
@@ -196,7 +239,8 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
 }
 
 // Under adaptive sampling a traced pixel's brightness is its samples over the most it may take.
-Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height, const Renderer& renderer) {
+Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height,
+                const Renderer& renderer) {
   Image map(width, height);
   const float most = static_cast<float>(renderer.RoundSamples(Renderer::kMaxRounds - 1));
   for (int y = 0; y < height; ++y)
@@ -204,14 +248,19 @@ Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height, 
       const PixelOrigin o = origins[static_cast<size_t>(y) * width + x];
       const float v = static_cast<float>(renderer.RoundSamples(OriginRound(o))) / most;
       switch (OriginKind(o)) {
-        case PixelOrigin::kTraced: map.at(x, y) = RGB(v); break;
-        case PixelOrigin::kInterpolated: map.at(x, y) = RGB(0); break;
-        case PixelOrigin::kTracedAfterTest: map.at(x, y) = RGB(v, 0, 0); break;
+        case PixelOrigin::kTraced:
+          map.at(x, y) = RGB(v);
+          break;
+        case PixelOrigin::kInterpolated:
+          map.at(x, y) = RGB(0);
+          break;
+        case PixelOrigin::kTracedAfterTest:
+          map.at(x, y) = RGB(v, 0, 0);
+          break;
       }
     }
   return map;
 }
-
 
 // The scene, its settings and hash on one rank, and the bytes rank 0 sends the others.
 struct LoadedScene {
@@ -242,12 +291,14 @@ void LoadFromFiles(const RenderOptions& o, bool distributed, LoadedScene* out) {
 
 // The BVH build takes every CPU this rank may run on, whatever --threads says for
 // rendering; ranks bound to the same CPUs build at the same time, so each takes its share.
-void BuildAccel(const Cluster& cluster, LoadProgress* progress, LoadedScene* load, std::optional<Accel>* out) {
+void BuildAccel(const Cluster& cluster, LoadProgress* progress, LoadedScene* load,
+                std::optional<Accel>* out) {
   const int cpus = AllowedCpus();
   const int threads = cpus > 0 ? std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus())) : 0;
   const double t = WallSeconds();
   const size_t triangles = load->scene->TriangleCount();
-  if (progress && triangles > 0) progress->Stage("building the BVH of " + std::to_string(triangles) + " triangles");
+  if (progress && triangles > 0)
+    progress->Stage("building the BVH of " + std::to_string(triangles) + " triangles");
   out->emplace(*load->scene, load->settings->intersector, threads);
   load->times.build = WallSeconds() - t;
 }
@@ -269,7 +320,8 @@ bool CheckOutputs(const RenderOptions& o) {
     replaces_file = std::filesystem::exists(o.output);
   }
   if (!o.traced_map.empty()) {
-    if (FormatFromPath(o.traced_map) != ImageFormat::kPng) throw UsageError("--traced-map: must be a .png file");
+    if (FormatFromPath(o.traced_map) != ImageFormat::kPng)
+      throw UsageError("--traced-map: must be a .png file");
     CheckOutputPath(o.traced_map);
   }
   if (!o.report.empty()) CheckOutputPath(o.report);
@@ -282,8 +334,9 @@ std::string ProfileCsv(const Interpolator& bands, const FrameResult& frame, Wire
   std::string csv = "# width=" + std::to_string(bands.width()) + " wire=" + ToString(wire) +
                     "\nband,first_row,rows,seconds,bytes\n";
   for (int b = 0; b < bands.BandCount(); ++b)
-    csv += std::to_string(b) + "," + std::to_string(bands.FirstRow(b)) + "," + std::to_string(bands.RowsIn(b)) + "," +
-           std::to_string(frame.band_seconds[b]) + "," + std::to_string(frame.band_bytes[b]) + "\n";
+    csv += std::to_string(b) + "," + std::to_string(bands.FirstRow(b)) + "," +
+           std::to_string(bands.RowsIn(b)) + "," + std::to_string(frame.band_seconds[b]) + "," +
+           std::to_string(frame.band_bytes[b]) + "\n";
   return csv;
 }
 
@@ -292,17 +345,21 @@ std::string ProfileCsv(const Interpolator& bands, const FrameResult& frame, Wire
 std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
   char line[512];
   std::snprintf(line, sizeof line,
-                "scene=%016llx size=%dx%d aa=%d depth=%d seed=%llu step=%d koef=%d interp=%s similar=%s thin_guard=%s intersector=%s",
+                "scene=%016llx size=%dx%d aa=%d depth=%d seed=%llu step=%d koef=%d interp=%s "
+                "similar=%s thin_guard=%s intersector=%s",
                 static_cast<unsigned long long>(scene_hash), r.render.width, r.render.height,
-                r.render.samples_per_pixel, r.render.max_depth, static_cast<unsigned long long>(r.render.seed),
-                r.interp.step, r.interp.threshold, ToString(r.interp.mode).c_str(), ToString(r.interp.similar).c_str(),
-                r.interp.thin_guard ? "on" : "off", r.intersector == Intersector::kEmbree ? "embree" : "auto");
+                r.render.samples_per_pixel, r.render.max_depth,
+                static_cast<unsigned long long>(r.render.seed), r.interp.step, r.interp.threshold,
+                ToString(r.interp.mode).c_str(), ToString(r.interp.similar).c_str(),
+                r.interp.thin_guard ? "on" : "off",
+                r.intersector == Intersector::kEmbree ? "embree" : "auto");
   std::string text = line;
   std::snprintf(line, sizeof line, " min_weight=%.9g", static_cast<double>(r.render.min_weight));
   text += line;
   if (r.render.adaptive_max > 0) {
-    std::snprintf(line, sizeof line, " aa_max=%d aa_min=%d aa_threshold=%.9g", r.render.adaptive_max,
-                  r.render.adaptive_min, static_cast<double>(r.render.adaptive_threshold));
+    std::snprintf(line, sizeof line, " aa_max=%d aa_min=%d aa_threshold=%.9g",
+                  r.render.adaptive_max, r.render.adaptive_min,
+                  static_cast<double>(r.render.adaptive_threshold));
     text += line;
   }
   return text;
@@ -344,21 +401,25 @@ int RunRender(const RenderOptions& options) {
   LoadedScene load;
   std::optional<LoadProgress> load_progress;
   if (cluster.is_root()) load_progress.emplace(!o.quiet);
-  if (cluster.is_root()) attempt([&] {
-    replaces_file = CheckOutputs(o);  // first, so that a bad path costs no render
-    LoadFromFiles(o, cluster.distributed(), &load);
-  });
+  if (cluster.is_root())
+    attempt([&] {
+      replaces_file = CheckOutputs(o);  // first, so that a bad path costs no render
+      LoadFromFiles(o, cluster.distributed(), &load);
+    });
   cluster.WaitQuietly();
   if (const int code = cluster.Agree(failed, why)) return code;
   if (cluster.distributed()) {
     const double t = WallSeconds();
     const int others = cluster.size() - 1;
-    if (load_progress) load_progress->Stage("sending the scene to " + std::to_string(others) + (others == 1 ? " rank" : " ranks"));
+    if (load_progress)
+      load_progress->Stage("sending the scene to " + std::to_string(others) +
+                           (others == 1 ? " rank" : " ranks"));
     cluster.ShareBytes(&load.bytes);
-    if (!cluster.is_root()) attempt([&] {
-      load.scene.emplace(DecodeCheckedScene(load.bytes, &load.hash));
-      load.settings.emplace(Resolve(o, *load.scene));
-    });
+    if (!cluster.is_root())
+      attempt([&] {
+        load.scene.emplace(DecodeCheckedScene(load.bytes, &load.hash));
+        load.settings.emplace(Resolve(o, *load.scene));
+      });
     load.bytes = std::string();
     load.times.broadcast += WallSeconds() - t;
   }
@@ -387,24 +448,31 @@ int RunRender(const RenderOptions& options) {
   if (!frame.is_root) return frame.exit_code;
   const double t_rendered = WallSeconds();
   LostObjects lost;
-  if (o.check_lost) lost = CountLostObjects(bands.source(), bands.width(), bands.height(), bands.BandHeight(), frame.origins);
+  if (o.check_lost)
+    lost = CountLostObjects(bands.source(), bands.width(), bands.height(), bands.BandHeight(),
+                            frame.origins);
 
   if (!o.output.empty()) {
     // Said even under --quiet: nobody asked for this file to be replaced by name.
     if (default_output && replaces_file)
-      std::fprintf(stderr, "no -o given: replacing %s with the image of %s\n", o.output.c_str(), o.scene.c_str());
+      std::fprintf(stderr, "no -o given: replacing %s with the image of %s\n", o.output.c_str(),
+                   o.scene.c_str());
     WriteImage(o.output, frame.pixels);
   }
   if (!o.traced_map.empty())
-    WriteImage(o.traced_map, OriginMap(frame.origins, frame.pixels.width, frame.pixels.height, renderer));
-  if (!o.profile.empty()) WriteFileAtomically(o.profile, ProfileCsv(bands, frame, settings.run.wire));
+    WriteImage(o.traced_map,
+               OriginMap(frame.origins, frame.pixels.width, frame.pixels.height, renderer));
+  if (!o.profile.empty())
+    WriteFileAtomically(o.profile, ProfileCsv(bands, frame, settings.run.wire));
   const double t_written = WallSeconds();
 
   const RenderTimes times_of_run{t_start, t_loaded, t_rendered, t_written};
   if (!o.report.empty())
-    WriteFileAtomically(o.report, RenderReportJson(o, settings, frame, renderer, accel.IntersectorName(), lost, times,
-                                                   times_of_run));
-  if (!o.quiet) PrintRenderSummary(o, settings, frame, renderer, lost, default_output, replaces_file);
+    WriteFileAtomically(
+        o.report, RenderReportJson(o, settings, frame, renderer, accel.IntersectorName(), lost,
+                                   times, times_of_run));
+  if (!o.quiet)
+    PrintRenderSummary(o, settings, frame, renderer, lost, default_output, replaces_file);
   return 0;
 }
 

@@ -16,18 +16,18 @@ namespace rowtrace {
 
 struct RenderOptions {
   std::string scene = "whitted";
-  std::string output;      // image file; empty writes DefaultOutputName(scene) here
-  bool no_image = false;   // render for the report, timings or maps only
-  std::string size;        // "WxH"; empty keeps the scene's own
+  std::string output;     // image file; empty writes DefaultOutputName(scene) here
+  bool no_image = false;  // render for the report, timings or maps only
+  std::string size;       // "WxH"; empty keeps the scene's own
   int aa = 1;
-  std::optional<int> aa_max;        // adaptive sampling, when set
+  std::optional<int> aa_max;  // adaptive sampling, when set
   std::optional<int> aa_min;
   std::optional<double> aa_threshold;
-  std::optional<int> depth;    // unset keeps the scene's own
+  std::optional<int> depth;          // unset keeps the scene's own
   std::optional<double> min_weight;  // unset: kDefaultMinWeight
   uint64_t seed = 0;
   std::optional<int> threads;  // unset: cores per rank on the host
-  std::string report;      // JSON report file
+  std::string report;          // JSON report file
   bool quiet = false;
   // Interpolation.
   int step = 1;
@@ -66,7 +66,6 @@ struct ResolvedRender {
 struct LoadTimes {
   double parse = 0, broadcast = 0, build = 0;
 };
-
 
 // Parses "WxH"; throws UsageError naming the option on anything else or a side outside
 // 1..32768.

@@ -2,9 +2,8 @@
 
 #include <sys/resource.h>
 
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "cluster/cluster.h"
 
@@ -18,15 +17,16 @@ double PeakMemoryMb() {
 }
 
 double SamplesPerTracedPixel(const FrameResult& frame) {
-  return frame.stats.traced_pixels > 0
-             ? static_cast<double>(frame.stats.rays.primary) / static_cast<double>(frame.stats.traced_pixels)
-             : 0.0;
+  return frame.stats.traced_pixels > 0 ? static_cast<double>(frame.stats.rays.primary) /
+                                             static_cast<double>(frame.stats.traced_pixels)
+                                       : 0.0;
 }
 
 }  // namespace
 
-std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& settings, const FrameResult& frame,
-                             const Renderer& renderer, const std::string& intersector, const LostObjects& lost,
+std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& settings,
+                             const FrameResult& frame, const Renderer& renderer,
+                             const std::string& intersector, const LostObjects& lost,
                              const LoadTimes& times, const RenderTimes& t) {
   const uint64_t rays = frame.stats.rays.Total();
   const double render_s = frame.render_seconds;
@@ -46,14 +46,10 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
   j["seed"] = settings.render.seed;
   j["threads"] = frame.per_rank.empty() ? 1 : frame.per_rank[0].threads;
   j["cpus_allowed"] = AllowedCpus();  // rank 0's affinity mask
-  j["seconds"] = {{"total", t.written - t.start},
-                  {"load", t.loaded - t.start},
-                  {"parse", times.parse},
-                  {"broadcast", times.broadcast},
-                  {"build", times.build},
-                  {"render", render_s},
-                  {"startup", frame.startup_seconds},
-                  {"write", t.written - t.rendered}};
+  j["seconds"] = {
+      {"total", t.written - t.start},     {"load", t.loaded - t.start},     {"parse", times.parse},
+      {"broadcast", times.broadcast},     {"build", times.build},           {"render", render_s},
+      {"startup", frame.startup_seconds}, {"write", t.written - t.rendered}};
   j["peak_memory_mb"] = PeakMemoryMb();  // rank 0's
   j["pixels"] = static_cast<uint64_t>(settings.render.width) * settings.render.height;
   j["primary_samples"] = frame.stats.rays.primary;
@@ -75,12 +71,13 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
   nlohmann::ordered_json histogram = nlohmann::ordered_json::object();
   for (int round = 0; round < Renderer::kMaxRounds; ++round)
     if (frame.stats.pixels_by_round[round] > 0) {
-      const std::string key = renderer.Adaptive() && round == 0 ? "corners" : std::to_string(renderer.RoundSamples(round));
+      const std::string key = renderer.Adaptive() && round == 0
+                                  ? "corners"
+                                  : std::to_string(renderer.RoundSamples(round));
       histogram[key] = histogram.value(key, uint64_t{0}) + frame.stats.pixels_by_round[round];
     }
   j["samples_histogram"] = histogram;
-  j["samples_per_traced_pixel"] =
-      SamplesPerTracedPixel(frame);
+  j["samples_per_traced_pixel"] = SamplesPerTracedPixel(frame);
   if (o.check_lost) {
     j["objects_seen"] = lost.seen;
     j["lost_objects"] = lost.lost;
@@ -99,25 +96,33 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
   uint64_t sent_rows = 0;
   for (const RankStats& r : frame.per_rank)
     if (r.rank != 0) sent_rows += static_cast<uint64_t>(r.rows);
-  j["wire_bytes_per_pixel"] =
-      sent_rows > 0 ? static_cast<double>(frame.bytes_sent) / (static_cast<double>(sent_rows) * settings.render.width) : 0.0;
+  j["wire_bytes_per_pixel"] = sent_rows > 0
+                                  ? static_cast<double>(frame.bytes_sent) /
+                                        (static_cast<double>(sent_rows) * settings.render.width)
+                                  : 0.0;
   nlohmann::ordered_json per_rank = nlohmann::ordered_json::array();
   for (const RankStats& r : frame.per_rank)
-    per_rank.push_back({{"rank", r.rank}, {"host", r.host}, {"threads", r.threads}, {"rows", r.rows},
-                        {"traced_pixels", r.traced_pixels}, {"busy_seconds", r.busy_seconds},
-                        {"idle_seconds", r.idle_seconds}, {"finish_seconds", r.finish_seconds}});
+    per_rank.push_back({{"rank", r.rank},
+                        {"host", r.host},
+                        {"threads", r.threads},
+                        {"rows", r.rows},
+                        {"traced_pixels", r.traced_pixels},
+                        {"busy_seconds", r.busy_seconds},
+                        {"idle_seconds", r.idle_seconds},
+                        {"finish_seconds", r.finish_seconds}});
   j["per_rank"] = per_rank;
   return j.dump(2) + "\n";
 }
 
-void PrintRenderSummary(const RenderOptions& o, const ResolvedRender& settings, const FrameResult& frame,
-                        const Renderer& renderer, const LostObjects& lost, bool default_output, bool replaces_file) {
+void PrintRenderSummary(const RenderOptions& o, const ResolvedRender& settings,
+                        const FrameResult& frame, const Renderer& renderer, const LostObjects& lost,
+                        bool default_output, bool replaces_file) {
   const uint64_t rays = frame.stats.rays.Total();
   const double render_s = frame.render_seconds;
   char spp[64];
   if (renderer.Adaptive())
-    std::snprintf(spp, sizeof spp, "%d-%d spp (mean %.2f a traced pixel)", settings.render.adaptive_min,
-                  settings.render.adaptive_max,
+    std::snprintf(spp, sizeof spp, "%d-%d spp (mean %.2f a traced pixel)",
+                  settings.render.adaptive_min, settings.render.adaptive_max,
                   SamplesPerTracedPixel(frame));
   else
     std::snprintf(spp, sizeof spp, "%d spp", settings.render.samples_per_pixel);
@@ -125,11 +130,15 @@ void PrintRenderSummary(const RenderOptions& o, const ResolvedRender& settings, 
                settings.render.width, settings.render.height, spp, render_s,
                render_s > 0 ? static_cast<double>(rays) / render_s / 1e6 : 0.0);
   if (o.check_lost)
-    std::fprintf(stderr, "lost objects: %llu of %llu seen in the full trace (lost in %llu of %llu object-bands)\n",
-                 static_cast<unsigned long long>(lost.lost), static_cast<unsigned long long>(lost.seen),
-                 static_cast<unsigned long long>(lost.lost_band_pairs), static_cast<unsigned long long>(lost.band_pairs));
+    std::fprintf(
+        stderr,
+        "lost objects: %llu of %llu seen in the full trace (lost in %llu of %llu object-bands)\n",
+        static_cast<unsigned long long>(lost.lost), static_cast<unsigned long long>(lost.seen),
+        static_cast<unsigned long long>(lost.lost_band_pairs),
+        static_cast<unsigned long long>(lost.band_pairs));
   if (!o.output.empty())
-    std::fprintf(stderr, "image written to %s%s%s\n", o.output.c_str(), default_output ? " (no -o given)" : "",
+    std::fprintf(stderr, "image written to %s%s%s\n", o.output.c_str(),
+                 default_output ? " (no -o given)" : "",
                  replaces_file && !default_output ? ", replacing the file that was there" : "");
 }
 

@@ -16,12 +16,14 @@ struct RenderTimes {
   double start = 0, loaded = 0, rendered = 0, written = 0;
 };
 
-std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& settings, const FrameResult& frame,
-                             const Renderer& renderer, const std::string& intersector, const LostObjects& lost,
+std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& settings,
+                             const FrameResult& frame, const Renderer& renderer,
+                             const std::string& intersector, const LostObjects& lost,
                              const LoadTimes& times, const RenderTimes& t);
 
 // Unless --quiet: what was rendered, how fast, objects lost, where the image went.
-void PrintRenderSummary(const RenderOptions& o, const ResolvedRender& settings, const FrameResult& frame,
-                        const Renderer& renderer, const LostObjects& lost, bool default_output, bool replaces_file);
+void PrintRenderSummary(const RenderOptions& o, const ResolvedRender& settings,
+                        const FrameResult& frame, const Renderer& renderer, const LostObjects& lost,
+                        bool default_output, bool replaces_file);
 
 }  // namespace rowtrace

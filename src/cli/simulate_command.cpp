@@ -1,13 +1,13 @@
 #include "cli/simulate_command.h"
 
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "cli/number_options.h"
 #include "core/error.h"
@@ -72,42 +72,57 @@ void Plot(const std::string& png, const std::string& title, const nlohmann::orde
   data["runs"] = runs;
   const std::string script = TempFile("plot", kPlotScript);
   const std::string json = TempFile("data", data.dump());
-  const std::string cmd = ShellQuoted(python) + " " + ShellQuoted(script) + " " + ShellQuoted(json) + " " + ShellQuoted(png);
+  const std::string cmd = ShellQuoted(python) + " " + ShellQuoted(script) + " " +
+                          ShellQuoted(json) + " " + ShellQuoted(png);
   const int rc = std::system(cmd.c_str());
   std::remove(script.c_str());
   std::remove(json.c_str());
   if (rc != 0)
-    throw RuntimeFailure("--plot: " + python + " could not draw " + png +
-                         " (it needs matplotlib: Debian python3-matplotlib; ROWTRACE_PYTHON picks another python)");
+    throw RuntimeFailure(
+        "--plot: " + python + " could not draw " + png +
+        " (it needs matplotlib: Debian python3-matplotlib; ROWTRACE_PYTHON picks another python)");
 }
 
 }  // namespace
 
 void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
-  app.add_option("--profile", o.profile, "Per-band render times from `rowtrace render --profile`")->required();
-  AddWholeOption(app, "--width", o.width, 1, 32768, "Image width in pixels, for the size of raw bands (default: the profile's)");
-  app.add_option("--network", o.network,
-                 "Link between nodes: local|1gbe|10gbe|ib100, or BANDWIDTH[,LATENCY] such as 100mbit,200us")
+  app.add_option("--profile", o.profile, "Per-band render times from `rowtrace render --profile`")
+      ->required();
+  AddWholeOption(app, "--width", o.width, 1, 32768,
+                 "Image width in pixels, for the size of raw bands (default: the profile's)");
+  app.add_option(
+         "--network", o.network,
+         "Link between nodes: local|1gbe|10gbe|ib100, or BANDWIDTH[,LATENCY] such as 100mbit,200us")
       ->capture_default_str();
-  AddRealOption(app, "--latency-us", o.latency_us, 0, 1e7, false, "Override the preset's one-way latency, microseconds");
-  AddRealOption(app, "--bandwidth-mbs", o.bandwidth_mbs, 0, 1e7, true, "Override the preset's bandwidth, MB/s");
+  AddRealOption(app, "--latency-us", o.latency_us, 0, 1e7, false,
+                "Override the preset's one-way latency, microseconds");
+  AddRealOption(app, "--bandwidth-mbs", o.bandwidth_mbs, 0, 1e7, true,
+                "Override the preset's bandwidth, MB/s");
   AddRealOption(app, "--message-us", o.message_us, 0, 1e7, false,
                 "Override the preset's cost per message at each end, microseconds");
   app.add_option("--workers", o.workers, "MPI ranks to model, rank 0 included: N, A-B or a list")
       ->capture_default_str();
   AddWholeOption(app, "--cores-per-node", o.cores_per_node, 1, 4096, "Cores of each node");
-  AddWholeOption(app, "--ranks-per-node", o.ranks_per_node, 1, 4096, "Ranks placed on each node (default: one per core)");
-  AddWholeOption(app, "--threads", o.threads, 1, 4096, "Render threads per rank (default: the node's cores over its ranks)");
+  AddWholeOption(app, "--ranks-per-node", o.ranks_per_node, 1, 4096,
+                 "Ranks placed on each node (default: one per core)");
+  AddWholeOption(app, "--threads", o.threads, 1, 4096,
+                 "Render threads per rank (default: the node's cores over its ranks)");
   app.add_option("--schedule", o.schedule, "paper|interleaved|dynamic|all")->capture_default_str();
-  AddRealOption(app, "--cost-scale", o.cost_scale, 0, 1e6, true, "Multiply every band's cost (a slower or faster CPU)")
-      ->excludes(AddRealOption(app, "--serial-seconds", o.serial_seconds, 0, 1e9, true,
-                               "Scale the costs so that one thread takes this long (47.7 for the paper's 600x600)"));
-  AddRealOption(app, "--poll-us", o.poll_us, 0, 1e7, false,
-                "Mean delay before a main loop notices a message (default: as rowtrace's loops look)");
-  app.add_flag("--origins", o.origins, "Rows carry the traced-pixel map (--traced-map, --checkpoint)");
-  app.add_flag("--raw-bands", o.raw_bands,
-               "Bands weigh 12 bytes a pixel (--wire raw) instead of the bytes the profile measured");
-  app.add_flag("--json", o.json, "Print one JSON record per schedule and rank count instead of the table");
+  AddRealOption(app, "--cost-scale", o.cost_scale, 0, 1e6, true,
+                "Multiply every band's cost (a slower or faster CPU)")
+      ->excludes(AddRealOption(
+          app, "--serial-seconds", o.serial_seconds, 0, 1e9, true,
+          "Scale the costs so that one thread takes this long (47.7 for the paper's 600x600)"));
+  AddRealOption(
+      app, "--poll-us", o.poll_us, 0, 1e7, false,
+      "Mean delay before a main loop notices a message (default: as rowtrace's loops look)");
+  app.add_flag("--origins", o.origins,
+               "Rows carry the traced-pixel map (--traced-map, --checkpoint)");
+  app.add_flag(
+      "--raw-bands", o.raw_bands,
+      "Bands weigh 12 bytes a pixel (--wire raw) instead of the bytes the profile measured");
+  app.add_flag("--json", o.json,
+               "Print one JSON record per schedule and rank count instead of the table");
   app.add_option("--plot", o.plot, "Write speedup against ranks per schedule to this PNG");
 }
 
@@ -125,16 +140,21 @@ int RunSimulate(const SimulateOptions& o) {
   base.threads = o.threads.value_or(std::max(1, base.cores_per_node / base.ranks_per_node));
   base.width = o.width.value_or(profile.width);
   if (base.width < 1)
-    throw UsageError("--width: " + o.profile + " does not say how wide the image is; pass the render's width");
+    throw UsageError("--width: " + o.profile +
+                     " does not say how wide the image is; pass the render's width");
   if (profile.Total() <= 0) throw InputError(o.profile + ": every band took 0 s");
-  base.cost_scale = o.serial_seconds ? *o.serial_seconds / profile.Total() : o.cost_scale.value_or(1);
+  base.cost_scale =
+      o.serial_seconds ? *o.serial_seconds / profile.Total() : o.cost_scale.value_or(1);
   if (o.poll_us) base.poll = base.worker_poll = *o.poll_us * 1e-6;
   base.origins = o.origins;
   base.raw_bands = o.raw_bands || profile.bytes.empty();
   std::vector<Schedule> schedules;
-  if (o.schedule == "all") schedules = {Schedule::kPaper, Schedule::kInterleaved, Schedule::kDynamic};
-  else schedules = {ParseOptionText("--schedule", [&] { return ParseSchedule(o.schedule); })};
-  const std::vector<int> workers = ParseOptionText("--workers", [&] { return ParseWorkers(o.workers); });
+  if (o.schedule == "all")
+    schedules = {Schedule::kPaper, Schedule::kInterleaved, Schedule::kDynamic};
+  else
+    schedules = {ParseOptionText("--schedule", [&] { return ParseSchedule(o.schedule); })};
+  const std::vector<int> workers =
+      ParseOptionText("--workers", [&] { return ParseWorkers(o.workers); });
   if (!o.plot.empty() && o.plot.size() < 4) throw UsageError("--plot: expected a .png file name");
 
   std::map<Schedule, std::vector<SimRun>> runs;
@@ -152,12 +172,15 @@ int RunSimulate(const SimulateOptions& o) {
 
   char title[400];
   std::snprintf(title, sizeof title,
-                "%s: %zu bands, %d px rows, %.3f s on one thread, %s\n%s (%.1f us, %.0f MB/s); %d cores/node, "
+                "%s: %zu bands, %d px rows, %.3f s on one thread, %s\n%s (%.1f us, %.0f MB/s); %d "
+                "cores/node, "
                 "%d ranks/node, %d thread%s/rank",
-                o.profile.substr(o.profile.find_last_of('/') + 1).c_str(), profile.seconds.size(), base.width,
-                profile.Total() * base.cost_scale, base.raw_bands ? "raw bands" : ("wire " + profile.wire).c_str(),
+                o.profile.substr(o.profile.find_last_of('/') + 1).c_str(), profile.seconds.size(),
+                base.width, profile.Total() * base.cost_scale,
+                base.raw_bands ? "raw bands" : ("wire " + profile.wire).c_str(),
                 base.network.name.c_str(), base.network.latency * 1e6, base.network.bandwidth / 1e6,
-                base.cores_per_node, base.ranks_per_node, base.threads, base.threads == 1 ? "" : "s");
+                base.cores_per_node, base.ranks_per_node, base.threads,
+                base.threads == 1 ? "" : "s");
   std::vector<std::string> summary;
   for (Schedule schedule : schedules) summary.push_back(Describe(Summarise(runs[schedule])));
 
@@ -168,13 +191,14 @@ int RunSimulate(const SimulateOptions& o) {
     std::string heading = title;
     heading[heading.find('\n')] = ';';
     std::printf("# %s\n", heading.c_str());
-    std::printf("%-11s %7s %5s %10s %8s %6s %6s  %s\n", "schedule", "workers", "nodes", "seconds", "speedup",
-                "eff", "link", "limit");
+    std::printf("%-11s %7s %5s %10s %8s %6s %6s  %s\n", "schedule", "workers", "nodes", "seconds",
+                "speedup", "eff", "link", "limit");
     for (Schedule schedule : schedules)
       for (const SimRun& run : runs[schedule])
-        std::printf("%-11s %7d %5d %10.4f %8.2f %5.1f%% %5.1f%%  %s%s\n", ToString(schedule).c_str(),
-                    run.config.ranks, run.result.nodes, run.result.seconds, run.result.speedup,
-                    100 * run.result.efficiency, 100 * run.result.link_utilisation, run.result.limit.c_str(),
+        std::printf("%-11s %7d %5d %10.4f %8.2f %5.1f%% %5.1f%%  %s%s\n",
+                    ToString(schedule).c_str(), run.config.ranks, run.result.nodes,
+                    run.result.seconds, run.result.speedup, 100 * run.result.efficiency,
+                    100 * run.result.link_utilisation, run.result.limit.c_str(),
                     run.result.oversubscribed ? " (oversubscribed)" : "");
     std::printf("\n");
     for (const std::string& line : summary) std::printf("%s\n", line.c_str());

@@ -12,9 +12,9 @@ class App;
 namespace rowtrace {
 
 struct SimulateOptions {
-  std::string profile;           // CSV from `rowtrace render --profile`
-  std::optional<int> width;      // row width in pixels; unset takes the profile's
-  std::string network = "1gbe";  // preset
+  std::string profile;               // CSV from `rowtrace render --profile`
+  std::optional<int> width;          // row width in pixels; unset takes the profile's
+  std::string network = "1gbe";      // preset
   std::optional<double> latency_us;  // overrides of the preset
   std::optional<double> bandwidth_mbs;
   std::optional<double> message_us;
@@ -25,7 +25,7 @@ struct SimulateOptions {
   std::string schedule = "all";
   std::optional<double> cost_scale;      // unset: 1, or what --serial-seconds implies
   std::optional<double> serial_seconds;  // scale the profile to this serial time (another CPU)
-  std::optional<double> poll_us;  // unset: as the MPI code's loops look
+  std::optional<double> poll_us;         // unset: as the MPI code's loops look
   bool origins = false;
   bool raw_bands = false;  // bands at 12 bytes a pixel, not the profile's bytes
   bool json = false;

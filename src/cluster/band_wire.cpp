@@ -25,7 +25,8 @@ std::string Compress(const void* bytes, size_t size) {
 
 void Decompress(const char* bytes, size_t size, void* out, size_t expected) {
   const size_t n = ZSTD_decompress(out, expected, bytes, size);
-  if (ZSTD_isError(n) || n != expected) throw RuntimeFailure("malformed band message (its zstd data do not decode)");
+  if (ZSTD_isError(n) || n != expected)
+    throw RuntimeFailure("malformed band message (its zstd data do not decode)");
 }
 
 // 8-bit rows: each byte less the same channel's byte one pixel to the left.
@@ -35,7 +36,8 @@ std::vector<uint8_t> DeltaRows(const uint8_t* display, int width, int rows) {
   for (int y = 0; y < rows; ++y) {
     const uint8_t* in = display + y * row_bytes;
     uint8_t* o = out.data() + y * row_bytes;
-    for (size_t i = 0; i < row_bytes; ++i) o[i] = static_cast<uint8_t>(in[i] - (i >= 3 ? in[i - 3] : 0));
+    for (size_t i = 0; i < row_bytes; ++i)
+      o[i] = static_cast<uint8_t>(in[i] - (i >= 3 ? in[i - 3] : 0));
   }
   return out;
 }
@@ -51,7 +53,8 @@ void UndeltaRows(uint8_t* rows_bytes, int width, int rows) {
 // Float rows: bits XOR the left neighbour's (same channel), then byte planes, so that the
 // slowly changing sign, exponent and high mantissa bytes of a row sit together.
 std::vector<uint8_t> PlaneRows(const RGB* pixels, int width, int rows) {
-  const size_t values = static_cast<size_t>(width) * rows * 3, row_values = static_cast<size_t>(width) * 3;
+  const size_t values = static_cast<size_t>(width) * rows * 3,
+               row_values = static_cast<size_t>(width) * 3;
   std::vector<uint8_t> out(values * 4);
   const auto* in = reinterpret_cast<const float*>(pixels);
   for (size_t i = 0; i < values; ++i) {
@@ -65,7 +68,8 @@ std::vector<uint8_t> PlaneRows(const RGB* pixels, int width, int rows) {
 }
 
 void UnplaneRows(const uint8_t* planes, int width, int rows, RGB* pixels) {
-  const size_t values = static_cast<size_t>(width) * rows * 3, row_values = static_cast<size_t>(width) * 3;
+  const size_t values = static_cast<size_t>(width) * rows * 3,
+               row_values = static_cast<size_t>(width) * 3;
   auto* out = reinterpret_cast<float*>(pixels);
   for (size_t i = 0; i < values; ++i) {
     uint32_t bits = 0, left = 0;
@@ -80,10 +84,14 @@ void UnplaneRows(const uint8_t* planes, int width, int rows, RGB* pixels) {
 
 std::string ToString(Wire wire) {
   switch (wire) {
-    case Wire::kPng: return "png";
-    case Wire::kRgb8: return "rgb8";
-    case Wire::kFloat: return "float";
-    case Wire::kRaw: return "raw";
+    case Wire::kPng:
+      return "png";
+    case Wire::kRgb8:
+      return "rgb8";
+    case Wire::kFloat:
+      return "float";
+    case Wire::kRaw:
+      return "raw";
   }
   return "?";
 }
@@ -98,10 +106,13 @@ Wire ParseWire(const std::string& name) {
 
 BandForm DeliveredForm(Wire wire) {
   switch (wire) {
-    case Wire::kPng: return kBandPng;
-    case Wire::kRgb8: return kBandDisplay;
+    case Wire::kPng:
+      return kBandPng;
+    case Wire::kRgb8:
+      return kBandDisplay;
     case Wire::kFloat:
-    case Wire::kRaw: return kBandLinear;
+    case Wire::kRaw:
+      return kBandLinear;
   }
   return kBandLinear;
 }
@@ -132,7 +143,9 @@ size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const 
       payload = Compress(planes.data(), planes.size());
       break;
     }
-    case Wire::kRaw: payload.assign(reinterpret_cast<const char*>(pixels), pixel_count * sizeof(RGB)); break;
+    case Wire::kRaw:
+      payload.assign(reinterpret_cast<const char*>(pixels), pixel_count * sizeof(RGB));
+      break;
   }
   const std::string map = origins ? Compress(origins, pixel_count) : std::string();
   const size_t start = message->size();
@@ -154,12 +167,14 @@ size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const 
 
 size_t RawBandBytes(int width, int rows, bool with_origins) {
   // band, wire, map flag, rays, seconds, payload length; the map's length when it travels.
-  constexpr size_t kHeader = sizeof(int32_t) + 2 + sizeof(uint64_t) + sizeof(double) + sizeof(uint32_t);
+  constexpr size_t kHeader =
+      sizeof(int32_t) + 2 + sizeof(uint64_t) + sizeof(double) + sizeof(uint32_t);
   const size_t pixels = static_cast<size_t>(width) * rows;
   return kHeader + pixels * sizeof(RGB) + (with_origins ? sizeof(uint32_t) + pixels : 0);
 }
 
-std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* frame, PixelOrigin* origins) {
+std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* frame,
+                                   PixelOrigin* origins) {
   static_assert(sizeof(PixelOrigin) == 1, "the traced-pixel map travels as one byte a pixel");
   WireReader r(message, "band");
   std::vector<BandFacts> facts;
@@ -175,15 +190,19 @@ std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* fram
     if (f.band < 0 || f.band >= frame->bands())
       throw RuntimeFailure("malformed band message (band " + std::to_string(f.band) + " of " +
                            std::to_string(frame->bands()) + ")");
-    if (wire_byte < static_cast<uint8_t>(Wire::kPng) || wire_byte > static_cast<uint8_t>(Wire::kRaw))
-      throw RuntimeFailure("malformed band message (unknown form " + std::to_string(wire_byte) + ")");
+    if (wire_byte < static_cast<uint8_t>(Wire::kPng) ||
+        wire_byte > static_cast<uint8_t>(Wire::kRaw))
+      throw RuntimeFailure("malformed band message (unknown form " + std::to_string(wire_byte) +
+                           ")");
     const Wire wire = static_cast<Wire>(wire_byte);
     const int y0 = frame->FirstRow(f.band), rows = frame->RowsIn(f.band);
     const size_t pixel_count = static_cast<size_t>(width) * rows;
     const BandForm form = DeliveredForm(wire);
-    if ((form == kBandLinear && frame->linear.width() == 0) || (form == kBandDisplay && frame->display.empty()) ||
+    if ((form == kBandLinear && frame->linear.width() == 0) ||
+        (form == kBandDisplay && frame->display.empty()) ||
         (form == kBandPng && frame->segments.empty()))
-      throw RuntimeFailure("band message in a form (" + ToString(wire) + ") that this frame was not set up for");
+      throw RuntimeFailure("band message in a form (" + ToString(wire) +
+                           ") that this frame was not set up for");
     switch (wire) {
       case Wire::kPng: {
         PngSegment segment;
@@ -191,7 +210,8 @@ std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* fram
         segment.crc = r.Get<uint32_t>();
         segment.filtered_bytes = r.Get<uint64_t>();
         segment.deflated = r.GetString();
-        if (segment.filtered_bytes != static_cast<uint64_t>(rows) * (static_cast<size_t>(width) * 3 + 1) ||
+        if (segment.filtered_bytes !=
+                static_cast<uint64_t>(rows) * (static_cast<size_t>(width) * 3 + 1) ||
             Crc32(segment.deflated.data(), segment.deflated.size()) != segment.crc)
           throw RuntimeFailure("malformed band message (a PNG segment of the wrong size or CRC)");
         frame->segments[f.band] = std::move(segment);
@@ -212,7 +232,8 @@ std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* fram
       }
       case Wire::kRaw: {
         const uint32_t n = r.Get<uint32_t>();
-        if (n != pixel_count * sizeof(RGB)) throw RuntimeFailure("malformed band message (raw rows of the wrong size)");
+        if (n != pixel_count * sizeof(RGB))
+          throw RuntimeFailure("malformed band message (raw rows of the wrong size)");
         std::memcpy(frame->LinearRow(y0), r.GetBytes(n), n);
         break;
       }
@@ -229,11 +250,13 @@ std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* fram
   return facts;
 }
 
-void StoreBand(int band, uint8_t form, const RGB* pixels, FramePixels* frame, std::vector<uint8_t>* scratch) {
+void StoreBand(int band, uint8_t form, const RGB* pixels, FramePixels* frame,
+               std::vector<uint8_t>* scratch) {
   const int y0 = frame->FirstRow(band), rows = frame->RowsIn(band);
   const size_t pixel_count = static_cast<size_t>(frame->width) * rows;
   if (form & kBandLinear) {
-    if (frame->LinearRow(y0) != pixels) std::memcpy(frame->LinearRow(y0), pixels, pixel_count * sizeof(RGB));
+    if (frame->LinearRow(y0) != pixels)
+      std::memcpy(frame->LinearRow(y0), pixels, pixel_count * sizeof(RGB));
   }
   if (form & (kBandDisplay | kBandPng)) {
     uint8_t* display;

@@ -47,11 +47,13 @@ size_t RawBandBytes(int width, int rows, bool with_origins);
 // not null), checked against the frame's shape; the frame must have storage for the
 // forms that arrive (FramePixels::Allocate). Returns each band's facts; throws
 // RuntimeFailure on a malformed message.
-std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* frame, PixelOrigin* origins);
+std::vector<BandFacts> AcceptBands(const std::string& message, FramePixels* frame,
+                                   PixelOrigin* origins);
 
 // Stores a band rendered in this process into `frame` in the form `form` (BandForm
 // bits, allocated beforehand): what a band sent over a wire would become, without the
 // wire. Threads may store different bands at once. `scratch` is reused between calls.
-void StoreBand(int band, uint8_t form, const RGB* pixels, FramePixels* frame, std::vector<uint8_t>* scratch);
+void StoreBand(int band, uint8_t form, const RGB* pixels, FramePixels* frame,
+               std::vector<uint8_t>* scratch);
 
 }  // namespace rowtrace

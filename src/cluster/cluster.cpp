@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <thread>
 
@@ -88,7 +88,8 @@ Cluster::Cluster() : host_(HostName()) {
   std::vector<char> all(is_root() ? static_cast<size_t>(kHostBytes) * size_ : 0);
   MPI_Gather(mine, kHostBytes, MPI_CHAR, all.data(), kHostBytes, MPI_CHAR, 0, MPI_COMM_WORLD);
   if (is_root())
-    for (int r = 0; r < size_; ++r) hosts_.emplace_back(all.data() + static_cast<size_t>(r) * kHostBytes);
+    for (int r = 0; r < size_; ++r)
+      hosts_.emplace_back(all.data() + static_cast<size_t>(r) * kHostBytes);
   startup_seconds_ = WallSeconds() - t0;
 }
 
@@ -101,7 +102,9 @@ const std::string& Cluster::HostOf(int rank) const {
   return host_;
 }
 
-std::string Cluster::RankName(int rank) const { return "rank " + std::to_string(rank) + " on " + HostOf(rank); }
+std::string Cluster::RankName(int rank) const {
+  return "rank " + std::to_string(rank) + " on " + HostOf(rank);
+}
 
 int Cluster::Agree(int exit_code, const std::string& message) {
   if (!distributed_) {
@@ -123,7 +126,8 @@ int Cluster::Agree(int exit_code, const std::string& message) {
   std::string text = message;
   if (verdict[0] > 0) {
     if (rank_ == verdict[0]) {
-      MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagAgree, MPI_COMM_WORLD);
+      MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagAgree,
+               MPI_COMM_WORLD);
     } else if (is_root()) {
       MPI_Status status;
       MPI_Probe(verdict[0], kTagAgree, MPI_COMM_WORLD, &status);
@@ -153,7 +157,8 @@ void Cluster::WaitQuietly() {
   MPI_Request request;
   MPI_Ibarrier(MPI_COMM_WORLD, &request);
   int done = 0;
-  for (MPI_Test(&request, &done, MPI_STATUS_IGNORE); !done; MPI_Test(&request, &done, MPI_STATUS_IGNORE))
+  for (MPI_Test(&request, &done, MPI_STATUS_IGNORE); !done;
+       MPI_Test(&request, &done, MPI_STATUS_IGNORE))
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
 }
 

@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -165,21 +165,26 @@ TEST(ClusterWire, EveryWireDeliversItsFormExactly) {
     EXPECT_EQ(origins, fx.origins);
     switch (DeliveredForm(wire)) {
       case kBandLinear:
-        EXPECT_EQ(std::memcmp(got.linear.row(0), fx.pixels.data(), fx.pixels.size() * sizeof(RGB)), 0);
+        EXPECT_EQ(std::memcmp(got.linear.row(0), fx.pixels.data(), fx.pixels.size() * sizeof(RGB)),
+                  0);
         break;
-      case kBandDisplay: EXPECT_EQ(got.display, local.display); break;
+      case kBandDisplay:
+        EXPECT_EQ(got.display, local.display);
+        break;
       case kBandPng:
         for (int band = 0; band < 3; ++band) {
           EXPECT_EQ(got.segments[band].deflated, local.segments[band].deflated);
           EXPECT_EQ(got.segments[band].adler, local.segments[band].adler);
         }
         break;
-      default: ADD_FAILURE();
+      default:
+        ADD_FAILURE();
     }
     // Cut short, or a band beyond the frame: refused, not read past.
     FramePixels other(fx.kWidth, fx.kHeight, fx.kBandRows);
     other.Allocate(DeliveredForm(wire));
-    EXPECT_THROW(AcceptBands(message.substr(0, message.size() - 1), &other, nullptr), RuntimeFailure);
+    EXPECT_THROW(AcceptBands(message.substr(0, message.size() - 1), &other, nullptr),
+                 RuntimeFailure);
     FramePixels shorter(fx.kWidth, 2, fx.kBandRows);
     shorter.Allocate(DeliveredForm(wire));
     EXPECT_THROW(AcceptBands(message, &shorter, nullptr), RuntimeFailure);
@@ -214,9 +219,11 @@ TEST(ClusterWire, RawBandBytesIsWhatARawBandTakes) {
   std::vector<RGB> px(static_cast<size_t>(width) * rows, RGB(0.25f));
   std::vector<PixelOrigin> origins(px.size(), PixelOrigin::kTraced);
   std::string m;
-  EXPECT_EQ(AppendBand(&m, Wire::kRaw, BandFacts{}, px.data(), nullptr, width, rows), RawBandBytes(width, rows, false));
+  EXPECT_EQ(AppendBand(&m, Wire::kRaw, BandFacts{}, px.data(), nullptr, width, rows),
+            RawBandBytes(width, rows, false));
   EXPECT_EQ(m.size(), RawBandBytes(width, rows, false));
-  const size_t with_map = AppendBand(&m, Wire::kRaw, BandFacts{}, px.data(), origins.data(), width, rows);
+  const size_t with_map =
+      AppendBand(&m, Wire::kRaw, BandFacts{}, px.data(), origins.data(), width, rows);
   EXPECT_GT(with_map, RawBandBytes(width, rows, false));
   EXPECT_LE(with_map, RawBandBytes(width, rows, true));
 }
@@ -282,7 +289,8 @@ TEST(ClusterJournal, ParsesRowsAndStopsAtATornRecord) {
   PixelOrigin o[width] = {PixelOrigin::kTraced, PixelOrigin::kInterpolated, PixelOrigin::kTraced};
   const std::string header = JournalHeader("scene=ab size=3x4 aa=4", width, 4);
   EXPECT_EQ(header, "rowtrace-journal 1\nwidth=3 height=4\nsettings=scene=ab size=3x4 aa=4\n");
-  const std::string rec1 = JournalRecord(2, a, o, width), rec2 = JournalRecord(0, b, nullptr, width);
+  const std::string rec1 = JournalRecord(2, a, o, width),
+                    rec2 = JournalRecord(0, b, nullptr, width);
   std::string bytes = header + rec1 + rec2;
   JournalContents c = ParseJournal(bytes, "j");
   EXPECT_EQ(c.width, 3);

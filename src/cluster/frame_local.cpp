@@ -10,11 +10,13 @@
 
 namespace rowtrace {
 
-void PrepareFrameResult(const Interpolator& bands, const RunOptions& options, uint8_t forms, FrameResult* result) {
+void PrepareFrameResult(const Interpolator& bands, const RunOptions& options, uint8_t forms,
+                        FrameResult* result) {
   result->pixels = FramePixels(bands.width(), bands.height(), bands.BandHeight());
   result->pixels.Allocate(forms);
   // The journal keeps how each pixel was made, so a resumed traced-pixel map is whole.
-  if (options.TracksOrigins()) result->origins.resize(static_cast<size_t>(bands.width()) * bands.height());
+  if (options.TracksOrigins())
+    result->origins.resize(static_cast<size_t>(bands.width()) * bands.height());
   if (options.profile_bands) {
     result->band_seconds.resize(bands.BandCount());
     result->band_bytes.resize(bands.BandCount());
@@ -25,9 +27,9 @@ uint8_t KeptForm(const RunOptions& options) {
   return options.keep_form | (options.checkpoint.empty() ? 0 : kBandLinear);
 }
 
-std::unique_ptr<Journal> OpenCheckpoint(const Interpolator& bands, const RunOptions& options, FramePixels* pixels,
-                                        std::vector<PixelOrigin>* origins, std::vector<int>* todo,
-                                        int* resumed_rows) {
+std::unique_ptr<Journal> OpenCheckpoint(const Interpolator& bands, const RunOptions& options,
+                                        FramePixels* pixels, std::vector<PixelOrigin>* origins,
+                                        std::vector<int>* todo, int* resumed_rows) {
   todo->clear();
   *resumed_rows = 0;
   std::unique_ptr<Journal> journal;
@@ -38,20 +40,25 @@ std::unique_ptr<Journal> OpenCheckpoint(const Interpolator& bands, const RunOpti
     journal = Journal::Create(options.checkpoint, options.settings, width, bands.height());
   } else {
     JournalContents contents;
-    journal = Journal::Resume(options.checkpoint, options.settings, width, bands.height(), &contents);
+    journal =
+        Journal::Resume(options.checkpoint, options.settings, width, bands.height(), &contents);
     for (const JournalRow& row : contents.rows) {
       std::memcpy(pixels->LinearRow(row.row), row.colors.data(), sizeof(RGB) * width);
       if (!origins->empty())
-        std::memcpy(origins->data() + static_cast<size_t>(row.row) * width, row.origins.data(), width);
+        std::memcpy(origins->data() + static_cast<size_t>(row.row) * width, row.origins.data(),
+                    width);
       if (!have[row.row]) ++*resumed_rows;
       have[row.row] = true;
     }
   }
   for (int band = 0; band < bands.BandCount(); ++band) {
     bool done = true;
-    for (int y = bands.FirstRow(band); y < bands.FirstRow(band) + bands.RowsIn(band); ++y) done = done && have[y];
-    if (!done) todo->push_back(band);
-    else pixels->forms[band] |= kBandLinear;
+    for (int y = bands.FirstRow(band); y < bands.FirstRow(band) + bands.RowsIn(band); ++y)
+      done = done && have[y];
+    if (!done)
+      todo->push_back(band);
+    else
+      pixels->forms[band] |= kBandLinear;
   }
   return journal;
 }
@@ -91,7 +98,8 @@ FrameResult RenderFrameLocal(const Interpolator& bands, const RunOptions& option
       const double t0 = options.profile_bands ? WallSeconds() : 0;
       const int y0 = bands.FirstRow(band), rows = bands.RowsIn(band);
       const uint64_t rays_before = stats.rays.Total();
-      PixelOrigin* origins = need_origins ? result.origins.data() + static_cast<size_t>(y0) * width : nullptr;
+      PixelOrigin* origins =
+          need_origins ? result.origins.data() + static_cast<size_t>(y0) * width : nullptr;
       RGB* px;
       if (keep & kBandLinear) {
         px = result.pixels.LinearRow(y0);
@@ -103,15 +111,17 @@ FrameResult RenderFrameLocal(const Interpolator& bands, const RunOptions& option
       if (options.profile_bands) {
         // A band's cost is what a worker pays for it: rendering, and encoding for the wire.
         lane.message.clear();
-        result.band_bytes[band] = AppendBand(&lane.message, options.wire, BandFacts{band, 0, 0, 0}, px,
-                                             options.keep_origins ? origins : nullptr, width, rows);
+        result.band_bytes[band] =
+            AppendBand(&lane.message, options.wire, BandFacts{band, 0, 0, 0}, px,
+                       options.keep_origins ? origins : nullptr, width, rows);
         result.band_seconds[band] = WallSeconds() - t0;
       }
       StoreBand(band, keep, px, &result.pixels, &lane.scratch);
       if (journal) {
         std::lock_guard<std::mutex> lock(journal_mutex);
         for (int k = 0; k < rows; ++k)
-          journal->Append(y0 + k, px + static_cast<size_t>(k) * width, origins + static_cast<size_t>(k) * width);
+          journal->Append(y0 + k, px + static_cast<size_t>(k) * width,
+                          origins + static_cast<size_t>(k) * width);
       }
       progress.Add(rows, stats.rays.Total() - rays_before);
     }

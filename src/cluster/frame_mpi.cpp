@@ -22,9 +22,12 @@ namespace {
 RankInfo MyRankInfo(const RunOptions& options, const Cluster& cluster) {
   RankInfo mine;
   mine.cores_bound = AllowedCpus();
-  const int cpus =
-      mine.cores_bound > 0 ? mine.cores_bound : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  mine.threads = options.threads > 0 ? options.threads : std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus()));
+  const int cpus = mine.cores_bound > 0
+                       ? mine.cores_bound
+                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  mine.threads = options.threads > 0
+                     ? options.threads
+                     : std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus()));
   mine.scene_hash = options.scene_hash;
   mine.settings_hash = Fnv1a(options.settings);
   return mine;
@@ -42,7 +45,8 @@ std::string Disagreement(const std::vector<RankInfo>& info, const Cluster& clust
       return cluster.RankName(static_cast<int>(r)) + " " + buf;
     }
     if (info[r].settings_hash != info[0].settings_hash)
-      return cluster.RankName(static_cast<int>(r)) + " was started with other render settings than rank 0";
+      return cluster.RankName(static_cast<int>(r)) +
+             " was started with other render settings than rank 0";
   }
   return "";
 }
@@ -50,9 +54,11 @@ std::string Disagreement(const std::vector<RankInfo>& info, const Cluster& clust
 void WarnAboutBoundRanks(const std::vector<RankInfo>& info, const Cluster& cluster) {
   for (size_t r = 0; r < info.size(); ++r)
     if (info[r].cores_bound > 0 && info[r].cores_bound < info[r].threads)
-      std::fprintf(stderr, "warning: %s runs %d threads bound to %d core%s; start mpirun with --bind-to none\n",
-                   cluster.RankName(static_cast<int>(r)).c_str(), info[r].threads, info[r].cores_bound,
-                   info[r].cores_bound == 1 ? "" : "s");
+      std::fprintf(
+          stderr,
+          "warning: %s runs %d threads bound to %d core%s; start mpirun with --bind-to none\n",
+          cluster.RankName(static_cast<int>(r)).c_str(), info[r].threads, info[r].cores_bound,
+          info[r].cores_bound == 1 ? "" : "s");
 }
 
 // The root's list of bands to render reaches every rank.
@@ -85,7 +91,8 @@ FrameResult RenderFrameMpi(const Interpolator& bands, const RunOptions& options,
     if (!message.empty()) code = 1;
     if (code == 0) {
       try {
-        journal = OpenCheckpoint(bands, options, &result.pixels, &result.origins, &todo, &result.resumed_rows);
+        journal = OpenCheckpoint(bands, options, &result.pixels, &result.origins, &todo,
+                                 &result.resumed_rows);
       } catch (const Error& e) {
         code = e.exit_code();
         message = e.what();

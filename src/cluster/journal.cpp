@@ -19,14 +19,17 @@ constexpr char kMagic[] = "rowtrace-journal 1";
 constexpr char kRecordMagic[4] = {'R', 'O', 'W', '1'};
 constexpr size_t kRecordHeader = 16;
 
-size_t RecordBytes(int width) { return kRecordHeader + static_cast<size_t>(width) * (sizeof(RGB) + 1); }
+size_t RecordBytes(int width) {
+  return kRecordHeader + static_cast<size_t>(width) * (sizeof(RGB) + 1);
+}
 
 void WriteAll(int fd, const std::string& bytes, const std::string& path) {
   size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw RuntimeFailure("cannot write the journal " + path + ": " + std::strerror(errno));
+    if (n < 0)
+      throw RuntimeFailure("cannot write the journal " + path + ": " + std::strerror(errno));
     done += static_cast<size_t>(n);
   }
 }
@@ -34,8 +37,8 @@ void WriteAll(int fd, const std::string& bytes, const std::string& path) {
 }  // namespace
 
 std::string JournalHeader(const std::string& settings, int width, int height) {
-  return std::string(kMagic) + "\nwidth=" + std::to_string(width) + " height=" + std::to_string(height) +
-         "\nsettings=" + settings + "\n";
+  return std::string(kMagic) + "\nwidth=" + std::to_string(width) +
+         " height=" + std::to_string(height) + "\nsettings=" + settings + "\n";
 }
 
 std::string JournalRecord(int row, const RGB* colors, const PixelOrigin* origins, int width) {
@@ -45,7 +48,8 @@ std::string JournalRecord(int row, const RGB* colors, const PixelOrigin* origins
   std::memcpy(rec.data(), kRecordMagic, 4);
   std::memcpy(rec.data() + 4, &r, 4);
   std::memcpy(rec.data() + kRecordHeader, colors, color_bytes);
-  if (origins) std::memcpy(rec.data() + kRecordHeader + color_bytes, origins, static_cast<size_t>(width));
+  if (origins)
+    std::memcpy(rec.data() + kRecordHeader + color_bytes, origins, static_cast<size_t>(width));
   uint64_t sum = Fnv1a(rec.data() + 4, 4);
   sum = Fnv1a(rec.data() + kRecordHeader, rec.size() - kRecordHeader, sum);
   std::memcpy(rec.data() + 8, &sum, 8);
@@ -54,7 +58,9 @@ std::string JournalRecord(int row, const RGB* colors, const PixelOrigin* origins
 
 JournalContents ParseJournal(const std::string& bytes, const std::string& path) {
   JournalContents c;
-  const auto bad = [&](const std::string& why) { return UsageError(path + " is not a rowtrace journal: " + why); };
+  const auto bad = [&](const std::string& why) {
+    return UsageError(path + " is not a rowtrace journal: " + why);
+  };
   size_t at = 0;
   auto line = [&]() {
     const size_t nl = bytes.find('\n', at);
@@ -65,7 +71,8 @@ JournalContents ParseJournal(const std::string& bytes, const std::string& path) 
   };
   if (line() != kMagic) throw bad("first line is not '" + std::string(kMagic) + "'");
   const std::string size = line();
-  if (std::sscanf(size.c_str(), "width=%d height=%d", &c.width, &c.height) != 2 || c.width < 1 || c.height < 1)
+  if (std::sscanf(size.c_str(), "width=%d height=%d", &c.width, &c.height) != 2 || c.width < 1 ||
+      c.height < 1)
     throw bad("bad size line '" + size + "'");
   const std::string settings = line();
   if (settings.rfind("settings=", 0) != 0) throw bad("no settings line");
@@ -94,7 +101,8 @@ JournalContents ParseJournal(const std::string& bytes, const std::string& path) 
   return c;
 }
 
-Journal::Journal(std::string path, int fd, int width) : path_(std::move(path)), fd_(fd), width_(width) {}
+Journal::Journal(std::string path, int fd, int width)
+    : path_(std::move(path)), fd_(fd), width_(width) {}
 
 Journal::~Journal() {
   if (fd_ >= 0) {
@@ -103,8 +111,8 @@ Journal::~Journal() {
   }
 }
 
-std::unique_ptr<Journal> Journal::Create(const std::string& path, const std::string& settings, int width,
-                                         int height) {
+std::unique_ptr<Journal> Journal::Create(const std::string& path, const std::string& settings,
+                                         int width, int height) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw UsageError("cannot create the journal " + path + ": " + std::strerror(errno));
   std::unique_ptr<Journal> j(new Journal(path, fd, width));
@@ -113,8 +121,8 @@ std::unique_ptr<Journal> Journal::Create(const std::string& path, const std::str
   return j;
 }
 
-std::unique_ptr<Journal> Journal::Resume(const std::string& path, const std::string& settings, int width,
-                                         int height, JournalContents* contents) {
+std::unique_ptr<Journal> Journal::Resume(const std::string& path, const std::string& settings,
+                                         int width, int height, JournalContents* contents) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError("cannot open the journal " + path + ": " + std::strerror(errno));
   std::ostringstream ss;
@@ -122,13 +130,15 @@ std::unique_ptr<Journal> Journal::Resume(const std::string& path, const std::str
   *contents = ParseJournal(ss.str(), path);
   if (contents->width != width || contents->height != height)
     throw UsageError("the journal " + path + " is of a " + std::to_string(contents->width) + "x" +
-                     std::to_string(contents->height) + " image, this render is " + std::to_string(width) + "x" +
-                     std::to_string(height));
+                     std::to_string(contents->height) + " image, this render is " +
+                     std::to_string(width) + "x" + std::to_string(height));
   if (contents->settings != settings)
-    throw UsageError("the journal " + path + " was written with other settings or another scene (journal: " +
+    throw UsageError("the journal " + path +
+                     " was written with other settings or another scene (journal: " +
                      contents->settings + "; now: " + settings + ")");
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) throw UsageError("cannot open the journal " + path + " for writing: " + std::strerror(errno));
+  if (fd < 0)
+    throw UsageError("cannot open the journal " + path + " for writing: " + std::strerror(errno));
   if (::ftruncate(fd, static_cast<off_t>(contents->valid_bytes)) != 0 ||
       ::lseek(fd, 0, SEEK_END) < 0) {
     const std::string why = std::strerror(errno);
@@ -144,7 +154,8 @@ void Journal::Append(int row, const RGB* colors, const PixelOrigin* origins) {
 }
 
 void Journal::Sync() {
-  if (::fsync(fd_) != 0) throw RuntimeFailure("cannot sync the journal " + path_ + ": " + std::strerror(errno));
+  if (::fsync(fd_) != 0)
+    throw RuntimeFailure("cannot sync the journal " + path_ + ": " + std::strerror(errno));
   last_sync_ = WallSeconds();
 }
 

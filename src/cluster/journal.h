@@ -41,12 +41,12 @@ JournalContents ParseJournal(const std::string& bytes, const std::string& path);
 class Journal {
  public:
   // Starts a fresh journal at `path` (replacing any file there), header written and synced.
-  static std::unique_ptr<Journal> Create(const std::string& path, const std::string& settings, int width,
-                                         int height);
+  static std::unique_ptr<Journal> Create(const std::string& path, const std::string& settings,
+                                         int width, int height);
   // Reopens `path` for a resume: throws UsageError when it is missing, not a journal, or
   // was written for other settings or another size. Returns the rows it holds.
-  static std::unique_ptr<Journal> Resume(const std::string& path, const std::string& settings, int width,
-                                         int height, JournalContents* contents);
+  static std::unique_ptr<Journal> Resume(const std::string& path, const std::string& settings,
+                                         int width, int height, JournalContents* contents);
   ~Journal();
 
   // Appends one row. Data reaches the file at once (surviving the death of this process)

@@ -35,19 +35,22 @@ std::string LaunchProblem(const std::function<const char*(const char*)>& getenv,
   const std::string n = std::to_string(launched);
   if (world == 0) {  // before MPI starts
     if (set("SLURM_STEP_NUM_TASKS") && !LaunchedByMpirun(getenv) && launched > 1)
-      return "srun started " + n + " copies of rowtrace that cannot reach each other (no MPI process manager), "
-             "so each would render the whole image alone; run srun --mpi=pmix -n " + n +
-             " ..., or mpirun -np " + n + " ... inside the allocation";
+      return "srun started " + n +
+             " copies of rowtrace that cannot reach each other (no MPI process manager), "
+             "so each would render the whole image alone; run srun --mpi=pmix -n " +
+             n + " ..., or mpirun -np " + n + " ... inside the allocation";
     // srun --mpi=pmi2: Debian's Open MPI speaks PMIx only, and would die in MPI_Init.
     if (set("SLURM_STEP_NUM_TASKS") && (set("PMI_RANK") || set("PMI_SIZE")) && !set("PMIX_RANK") &&
         !set("OMPI_COMM_WORLD_SIZE"))
-      return "srun started rowtrace with Slurm's PMI-2, which this rowtrace's Open MPI does not speak; run "
+      return "srun started rowtrace with Slurm's PMI-2, which this rowtrace's Open MPI does not "
+             "speak; run "
              "srun --mpi=pmix, or mpirun inside the allocation";
     return "";
   }
   if (world < launched)
     return "the launcher started " + n + " processes but MPI sees " + std::to_string(world) +
-           " (this rowtrace's Open MPI does not speak that launcher's PMI); run Open MPI's mpirun, or srun --mpi=pmix";
+           " (this rowtrace's Open MPI does not speak that launcher's PMI); run Open MPI's mpirun, "
+           "or srun --mpi=pmix";
   return "";
 }
 

@@ -16,7 +16,8 @@ void Outgoing::Send(std::string bytes, int dest, int tag) {
   pending_.emplace_back();
   Pending& p = pending_.back();
   p.bytes = std::move(bytes);
-  MPI_Isend(p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD, &p.request);
+  MPI_Isend(p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD,
+            &p.request);
   Count(p.bytes.size());
 }
 
@@ -41,7 +42,8 @@ bool Receive(int source, int tag, MPI_Status* status, std::string* bytes) {
   int n = 0;
   MPI_Get_count(status, MPI_BYTE, &n);
   bytes->resize(static_cast<size_t>(n));
-  MPI_Recv(bytes->data(), n, MPI_BYTE, status->MPI_SOURCE, status->MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  MPI_Recv(bytes->data(), n, MPI_BYTE, status->MPI_SOURCE, status->MPI_TAG, MPI_COMM_WORLD,
+           MPI_STATUS_IGNORE);
   return true;
 }
 
@@ -55,7 +57,9 @@ std::string ReceiveBlocking(int source, int tag) {
   return bytes;
 }
 
-std::string FailureText(int code, const std::string& message) { return std::to_string(code) + " " + message; }
+std::string FailureText(int code, const std::string& message) {
+  return std::to_string(code) + " " + message;
+}
 
 void ParseFailure(const std::string& text, int* code, std::string* message) {
   const size_t sp = text.find(' ');

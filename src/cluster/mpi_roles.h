@@ -14,8 +14,8 @@ namespace rowtrace {
 // `todo` lists the bands still to render, the same on every rank; `info` every rank's
 // RankInfo; `t0` the MPI_Wtime at which the render starts.
 void RunRoot(const Interpolator& bands, const RunOptions& options, Cluster& cluster,
-             const std::vector<RankInfo>& info, const std::vector<int>& todo, Journal* journal, double t0,
-             FrameResult* result);
+             const std::vector<RankInfo>& info, const std::vector<int>& todo, Journal* journal,
+             double t0, FrameResult* result);
 void RunWorker(const Interpolator& bands, const RunOptions& options, Cluster& cluster, int threads,
                const std::vector<int>& todo, FrameResult* result);
 

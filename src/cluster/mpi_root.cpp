@@ -17,15 +17,29 @@ namespace {
 
 class Root {
  public:
-  Root(const Interpolator& bands, const RunOptions& options, Cluster& cluster, const std::vector<RankInfo>& info,
-       const std::vector<int>& todo, Journal* journal, double t0, FrameResult* result)
-      : bands_(bands), options_(options), cluster_(cluster), info_(info), todo_(todo), journal_(journal), t0_(t0),
-        result_(result), ranks_(cluster.size()), count_(static_cast<int>(todo.size())),
-        root_renders_(ranks_ == 1 || options.schedule != Schedule::kPaper), progress_("render", bands.height(), options.progress),
-        lanes_(bands, queue_, info[0].threads,
-               LaneOutput{false, options.wire, KeptForm(options), &result->pixels, &result->origins},
-               options.TracksOrigins()),
-        done_(ranks_, false), last_heard_(ranks_, WallSeconds()), finish_(ranks_, 0), reports_(ranks_) {
+  Root(const Interpolator& bands, const RunOptions& options, Cluster& cluster,
+       const std::vector<RankInfo>& info, const std::vector<int>& todo, Journal* journal, double t0,
+       FrameResult* result)
+      : bands_(bands),
+        options_(options),
+        cluster_(cluster),
+        info_(info),
+        todo_(todo),
+        journal_(journal),
+        t0_(t0),
+        result_(result),
+        ranks_(cluster.size()),
+        count_(static_cast<int>(todo.size())),
+        root_renders_(ranks_ == 1 || options.schedule != Schedule::kPaper),
+        progress_("render", bands.height(), options.progress),
+        lanes_(
+            bands, queue_, info[0].threads,
+            LaneOutput{false, options.wire, KeptForm(options), &result->pixels, &result->origins},
+            options.TracksOrigins()),
+        done_(ranks_, false),
+        last_heard_(ranks_, WallSeconds()),
+        finish_(ranks_, 0),
+        reports_(ranks_) {
     for (int r = 0; r < ranks_; ++r)
       if (r > 0 || root_renders_) total_threads_ += info[r].threads;
     for (int band : todo) rows_expected_ += bands.RowsIn(band);
@@ -40,7 +54,8 @@ class Root {
     if (root_renders_) lanes_.Start();
     bool root_lanes_done = !root_renders_;
     for (;;) {
-      const bool lanes_done = lanes_.done();  // read first: every band finished before it is taken below
+      const bool lanes_done =
+          lanes_.done();  // read first: every band finished before it is taken below
       bool active = TakeOwnBands();
       FeedOwnQueue();
       active |= ReceiveMessages();
@@ -50,8 +65,10 @@ class Root {
         root_finish_ = MPI_Wtime() - t0_;
       }
       GiveUpOnSilentRanks();
-      if (rows_got_ >= rows_expected_ && workers_left_ == 0 && root_lanes_done && out_.empty()) break;
-      if (!active) lanes_.WaitForBand(Poll(root_renders_ ? RootPollUs(ranks_ - 1) : kGatherOnlyPollUs));
+      if (rows_got_ >= rows_expected_ && workers_left_ == 0 && root_lanes_done && out_.empty())
+        break;
+      if (!active)
+        lanes_.WaitForBand(Poll(root_renders_ ? RootPollUs(ranks_ - 1) : kGatherOnlyPollUs));
     }
     lanes_.Join();
     result_->render_seconds = last_row_at_ - t0_;
@@ -68,7 +85,8 @@ class Root {
     if (options_.schedule == Schedule::kPaper && ranks_ > 1) {
       for (int w = 1; w < ranks_; ++w) SendJobBlock(w, PaperBlock(w - 1, ranks_ - 1, count_));
       queue_.Close();
-    } else if (options_.schedule == Schedule::kPaper || options_.schedule == Schedule::kInterleaved) {
+    } else if (options_.schedule == Schedule::kPaper ||
+               options_.schedule == Schedule::kInterleaved) {
       for (int i = 0; i < count_; ++i)
         if (InterleavedOwns(i, 0, ranks_)) queue_.Add(todo_[i]);
       queue_.Close();
@@ -82,13 +100,15 @@ class Root {
     job.begin = s.begin;
     job.end = s.end;
     job.first_row = s.empty() ? 0 : bands_.FirstRow(todo_[s.begin]);
-    job.last_row = s.empty() ? -1 : bands_.FirstRow(todo_[s.end - 1]) + bands_.RowsIn(todo_[s.end - 1]) - 1;
+    job.last_row =
+        s.empty() ? -1 : bands_.FirstRow(todo_[s.end - 1]) + bands_.RowsIn(todo_[s.end - 1]) - 1;
     job.width = bands_.width();
     job.height = bands_.height();
     job.scene_hash = options_.scene_hash;
     job.settings = options_.settings;
     const std::string bytes = EncodeJobBlock(job);
-    MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, worker, kTagJob, MPI_COMM_WORLD);
+    MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, worker, kTagJob,
+             MPI_COMM_WORLD);
     out_.Count(bytes.size());
   }
 
@@ -142,12 +162,24 @@ class Root {
       const int src = status.MPI_SOURCE;
       last_heard_[src] = WallSeconds();
       switch (status.MPI_TAG) {
-        case kTagBands: OnBands(src); break;
-        case kTagRequest: SendChunk(src); break;
-        case kTagDone: OnDone(src); break;
-        case kTagFailed: OnFailed(src); break;
-        case kTagHeartbeat: break;
-        default: cluster_.Abort(cluster_.RankName(src) + " sent a message with tag " + std::to_string(status.MPI_TAG), 1);
+        case kTagBands:
+          OnBands(src);
+          break;
+        case kTagRequest:
+          SendChunk(src);
+          break;
+        case kTagDone:
+          OnDone(src);
+          break;
+        case kTagFailed:
+          OnFailed(src);
+          break;
+        case kTagHeartbeat:
+          break;
+        default:
+          cluster_.Abort(
+              cluster_.RankName(src) + " sent a message with tag " + std::to_string(status.MPI_TAG),
+              1);
       }
     }
     return drained > 0;
@@ -156,7 +188,8 @@ class Root {
   void OnBands(int src) {
     std::vector<BandFacts> got;
     try {
-      got = AcceptBands(bytes_, &result_->pixels, options_.TracksOrigins() ? result_->origins.data() : nullptr);
+      got = AcceptBands(bytes_, &result_->pixels,
+                        options_.TracksOrigins() ? result_->origins.data() : nullptr);
     } catch (const RuntimeFailure& e) {
       cluster_.Abort(cluster_.RankName(src) + " sent a bad message: " + e.what(), 1);
     }
@@ -188,7 +221,8 @@ class Root {
     for (int r = 1; r < ranks_; ++r)
       if (!done_[r] && now - last_heard_[r] > timeout_) {
         char line[128];
-        std::snprintf(line, sizeof line, " stopped answering: nothing heard from it for %.0f s", now - last_heard_[r]);
+        std::snprintf(line, sizeof line, " stopped answering: nothing heard from it for %.0f s",
+                      now - last_heard_[r]);
         cluster_.Abort(cluster_.RankName(r) + line, 1);
       }
   }
@@ -219,9 +253,11 @@ class Root {
     if (!options_.progress) return;
     for (const RankStats& s : result_->per_rank) {
       if (s.rank == 0 && !root_renders_) continue;
-      std::fprintf(stderr, "rank %d (%s, %d thread%s): %lld rows, finished at %.3f s, busy %.3f s, idle %.3f s\n",
-                   s.rank, s.host.c_str(), s.threads, s.threads == 1 ? "" : "s", static_cast<long long>(s.rows),
-                   s.finish_seconds, s.busy_seconds, s.idle_seconds);
+      std::fprintf(
+          stderr,
+          "rank %d (%s, %d thread%s): %lld rows, finished at %.3f s, busy %.3f s, idle %.3f s\n",
+          s.rank, s.host.c_str(), s.threads, s.threads == 1 ? "" : "s",
+          static_cast<long long>(s.rows), s.finish_seconds, s.busy_seconds, s.idle_seconds);
     }
   }
 
@@ -254,8 +290,8 @@ class Root {
 }  // namespace
 
 void RunRoot(const Interpolator& bands, const RunOptions& options, Cluster& cluster,
-             const std::vector<RankInfo>& info, const std::vector<int>& todo, Journal* journal, double t0,
-             FrameResult* result) {
+             const std::vector<RankInfo>& info, const std::vector<int>& todo, Journal* journal,
+             double t0, FrameResult* result) {
   Root(bands, options, cluster, info, todo, journal, t0, result).Run();
 }
 

@@ -15,8 +15,13 @@ class Worker {
  public:
   Worker(const Interpolator& bands, const RunOptions& options, Cluster& cluster, int threads,
          const std::vector<int>& todo)
-      : bands_(bands), options_(options), cluster_(cluster), threads_(threads), todo_(todo),
-        lanes_(bands, queue_, threads, LaneOutput{true, options.wire, 0, nullptr, nullptr}, options.TracksOrigins()) {}
+      : bands_(bands),
+        options_(options),
+        cluster_(cluster),
+        threads_(threads),
+        todo_(todo),
+        lanes_(bands, queue_, threads, LaneOutput{true, options.wire, 0, nullptr, nullptr},
+               options.TracksOrigins()) {}
 
   void Run() {
     TakeFixedShare();
@@ -26,14 +31,16 @@ class Worker {
     no_more_ = options_.schedule != Schedule::kDynamic;
     out_.last_send = WallSeconds();
     for (;;) {
-      const bool lanes_done = lanes_.done();  // read first: every band finished before it is taken below
+      const bool lanes_done =
+          lanes_.done();  // read first: every band finished before it is taken below
       bool active = SendFinishedBands();
       out_.Poll();
       StopOnFailure();
       AskAhead();
       active |= ReceiveChunks();
       if (lanes_done && out_.empty()) break;
-      if (WallSeconds() - out_.last_send > kHeartbeatSeconds) out_.Send(std::string(), 0, kTagHeartbeat);
+      if (WallSeconds() - out_.last_send > kHeartbeatSeconds)
+        out_.Send(std::string(), 0, kTagHeartbeat);
       if (!active) lanes_.WaitForBand(Poll(asked_ ? kWorkerWaitingPollUs : kWorkerIdlePollUs));
     }
     lanes_.Join();
@@ -46,8 +53,9 @@ class Worker {
   void TakeFixedShare() {
     if (options_.schedule == Schedule::kPaper) {
       const JobBlock job = DecodeJobBlock(ReceiveBlocking(0, kTagJob));
-      if (job.settings != options_.settings || job.scene_hash != options_.scene_hash || job.width != bands_.width() ||
-          job.height != bands_.height() || job.begin < 0 || job.end > static_cast<int>(todo_.size())) {
+      if (job.settings != options_.settings || job.scene_hash != options_.scene_hash ||
+          job.width != bands_.width() || job.height != bands_.height() || job.begin < 0 ||
+          job.end > static_cast<int>(todo_.size())) {
         failure_ = "job block does not match this rank's scene and settings (" + job.settings + ")";
         failure_code_ = 1;
       } else {
@@ -72,7 +80,8 @@ class Worker {
     }
     if (message.empty()) return any;
     if (options_.schedule == Schedule::kPaper) {
-      MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kTagBands, MPI_COMM_WORLD);
+      MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kTagBands,
+               MPI_COMM_WORLD);
       out_.Count(message.size());
     } else {
       out_.Send(std::move(message), 0, kTagBands);
@@ -91,7 +100,9 @@ class Worker {
   }
 
   void AskAhead() {
-    if (no_more_ || asked_ || queue_.Unstarted() > static_cast<size_t>(RequestAheadThreshold(threads_))) return;
+    if (no_more_ || asked_ ||
+        queue_.Unstarted() > static_cast<size_t>(RequestAheadThreshold(threads_)))
+      return;
     out_.Send(std::string(), 0, kTagRequest);
     asked_ = true;
   }
@@ -123,7 +134,8 @@ class Worker {
     // The report counts its own bytes: encoded once to learn its size.
     report.bytes_sent = out_.bytes_sent + EncodeReport(report).size();
     const std::string final_report = EncodeReport(report);
-    MPI_Send(final_report.data(), static_cast<int>(final_report.size()), MPI_BYTE, 0, kTagDone, MPI_COMM_WORLD);
+    MPI_Send(final_report.data(), static_cast<int>(final_report.size()), MPI_BYTE, 0, kTagDone,
+             MPI_COMM_WORLD);
     MPI_Barrier(MPI_COMM_WORLD);
   }
 

@@ -39,7 +39,8 @@ void RenderLanes::RunLane(int lane) {
       f.band = band;
       f.rays = stats_[lane].rays.Total() - rays_before;
       if (output_.encode)
-        AppendBand(&f.message, output_.wire, BandFacts{band, f.rays, WallSeconds() - t0, 0}, px, org, width, rows);
+        AppendBand(&f.message, output_.wire, BandFacts{band, f.rays, WallSeconds() - t0, 0}, px,
+                   org, width, rows);
       else
         StoreBand(band, output_.keep, px, output_.frame, &scratch);
       f.seconds = WallSeconds() - t0;

@@ -24,15 +24,24 @@ namespace rowtrace {
 class BandQueue {
  public:
   void Add(int band) {
-    { std::lock_guard<std::mutex> l(m_); bands_.push_back(band); }
+    {
+      std::lock_guard<std::mutex> l(m_);
+      bands_.push_back(band);
+    }
     cv_.notify_one();
   }
   void Close() {
-    { std::lock_guard<std::mutex> l(m_); closed_ = true; }
+    {
+      std::lock_guard<std::mutex> l(m_);
+      closed_ = true;
+    }
     cv_.notify_all();
   }
   void Stop() {
-    { std::lock_guard<std::mutex> l(m_); stopped_ = true; }
+    {
+      std::lock_guard<std::mutex> l(m_);
+      stopped_ = true;
+    }
     cv_.notify_all();
   }
   size_t Unstarted() {
@@ -74,17 +83,23 @@ struct FinishedBand {
 struct LaneOutput {
   bool encode = false;  // worker
   Wire wire = Wire::kFloat;
-  uint8_t keep = 0;             // root: BandForm bits
-  FramePixels* frame = nullptr;  // root
+  uint8_t keep = 0;                             // root: BandForm bits
+  FramePixels* frame = nullptr;                 // root
   std::vector<PixelOrigin>* origins = nullptr;  // root, when the map is gathered
 };
 
 // Runs `threads` render lanes over the queue on the thread pool, off the main thread.
 class RenderLanes {
  public:
-  RenderLanes(const Interpolator& bands, BandQueue& queue, int threads, LaneOutput output, bool need_origins)
-      : bands_(bands), queue_(queue), threads_(threads), output_(output), need_origins_(need_origins),
-        stats_(threads), busy_(threads, 0.0) {}
+  RenderLanes(const Interpolator& bands, BandQueue& queue, int threads, LaneOutput output,
+              bool need_origins)
+      : bands_(bands),
+        queue_(queue),
+        threads_(threads),
+        output_(output),
+        need_origins_(need_origins),
+        stats_(threads),
+        busy_(threads, 0.0) {}
   ~RenderLanes() { Join(); }
 
   void Start() {
@@ -105,7 +120,8 @@ class RenderLanes {
   // Returns once a band has finished (or the lanes have), or after `timeout`.
   void WaitForBand(std::chrono::microseconds timeout) {
     std::unique_lock<std::mutex> l(m_);
-    finished_cv_.wait_for(l, timeout, [&] { return !finished_.empty() || !failure_.empty() || done_; });
+    finished_cv_.wait_for(l, timeout,
+                          [&] { return !finished_.empty() || !failure_.empty() || done_; });
   }
   std::deque<FinishedBand> Take() {
     std::lock_guard<std::mutex> l(m_);

@@ -19,9 +19,20 @@ class Hasher {
   void F(float v) { Bytes(&v, sizeof v); }
   void I(uint64_t v) { Bytes(&v, sizeof v); }
   void B(bool v) { I(v ? 1 : 0); }
-  void V(const Vec3f& v) { F(v.x); F(v.y); F(v.z); }
-  void C(const RGB& c) { F(c.r); F(c.g); F(c.b); }
-  void S(const std::string& s) { I(s.size()); Bytes(s.data(), s.size()); }
+  void V(const Vec3f& v) {
+    F(v.x);
+    F(v.y);
+    F(v.z);
+  }
+  void C(const RGB& c) {
+    F(c.r);
+    F(c.g);
+    F(c.b);
+  }
+  void S(const std::string& s) {
+    I(s.size());
+    Bytes(s.data(), s.size());
+  }
   template <typename T, typename Fn>
   void List(const std::vector<T>& items, Fn each) {
     I(items.size());
@@ -46,19 +57,38 @@ uint64_t HashScene(const Scene& s) {
   h.B(s.camera.left_handed);
   h.C(s.background);
   h.C(s.ambient);
-  h.List(s.lights, [&](const PointLight& l) { h.V(l.position); h.C(l.color); });
+  h.List(s.lights, [&](const PointLight& l) {
+    h.V(l.position);
+    h.C(l.color);
+  });
   h.List(s.materials, [&](const Material& m) {
     h.S(m.name);
     h.C(m.pigment.color);
     h.B(m.pigment.checker_other.has_value());
     if (m.pigment.checker_other) h.C(*m.pigment.checker_other);
     h.F(m.pigment.cell);
-    h.F(m.ambient); h.F(m.diffuse); h.F(m.specular); h.F(m.shininess);
-    h.C(m.reflection); h.C(m.transmission); h.F(m.ior); h.B(m.fresnel);
+    h.F(m.ambient);
+    h.F(m.diffuse);
+    h.F(m.specular);
+    h.F(m.shininess);
+    h.C(m.reflection);
+    h.C(m.transmission);
+    h.F(m.ior);
+    h.B(m.fresnel);
   });
-  h.List(s.spheres, [&](const Sphere& sp) { h.V(sp.center); h.F(sp.radius); h.I(sp.material); h.B(sp.inside_only); });
+  h.List(s.spheres, [&](const Sphere& sp) {
+    h.V(sp.center);
+    h.F(sp.radius);
+    h.I(sp.material);
+    h.B(sp.inside_only);
+  });
   h.List(s.cones, [&](const Cone& c) {
-    h.V(c.base); h.F(c.base_radius); h.V(c.apex); h.F(c.apex_radius); h.I(c.material); h.B(c.inside_only);
+    h.V(c.base);
+    h.F(c.base_radius);
+    h.V(c.apex);
+    h.F(c.apex_radius);
+    h.I(c.material);
+    h.B(c.inside_only);
   });
   h.List(s.meshes, [&](const TriangleMesh& m) {
     h.S(m.name);
@@ -82,7 +112,8 @@ Scene DecodeCheckedScene(std::string_view bytes, uint64_t* hash) {
   const uint64_t got = HashScene(scene);
   if (got != sent) {
     char line[160];
-    std::snprintf(line, sizeof line, "the scene received from rank 0 fails its hash check (%016llx, sent as %016llx)",
+    std::snprintf(line, sizeof line,
+                  "the scene received from rank 0 fails its hash check (%016llx, sent as %016llx)",
                   static_cast<unsigned long long>(got), static_cast<unsigned long long>(sent));
     throw RuntimeFailure(line);
   }

@@ -1,3 +1,5 @@
+#include "scene/scene_wire.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -11,7 +13,6 @@
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 #include "scene/load_scene.h"
-#include "scene/scene_wire.h"
 
 namespace rowtrace {
 namespace {
@@ -88,7 +89,8 @@ TEST(SceneWire, RefusesAChangedScene) {
 TEST(SceneWire, RefusesMalformedBytes) {
   const Scene scene = Scenes()[0];
   const std::string bytes = EncodeScene(scene, HashScene(scene));
-  EXPECT_NE(ErrorOf(bytes.substr(0, bytes.size() - 1)).find("malformed scene message"), std::string::npos);
+  EXPECT_NE(ErrorOf(bytes.substr(0, bytes.size() - 1)).find("malformed scene message"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(bytes + "x").find("malformed scene message"), std::string::npos);
   EXPECT_NE(ErrorOf("RTSCENE0" + bytes.substr(8)).find("not a scene"), std::string::npos);
   EXPECT_NE(ErrorOf("").find("not a scene"), std::string::npos);

@@ -8,9 +8,12 @@ namespace rowtrace {
 
 std::string ToString(Schedule schedule) {
   switch (schedule) {
-    case Schedule::kPaper: return "paper";
-    case Schedule::kInterleaved: return "interleaved";
-    case Schedule::kDynamic: return "dynamic";
+    case Schedule::kPaper:
+      return "paper";
+    case Schedule::kInterleaved:
+      return "interleaved";
+    case Schedule::kDynamic:
+      return "dynamic";
   }
   return "?";
 }
@@ -35,7 +38,8 @@ int DynamicChunk(int remaining, int threads, int total_threads) {
   if (remaining <= 0) return 0;
   threads = std::max(threads, 1);
   total_threads = std::max(total_threads, threads);
-  const int64_t share = (static_cast<int64_t>(remaining) * threads + total_threads - 1) / total_threads;
+  const int64_t share =
+      (static_cast<int64_t>(remaining) * threads + total_threads - 1) / total_threads;
   const int64_t chunk = std::max<int64_t>((share + 2) / 3, threads);
   return static_cast<int>(std::min<int64_t>(chunk, remaining));
 }

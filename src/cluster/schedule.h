@@ -27,11 +27,11 @@ Span PaperBlock(int index, int workers, int count);
 inline bool InterleavedOwns(int position, int rank, int ranks) { return position % ranks == rank; }
 
 // Guided self-scheduling with request-ahead. Rank 0 sends every worker its first chunk
-// unasked, so no worker starts by waiting for a round trip. A rank with `threads` threads asking when
-// `remaining` bands are unassigned and the job has `total_threads` threads gets a third of
-// its fair share of what is left, never less than one band per thread nor more than is
-// left. Chunks shrink geometrically, so the last ones are small enough to even out the
-// finish. Why a third, not a half or a quarter: docs/bench/decisions.md.
+// unasked, so no worker starts by waiting for a round trip. A rank with `threads` threads asking
+// when `remaining` bands are unassigned and the job has `total_threads` threads gets a third of its
+// fair share of what is left, never less than one band per thread nor more than is left. Chunks
+// shrink geometrically, so the last ones are small enough to even out the finish. Why a third, not
+// a half or a quarter: docs/bench/decisions.md.
 int DynamicChunk(int remaining, int threads, int total_threads);
 
 // A rank asks for its next chunk once this few bands are left unstarted in its queue:

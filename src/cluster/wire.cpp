@@ -87,7 +87,8 @@ std::string EncodeReport(const RankReport& report) {
 RankReport DecodeReport(const std::string& bytes) {
   WireReader r(bytes, "report");
   RankReport report;
-  VisitReport(report, [&r](auto& field) { field = r.Get<std::remove_reference_t<decltype(field)>>(); });
+  VisitReport(report,
+              [&r](auto& field) { field = r.Get<std::remove_reference_t<decltype(field)>>(); });
   r.End();
   return report;
 }

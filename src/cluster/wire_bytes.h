@@ -66,7 +66,8 @@ class WireReader {
     if (bytes_.size() - at_ < n) Fail();
   }
   [[noreturn]] void Fail() const {
-    throw RuntimeFailure(std::string("malformed ") + what_ + " message (" + std::to_string(bytes_.size()) + " bytes)");
+    throw RuntimeFailure(std::string("malformed ") + what_ + " message (" +
+                         std::to_string(bytes_.size()) + " bytes)");
   }
   const std::string& bytes_;
   const char* what_;

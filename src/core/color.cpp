@@ -41,7 +41,8 @@ struct EncodeTable {
     for (int i = 0; i < 256; ++i) decoded[i] = SrgbToLinear(i / 255.0f);
     for (int b = 0; b < kBuckets; ++b) {
       const float v = static_cast<float>(b) / kBuckets;
-      start[b] = static_cast<uint8_t>(std::upper_bound(thresholds.begin(), thresholds.end() - 1, v) - thresholds.begin());
+      start[b] = static_cast<uint8_t>(
+          std::upper_bound(thresholds.begin(), thresholds.end() - 1, v) - thresholds.begin());
     }
   }
 };

@@ -16,9 +16,24 @@ struct RGB {
   constexpr explicit RGB(float v) : r(v), g(v), b(v) {}
 
   constexpr float operator[](int i) const { return i == 0 ? r : (i == 1 ? g : b); }
-  constexpr RGB& operator+=(const RGB& o) { r += o.r; g += o.g; b += o.b; return *this; }
-  constexpr RGB& operator*=(const RGB& o) { r *= o.r; g *= o.g; b *= o.b; return *this; }
-  constexpr RGB& operator*=(float s) { r *= s; g *= s; b *= s; return *this; }
+  constexpr RGB& operator+=(const RGB& o) {
+    r += o.r;
+    g += o.g;
+    b += o.b;
+    return *this;
+  }
+  constexpr RGB& operator*=(const RGB& o) {
+    r *= o.r;
+    g *= o.g;
+    b *= o.b;
+    return *this;
+  }
+  constexpr RGB& operator*=(float s) {
+    r *= s;
+    g *= s;
+    b *= s;
+    return *this;
+  }
   constexpr bool operator==(const RGB&) const = default;
 
   constexpr bool IsBlack() const { return r == 0 && g == 0 && b == 0; }

@@ -58,7 +58,8 @@ TEST(Fresnel, NormalIncidenceAndEnergy) {
 }
 
 TEST(Display8, RoundTripsEveryCode) {
-  for (int i = 0; i < 256; ++i) EXPECT_EQ(EncodeDisplay8(DecodeDisplay8(static_cast<uint8_t>(i))), i);
+  for (int i = 0; i < 256; ++i)
+    EXPECT_EQ(EncodeDisplay8(DecodeDisplay8(static_cast<uint8_t>(i))), i);
   EXPECT_EQ(EncodeDisplay8(-1.0f), 0);
   EXPECT_EQ(EncodeDisplay8(NAN), 0);
   EXPECT_EQ(EncodeDisplay8(7.0f), 255);
@@ -72,7 +73,8 @@ TEST(Display8, AgreesWithTheThresholdsEverywhere) {
   std::vector<float> thresholds;
   for (int i = 0; i < 255; ++i) thresholds.push_back(SrgbToLinear((i + 0.5f) / 255.0f));
   auto reference = [&](float v) {
-    return static_cast<int>(std::upper_bound(thresholds.begin(), thresholds.end(), v) - thresholds.begin());
+    return static_cast<int>(std::upper_bound(thresholds.begin(), thresholds.end(), v) -
+                            thresholds.begin());
   };
   std::vector<float> values;
   for (int i = 0; i <= 1 << 20; ++i) values.push_back(1.05f * static_cast<float>(i) / (1 << 20));
@@ -135,9 +137,11 @@ TEST(Progress, FormatShowsRowsRateAndEta) {
 
 TEST(Quoted, KeepsTextEscapesBytesAndCutsLongInput) {
   EXPECT_EQ(Quoted("sphere"), "'sphere'");
-  EXPECT_EQ(Quoted("caf\xc3\xa9"), "'caf\xc3\xa9'");                // well-formed UTF-8 stays
+  EXPECT_EQ(Quoted("caf\xc3\xa9"), "'caf\xc3\xa9'");                  // well-formed UTF-8 stays
   EXPECT_EQ(Quoted("a\nb\x7f\xff\xc3"), "'a\\x0ab\\x7f\\xff\\xc3'");  // control, DEL, broken UTF-8
-  const auto quote = [](size_t xs, const char* tail) { return std::string("'").append(xs, 'x').append(tail); };
+  const auto quote = [](size_t xs, const char* tail) {
+    return std::string("'").append(xs, 'x').append(tail);
+  };
   EXPECT_EQ(Quoted(std::string(61, 'x')), quote(60, "...'"));
   EXPECT_EQ(Quoted(std::string(60, 'x')), quote(60, "'"));
   // A two-byte character that would straddle the limit is left out whole.
@@ -145,8 +149,10 @@ TEST(Quoted, KeepsTextEscapesBytesAndCutsLongInput) {
 }
 
 TEST(LoadProgress, FormatShowsPercentAndMegabytes) {
-  EXPECT_EQ(LoadProgress::Format("loading big.obj", 69'000'000, 113'000'000), "loading big.obj: 61 % (69 of 113 MB)");
-  EXPECT_EQ(LoadProgress::Format("loading big.obj", 200, 100), "loading big.obj: 100 % (0 of 0 MB)");
+  EXPECT_EQ(LoadProgress::Format("loading big.obj", 69'000'000, 113'000'000),
+            "loading big.obj: 61 % (69 of 113 MB)");
+  EXPECT_EQ(LoadProgress::Format("loading big.obj", 200, 100),
+            "loading big.obj: 100 % (0 of 0 MB)");
   EXPECT_EQ(LoadProgress::Format("building the BVH", 5, 0), "building the BVH");
 }
 

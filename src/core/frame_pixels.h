@@ -26,7 +26,9 @@ struct FramePixels {
   // Allocate, before threads fill bands in, so a frame gathered as PNG segments holds no
   // float image.
   FramePixels(int width, int height, int band_height)
-      : width(width), height(height), band_height(band_height),
+      : width(width),
+        height(height),
+        band_height(band_height),
         forms(static_cast<size_t>((height + band_height - 1) / band_height), kBandMissing) {}
   // A finished image, all of it linear, in bands of `band_height` rows.
   static FramePixels FromImage(Image image, int band_height) {
@@ -55,13 +57,16 @@ struct FramePixels {
   // `forms_used`: BandForm bits.
   void Allocate(uint8_t forms_used) {
     if ((forms_used & kBandLinear) && linear.width() == 0) linear = Image(width, height);
-    if ((forms_used & kBandDisplay) && display.empty()) display.resize(static_cast<size_t>(width) * height * 3);
+    if ((forms_used & kBandDisplay) && display.empty())
+      display.resize(static_cast<size_t>(width) * height * 3);
     if ((forms_used & kBandPng) && segments.empty()) segments.resize(forms.size());
   }
   RGB* LinearRow(int y) { return linear.row(y); }
   const RGB* LinearRow(int y) const { return linear.row(y); }
   uint8_t* DisplayRow(int y) { return display.data() + static_cast<size_t>(y) * width * 3; }
-  const uint8_t* DisplayRow(int y) const { return display.data() + static_cast<size_t>(y) * width * 3; }
+  const uint8_t* DisplayRow(int y) const {
+    return display.data() + static_cast<size_t>(y) * width * 3;
+  }
 };
 
 }  // namespace rowtrace

@@ -41,8 +41,8 @@ struct SampleOffset {
 };
 // The same, for a caller that walks the samples in order and keeps the cell (cx, cy) =
 // (sample % n, sample / n) itself, sparing two integer divisions per sample.
-constexpr SampleOffset StratifiedSampleInCell(uint64_t pixel_hash, uint32_t sample, uint32_t cx, uint32_t cy,
-                                              uint32_t n) {
+constexpr SampleOffset StratifiedSampleInCell(uint64_t pixel_hash, uint32_t sample, uint32_t cx,
+                                              uint32_t cy, uint32_t n) {
   if (n == 1) return {0.5f, 0.5f};  // one sample per pixel: the pixel centre, as with no AA
   const float jx = HashToUnitFloat(SampleHash(pixel_hash, sample, 0));
   const float jy = HashToUnitFloat(SampleHash(pixel_hash, sample, 1));
@@ -50,7 +50,8 @@ constexpr SampleOffset StratifiedSampleInCell(uint64_t pixel_hash, uint32_t samp
           (static_cast<float>(cy) + jy) / static_cast<float>(n)};
 }
 constexpr SampleOffset StratifiedSample(uint64_t pixel_hash, uint32_t sample, uint32_t n) {
-  return StratifiedSampleInCell(pixel_hash, sample, n > 1 ? sample % n : 0, n > 1 ? sample / n : 0, n);
+  return StratifiedSampleInCell(pixel_hash, sample, n > 1 ? sample % n : 0, n > 1 ? sample / n : 0,
+                                n);
 }
 constexpr SampleOffset StratifiedSample(uint32_t x, uint32_t y, uint32_t sample, uint32_t n,
                                         uint64_t seed) {

@@ -11,8 +11,8 @@ namespace rowtrace {
 class Image {
  public:
   Image() = default;
-  Image(int width, int height) : width_(width), height_(height),
-      pixels_(static_cast<size_t>(width) * height) {}
+  Image(int width, int height)
+      : width_(width), height_(height), pixels_(static_cast<size_t>(width) * height) {}
 
   int width() const { return width_; }
   int height() const { return height_; }

@@ -22,18 +22,29 @@ inline uint8_t PaethPredictor(int a, int b, int c) {
 
 // Writes filter byte and filtered row to `out`; returns the sum of |signed byte| that
 // the heuristic ranks filters by.
-uint64_t FilterRow(Filter filter, const uint8_t* row, const uint8_t* above, size_t n, uint8_t* out) {
+uint64_t FilterRow(Filter filter, const uint8_t* row, const uint8_t* above, size_t n,
+                   uint8_t* out) {
   out[0] = filter;
   uint64_t sum = 0;
   for (size_t i = 0; i < n; ++i) {
     const int a = i >= kBytesPerPixel ? row[i - kBytesPerPixel] : 0;
     int predicted = 0;
     switch (filter) {
-      case kNone: break;
-      case kSub: predicted = a; break;
-      case kUp: predicted = above[i]; break;
-      case kAverage: predicted = (a + above[i]) / 2; break;
-      case kPaeth: predicted = PaethPredictor(a, above[i], i >= kBytesPerPixel ? above[i - kBytesPerPixel] : 0); break;
+      case kNone:
+        break;
+      case kSub:
+        predicted = a;
+        break;
+      case kUp:
+        predicted = above[i];
+        break;
+      case kAverage:
+        predicted = (a + above[i]) / 2;
+        break;
+      case kPaeth:
+        predicted =
+            PaethPredictor(a, above[i], i >= kBytesPerPixel ? above[i - kBytesPerPixel] : 0);
+        break;
     }
     const uint8_t v = static_cast<uint8_t>(row[i] - predicted);
     out[i + 1] = v;
@@ -59,12 +70,13 @@ PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int lev
   for (int y = 0; y < rows; ++y) {
     const uint8_t* row = display + static_cast<size_t>(y) * row_bytes;
     const uint8_t* above = y > 0 ? row - row_bytes : nullptr;
-    auto* best = reinterpret_cast<uint8_t*>(filtered.data() + static_cast<size_t>(y) * (row_bytes + 1));
+    auto* best =
+        reinterpret_cast<uint8_t*>(filtered.data() + static_cast<size_t>(y) * (row_bytes + 1));
     uint64_t best_sum = FilterRow(kNone, row, above, row_bytes, best);
     const Filter last = above ? kPaeth : kSub;
     for (int f = kSub; f <= last; ++f) {
-      const uint64_t sum =
-          FilterRow(static_cast<Filter>(f), row, above, row_bytes, reinterpret_cast<uint8_t*>(trial.data()));
+      const uint64_t sum = FilterRow(static_cast<Filter>(f), row, above, row_bytes,
+                                     reinterpret_cast<uint8_t*>(trial.data()));
       if (sum < best_sum) {
         best_sum = sum;
         std::memcpy(best, trial.data(), trial.size());
@@ -101,15 +113,19 @@ PngStreamPieces PngStreamEnds(const std::vector<const PngSegment*>& segments) {
   // The final block: an empty fixed-Huffman block with BFINAL set, as deflate writes it.
   pieces.tail = std::string("\x03\x00", 2);
   uint32_t adler = 1;
-  for (const PngSegment* s : segments) adler = static_cast<uint32_t>(adler32_combine(adler, s->adler, static_cast<z_off_t>(s->filtered_bytes)));
-  for (int shift = 24; shift >= 0; shift -= 8) pieces.tail += static_cast<char>((adler >> shift) & 0xff);
+  for (const PngSegment* s : segments)
+    adler = static_cast<uint32_t>(
+        adler32_combine(adler, s->adler, static_cast<z_off_t>(s->filtered_bytes)));
+  for (int shift = 24; shift >= 0; shift -= 8)
+    pieces.tail += static_cast<char>((adler >> shift) & 0xff);
   pieces.head_crc = Crc32(pieces.head.data(), pieces.head.size());
   pieces.tail_crc = Crc32(pieces.tail.data(), pieces.tail.size());
   return pieces;
 }
 
 uint32_t Crc32(const void* bytes, size_t size, uint32_t crc) {
-  return static_cast<uint32_t>(crc32(crc, static_cast<const Bytef*>(bytes), static_cast<uInt>(size)));
+  return static_cast<uint32_t>(
+      crc32(crc, static_cast<const Bytef*>(bytes), static_cast<uInt>(size)));
 }
 
 uint32_t Crc32Combine(uint32_t crc_a, uint32_t crc_b, uint64_t length_b) {

@@ -19,9 +19,9 @@ namespace rowtrace {
 constexpr int kPngDeflateLevel = 6;
 
 struct PngSegment {
-  std::string deflated;     // raw deflate blocks, not final, ending byte-aligned
-  uint32_t adler = 1;       // Adler-32 of the filtered bytes
-  uint32_t crc = 0;         // CRC-32 of `deflated`
+  std::string deflated;  // raw deflate blocks, not final, ending byte-aligned
+  uint32_t adler = 1;    // Adler-32 of the filtered bytes
+  uint32_t crc = 0;      // CRC-32 of `deflated`
   uint64_t filtered_bytes = 0;
   bool empty() const { return filtered_bytes == 0; }
 };
@@ -32,7 +32,8 @@ void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display);
 // Encodes `rows` rows of 8-bit RGB, `width` pixels each, stored one after another. Each row
 // gets the PNG filter whose output has the smallest sum of absolute values; the first row
 // of a segment can only use None or Sub, as the row above belongs to another segment.
-PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int level = kPngDeflateLevel);
+PngSegment EncodePngSegment(const uint8_t* display, int width, int rows,
+                            int level = kPngDeflateLevel);
 
 // The zlib stream that the segments in order make: header, segments, final empty block,
 // Adler-32 of everything. Each piece is handed to `write` with its CRC-32.

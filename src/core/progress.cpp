@@ -29,8 +29,11 @@ std::string FormatDuration(double seconds) {
 }  // namespace
 
 Progress::Progress(std::string title, int64_t total_rows, bool enabled)
-    : title_(std::move(title)), total_(total_rows), enabled_(enabled),
-      terminal_(::isatty(STDERR_FILENO) == 1), start_(WallSeconds()) {
+    : title_(std::move(title)),
+      total_(total_rows),
+      enabled_(enabled),
+      terminal_(::isatty(STDERR_FILENO) == 1),
+      start_(WallSeconds()) {
   if (enabled_) thread_ = std::thread([this] { Run(); });
 }
 
@@ -49,8 +52,9 @@ std::string Progress::Format(const std::string& title, int64_t done, int64_t tot
   }
   char buf[160];
   const double rate = elapsed > 0 ? static_cast<double>(rays) / elapsed : 0.0;
-  std::snprintf(buf, sizeof buf, "%lld/%lld rows, %.2f Mrays/s, %s elapsed", static_cast<long long>(done),
-                static_cast<long long>(total), rate / 1e6, FormatDuration(elapsed).c_str());
+  std::snprintf(buf, sizeof buf, "%lld/%lld rows, %.2f Mrays/s, %s elapsed",
+                static_cast<long long>(done), static_cast<long long>(total), rate / 1e6,
+                FormatDuration(elapsed).c_str());
   line += buf;
   if (done > 0 && done < total) {
     const double eta = elapsed * (1.0 - fraction) / fraction;
@@ -61,8 +65,8 @@ std::string Progress::Format(const std::string& title, int64_t done, int64_t tot
 
 void Progress::Draw(bool final_line) {
   const double elapsed = WallSeconds() - start_;
-  const std::string line = Format(title_, rows_done_.load(), total_, rays_done_.load(), elapsed,
-                                  terminal_ ? 30 : 0);
+  const std::string line =
+      Format(title_, rows_done_.load(), total_, rays_done_.load(), elapsed, terminal_ ? 30 : 0);
   if (terminal_) {
     std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), final_line ? "\n" : "");
   } else {
@@ -100,7 +104,8 @@ std::atomic<LoadProgress*> active_load{nullptr};
 constexpr double kLoadQuietSeconds = 1.0;  // loads shorter than this show nothing
 }  // namespace
 
-LoadProgress::LoadProgress(bool enabled) : enabled_(enabled), terminal_(::isatty(STDERR_FILENO) == 1) {
+LoadProgress::LoadProgress(bool enabled)
+    : enabled_(enabled), terminal_(::isatty(STDERR_FILENO) == 1) {
   active_load.store(this);
   if (enabled_) thread_ = std::thread([this] { Run(); });
 }

@@ -28,8 +28,8 @@ class Progress {
   void Finish();
 
   // The line the display shows, for tests: "title [####    ] 120/600 rows ...".
-  static std::string Format(const std::string& title, int64_t done, int64_t total,
-                            uint64_t rays, double elapsed, int bar_width);
+  static std::string Format(const std::string& title, int64_t done, int64_t total, uint64_t rays,
+                            double elapsed, int bar_width);
 
  private:
   void Run();

@@ -30,15 +30,21 @@ Transform Transform::Scale(const Vec3f& s) {
 }
 
 Transform Transform::Rotate(const Vec3f& axis, float degrees) {
-  const double len = std::sqrt(double{axis.x} * axis.x + double{axis.y} * axis.y +
-                               double{axis.z} * axis.z);
+  const double len =
+      std::sqrt(double{axis.x} * axis.x + double{axis.y} * axis.y + double{axis.z} * axis.z);
   const double x = axis.x / len, y = axis.y / len, z = axis.z / len;
   const double a = Radians(static_cast<double>(degrees));
   const double c = std::cos(a), s = std::sin(a), k = 1 - c;
   Transform t;
-  t.m[0][0] = c + x * x * k;     t.m[0][1] = x * y * k - z * s; t.m[0][2] = x * z * k + y * s;
-  t.m[1][0] = y * x * k + z * s; t.m[1][1] = c + y * y * k;     t.m[1][2] = y * z * k - x * s;
-  t.m[2][0] = z * x * k - y * s; t.m[2][1] = z * y * k + x * s; t.m[2][2] = c + z * z * k;
+  t.m[0][0] = c + x * x * k;
+  t.m[0][1] = x * y * k - z * s;
+  t.m[0][2] = x * z * k + y * s;
+  t.m[1][0] = y * x * k + z * s;
+  t.m[1][1] = c + y * y * k;
+  t.m[1][2] = y * z * k - x * s;
+  t.m[2][0] = z * x * k - y * s;
+  t.m[2][1] = z * y * k + x * s;
+  t.m[2][2] = c + z * z * k;
   return t;
 }
 

@@ -56,7 +56,8 @@ TEST(Transform, FromRowMajorAndAffineCheck) {
   const Transform t = Transform::FromRowMajor({1, 0, 0, 4, 0, 1, 0, 5, 0, 0, 1, 6, 0, 0, 0, 1});
   ExpectNear(t.Point({0, 0, 0}), {4, 5, 6});
   EXPECT_TRUE(t.IsAffine());
-  EXPECT_FALSE(Transform::FromRowMajor({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1}).IsAffine());
+  EXPECT_FALSE(
+      Transform::FromRowMajor({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1}).IsAffine());
 }
 
 Scene SmallScene() {

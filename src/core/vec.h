@@ -15,9 +15,24 @@ struct Vec3f {
 
   constexpr float operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
   constexpr Vec3f operator-() const { return {-x, -y, -z}; }
-  constexpr Vec3f& operator+=(const Vec3f& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  constexpr Vec3f& operator-=(const Vec3f& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  constexpr Vec3f& operator*=(float s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr Vec3f& operator+=(const Vec3f& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  constexpr Vec3f& operator-=(const Vec3f& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  constexpr Vec3f& operator*=(float s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
   constexpr bool operator==(const Vec3f&) const = default;
 };
 
@@ -72,8 +87,14 @@ struct Bounds3f {
   Vec3f lo{INFINITY, INFINITY, INFINITY};
   Vec3f hi{-INFINITY, -INFINITY, -INFINITY};
 
-  void Extend(const Vec3f& p) { lo = Min(lo, p); hi = Max(hi, p); }
-  void Extend(const Bounds3f& b) { lo = Min(lo, b.lo); hi = Max(hi, b.hi); }
+  void Extend(const Vec3f& p) {
+    lo = Min(lo, p);
+    hi = Max(hi, p);
+  }
+  void Extend(const Bounds3f& b) {
+    lo = Min(lo, b.lo);
+    hi = Max(hi, b.hi);
+  }
   bool Empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
   Vec3f Center() const { return (lo + hi) * 0.5f; }
   Vec3f Diagonal() const { return hi - lo; }

@@ -12,10 +12,10 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -62,7 +62,9 @@ void Atomically(const std::string& path, WriteFn write) {
 }
 
 struct FileCloser {
-  void operator()(FILE* f) const { if (f) std::fclose(f); }
+  void operator()(FILE* f) const {
+    if (f) std::fclose(f);
+  }
 };
 using FilePtr = std::unique_ptr<FILE, FileCloser>;
 
@@ -92,7 +94,8 @@ struct Pixels {
   const uint8_t* Display(int band, std::vector<uint8_t>* scratch) const {
     const int y0 = frame.FirstRow(band), rows = frame.RowsIn(band);
     if (frame.Has(band, kBandDisplay)) return frame.DisplayRow(y0);
-    if (!frame.Has(band, kBandLinear)) throw RuntimeFailure("band " + std::to_string(band) + " has no pixels");
+    if (!frame.Has(band, kBandLinear))
+      throw RuntimeFailure("band " + std::to_string(band) + " has no pixels");
     scratch->resize(static_cast<size_t>(rows) * frame.width * 3);
     EncodeDisplayRows(linear.row(y0), static_cast<size_t>(rows) * frame.width, scratch->data());
     return scratch->data();
@@ -108,7 +111,8 @@ std::vector<PngSegment> MissingSegments(const Pixels& pixels) {
   for (int b = 0; b < frame.bands(); ++b)
     if (!frame.Has(b, kBandPng)) missing.push_back(b);
   if (missing.empty()) return made;
-  const int threads = static_cast<int>(std::min<size_t>(std::max(1u, std::thread::hardware_concurrency()), missing.size()));
+  const int threads = static_cast<int>(
+      std::min<size_t>(std::max(1u, std::thread::hardware_concurrency()), missing.size()));
   std::atomic<size_t> next{0};
   std::exception_ptr failure;
   std::mutex failure_mutex;
@@ -156,19 +160,23 @@ void WritePng(const std::string& tmp, const std::string& path, const Pixels& pix
   const FramePixels& frame = pixels.frame;
   const std::vector<PngSegment> made = MissingSegments(pixels);
   std::vector<const PngSegment*> segments;
-  for (int b = 0; b < frame.bands(); ++b) segments.push_back(frame.Has(b, kBandPng) ? &frame.segments[b] : &made[b]);
+  for (int b = 0; b < frame.bands(); ++b)
+    segments.push_back(frame.Has(b, kBandPng) ? &frame.segments[b] : &made[b]);
   const PngStreamPieces ends = PngStreamEnds(segments);
 
   FilePtr f = OpenForWrite(tmp, path);
   if (frame.width < 1 || frame.height < 1)
-    throw RuntimeFailure(path + ": PNG cannot hold an image of " + std::to_string(frame.width) + "x" +
-                         std::to_string(frame.height) + " pixels");
+    throw RuntimeFailure(path + ": PNG cannot hold an image of " + std::to_string(frame.width) +
+                         "x" + std::to_string(frame.height) + " pixels");
   Put(f.get(), "\x89PNG\r\n\x1a\n", 8);
-  PutChunk(f.get(), "IHDR", BigEndian32(frame.width) + BigEndian32(frame.height) + std::string("\x08\x02\x00\x00\x00", 5));
+  PutChunk(f.get(), "IHDR",
+           BigEndian32(frame.width) + BigEndian32(frame.height) +
+               std::string("\x08\x02\x00\x00\x00", 5));
   PutChunk(f.get(), "sRGB", std::string(1, '\0'));  // perceptual intent
   PutChunk(f.get(), "gAMA", BigEndian32(45455));
   std::string chrm;
-  for (uint32_t v : {31270u, 32900u, 64000u, 33000u, 30000u, 60000u, 15000u, 6000u}) chrm += BigEndian32(v);
+  for (uint32_t v : {31270u, 32900u, 64000u, 33000u, 30000u, 60000u, 15000u, 6000u})
+    chrm += BigEndian32(v);
   PutChunk(f.get(), "cHRM", chrm);
 
   // IDAT chunks of about 1 MiB: the CRC of each is combined from its pieces' CRCs.
@@ -185,7 +193,8 @@ void WritePng(const std::string& tmp, const std::string& path, const Pixels& pix
       length += ends.head.size();
       head_done = true;
     }
-    while (i < segments.size() && (length == 0 || length + segments[i]->deflated.size() <= kChunkBytes)) {
+    while (i < segments.size() &&
+           (length == 0 || length + segments[i]->deflated.size() <= kChunkBytes)) {
       parts.push_back(&segments[i]->deflated);
       crc = Crc32Combine(crc, segments[i]->crc, segments[i]->deflated.size());
       length += segments[i]->deflated.size();
@@ -213,7 +222,8 @@ void WritePpm(const std::string& tmp, const std::string& path, const Pixels& pix
   std::fprintf(f.get(), "P6\n%d %d\n255\n", frame.width, frame.height);
   std::vector<uint8_t> scratch;
   for (int b = 0; b < frame.bands(); ++b)
-    Put(f.get(), pixels.Display(b, &scratch), static_cast<size_t>(frame.RowsIn(b)) * frame.width * 3);
+    Put(f.get(), pixels.Display(b, &scratch),
+        static_cast<size_t>(frame.RowsIn(b)) * frame.width * 3);
   CloseChecked(std::move(f), path);
 }
 
@@ -235,7 +245,8 @@ void WriteExr(const std::string& tmp, const std::string& path, const Image& imag
     header.compression() = Imf::ZIP_COMPRESSION;
     // OpenEXR compresses its line blocks on this many threads.
     static const bool threads_set = [] {
-      Imf::setGlobalThreadCount(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+      Imf::setGlobalThreadCount(
+          static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
       return true;
     }();
     (void)threads_set;
@@ -350,7 +361,8 @@ NetpbmHeader ParseNetpbmHeader(const std::string& data, const std::string& path)
 Image ReadPpm(const std::string& path) {
   const std::string data = ReadAll(path);
   const NetpbmHeader h = ParseNetpbmHeader(data, path);
-  if (h.magic != "P6" || h.scale != 255) throw InputError(path + ": only 8-bit binary PPM (P6) is read");
+  if (h.magic != "P6" || h.scale != 255)
+    throw InputError(path + ": only 8-bit binary PPM (P6) is read");
   const size_t need = static_cast<size_t>(h.width * h.height * 3);
   if (data.size() < h.data_offset + need) throw InputError(path + ": truncated file");
   Image image(static_cast<int>(h.width), static_cast<int>(h.height));
@@ -385,7 +397,8 @@ Image ReadExr(const std::string& path) {
     Image image(static_cast<int>(w), static_cast<int>(h));
     Imf::FrameBuffer fb;
     char* base = reinterpret_cast<char*>(image.row(0)) -
-                 (static_cast<long>(dw.min.x) + static_cast<long>(dw.min.y) * w) * static_cast<long>(sizeof(RGB));
+                 (static_cast<long>(dw.min.x) + static_cast<long>(dw.min.y) * w) *
+                     static_cast<long>(sizeof(RGB));
     const size_t xs = sizeof(RGB), ys = sizeof(RGB) * w;
     fb.insert("R", Imf::Slice(Imf::FLOAT, base + offsetof(RGB, r), xs, ys));
     fb.insert("G", Imf::Slice(Imf::FLOAT, base + offsetof(RGB, g), xs, ys));
@@ -416,8 +429,10 @@ void CheckOutputPath(const std::string& path) {
   fs::path p(path);
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw UsageError(path + ": folder '" + dir.string() + "' does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw UsageError(path + ": folder '" + dir.string() + "' is not writable");
+  if (!fs::is_directory(dir, ec))
+    throw UsageError(path + ": folder '" + dir.string() + "' does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw UsageError(path + ": folder '" + dir.string() + "' is not writable");
   if (fs::is_directory(p, ec)) throw UsageError(path + ": is a folder");
 }
 
@@ -429,14 +444,24 @@ constexpr int kPlainImageSegmentRows = 8;
 void WritePixels(const std::string& path, const Pixels& pixels) {
   const ImageFormat format = FormatFromPath(path);
   CheckOutputPath(path);
-  if ((format == ImageFormat::kPfm || format == ImageFormat::kExr) && !pixels.frame.AllHave(kBandLinear))
-    throw RuntimeFailure(path + ": a float image needs linear rows, and this frame was gathered as 8-bit");
+  if ((format == ImageFormat::kPfm || format == ImageFormat::kExr) &&
+      !pixels.frame.AllHave(kBandLinear))
+    throw RuntimeFailure(path +
+                         ": a float image needs linear rows, and this frame was gathered as 8-bit");
   Atomically(path, [&](const std::string& tmp) {
     switch (format) {
-      case ImageFormat::kPng: WritePng(tmp, path, pixels); break;
-      case ImageFormat::kPpm: WritePpm(tmp, path, pixels); break;
-      case ImageFormat::kPfm: WritePfm(tmp, path, pixels.linear); break;
-      case ImageFormat::kExr: WriteExr(tmp, path, pixels.linear); break;
+      case ImageFormat::kPng:
+        WritePng(tmp, path, pixels);
+        break;
+      case ImageFormat::kPpm:
+        WritePpm(tmp, path, pixels);
+        break;
+      case ImageFormat::kPfm:
+        WritePfm(tmp, path, pixels.linear);
+        break;
+      case ImageFormat::kExr:
+        WriteExr(tmp, path, pixels.linear);
+        break;
     }
   });
 }
@@ -449,14 +474,19 @@ void WriteImage(const std::string& path, const Image& image) {
   WritePixels(path, Pixels{frame, image});
 }
 
-void WriteImage(const std::string& path, const FramePixels& frame) { WritePixels(path, Pixels{frame, frame.linear}); }
+void WriteImage(const std::string& path, const FramePixels& frame) {
+  WritePixels(path, Pixels{frame, frame.linear});
+}
 
 BandForm NativeForm(ImageFormat format) {
   switch (format) {
-    case ImageFormat::kPng: return kBandPng;
-    case ImageFormat::kPpm: return kBandDisplay;
+    case ImageFormat::kPng:
+      return kBandPng;
+    case ImageFormat::kPpm:
+      return kBandDisplay;
     case ImageFormat::kPfm:
-    case ImageFormat::kExr: return kBandLinear;
+    case ImageFormat::kExr:
+      return kBandLinear;
   }
   return kBandLinear;
 }
@@ -471,10 +501,14 @@ Image ReadImage(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path + ": no such file");
   switch (format) {
-    case ImageFormat::kPng: return ReadPng(path);
-    case ImageFormat::kPpm: return ReadPpm(path);
-    case ImageFormat::kPfm: return ReadPfm(path);
-    case ImageFormat::kExr: return ReadExr(path);
+    case ImageFormat::kPng:
+      return ReadPng(path);
+    case ImageFormat::kPpm:
+      return ReadPpm(path);
+    case ImageFormat::kPfm:
+      return ReadPfm(path);
+    case ImageFormat::kExr:
+      return ReadExr(path);
   }
   throw InputError(path + ": unreadable");
 }

@@ -1,7 +1,6 @@
 #include "image/image_io.h"
 
 #include <gtest/gtest.h>
-
 #include <zlib.h>
 
 #include <cstring>
@@ -41,7 +40,8 @@ TEST_F(ImageIo, FloatFormatsRoundTripExactly) {
     const Image back = ReadImage(Path(name));
     ASSERT_EQ(back.width(), 7);
     ASSERT_EQ(back.height(), 5);
-    for (size_t i = 0; i < img.pixels().size(); ++i) EXPECT_EQ(back.pixels()[i], img.pixels()[i]) << name << " " << i;
+    for (size_t i = 0; i < img.pixels().size(); ++i)
+      EXPECT_EQ(back.pixels()[i], img.pixels()[i]) << name << " " << i;
   }
 }
 
@@ -194,8 +194,8 @@ TEST_F(ImageIo, PngSegmentsJoinIntoOneValidZlibStream) {
   std::string bad = stream;
   bad[ends.head.size() + 3] ^= 0x10;
   out_size = out.size();
-  EXPECT_NE(uncompress(reinterpret_cast<Bytef*>(out.data()), &out_size, reinterpret_cast<const Bytef*>(bad.data()),
-                       bad.size()),
+  EXPECT_NE(uncompress(reinterpret_cast<Bytef*>(out.data()), &out_size,
+                       reinterpret_cast<const Bytef*>(bad.data()), bad.size()),
             Z_OK);
 }
 

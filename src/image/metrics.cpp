@@ -13,8 +13,9 @@ namespace {
 
 void CheckSizes(const Image& a, const Image& b) {
   if (a.width() != b.width() || a.height() != b.height())
-    throw InputError("images differ in size: " + std::to_string(a.width()) + "x" + std::to_string(a.height()) +
-                     " and " + std::to_string(b.width()) + "x" + std::to_string(b.height()));
+    throw InputError("images differ in size: " + std::to_string(a.width()) + "x" +
+                     std::to_string(a.height()) + " and " + std::to_string(b.width()) + "x" +
+                     std::to_string(b.height()));
 }
 
 }  // namespace
@@ -37,7 +38,10 @@ double Ssim(const float* a, const float* b, int width, int height) {
   if (width < kWin || height < kWin) {
     const double n = static_cast<double>(width) * height;
     double sa = 0, sb = 0;
-    for (int i = 0; i < width * height; ++i) { sa += a[i]; sb += b[i]; }
+    for (int i = 0; i < width * height; ++i) {
+      sa += a[i];
+      sb += b[i];
+    }
     const double ma = sa / n, mb = sb / n;
     double va = 0, vb = 0, cv = 0;
     for (int i = 0; i < width * height; ++i) {
@@ -58,12 +62,15 @@ double Ssim(const float* a, const float* b, int width, int height) {
   // down the columns.
   const int ow = width - kWin + 1, oh = height - kWin + 1;
   std::vector<double> h(static_cast<size_t>(5) * ow * height);
-  auto hp = [&](int k, int x, int y) -> double& { return h[(static_cast<size_t>(k) * height + y) * ow + x]; };
+  auto hp = [&](int k, int x, int y) -> double& {
+    return h[(static_cast<size_t>(k) * height + y) * ow + x];
+  };
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < ow; ++x) {
       double s[5] = {0, 0, 0, 0, 0};
       for (int i = 0; i < kWin; ++i) {
-        const double va = a[static_cast<size_t>(y) * width + x + i], vb = b[static_cast<size_t>(y) * width + x + i];
+        const double va = a[static_cast<size_t>(y) * width + x + i],
+                     vb = b[static_cast<size_t>(y) * width + x + i];
         s[0] += g[i] * va;
         s[1] += g[i] * vb;
         s[2] += g[i] * va * va;
@@ -100,7 +107,8 @@ ImageComparison CompareImages(const Image& reference, const Image& test) {
     sum_sq += static_cast<double>(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
   }
   c.mse = n ? sum_sq / (3.0 * static_cast<double>(n)) : 0;
-  c.psnr = c.mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / c.mse) : std::numeric_limits<double>::infinity();
+  c.psnr = c.mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / c.mse)
+                     : std::numeric_limits<double>::infinity();
   if (n) {
     std::vector<float> la(n), lb(n);
     Luminance8(reference, la.data());

@@ -1,9 +1,10 @@
+#include "image/metrics.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "core/error.h"
-#include "image/metrics.h"
 
 namespace rowtrace {
 namespace {
@@ -13,7 +14,8 @@ Image Pattern(int w, int h, int offset) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const int v = 40 + (x * 7 + y * 13) % 160;  // every channel within 20..200 before the offset
-      img.at(x, y) = RGB(DecodeDisplay8(static_cast<uint8_t>(v + offset)), DecodeDisplay8(static_cast<uint8_t>(v / 2 + offset)),
+      img.at(x, y) = RGB(DecodeDisplay8(static_cast<uint8_t>(v + offset)),
+                         DecodeDisplay8(static_cast<uint8_t>(v / 2 + offset)),
                          DecodeDisplay8(static_cast<uint8_t>(220 - v + offset)));
     }
   return img;
@@ -46,14 +48,14 @@ TEST(Metrics, SsimOfAConstantShiftIsItsLuminanceTerm) {
   // A flat image shifted by d: variances vanish, SSIM = (2 mu1 mu2 + C1) / (mu1^2 + mu2^2 + C1).
   std::vector<float> a(30 * 20, 100.0f), b(30 * 20, 110.0f);
   const double c1 = (0.01 * 255) * (0.01 * 255);
-  EXPECT_NEAR(Ssim(a.data(), b.data(), 30, 20), (2 * 100.0 * 110 + c1) / (100.0 * 100 + 110.0 * 110 + c1), 1e-12);
+  EXPECT_NEAR(Ssim(a.data(), b.data(), 30, 20),
+              (2 * 100.0 * 110 + c1) / (100.0 * 100 + 110.0 * 110 + c1), 1e-12);
   // Smaller than the window: the plain statistics of the whole image.
-  EXPECT_NEAR(Ssim(a.data(), b.data(), 5, 5), (2 * 100.0 * 110 + c1) / (100.0 * 100 + 110.0 * 110 + c1), 1e-12);
+  EXPECT_NEAR(Ssim(a.data(), b.data(), 5, 5),
+              (2 * 100.0 * 110 + c1) / (100.0 * 100 + 110.0 * 110 + c1), 1e-12);
 }
 
-TEST(Metrics, SizesMustAgree) {
-  EXPECT_THROW(CompareImages(Image(4, 4), Image(4, 5)), InputError);
-}
+TEST(Metrics, SizesMustAgree) { EXPECT_THROW(CompareImages(Image(4, 4), Image(4, 5)), InputError); }
 
 TEST(Metrics, DifferenceImageScalesByEight) {
   const Image d = DifferenceImage(Pattern(8, 8, 0), Pattern(8, 8, 3));

@@ -21,7 +21,8 @@ namespace {
 // A synthetic image as a pixel source: tracing returns the stored pixel, probing its object.
 class ImageSource : public PixelSource {
  public:
-  ImageSource(int width, int height) : width_(width), pixels_(static_cast<size_t>(width) * height) {}
+  ImageSource(int width, int height)
+      : width_(width), pixels_(static_cast<size_t>(width) * height) {}
   PixelResult& at(int x, int y) { return pixels_[static_cast<size_t>(y) * width_ + x]; }
   void Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const override {
     for (int i = 0; i < count; ++i) out[i] = pixels_[static_cast<size_t>(y) * width_ + xs[i]];
@@ -117,7 +118,7 @@ TEST(InterpSimilarity, ObjectTestDemandsOneSurfaceAndPath) {
   b = a;
   b.normal = Normalize(Vec3f(0, 0.25f, -1));  // 14 degrees off
   EXPECT_FALSE(EndsSimilar(a, b, s));
-  b.normal = Normalize(Vec3f(0, 0.1f, -1));   // 5.7 degrees off
+  b.normal = Normalize(Vec3f(0, 0.1f, -1));  // 5.7 degrees off
   EXPECT_TRUE(EndsSimilar(a, b, s));
   // Colour-only accepts all of them.
   b.object = 2;
@@ -128,18 +129,21 @@ TEST(InterpSimilarity, ObjectTestDemandsOneSurfaceAndPath) {
 // keys 0, 3, 6, 9, 10; pairs (0,3) differ by 3 (interpolate), (3,6) by 4 in green (trace),
 // (6,9) by 0 (interpolate, though a different colour lies between), (9,10) have no gap.
 TEST(InterpRow, ColorTestGivesThePapersDecisions) {
-  const int v[11][3] = {{10, 10, 10}, {99, 0, 0},   {0, 99, 0},   {13, 7, 10},  {0, 0, 0},  {0, 0, 0},
-                        {13, 11, 10}, {200, 200, 200}, {200, 0, 0}, {13, 11, 10}, {250, 250, 250}};
+  const int v[11][3] = {{10, 10, 10}, {99, 0, 0},   {0, 99, 0},     {13, 7, 10},
+                        {0, 0, 0},    {0, 0, 0},    {13, 11, 10},   {200, 200, 200},
+                        {200, 0, 0},  {13, 11, 10}, {250, 250, 250}};
   ImageSource* src = new ImageSource(11, 1);
   std::shared_ptr<const PixelSource> keep(src);
   for (int x = 0; x < 11; ++x)
-    src->at(x, 0) = Surface(RGB(DecodeDisplay8(static_cast<uint8_t>(v[x][0])), DecodeDisplay8(static_cast<uint8_t>(v[x][1])),
+    src->at(x, 0) = Surface(RGB(DecodeDisplay8(static_cast<uint8_t>(v[x][0])),
+                                DecodeDisplay8(static_cast<uint8_t>(v[x][1])),
                                 DecodeDisplay8(static_cast<uint8_t>(v[x][2]))),
                             static_cast<uint32_t>(x));
   const Interpolator bands(keep, 11, 1, Settings(3, InterpMode::kRow, Similarity::kColor));
   const Rendered r = RenderAll(bands);
   std::string got;
-  for (PixelOrigin o : r.origins) got += o == PixelOrigin::kTraced ? 'K' : (o == PixelOrigin::kInterpolated ? 'i' : 'T');
+  for (PixelOrigin o : r.origins)
+    got += o == PixelOrigin::kTraced ? 'K' : (o == PixelOrigin::kInterpolated ? 'i' : 'T');
   EXPECT_EQ(got, "KiiKTTKiiKK");
   EXPECT_EQ(r.stats.traced_pixels, 7u);
   EXPECT_EQ(r.stats.interpolated_pixels, 4u);
@@ -170,7 +174,8 @@ void ExpectExactFill(const std::function<RGB(int, int)>& color, float tolerance)
           if (tolerance == 0) {
             ASSERT_EQ(got, want) << ToString(mode) << " step " << step << " at " << x << "," << y;
           } else {
-            ASSERT_NEAR(got.r, want.r, tolerance) << ToString(mode) << " step " << step << " at " << x << "," << y;
+            ASSERT_NEAR(got.r, want.r, tolerance)
+                << ToString(mode) << " step " << step << " at " << x << "," << y;
             ASSERT_NEAR(got.g, want.g, tolerance);
             ASSERT_NEAR(got.b, want.b, tolerance);
           }
@@ -184,7 +189,9 @@ TEST(InterpRow, FlatRegionHasNoError) {
 
 TEST(InterpRow, LinearGradientHasNoError) {
   // Linear in x and y (bilinear interpolation is exact for it), up to float rounding.
-  ExpectExactFill([](int x, int y) { return RGB(0.01f * x + 0.02f * y, 0.5f - 0.01f * x, 0.2f + 0.03f * y); }, 2e-6f);
+  ExpectExactFill(
+      [](int x, int y) { return RGB(0.01f * x + 0.02f * y, 0.5f - 0.01f * x, 0.2f + 0.03f * y); },
+      2e-6f);
 }
 
 TEST(InterpBlock, ThinFeatureBetweenKeysIsCaughtByTheGuard) {
@@ -193,10 +200,13 @@ TEST(InterpBlock, ThinFeatureBetweenKeysIsCaughtByTheGuard) {
   ImageSource* src = new ImageSource(w, h);
   std::shared_ptr<const PixelSource> keep(src);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) src->at(x, y) = x == 5 ? Surface(RGB(0.5f), 7) : Surface(RGB(0.5f), 1);
+    for (int x = 0; x < w; ++x)
+      src->at(x, y) = x == 5 ? Surface(RGB(0.5f), 7) : Surface(RGB(0.5f), 1);
   for (InterpMode mode : {InterpMode::kRow, InterpMode::kBlock}) {
-    const Rendered guarded = RenderAll(Interpolator(keep, w, h, Settings(4, mode, Similarity::kObject)));
-    const Rendered paper = RenderAll(Interpolator(keep, w, h, Settings(4, mode, Similarity::kColor)));
+    const Rendered guarded =
+        RenderAll(Interpolator(keep, w, h, Settings(4, mode, Similarity::kObject)));
+    const Rendered paper =
+        RenderAll(Interpolator(keep, w, h, Settings(4, mode, Similarity::kColor)));
     for (int y = 0; y < h; ++y) {
       EXPECT_NE(guarded.origins[static_cast<size_t>(y) * w + 5], PixelOrigin::kInterpolated) << y;
       if (y % 4 != 0 && y != h - 1 && mode == InterpMode::kBlock) {
@@ -208,7 +218,8 @@ TEST(InterpBlock, ThinFeatureBetweenKeysIsCaughtByTheGuard) {
 
 class InterpScene : public ::testing::Test {
  protected:
-  Rendered Render(const Scene& scene, int w, int h, int spp, const InterpSettings& interp, int threads) {
+  Rendered Render(const Scene& scene, int w, int h, int spp, const InterpSettings& interp,
+                  int threads) {
     RenderSettings rs;
     rs.width = w;
     rs.height = h;
@@ -226,7 +237,8 @@ class InterpScene : public ::testing::Test {
     r.pixels = f.pixels.linear.pixels();
     r.origins = f.origins;
     r.stats = f.stats;
-    if (interp.step > 1) lost_ = CountLostObjects(bands.source(), w, h, bands.BandHeight(), f.origins);
+    if (interp.step > 1)
+      lost_ = CountLostObjects(bands.source(), w, h, bands.BandHeight(), f.origins);
     return r;
   }
   LostObjects lost_;
@@ -242,7 +254,8 @@ TEST_F(InterpScene, TracedPixelsAreIdenticalToStepOne) {
       for (size_t i = 0; i < r.pixels.size(); ++i) {
         if (r.origins[i] == PixelOrigin::kInterpolated) continue;
         ++traced;
-        ASSERT_EQ(r.pixels[i], full.pixels[i]) << "pixel " << i << " " << ToString(mode) << " " << ToString(sim);
+        ASSERT_EQ(r.pixels[i], full.pixels[i])
+            << "pixel " << i << " " << ToString(mode) << " " << ToString(sim);
       }
       EXPECT_EQ(traced, r.stats.traced_pixels);
       EXPECT_EQ(r.stats.traced_pixels + r.stats.interpolated_pixels, r.pixels.size());
@@ -299,7 +312,8 @@ TEST_F(InterpScene, TracedPixelsProbeAsTheProbeRay) {
     RayStats stats;
     uint64_t probe_rays = 0;
     for (int y = 0; y < 40; ++y) {
-      source.TraceAndProbe(y, xs.data(), 160, traced.data(), from_trace.data(), &stats, &probe_rays);
+      source.TraceAndProbe(y, xs.data(), 160, traced.data(), from_trace.data(), &stats,
+                           &probe_rays);
       source.Trace(y, xs.data(), 160, plain.data(), &stats);
       source.Probe(y, xs.data(), 160, probed.data());
       for (int x = 0; x < 160; ++x) {
@@ -359,9 +373,12 @@ TEST_F(InterpScene, ThinObjectsAreNotLostWithTheGuard) {
   Render(s, 600, 600, 1, Settings(4, InterpMode::kRow, Similarity::kColor), 0);
   EXPECT_GT(lost_.lost, 0u);
   EXPECT_GT(lost_.lost_band_pairs, 100u);
-  std::printf("thin, row step 4, colour test, 1 spp: %llu of %llu objects lost, and in %llu of %llu object-rows\n",
-              static_cast<unsigned long long>(lost_.lost), static_cast<unsigned long long>(lost_.seen),
-              static_cast<unsigned long long>(lost_.lost_band_pairs), static_cast<unsigned long long>(lost_.band_pairs));
+  std::printf(
+      "thin, row step 4, colour test, 1 spp: %llu of %llu objects lost, and in %llu of %llu "
+      "object-rows\n",
+      static_cast<unsigned long long>(lost_.lost), static_cast<unsigned long long>(lost_.seen),
+      static_cast<unsigned long long>(lost_.lost_band_pairs),
+      static_cast<unsigned long long>(lost_.band_pairs));
 }
 
 }  // namespace

@@ -18,7 +18,8 @@ std::string ToString(Similarity s) { return s == Similarity::kColor ? "color" : 
 
 RendererSource::RendererSource(const Renderer& renderer) : renderer_(renderer) {}
 
-void RendererSource::Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const {
+void RendererSource::Trace(int y, const int* xs, int count, PixelResult* out,
+                           RayStats* stats) const {
   renderer_.TracePixels(y, xs, count, out, stats);
 }
 
@@ -34,8 +35,8 @@ namespace {
   }
   const Vec3f pos = ray.org + ray.dir * hit.t;
   const auto parity = static_cast<uint32_t>(scene.materials[hit.material].pigment.CellAt(pos));
-  p.surface = static_cast<uint32_t>(
-      Mix64((static_cast<uint64_t>(hit.object) << 32) ^ (static_cast<uint64_t>(hit.material) << 1) ^ parity));
+  p.surface = static_cast<uint32_t>(Mix64((static_cast<uint64_t>(hit.object) << 32) ^
+                                          (static_cast<uint64_t>(hit.material) << 1) ^ parity));
   return p;
 }
 }  // namespace
@@ -52,21 +53,24 @@ void RendererSource::Probe(int y, const int* xs, int count, ProbeHit* out) const
   }
 }
 
-void RendererSource::TraceAndProbe(int y, const int* xs, int count, PixelResult* out, ProbeHit* probes,
-                                   RayStats* stats, uint64_t*) const {
+void RendererSource::TraceAndProbe(int y, const int* xs, int count, PixelResult* out,
+                                   ProbeHit* probes, RayStats* stats, uint64_t*) const {
   // The first sample is the probe's very ray: no probe ray is needed.
   constexpr int kChunk = 64;
   FirstSample first[kChunk];
   for (int i0 = 0; i0 < count; i0 += kChunk) {
     const int n = std::min(kChunk, count - i0);
     renderer_.TracePixels(y, xs + i0, n, out + i0, stats, first);
-    for (int i = 0; i < n; ++i) probes[i0 + i] = ProbeOf(renderer_.scene(), first[i].ray, first[i].hit);
+    for (int i = 0; i < n; ++i)
+      probes[i0 + i] = ProbeOf(renderer_.scene(), first[i].ray, first[i].hit);
   }
 }
 
 // ---- key columns ----
 
-int KeyCount(int width, int step) { return (width - 1) / step + 1 + ((width - 1) % step != 0 ? 1 : 0); }
+int KeyCount(int width, int step) {
+  return (width - 1) / step + 1 + ((width - 1) % step != 0 ? 1 : 0);
+}
 
 int KeyColumns(int width, int step, int* keys) {
   int n = 0;
@@ -102,8 +106,8 @@ constexpr int kBatch = 64;
 struct Interpolator::WorkingMemory {
   std::vector<PixelResult> cells;  // grid rows x width
   std::vector<uint8_t> state;
-  std::vector<ProbeHit> probe;     // what each cell's probe ray saw
-  std::vector<Display8> display;   // ToDisplay8 of each cell's colour, once worked out
+  std::vector<ProbeHit> probe;    // what each cell's probe ray saw
+  std::vector<Display8> display;  // ToDisplay8 of each cell's colour, once worked out
   std::vector<uint8_t> display_known;
   std::vector<uint32_t> to_trace, to_probe;
   std::vector<Segment> segments, seg_candidates;
@@ -161,7 +165,13 @@ class BandJob {
  public:
   BandJob(const PixelSource& source, const InterpSettings& settings, bool guard, int width, int y0,
           Interpolator::WorkingMemory& s, BandStats* stats)
-      : source_(source), settings_(settings), guard_(guard), w_(width), y0_(y0), s_(s), stats_(stats) {}
+      : source_(source),
+        settings_(settings),
+        guard_(guard),
+        w_(width),
+        y0_(y0),
+        s_(s),
+        stats_(stats) {}
 
   uint32_t Cell(int x, int r) const { return static_cast<uint32_t>(r) * w_ + x; }
 
@@ -236,8 +246,10 @@ class BandJob {
           const uint32_t o = s_.probe[g.a + g.stride * i].surface;
           ok = o == sa || o == sb;
         }
-        if (ok) FillSegment(g);
-        else TraceSegment(g);
+        if (ok)
+          FillSegment(g);
+        else
+          TraceSegment(g);
       }
     }
     FlushTraces();
@@ -252,7 +264,8 @@ class BandJob {
       s_.splits.clear();
       for (const Rect& q : s_.rects) {
         if (!q.HasInterior()) continue;
-        const uint32_t corners[4] = {Cell(q.x0, q.r0), Cell(q.x1, q.r0), Cell(q.x0, q.r1), Cell(q.x1, q.r1)};
+        const uint32_t corners[4] = {Cell(q.x0, q.r0), Cell(q.x1, q.r0), Cell(q.x0, q.r1),
+                                     Cell(q.x1, q.r1)};
         if (!Similar(corners, 4)) {
           FailRect(q);
         } else if (guard_) {
@@ -266,16 +279,20 @@ class BandJob {
       if (guard_) {
         FlushProbes();
         for (const Rect& q : s_.rect_candidates) {
-          const uint32_t c0 = s_.probe[Cell(q.x0, q.r0)].surface, c1 = s_.probe[Cell(q.x1, q.r0)].surface;
-          const uint32_t c2 = s_.probe[Cell(q.x0, q.r1)].surface, c3 = s_.probe[Cell(q.x1, q.r1)].surface;
+          const uint32_t c0 = s_.probe[Cell(q.x0, q.r0)].surface,
+                         c1 = s_.probe[Cell(q.x1, q.r0)].surface;
+          const uint32_t c2 = s_.probe[Cell(q.x0, q.r1)].surface,
+                         c3 = s_.probe[Cell(q.x1, q.r1)].surface;
           bool ok = true;
           for (int r = q.r0 + 1; r < q.r1 && ok; ++r)
             for (int x = q.x0 + 1; x < q.x1 && ok; ++x) {
               const uint32_t o = s_.probe[Cell(x, r)].surface;
               ok = o == c0 || o == c1 || o == c2 || o == c3;
             }
-          if (ok) FillRect(q);
-          else FailRect(q);
+          if (ok)
+            FillRect(q);
+          else
+            FailRect(q);
         }
       }
       FlushTraces();  // centres of the split blocks and interiors of small ones
@@ -407,8 +424,12 @@ Interpolator::Interpolator(const Renderer& renderer, const InterpSettings& setti
 
 Interpolator::Interpolator(std::shared_ptr<const PixelSource> source, int width, int height,
                            const InterpSettings& settings)
-    : source_(std::move(source)), settings_(settings), width_(width), height_(height),
-      band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1), id_(NextRendererId()) {
+    : source_(std::move(source)),
+      settings_(settings),
+      width_(width),
+      height_(height),
+      band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1),
+      id_(NextRendererId()) {
   if (settings.step < 1) throw UsageError("the interpolation step must be at least 1");
 }
 
@@ -445,7 +466,8 @@ void Interpolator::RenderBand(int band, RGB* pixels, PixelOrigin* origins, BandS
   Interpolate(band, pixels, origins, stats);
 }
 
-void Interpolator::Interpolate(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const {
+void Interpolator::Interpolate(int band, RGB* pixels, PixelOrigin* origins,
+                               BandStats* stats) const {
   static thread_local WorkingMemory s;
   const int y0 = FirstRow(band);
   const int rows = RowsIn(band);
@@ -490,11 +512,15 @@ void Interpolator::Interpolate(int band, RGB* pixels, PixelOrigin* origins, Band
       pixels[static_cast<size_t>(r) * width_ + x] = s.cells[c].color;
       const uint8_t st = s.state[c];
       const int round = st == kInterp ? 0 : s.cells[c].round;
-      if (st == kInterp) ++stats->interpolated_pixels;
-      else ++stats->traced_pixels, ++stats->pixels_by_round[round];
+      if (st == kInterp)
+        ++stats->interpolated_pixels;
+      else
+        ++stats->traced_pixels, ++stats->pixels_by_round[round];
       if (origins)
         origins[static_cast<size_t>(r) * width_ + x] = WithRound(
-            st == kKey ? PixelOrigin::kTraced : (st == kInterp ? PixelOrigin::kInterpolated : PixelOrigin::kTracedAfterTest),
+            st == kKey
+                ? PixelOrigin::kTraced
+                : (st == kInterp ? PixelOrigin::kInterpolated : PixelOrigin::kTracedAfterTest),
             round);
     }
 }

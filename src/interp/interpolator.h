@@ -17,8 +17,9 @@ enum class InterpMode { kRow, kBlock };
 enum class Similarity { kColor, kObject };
 
 struct InterpSettings {
-  int step = 1;        // distance between key pixels; 1 traces every pixel
-  int threshold = 3;   // the paper's koef: largest per-channel difference of the ends, in 8-bit display units
+  int step = 1;  // distance between key pixels; 1 traces every pixel
+  int threshold =
+      3;  // the paper's koef: largest per-channel difference of the ends, in 8-bit display units
   InterpMode mode = InterpMode::kRow;
   Similarity similar = Similarity::kObject;
   bool thin_guard = true;  // guard against thin objects between key pixels (object mode)
@@ -34,7 +35,9 @@ enum class PixelOrigin : uint8_t {
   kTracedAfterTest = 2,  // traced because the similarity test failed
 };
 // A traced pixel's map entry also holds its adaptive sampling round above these two bits.
-inline PixelOrigin OriginKind(PixelOrigin o) { return static_cast<PixelOrigin>(static_cast<uint8_t>(o) & 3); }
+inline PixelOrigin OriginKind(PixelOrigin o) {
+  return static_cast<PixelOrigin>(static_cast<uint8_t>(o) & 3);
+}
 inline int OriginRound(PixelOrigin o) { return static_cast<uint8_t>(o) >> 2; }
 inline PixelOrigin WithRound(PixelOrigin kind, int round) {
   return static_cast<PixelOrigin>(static_cast<uint8_t>(kind) | static_cast<uint8_t>(round << 2));
@@ -91,8 +94,8 @@ class RendererSource : public PixelSource {
   explicit RendererSource(const Renderer& renderer);
   void Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const override;
   void Probe(int y, const int* xs, int count, ProbeHit* out) const override;
-  void TraceAndProbe(int y, const int* xs, int count, PixelResult* out, ProbeHit* probes, RayStats* stats,
-                     uint64_t* probe_rays) const override;
+  void TraceAndProbe(int y, const int* xs, int count, PixelResult* out, ProbeHit* probes,
+                     RayStats* stats, uint64_t* probe_rays) const override;
 
  private:
   const Renderer& renderer_;
@@ -120,7 +123,7 @@ class Interpolator {
   // its first band.
   void RenderBand(int band, RGB* pixels, PixelOrigin* origins, BandStats* stats) const;
 
- struct WorkingMemory;  // per thread, of Interpolate
+  struct WorkingMemory;  // per thread, of Interpolate
 
  private:
   void RenderRowTraced(int y, RGB* pixels, PixelOrigin* origins, BandStats* stats) const;

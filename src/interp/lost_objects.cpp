@@ -41,7 +41,8 @@ LostObjects CountLostObjects(const PixelSource& source, int width, int height, i
   std::vector<int> seen_in(seen.size(), -1), shown_in(seen.size(), -1);
   for (int band = 0; band * band_height < height; ++band) {
     const int y1 = std::min(height, (band + 1) * band_height);
-    for (size_t i = static_cast<size_t>(band) * band_height * width; i < static_cast<size_t>(y1) * width; ++i) {
+    for (size_t i = static_cast<size_t>(band) * band_height * width;
+         i < static_cast<size_t>(y1) * width; ++i) {
       const uint32_t o = objects[i];
       if (o == kNoObject) continue;
       seen_in[o] = band;

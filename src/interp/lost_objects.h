@@ -21,11 +21,11 @@
 namespace rowtrace {
 
 struct LostObjects {
-  uint64_t seen = 0;              // objects the full trace shows
-  uint64_t lost = 0;              // of those, objects no traced pixel shows
+  uint64_t seen = 0;               // objects the full trace shows
+  uint64_t lost = 0;               // of those, objects no traced pixel shows
   std::vector<uint32_t> lost_ids;  // ascending
-  uint64_t band_pairs = 0;        // (object, band) pairs the full trace shows
-  uint64_t lost_band_pairs = 0;   // of those, pairs no traced pixel of the band shows
+  uint64_t band_pairs = 0;         // (object, band) pairs the full trace shows
+  uint64_t lost_band_pairs = 0;    // of those, pairs no traced pixel of the band shows
 };
 
 // `origins`: how each pixel of the interpolated render got its value (width x height).

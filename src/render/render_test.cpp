@@ -72,7 +72,8 @@ TEST(Render, AnalyticDiffuseSphere) {
   m.ambient = 0;
   m.diffuse = 1;
   s.AddMaterial(m);
-  s.spheres.push_back(Sphere{{0, 0, 0}, 0.5f, 0, false});  // fills 0.5 / (1000 tan 0.05 deg) of the height
+  s.spheres.push_back(
+      Sphere{{0, 0, 0}, 0.5f, 0, false});  // fills 0.5 / (1000 tan 0.05 deg) of the height
   const Accel accel(s);
   RenderSettings rs;
   rs.width = rs.height = 200;
@@ -153,7 +154,8 @@ TEST(Render, ThreadCountDoesNotChangeTheImage) {
   const Image one = RenderScene(s, 120, 90, 4, 1);
   const Image two = RenderScene(s, 120, 90, 4, 2);
   ASSERT_EQ(one.pixels().size(), two.pixels().size());
-  for (size_t i = 0; i < one.pixels().size(); ++i) ASSERT_EQ(one.pixels()[i], two.pixels()[i]) << "pixel " << i;
+  for (size_t i = 0; i < one.pixels().size(); ++i)
+    ASSERT_EQ(one.pixels()[i], two.pixels()[i]) << "pixel " << i;
 }
 
 TEST(Render, SeedChangesOnlyTheJitter) {
@@ -167,7 +169,8 @@ TEST(Render, SeedChangesOnlyTheJitter) {
   const Renderer ra(s, accel, a), rb(s, accel, b);
   RayStats st;
   int differ = 0;
-  for (int x = 0; x < 64; ++x) differ += !(ra.TracePixel(x, 40, &st).color == rb.TracePixel(x, 40, &st).color);
+  for (int x = 0; x < 64; ++x)
+    differ += !(ra.TracePixel(x, 40, &st).color == rb.TracePixel(x, 40, &st).color);
   EXPECT_GT(differ, 0);
   EXPECT_EQ(ra.TracePixel(5, 5, &st).color, ra.TracePixel(5, 5, &st).color);
 }
@@ -197,7 +200,8 @@ TEST(Render, NonFiniteRadianceBecomesBlackAndIsCounted) {
 // scene's specification; the tolerance absorbs rounding differences between CPUs (Embree
 // picks its SIMD width at run time) but not a change of shading.
 TEST(Render, WhittedMatchesReference) {
-  const Image ref = ReadImage(std::string(ROWTRACE_SOURCE_DIR) + "/tests/data/whitted-160x120-aa4.png");
+  const Image ref =
+      ReadImage(std::string(ROWTRACE_SOURCE_DIR) + "/tests/data/whitted-160x120-aa4.png");
   const Image img = RenderScene(MakeWhittedScene(), 160, 120, 4, 2);
   ASSERT_EQ(ref.width(), img.width());
   ASSERT_EQ(ref.height(), img.height());

@@ -11,9 +11,7 @@
 
 namespace rowtrace {
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 int SampleGridSide(int samples) {
   const int r = static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
@@ -78,9 +76,13 @@ uint64_t NextRendererId() {
 }  // namespace
 
 Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings)
-    : scene_(scene), accel_(accel), settings_(settings), id_(NextRendererId()),
+    : scene_(scene),
+      accel_(accel),
+      settings_(settings),
+      id_(NextRendererId()),
       camera_(scene.camera, settings.width, settings.height),
-      grid_(SampleGridSide(settings.adaptive_max > 0 ? settings.adaptive_max : settings.samples_per_pixel)) {
+      grid_(SampleGridSide(settings.adaptive_max > 0 ? settings.adaptive_max
+                                                     : settings.samples_per_pixel)) {
   if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
   const Bounds3f b = scene.Bounds();
   float extent = 1;
@@ -122,8 +124,9 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
   }
 }
 
-void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
-                          uint64_t* signatures, RGB* colors, RayStats* stats) const {
+void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth,
+                          const float* weights, uint64_t* signatures, RGB* colors,
+                          RayStats* stats) const {
   BatchArray<Surface, kShadeBatch> surf;
   SetUpSurfaces(rays, hits, count, depth, signatures, surf, colors);
   AddDirectLight(hits, count, surf, colors, stats);
@@ -131,8 +134,8 @@ void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth
   FollowSpecular(hits, count, depth, weights, surf, signatures, colors, stats);
 }
 
-void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
-                             Surface* surf, RGB* colors) const {
+void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth,
+                             uint64_t* signatures, Surface* surf, RGB* colors) const {
   const uint32_t nspheres = scene_.FirstConeObject();
   const uint32_t mesh_base = scene_.FirstMeshObject();
   for (int k = 0; k < count; ++k) {
@@ -162,7 +165,8 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
       if (!mesh.normals.empty()) {
         const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
         const float w = 1.0f - hit.u - hit.v;
-        s.n = Normalize(mesh.normals[tri[0]] * w + mesh.normals[tri[1]] * hit.u + mesh.normals[tri[2]] * hit.v);
+        s.n = Normalize(mesh.normals[tri[0]] * w + mesh.normals[tri[1]] * hit.u +
+                        mesh.normals[tri[2]] * hit.v);
       }
     }
     // Face both normals towards the incoming ray; remember which side we came from.
@@ -229,8 +233,9 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
   }
 }
 
-void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float* weights, const Surface* surf,
-                              uint64_t* signatures, RGB* colors, RayStats* stats) const {
+void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
+                              const Surface* surf, uint64_t* signatures, RGB* colors,
+                              RayStats* stats) const {
   // Reflected and refracted rays, each kind packed into packets and shaded one level deeper.
   // A ray whose weight (the largest channel of the product of the factors along its path)
   // falls below min_weight is not cast: it could change the pixel by less than that.
@@ -243,7 +248,8 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
   for (int k = 0; k < count; ++k) {
     if (!hits[k].valid()) continue;
     const Surface& s = surf[k];
-    const Material::SpecularWeights w = scene_.materials[hits[k].material].SpecularAt(s.dir, s.n, s.entering);
+    const Material::SpecularWeights w =
+        scene_.materials[hits[k].material].SpecularAt(s.dir, s.n, s.entering);
     const float weight = weights ? weights[k] : 1.0f;
     const float wr = weight * w.reflect.MaxComponent(), wt = weight * w.transmit.MaxComponent();
     if (!w.reflect.IsBlack() && wr >= min_weight) {
@@ -262,14 +268,16 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
     }
   }
   // Reflection before refraction for every lane, as a recursive tracer would add them.
-  ShadeSecondary({reflected, kr_of, refl_weight, refl_lane, nrefl}, 0x5245464cu, depth, signatures, colors,
+  ShadeSecondary({reflected, kr_of, refl_weight, refl_lane, nrefl}, 0x5245464cu, depth, signatures,
+                 colors,
                  stats);  // "REFL"
-  ShadeSecondary({refracted, kt_of, refr_weight, refr_lane, nrefr}, 0x52465241u, depth, signatures, colors,
+  ShadeSecondary({refracted, kt_of, refr_weight, refr_lane, nrefr}, 0x52465241u, depth, signatures,
+                 colors,
                  stats);  // "RFRA"
 }
 
-void Renderer::ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures, RGB* colors,
-                              RayStats* stats) const {
+void Renderer::ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth,
+                              uint64_t* signatures, RGB* colors, RayStats* stats) const {
   const int n = rays.count;
   const int* lanes = rays.lanes;
   const RGB* weight = rays.factor;
@@ -308,14 +316,17 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
   // Cursor over (pixel, sample) pairs, carried from one packet to the next.
   int pixel = 0, sample = 0;
   int cell_x = 0, cell_y = 0;  // the sample's stratum: (sample % grid_, sample / grid_)
-  uint64_t pixel_hash = count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed) : 0;
+  uint64_t pixel_hash =
+      count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed)
+                : 0;
   int sample_of[kShadeBatch];
   while (next < total) {
     const int n = static_cast<int>(std::min<long>(kShadeBatch, total - next));
     for (int k = 0; k < n; ++k) {
       const int x = xs[pixel];
-      const SampleOffset o = StratifiedSampleInCell(pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(cell_x),
-                                                    static_cast<uint32_t>(cell_y), static_cast<uint32_t>(grid_));
+      const SampleOffset o = StratifiedSampleInCell(
+          pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(cell_x),
+          static_cast<uint32_t>(cell_y), static_cast<uint32_t>(grid_));
       rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
       owner[k] = pixel;
       sample_of[k] = sample;
@@ -327,7 +338,8 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
         sample = 0;
         cell_x = cell_y = 0;
         ++pixel;
-        pixel_hash = PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
+        pixel_hash =
+            PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
       }
     }
     IntersectBatch(rays, n, hits);
@@ -377,7 +389,8 @@ SampleOffset Renderer::AdaptiveOffset(uint64_t pixel_hash, int sample) const {
 Ray Renderer::FirstSampleRay(int x, int y) const {
   // Adaptive sampling starts from the pixel's top-left corner.
   if (Adaptive()) return camera_.GenerateRay(static_cast<float>(x), static_cast<float>(y));
-  const uint64_t hash = PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed);
+  const uint64_t hash =
+      PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed);
   const SampleOffset o = StratifiedSampleInCell(hash, 0, 0, 0, static_cast<uint32_t>(grid_));
   return camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
 }
@@ -393,7 +406,8 @@ struct Renderer::SampleView {
   bool valid;
 
   static SampleView Of(const RGB& color, uint64_t signature, const Ray& ray, const Hit& hit) {
-    SampleView v{color, ToDisplay8(color), signature, hit.object, hit.material, Vec3f(), hit.valid()};
+    SampleView v{color,        ToDisplay8(color), signature,  hit.object,
+                 hit.material, Vec3f(),           hit.valid()};
     if (v.valid) {
       v.normal = Normalize(hit.geometric_normal);
       if (Dot(v.normal, ray.dir) > 0) v.normal = -v.normal;
@@ -435,13 +449,14 @@ struct Renderer::AdaptivePixel {
     if (hits_differ && taken < std::min(max_samples, 4 * min_samples)) return false;
     const double n = static_cast<double>(taken + 4);
     double worst = 0;
-    for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, (sum_sq[ch] - sum[ch] * sum[ch] / n) / (n - 1));
+    for (int ch = 0; ch < 3; ++ch)
+      worst = std::max(worst, (sum_sq[ch] - sum[ch] * sum[ch] / n) / (n - 1));
     return worst <= threshold * threshold * static_cast<double>(taken);
   }
 };
 
-void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views, RayStats* stats,
-                            Hit* hits_out) const {
+void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views,
+                            RayStats* stats, Hit* hits_out) const {
   BatchArray<Hit, kShadeBatch> hits;
   IntersectBatch(rays, n, hits);
   stats->primary += static_cast<uint64_t>(n);
@@ -455,8 +470,8 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, Sam
   }
 }
 
-void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px, PixelResult* out,
-                           RayStats* stats) const {
+void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px,
+                           PixelResult* out, RayStats* stats) const {
   BatchArray<Ray, kShadeBatch> rays;
   int owner[kShadeBatch], sample_of[kShadeBatch];
   int n = 0;
@@ -509,14 +524,16 @@ struct CornerCache {
 // Round 0: the corners of each pixel, cast once per thread and lattice point. Pixels whose
 // corners hit the same things and whose colours lie within twice the threshold take their
 // mean; the rest go to `todo`.
-int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, PixelResult* out, int* todo,
-                            RayStats* stats, FirstSample* first) const {
+int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, PixelResult* out,
+                            int* todo, RayStats* stats, FirstSample* first) const {
   static thread_local CornerCache cache;
   if (cache.owner != id_) cache = CornerCache{id_, {}};
   CornerRow* rows = cache.rows;
   if (rows[0].y != y) {
-    if (rows[1].y == y) std::swap(rows[0], rows[1]);
-    else rows[0].Reset(y, settings_.width);
+    if (rows[1].y == y)
+      std::swap(rows[0], rows[1]);
+    else
+      rows[0].Reset(y, settings_.width);
   }
   if (rows[1].y != y + 1) rows[1].Reset(y + 1, settings_.width);
   constexpr int kMaxCorners = 4 * kAdaptiveChunk;
@@ -535,7 +552,8 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
         x_of[n++] = cx;
       }
   for (int k0 = 0; k0 < n; k0 += kShadeBatch)
-    ShadeSamples(y, rays + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0, stats, hits + k0);
+    ShadeSamples(y, rays + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0, stats,
+                 hits + k0);
   for (int k = 0; k < n; ++k) {
     rows[row_of[k]].views[x_of[k]] = views[k];
     rows[row_of[k]].hits[x_of[k]] = hits[k];
@@ -544,7 +562,8 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
   int ntodo = 0;
   for (int i = 0; i < count; ++i) {
     const int x = xs[i];
-    const SampleView* c[4] = {&rows[0].views[x], &rows[0].views[x + 1], &rows[1].views[x], &rows[1].views[x + 1]};
+    const SampleView* c[4] = {&rows[0].views[x], &rows[0].views[x + 1], &rows[1].views[x],
+                              &rows[1].views[x + 1]};
     PixelResult& r = out[i];
     r.color = (c[0]->color + c[1]->color + c[2]->color + c[3]->color) * 0.25f;
     r.object = c[0]->object;
@@ -560,7 +579,8 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
     for (const SampleView* v : c) {
       px[i].Add(*v);
       const uint8_t d[3] = {v->display.r, v->display.g, v->display.b};
-      for (int ch = 0; ch < 3; ++ch) lo[ch] = std::min(lo[ch], d[ch]), hi[ch] = std::max(hi[ch], d[ch]);
+      for (int ch = 0; ch < 3; ++ch)
+        lo[ch] = std::min(lo[ch], d[ch]), hi[ch] = std::max(hi[ch], d[ch]);
       if (c[0]->HitsDiffer(*v)) px[i].hits_differ = true;
     }
     if (px[i].hits_differ) r.signature = kMixedSignature;
@@ -575,8 +595,8 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
   return ntodo;
 }
 
-void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
-                                   FirstSample* first) const {
+void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult* out,
+                                   RayStats* stats, FirstSample* first) const {
   // Every decision reads the pixel's own corners and samples: its companions in a call
   // change which packets its rays travel in and which shared corners are cast once, never
   // its result. Inner samples are summed in sample order.
@@ -586,7 +606,8 @@ void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult*
   const double threshold = settings_.adaptive_threshold;
   for (int i0 = 0; i0 < count; i0 += kAdaptiveChunk) {
     const int n = std::min(kAdaptiveChunk, count - i0);
-    int ntodo = SampleCorners(y, xs + i0, n, px, out + i0, todo, stats, first ? first + i0 : nullptr);
+    int ntodo =
+        SampleCorners(y, xs + i0, n, px, out + i0, todo, stats, first ? first + i0 : nullptr);
     for (int round = 1; ntodo > 0; ++round) {
       CastSamples(y, xs + i0, todo, ntodo, px, out + i0, stats);
       int still = 0;

@@ -48,7 +48,7 @@ struct RenderSettings {
   // takes adaptive_min samples, then doubles them in rounds until the estimated error of its
   // mean is at most adaptive_threshold or it holds adaptive_max. The samples are cells of the
   // adaptive_max grid, taken in an order that spreads every prefix over the pixel.
-  int adaptive_max = 0;            // a perfect square
+  int adaptive_max = 0;  // a perfect square
   int adaptive_min = 2;
   float adaptive_threshold = 1.0f;  // standard error of the mean, 8-bit display units
 };
@@ -74,9 +74,9 @@ struct PixelResult {
   RGB color;
   uint32_t object = kNoObject;  // first sample's primary hit
   MaterialId material = 0;
-  Vec3f normal;                 // shading normal of that hit, facing the viewer
+  Vec3f normal;  // shading normal of that hit, facing the viewer
   uint64_t signature = 0;
-  uint8_t round = 0;            // adaptive sampling: the pixel took RoundSamples(round) samples
+  uint8_t round = 0;  // adaptive sampling: the pixel took RoundSamples(round) samples
 };
 constexpr uint64_t kMixedSignature = ~uint64_t{0};
 
@@ -135,9 +135,11 @@ class Renderer {
   // background for a miss); the lights' share; the mirror and refracted rays' share.
   void SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                      Surface* surf, RGB* colors) const;
-  void AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors, RayStats* stats) const;
-  void FollowSpecular(const Hit* hits, int count, int depth, const float* weights, const Surface* surf,
-                      uint64_t* signatures, RGB* colors, RayStats* stats) const;
+  void AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
+                      RayStats* stats) const;
+  void FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
+                      const Surface* surf, uint64_t* signatures, RGB* colors,
+                      RayStats* stats) const;
   // Secondary rays of one kind: ray i leaves lane lanes[i], brings back factor[i] times its
   // colour, and carries weight[i].
   struct SecondaryRays {
@@ -147,8 +149,8 @@ class Renderer {
     const int* lanes;
     int count;
   };
-  void ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures, RGB* colors,
-                      RayStats* stats) const;
+  void ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures,
+                      RGB* colors, RayStats* stats) const;
   RGB SanitizeSample(RGB c, int x, int y) const;
   static constexpr int kAdaptiveChunk = 64;  // pixels sampled together
   struct AdaptivePixel;
@@ -157,11 +159,11 @@ class Renderer {
   int SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, PixelResult* out, int* todo,
                     RayStats* stats, FirstSample* first) const;
   // Casts inner samples [taken, target) of each pixel of `todo` and adds them to it.
-  void CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px, PixelResult* out,
-                   RayStats* stats) const;
+  void CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px,
+                   PixelResult* out, RayStats* stats) const;
   // Traces and shades n <= kShadeBatch primary rays; `hits_out` (may be null) gets their hits.
-  void ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views, RayStats* stats,
-                    Hit* hits_out) const;
+  void ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views,
+                    RayStats* stats, Hit* hits_out) const;
   SampleOffset AdaptiveOffset(uint64_t pixel_hash, int sample) const;
 
   const Scene& scene_;
@@ -169,7 +171,7 @@ class Renderer {
   RenderSettings settings_;
   uint64_t id_;  // unique to this renderer: names the corner rows a thread keeps
   PinholeCamera camera_;
-  int grid_;  // sqrt(samples_per_pixel), or sqrt(adaptive_max)
+  int grid_;                          // sqrt(samples_per_pixel), or sqrt(adaptive_max)
   std::vector<uint16_t> cell_order_;  // adaptive sampling: sample i lies in cell cell_order_[i]
   float scene_epsilon_;
   mutable std::atomic<uint64_t> non_finite_{0};

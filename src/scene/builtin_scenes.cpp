@@ -91,8 +91,8 @@ Scene MakeWhittedScene() {
   s.meshes.push_back(floor);
 
   const MaterialId mirror = Add(s, "mirror", RGB(0.9f), 0, 0.05f, 1, 200, RGB(0.9f));
-  const MaterialId gold = Add(s, "gold", RGB(0.95f, 0.80f, 0.50f), 0, 0.05f, 1, 200,
-                              RGB(0.90f, 0.75f, 0.45f));
+  const MaterialId gold =
+      Add(s, "gold", RGB(0.95f, 0.80f, 0.50f), 0, 0.05f, 1, 200, RGB(0.90f, 0.75f, 0.45f));
   const MaterialId glass = AddGlass(s, "glass", 0.1f);
   const MaterialId red = Add(s, "red", RGB(0.8f, 0.1f, 0.1f), 0.1f, 0.7f, 0.8f, 60, RGB(0));
   const MaterialId blue = Add(s, "blue", RGB(0.1f, 0.3f, 0.9f), 0.1f, 0.7f, 0.8f, 60, RGB(0));
@@ -115,7 +115,8 @@ Scene MakeSphereflakeScene(int depth) {
   s.background = RGB(0.078f, 0.361f, 0.753f);
   s.ambient = RGB(0);
   const float intensity = 1.0f / std::sqrt(3.0f);
-  s.lights = {{{4, 3, 2}, RGB(intensity)}, {{1, -4, 4}, RGB(intensity)}, {{-3, 1, 5}, RGB(intensity)}};
+  s.lights = {
+      {{4, 3, 2}, RGB(intensity)}, {{1, -4, 4}, RGB(intensity)}, {{-3, 1, 5}, RGB(intensity)}};
   const MaterialId floor_mat = Add(s, "floor", RGB(1, 0.75f, 0.33f), 0, 0.8f, 0, 100000, RGB(0));
   const MaterialId ball = Add(s, "ball", RGB(1, 0.9f, 0.7f), 0, 0.5f, 0.5f, 3.0827f, RGB(0.5f));
   TriangleMesh floor;
@@ -138,8 +139,8 @@ Scene MakeImbalanceScene() {
   s.lights = {{{-8, 10, -12}, RGB(0.9f)}, {{6, 4, -10}, RGB(0.4f)}};
   const MaterialId glass = AddGlass(s, "glass", 0.05f);
   const MaterialId mirror = Add(s, "mirror", RGB(0.9f), 0, 0.05f, 1, 200, RGB(0.85f));
-  const MaterialId tinted = Add(s, "gold", RGB(0.9f, 0.7f, 0.3f), 0.05f, 0.1f, 1, 120,
-                                RGB(0.8f, 0.6f, 0.3f));
+  const MaterialId tinted =
+      Add(s, "gold", RGB(0.9f, 0.7f, 0.3f), 0.05f, 0.1f, 1, 120, RGB(0.8f, 0.6f, 0.3f));
   // A tight 3D pile of glass and mirror balls inside the top-left quarter of the frame,
   // which reflect and refract each other: rays there branch until the depth limit.
   const float r = 0.32f;
@@ -147,8 +148,8 @@ Scene MakeImbalanceScene() {
   for (int layer = 0; layer < 3; ++layer)
     for (int j = 0; j < 5; ++j)
       for (int i = 0; i < 5; ++i, ++k) {
-        const Vec3f c(-3.25f + i * 0.66f + (layer % 2) * 0.33f, 0.55f + j * 0.66f + (layer % 2) * 0.2f,
-                      layer * 0.6f);
+        const Vec3f c(-3.25f + i * 0.66f + (layer % 2) * 0.33f,
+                      0.55f + j * 0.66f + (layer % 2) * 0.2f, layer * 0.6f);
         const MaterialId m = (k % 3 == 0) ? glass : (k % 3 == 1 ? mirror : tinted);
         s.spheres.push_back(Sphere{c, r, m, false});
       }
@@ -194,7 +195,8 @@ Scene MakeThinScene() {
     const float y = -2.5f + 1.1f * i + 0.071f;
     const float radius = 0.5f * wire_widths[i] * pixel;
     // Slightly tilted, so each wire crosses pixel rows and columns at every phase.
-    s.cones.push_back(Cone{{-4.0f, y, -0.5f}, radius, {4.0f, y + 0.35f, -0.5f}, radius, red, false});
+    s.cones.push_back(
+        Cone{{-4.0f, y, -0.5f}, radius, {4.0f, y + 0.35f, -0.5f}, radius, red, false});
   }
   s.width = 600;
   s.height = 600;
@@ -203,7 +205,8 @@ Scene MakeThinScene() {
 
 const std::vector<BuiltinSceneInfo>& BuiltinScenes() {
   static const std::vector<BuiltinSceneInfo> scenes = {
-      {"whitted", "five spheres (two mirrors, glass, two diffuse) over a checker floor; the default"},
+      {"whitted",
+       "five spheres (two mirrors, glass, two diffuse) over a checker floor; the default"},
       {"sphereflake", "Haines' sphereflake; sphereflake:D for depth D (default 4: 7,381 spheres)"},
       {"imbalance", "glass and mirror balls piled in one quarter of the frame, nothing elsewhere"},
       {"thin", "poles and wires 0.3 to 3 pixels wide (at 600x600) in front of a smooth wall"},
@@ -218,9 +221,18 @@ std::optional<Scene> MakeBuiltinScene(const std::string& spec) {
   auto no_param = [&]() {
     if (colon != std::string::npos) throw UsageError("scene '" + name + "' takes no parameter");
   };
-  if (name == "whitted") { no_param(); return MakeWhittedScene(); }
-  if (name == "imbalance") { no_param(); return MakeImbalanceScene(); }
-  if (name == "thin") { no_param(); return MakeThinScene(); }
+  if (name == "whitted") {
+    no_param();
+    return MakeWhittedScene();
+  }
+  if (name == "imbalance") {
+    no_param();
+    return MakeImbalanceScene();
+  }
+  if (name == "thin") {
+    no_param();
+    return MakeThinScene();
+  }
   if (name == "sphereflake") {
     int depth = 4;
     if (colon != std::string::npos) {

@@ -34,7 +34,8 @@ struct Range {
   }
   std::string Describe() const {
     if (std::isinf(hi)) return (lo_open ? "greater than " : "at least ") + FormatNumber(lo);
-    if (lo_open && hi_open) return "between " + FormatNumber(lo) + " and " + FormatNumber(hi) + " (exclusive)";
+    if (lo_open && hi_open)
+      return "between " + FormatNumber(lo) + " and " + FormatNumber(hi) + " (exclusive)";
     if (lo_open) return "greater than " + FormatNumber(lo) + " and at most " + FormatNumber(hi);
     return "from " + FormatNumber(lo) + " to " + FormatNumber(hi);
   }
@@ -45,12 +46,14 @@ constexpr Range kPositive{0, INFINITY, true, false};
 constexpr Range kUnit{0, 1, false, false};
 
 const std::vector<JsonObjectKeys> kSchema = {
-    {"scene", {"name", "width", "height", "max_depth", "camera", "background", "ambient", "lights",
-               "materials", "objects"}},
+    {"scene",
+     {"name", "width", "height", "max_depth", "camera", "background", "ambient", "lights",
+      "materials", "objects"}},
     {"camera", {"eye", "look_at", "up", "fov", "fov_between", "handedness"}},
     {"light", {"position", "color"}},
-    {"material", {"name", "color", "checker", "ambient", "diffuse", "specular", "shininess",
-                  "reflection", "transmission", "ior", "fresnel"}},
+    {"material",
+     {"name", "color", "checker", "ambient", "diffuse", "specular", "shininess", "reflection",
+      "transmission", "ior", "fresnel"}},
     {"checker", {"color", "cell"}},
     {"sphere", {"type", "center", "radius", "material", "inside_only"}},
     {"cylinder", {"type", "base", "apex", "radius", "material", "inside_only"}},
@@ -69,12 +72,13 @@ const std::vector<std::string>& KeysOf(std::string_view kind) {
   return none;
 }
 
-const std::vector<std::string> kObjectTypes = {"sphere", "cylinder", "cone", "mesh", "polygon", "include"};
+const std::vector<std::string> kObjectTypes = {"sphere", "cylinder", "cone",
+                                               "mesh",   "polygon",  "include"};
 
 class Loader {
  public:
-  Loader(const std::string& path, const std::string& text, const JsonDocument& doc, SceneFiles& files,
-         std::set<std::string>* used)
+  Loader(const std::string& path, const std::string& text, const JsonDocument& doc,
+         SceneFiles& files, std::set<std::string>* used)
       : path_(path), text_(text), doc_(doc), files_(files), used_(used) {}
 
   Scene Load();
@@ -107,8 +111,8 @@ class Loader {
           continue;
         }
         if (std::find(keys.begin(), keys.end(), key) == keys.end())
-          l_.Fail(k, "unknown key " + Quoted(key) + " in " + std::string(kind) + Suggest(key, keys) +
-                         " (known: " + Join(keys) + ")");
+          l_.Fail(k, "unknown key " + Quoted(key) + " in " + std::string(kind) +
+                         Suggest(key, keys) + " (known: " + Join(keys) + ")");
       }
     }
 
@@ -123,7 +127,8 @@ class Loader {
 
     uint32_t Require(std::string_view key) const {
       if (auto v = Get(key)) return *v;
-      l_.Fail(node_, (kind_.empty() ? std::string("object") : kind_) + ": missing required key " + Quoted(key));
+      l_.Fail(node_, (kind_.empty() ? std::string("object") : kind_) + ": missing required key " +
+                         Quoted(key));
     }
 
     // Key nodes other than comments, in document order.
@@ -151,7 +156,6 @@ class Loader {
   }
 
  public:
-
  private:
   std::string LineCol(uint32_t node) const {
     const FileLoc loc = Loc(node);
@@ -183,7 +187,8 @@ class Loader {
 
   void Expect(uint32_t node, JsonKind kind, std::string_view what) const {
     if (N(node).kind != kind)
-      Fail(node, std::string(what) + ": expected " + KindName(kind) + ", found " + KindName(N(node).kind));
+      Fail(node, std::string(what) + ": expected " + KindName(kind) + ", found " +
+                     KindName(N(node).kind));
   }
 
   template <class F>
@@ -197,8 +202,10 @@ class Loader {
   float Float(uint32_t node, const std::string& what, const Range& range = kAny) const {
     Expect(node, JsonKind::kNumber, what);
     const float v = N(node).number_f;
-    if (!std::isfinite(v)) Fail(node, what + ": " + Source(node) + " is out of range of a 32-bit float");
-    if (!range.Contains(v)) Fail(node, what + " must be " + range.Describe() + ", not " + Source(node));
+    if (!std::isfinite(v))
+      Fail(node, what + ": " + Source(node) + " is out of range of a 32-bit float");
+    if (!range.Contains(v))
+      Fail(node, what + " must be " + range.Describe() + ", not " + Source(node));
     return v;
   }
 
@@ -212,8 +219,8 @@ class Loader {
     const double v = N(node).number;
     if (!N(node).integer) Fail(node, what + ": expected an integer, found " + Source(node));
     if (v < lo || v > hi)
-      Fail(node, what + " must be from " + std::to_string(lo) + " to " + std::to_string(hi) + ", not " +
-                     Source(node));
+      Fail(node, what + " must be from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                     ", not " + Source(node));
     return static_cast<int>(v);
   }
 
@@ -228,11 +235,12 @@ class Loader {
   }
 
   // A string that must be one of `choices`.
-  std::string Choice(uint32_t node, const std::string& what, const std::vector<std::string>& choices) const {
+  std::string Choice(uint32_t node, const std::string& what,
+                     const std::vector<std::string>& choices) const {
     const std::string s = String(node, what);
     if (std::find(choices.begin(), choices.end(), s) == choices.end())
-      Fail(node, what + ": unknown value " + Quoted(s) + Suggest(s, choices) + " (expected one of: " +
-                     Join(choices) + ")");
+      Fail(node, what + ": unknown value " + Quoted(s) + Suggest(s, choices) +
+                     " (expected one of: " + Join(choices) + ")");
     return s;
   }
 
@@ -248,7 +256,9 @@ class Loader {
       Fail(node, what + ": expected an array of 3 numbers, found " + KindName(N(node).kind));
     ExpectCount(node, what, 3, "numbers");
     float v[3];
-    ForEach(node, [&](uint32_t e, size_t i) { v[i] = Float(e, what + "[" + std::to_string(i) + "]", range); });
+    ForEach(node, [&](uint32_t e, size_t i) {
+      v[i] = Float(e, what + "[" + std::to_string(i) + "]", range);
+    });
     return Vec3f(v[0], v[1], v[2]);
   }
 
@@ -256,7 +266,8 @@ class Loader {
   RGB Color(uint32_t node, const std::string& what, const Range& range) const {
     if (N(node).kind == JsonKind::kNumber) return RGB(Float(node, what, range));
     if (N(node).kind != JsonKind::kArray)
-      Fail(node, what + ": expected a number or an array of 3 numbers, found " + KindName(N(node).kind));
+      Fail(node,
+           what + ": expected a number or an array of 3 numbers, found " + KindName(N(node).kind));
     const Vec3f v = Vec3(node, what, range);
     return RGB(v.x, v.y, v.z);
   }
@@ -265,7 +276,9 @@ class Loader {
     Expect(node, JsonKind::kArray, what);
     std::vector<Vec3f> out;
     out.reserve(N(node).aux);  // no more than the input holds: each element is a node
-    ForEach(node, [&](uint32_t e, size_t i) { out.push_back(Vec3(e, what + "[" + std::to_string(i) + "]")); });
+    ForEach(node, [&](uint32_t e, size_t i) {
+      out.push_back(Vec3(e, what + "[" + std::to_string(i) + "]"));
+    });
     return out;
   }
 
@@ -275,8 +288,9 @@ class Loader {
     if (it == material_ids_.end()) {
       std::vector<std::string> names;
       for (const auto& [n, id] : material_ids_) names.push_back(n);
-      Fail(node, "unknown material " + Quoted(name) + Suggest(name, names) +
-                     (names.empty() ? " (no materials are defined)" : " (defined: " + Join(names) + ")"));
+      Fail(node,
+           "unknown material " + Quoted(name) + Suggest(name, names) +
+               (names.empty() ? " (no materials are defined)" : " (defined: " + Join(names) + ")"));
     }
     return it->second;
   }
@@ -315,13 +329,15 @@ Camera Loader::ReadCamera(uint32_t node) const {
   const auto up = m.Get("up");
   if (up) c.up = Vec3(*up, "up");
   if (!(Length(Cross(c.look_at - c.eye, c.up)) > 0))
-    Fail(up ? *up : node, up ? "camera 'up' is zero or parallel to the view direction"
-                             : "camera: the default 'up' [0, 1, 0] is parallel to the view direction; give 'up'");
+    Fail(up ? *up : node,
+         up ? "camera 'up' is zero or parallel to the view direction"
+            : "camera: the default 'up' [0, 1, 0] is parallel to the view direction; give 'up'");
   if (auto v = m.Get("fov")) c.fov_degrees = Float(*v, "fov", Range{0, 180, true, true});
   if (auto v = m.Get("fov_between"))
     c.fov_between_pixel_centres =
         Choice(*v, "fov_between", {"edges", "pixel_centres", "pixel_centers"}) != "edges";
-  if (auto v = m.Get("handedness")) c.left_handed = Choice(*v, "handedness", {"left", "right"}) == "left";
+  if (auto v = m.Get("handedness"))
+    c.left_handed = Choice(*v, "handedness", {"left", "right"}) == "left";
   return c;
 }
 
@@ -359,8 +375,8 @@ Material Loader::ReadMaterial(uint32_t node) const {
   return mat;
 }
 
-void Loader::CheckPolygon(uint32_t node, const std::vector<Vec3f>& p, const uint32_t* index, size_t n,
-                          const std::string& what) const {
+void Loader::CheckPolygon(uint32_t node, const std::vector<Vec3f>& p, const uint32_t* index,
+                          size_t n, const std::string& what) const {
   auto at = [&](size_t i) -> const Vec3f& { return p[index ? index[i % n] : i % n]; };
   // Newell's normal: the area vector of the polygon, robust for any planar polygon.
   double nx = 0, ny = 0, nz = 0, extent = 0;
@@ -377,7 +393,8 @@ void Loader::CheckPolygon(uint32_t node, const std::vector<Vec3f>& p, const uint
   nx /= len, ny /= len, nz /= len;
   for (size_t i = 0; i < n; ++i) {
     const Vec3f d = at(i) - at(0);
-    if (std::abs(d.x * nx + d.y * ny + d.z * nz) > 1e-4 * extent) Fail(node, what + " is not planar");
+    if (std::abs(d.x * nx + d.y * ny + d.z * nz) > 1e-4 * extent)
+      Fail(node, what + " is not planar");
     const Vec3f e1 = at(i + 1) - at(i), e2 = at(i + 2) - at(i + 1);
     const Vec3f turn = Cross(e1, e2);
     if (turn.x * nx + turn.y * ny + turn.z * nz < -1e-6 * Length(e1) * Length(e2))
@@ -413,8 +430,9 @@ void Loader::ReadMesh(const Members& m, Scene& scene) const {
       const double limit = static_cast<double>(nverts) - 1;
       Expect(e, JsonKind::kNumber, what);
       if (!N(e).integer || N(e).number < 0 || N(e).number > limit)
-        Fail(e, what + ": vertex index " + Source(e) + " is not an integer from 0 to " +
-                    (nverts == 0 ? std::string("-1 (there are no vertices)") : FormatNumber(limit)));
+        Fail(e,
+             what + ": vertex index " + Source(e) + " is not an integer from 0 to " +
+                 (nverts == 0 ? std::string("-1 (there are no vertices)") : FormatNumber(limit)));
       face.push_back(static_cast<uint32_t>(N(e).number));
     });
     if (face.size() > 3) CheckPolygon(f, mesh.positions, face.data(), face.size(), what);
@@ -452,8 +470,8 @@ void Loader::ReadPolygon(const Members& m, Scene& scene) const {
   if (auto v = m.Get("normals")) {
     mesh.normals = Points(*v, "normals");
     if (mesh.normals.size() != n)
-      Fail(*v, "'normals' has " + std::to_string(mesh.normals.size()) + " entries for " + std::to_string(n) +
-                   " vertices; give one normal per vertex");
+      Fail(*v, "'normals' has " + std::to_string(mesh.normals.size()) + " entries for " +
+                   std::to_string(n) + " vertices; give one normal per vertex");
     ForEach(*v, [&](uint32_t e, size_t i) {
       if (Length(mesh.normals[i]) == 0) Fail(e, "normal of zero length");
     });
@@ -495,7 +513,8 @@ Transform Loader::ReadTransformStep(uint32_t node) const {
   const uint32_t matrix = *m.Get("matrix");
   Expect(matrix, JsonKind::kArray, "matrix");
   if (N(matrix).aux != 3 && N(matrix).aux != 4)
-    Fail(matrix, "matrix: expected 3 or 4 rows of 4 numbers, found " + std::to_string(N(matrix).aux) + " rows");
+    Fail(matrix, "matrix: expected 3 or 4 rows of 4 numbers, found " +
+                     std::to_string(N(matrix).aux) + " rows");
   std::array<double, 16> v = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
   ForEach(matrix, [&](uint32_t row, size_t r) {
     ExpectCount(row, "matrix row " + std::to_string(r + 1), 4, "numbers");
@@ -513,7 +532,8 @@ Transform Loader::ReadTransformStep(uint32_t node) const {
 Transform Loader::ReadTransform(uint32_t node) const {
   if (N(node).kind == JsonKind::kObject) return ReadTransformStep(node);
   if (N(node).kind != JsonKind::kArray)
-    Fail(node, std::string("transform: expected a step object or an array of steps, found ") + KindName(N(node).kind));
+    Fail(node, std::string("transform: expected a step object or an array of steps, found ") +
+                   KindName(N(node).kind));
   Transform t;
   ForEach(node, [&](uint32_t step, size_t) { t = ReadTransformStep(step) * t; });
   if (!t.IsFinite() || t.Determinant() == 0) Fail(node, "transform is singular or not finite");
@@ -524,8 +544,10 @@ void Loader::ReadInclude(const Members& m, Scene& scene) const {
   const uint32_t file = m.Require("file");
   const std::string rel = String(file, "file");
   std::string ext = std::filesystem::path(rel).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext != ".nff" && ext != ".obj") Fail(file, "include: expected a .nff or .obj file, not " + Quoted(rel));
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".nff" && ext != ".obj")
+    Fail(file, "include: expected a .nff or .obj file, not " + Quoted(rel));
   const std::filesystem::path dir = std::filesystem::path(path_).parent_path();
   const std::string resolved =
       std::filesystem::path(rel).is_absolute() || dir.empty() ? rel : (dir / rel).string();

@@ -1,4 +1,7 @@
+#include "scene/json_loader.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
@@ -8,8 +11,6 @@
 #include <sstream>
 #include <string>
 
-#include <unistd.h>
-
 #include "accel/accel.h"
 #include "accel/parallel.h"
 #include "cluster/frame.h"
@@ -17,7 +18,6 @@
 #include "interp/interpolator.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
-#include "scene/json_loader.h"
 #include "scene/load_scene.h"
 
 namespace rowtrace {
@@ -107,7 +107,8 @@ void ExpectSameScene(const Scene& a, const Scene& b) {
     EXPECT_EQ(a.lights[i].color, b.lights[i].color);
   }
   ASSERT_EQ(a.materials.size(), b.materials.size());
-  for (size_t i = 0; i < a.materials.size(); ++i) ExpectSameMaterial(a.materials[i], b.materials[i]);
+  for (size_t i = 0; i < a.materials.size(); ++i)
+    ExpectSameMaterial(a.materials[i], b.materials[i]);
   ASSERT_EQ(a.spheres.size(), b.spheres.size());
   for (size_t i = 0; i < a.spheres.size(); ++i) {
     EXPECT_EQ(a.spheres[i].center, b.spheres[i].center);
@@ -222,7 +223,11 @@ TEST(JsonLoader, CameraLightsAndMaterialValues) {
   EXPECT_EQ(s.lights[1].position, Vec3f(-1, -2, -3));
   EXPECT_EQ(s.lights[1].color, RGB(1, 0.5f, 2));
   ASSERT_EQ(s.materials.size(), 2u);
-  ExpectSameMaterial(s.materials[0], [] { Material m; m.name = "plain"; return m; }());
+  ExpectSameMaterial(s.materials[0], [] {
+    Material m;
+    m.name = "plain";
+    return m;
+  }());
   const Material& m = s.materials[1];
   EXPECT_EQ(m.pigment.color, RGB(0.5f, 0.6f, 0.7f));
   EXPECT_EQ(m.pigment.checker_other, RGB(0.25f));
@@ -294,7 +299,8 @@ TEST(JsonLoader, CommentsAndBomAndUtf8) {
 
 TEST(JsonLoader, FloatsRoundLikeCppLiterals) {
   // Rounded through double first, 1.00000005960464477539 would become 1 + 2^-23, not 1.
-  const Scene s = Load("{" + kCam + R"(, "background": [0.1, 1.00000005960464477539, 3.4028235e38]})");
+  const Scene s =
+      Load("{" + kCam + R"(, "background": [0.1, 1.00000005960464477539, 3.4028235e38]})");
   EXPECT_EQ(s.background, RGB(0.1f, 1.00000005960464477539f, 3.4028235e38f));
 }
 
@@ -329,7 +335,8 @@ TEST(JsonInclude, PlacesFilesWithTransformsAndTakesLightsOnRequest) {
 // JSON colours are linear and taken as written; the NFF and MTL files a scene includes keep
 // their own convention, sRGB display values decoded to linear.
 TEST(JsonInclude, JsonColoursAreLinearIncludedFilesAreDecoded) {
-  const Scene s = Load("{" + kCam + R"(, "background": [0.5, 0.25, 1], "ambient": 0.5,
+  const Scene s =
+      Load("{" + kCam + R"(, "background": [0.5, 0.25, 1], "ambient": 0.5,
       "lights": [{"position": [9, 9, 9], "color": 0.5}],
       "materials": [{"name": "m", "color": [0.5, 0.25, 1], "reflection": 0.5}],
       "objects": [
@@ -337,9 +344,9 @@ TEST(JsonInclude, JsonColoursAreLinearIncludedFilesAreDecoded) {
         {"type": "include", "file": "ball.nff", "lights": true},
         {"type": "include", "file": "tri.obj"}
       ]})",
-                       {{"dir/ball.nff", "l 1 2 3 0.5 0.5 0.5\nf 0.5 0.5 0.5 0.5 0.5 10 0 1\ns 0 0 0 1\n"},
-                        {"dir/tri.obj", std::string("mtllib tri.mtl\nusemtl k\n") + kTriangleObj},
-                        {"dir/tri.mtl", "newmtl k\nKd 0.5 0.5 0.5\n"}});
+           {{"dir/ball.nff", "l 1 2 3 0.5 0.5 0.5\nf 0.5 0.5 0.5 0.5 0.5 10 0 1\ns 0 0 0 1\n"},
+            {"dir/tri.obj", std::string("mtllib tri.mtl\nusemtl k\n") + kTriangleObj},
+            {"dir/tri.mtl", "newmtl k\nKd 0.5 0.5 0.5\n"}});
   EXPECT_EQ(s.background, RGB(0.5f, 0.25f, 1));
   EXPECT_EQ(s.ambient, RGB(0.5f));
   ASSERT_EQ(s.lights.size(), 2u);
@@ -361,25 +368,34 @@ TEST(JsonInclude, ErrorsPointAtTheInclude) {
       << "(a missing file is named with the place that named it)";
   EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "x.ply"})")),
             "dir/scene.json:1:124: include: expected a .nff or .obj file, not 'x.ply'");
-  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "b.nff", "transform": {"scale": [1, 2, 1]}})"),
-                    {{"dir/b.nff", kSphereNff}})
-                .rfind("dir/scene.json:1:146: ", 0),
-            0u)
+  EXPECT_EQ(
+      ErrorOf(
+          WithObjects(R"({"type": "include", "file": "b.nff", "transform": {"scale": [1, 2, 1]}})"),
+          {{"dir/b.nff", kSphereNff}})
+          .rfind("dir/scene.json:1:146: ", 0),
+      0u)
       << "(a sphere cannot be stretched)";
-  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "t.obj", "transform": {"scale": 2, "translate": [1, 0, 0]}})"),
-                    {{"dir/t.obj", kTriangleObj}}),
-            "dir/scene.json:1:159: one operation per transform step: put 'translate' in a step of "
-            "its own (steps apply in array order)");
-  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "t.obj", "transform": {"matrix": [[1,0,0,0],[0,1,0,0],[0,0,0,0]]}})"),
-                    {{"dir/t.obj", kTriangleObj}}),
-            "dir/scene.json:1:157: matrix is singular");
+  EXPECT_EQ(
+      ErrorOf(
+          WithObjects(
+              R"({"type": "include", "file": "t.obj", "transform": {"scale": 2, "translate": [1, 0, 0]}})"),
+          {{"dir/t.obj", kTriangleObj}}),
+      "dir/scene.json:1:159: one operation per transform step: put 'translate' in a step of "
+      "its own (steps apply in array order)");
+  EXPECT_EQ(
+      ErrorOf(
+          WithObjects(
+              R"({"type": "include", "file": "t.obj", "transform": {"matrix": [[1,0,0,0],[0,1,0,0],[0,0,0,0]]}})"),
+          {{"dir/t.obj", kTriangleObj}}),
+      "dir/scene.json:1:157: matrix is singular");
 }
 
 TEST(JsonInclude, MissingFileOnDiskIsNamedWhereItWasNamed) {
   const fs::path dir = fs::temp_directory_path() / ("rowtrace_json_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / "s.json").string();
-  std::ofstream(path) << "{" << kCam << ",\n \"objects\": [{\"type\": \"include\", \"file\": \"gone.obj\"}]}";
+  std::ofstream(path) << "{" << kCam
+                      << ",\n \"objects\": [{\"type\": \"include\", \"file\": \"gone.obj\"}]}";
   SceneFiles files;
   std::string message;
   try {
@@ -388,17 +404,21 @@ TEST(JsonInclude, MissingFileOnDiskIsNamedWhereItWasNamed) {
     message = e.what();
   }
   fs::remove_all(dir);
-  EXPECT_EQ(message, path + ":2:42: " + (dir / "gone.obj").string() + ": cannot open: No such file or directory");
+  EXPECT_EQ(message, path + ":2:42: " + (dir / "gone.obj").string() +
+                         ": cannot open: No such file or directory");
 }
 
 // ---- errors, with their exact locations ----
 
 TEST(JsonErrors, SyntaxError) {
   EXPECT_EQ(ErrorOf("{\n  \"camera\": {\n    \"eye\": [0, 0 0]\n  }\n}"),
-            "dir/scene.json:3:18: syntax error while parsing array - unexpected number literal; expected ']'");
-  EXPECT_EQ(ErrorOf("{\n  \"a\": tru\n}"), "dir/scene.json:2:8: syntax error while parsing value - invalid literal");
+            "dir/scene.json:3:18: syntax error while parsing array - unexpected number literal; "
+            "expected ']'");
+  EXPECT_EQ(ErrorOf("{\n  \"a\": tru\n}"),
+            "dir/scene.json:2:8: syntax error while parsing value - invalid literal");
   EXPECT_EQ(ErrorOf("[1,,2]"),
-            "dir/scene.json:1:4: syntax error while parsing value - unexpected ','; expected '[', '{', or a literal");
+            "dir/scene.json:1:4: syntax error while parsing value - unexpected ','; expected '[', "
+            "'{', or a literal");
   EXPECT_EQ(ErrorOf("{\"a\": 1} x"),
             "dir/scene.json:1:10: syntax error while parsing value - invalid literal");
   // Inside a string the offending character itself is named.
@@ -426,12 +446,15 @@ TEST(JsonErrors, EmptyAndTruncatedFiles) {
 }
 
 TEST(JsonErrors, UnknownKey) {
-  EXPECT_EQ(ErrorOf("{\n  \"camera\": {\"eye\": [0, 0, 0], \"look_at\": [0, 0, 1], \"fvo\": 40}\n}"),
-            "dir/scene.json:2:54: unknown key 'fvo' in camera; did you mean 'fov'? (known: eye, "
-            "look_at, up, fov, fov_between, handedness)");
-  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "sphere", "center": [0,0,3], "radius": 1, "material": "m", "color": 1})")),
-            "dir/scene.json:1:164: unknown key 'color' in sphere (known: type, center, radius, "
-            "material, inside_only)");
+  EXPECT_EQ(
+      ErrorOf("{\n  \"camera\": {\"eye\": [0, 0, 0], \"look_at\": [0, 0, 1], \"fvo\": 40}\n}"),
+      "dir/scene.json:2:54: unknown key 'fvo' in camera; did you mean 'fov'? (known: eye, "
+      "look_at, up, fov, fov_between, handedness)");
+  EXPECT_EQ(
+      ErrorOf(WithObjects(
+          R"({"type": "sphere", "center": [0,0,3], "radius": 1, "material": "m", "color": 1})")),
+      "dir/scene.json:1:164: unknown key 'color' in sphere (known: type, center, radius, "
+      "material, inside_only)");
 }
 
 TEST(JsonErrors, DuplicateKey) {
@@ -450,8 +473,10 @@ TEST(JsonErrors, WrongType) {
             "dir/scene.json:1:63: width: expected an integer, found 600.5");
   EXPECT_EQ(ErrorOf("{" + kCam + R"(, "lights": {}})"),
             "dir/scene.json:1:64: lights: expected an array, found an object");
-  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "sphere", "center": [0,0,3], "radius": 1, "material": "m", "inside_only": 1})")),
-            "dir/scene.json:1:179: inside_only: expected a boolean, found a number");
+  EXPECT_EQ(
+      ErrorOf(WithObjects(
+          R"({"type": "sphere", "center": [0,0,3], "radius": 1, "material": "m", "inside_only": 1})")),
+      "dir/scene.json:1:179: inside_only: expected a boolean, found a number");
   EXPECT_EQ(ErrorOf("[]"), "dir/scene.json:1:1: a scene file holds one JSON object, not an array");
 }
 
@@ -471,9 +496,10 @@ TEST(JsonErrors, UnknownMaterial) {
   EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "sphere", "center": [0,0,3], "radius": 1,
       "material": "mirorr"})")),
             "dir/scene.json:2:19: unknown material 'mirorr' (defined: m)");
-  EXPECT_EQ(ErrorOf("{" + kCam + R"(, "materials": [{"name": "mirror"}], "objects": [
+  EXPECT_EQ(
+      ErrorOf("{" + kCam + R"(, "materials": [{"name": "mirror"}], "objects": [
       {"type": "sphere", "center": [0,0,3], "radius": 1, "material": "mirorr"}]})"),
-            "dir/scene.json:2:70: unknown material 'mirorr'; did you mean 'mirror'? (defined: mirror)");
+      "dir/scene.json:2:70: unknown material 'mirorr'; did you mean 'mirror'? (defined: mirror)");
   EXPECT_EQ(ErrorOf("{" + kCam + R"(, "materials": [{"name": "a"}, {"name": "a"}]})"),
             "dir/scene.json:1:92: duplicate material name 'a'");
 }
@@ -485,7 +511,8 @@ TEST(JsonErrors, UnknownObjectType) {
 }
 
 TEST(JsonErrors, OutOfRangeValues) {
-  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "sphere", "center": [0,0,3], "radius": -1, "material": "m"})")),
+  EXPECT_EQ(ErrorOf(WithObjects(
+                R"({"type": "sphere", "center": [0,0,3], "radius": -1, "material": "m"})")),
             "dir/scene.json:1:144: radius must be greater than 0, not -1");
   EXPECT_EQ(ErrorOf("{" + kCam + R"(, "materials": [{"name": "glass", "ior": 0}]})"),
             "dir/scene.json:1:93: ior must be greater than 0, not 0");
@@ -497,33 +524,47 @@ TEST(JsonErrors, OutOfRangeValues) {
             "dir/scene.json:1:60: fov must be between 0 and 180 (exclusive), not 0");
   EXPECT_EQ(ErrorOf("{" + kCam + R"(, "materials": [{"name": "m", "reflection": [0, 1.5, 0]}]})"),
             "dir/scene.json:1:100: reflection[1] must be from 0 to 1, not 1.5");
-  EXPECT_EQ(ErrorOf("{" + kCam + R"(, "width": 0})"), "dir/scene.json:1:63: width must be from 1 to 32768, not 0");
+  EXPECT_EQ(ErrorOf("{" + kCam + R"(, "width": 0})"),
+            "dir/scene.json:1:63: width must be from 1 to 32768, not 0");
   EXPECT_EQ(ErrorOf("{" + kCam + R"(, "max_depth": 65})"),
             "dir/scene.json:1:67: max_depth must be from 1 to 64, not 65");
   EXPECT_EQ(ErrorOf(R"({"camera": {"eye": [0, 0, 0], "look_at": [0, 0, 0]}})"),
             "dir/scene.json:1:42: camera 'look_at' equals 'eye'");
   EXPECT_EQ(ErrorOf(R"({"camera": {"eye": [0, 0, 0], "look_at": [0, 0, 1], "up": [0, 0, 2]}})"),
             "dir/scene.json:1:59: camera 'up' is zero or parallel to the view direction");
-  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "mesh", "vertices": [[0,0,0]], "faces": [[0, 1, 0]], "material": "m"})")),
-            "dir/scene.json:1:150: faces[0]: vertex index 1 is not an integer from 0 to 0");
-  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "polygon", "vertices": [[0,0,0],[2,0,0],[1,0.5,0],[1,2,0]], "material": "m"})")),
-            "dir/scene.json:1:128: polygon is not convex");
+  EXPECT_EQ(
+      ErrorOf(WithObjects(
+          R"({"type": "mesh", "vertices": [[0,0,0]], "faces": [[0, 1, 0]], "material": "m"})")),
+      "dir/scene.json:1:150: faces[0]: vertex index 1 is not an integer from 0 to 0");
+  EXPECT_EQ(
+      ErrorOf(WithObjects(
+          R"({"type": "polygon", "vertices": [[0,0,0],[2,0,0],[1,0.5,0],[1,2,0]], "material": "m"})")),
+      "dir/scene.json:1:128: polygon is not convex");
 }
 
 TEST(JsonErrors, NanLikeInput) {
-  const std::string head = R"({"camera": {"eye": [0, 0, 0], "look_at": [0, 0, 1], "fov": )";  // the value starts at column 60
-  EXPECT_EQ(ErrorOf(head + "NaN}}"), "dir/scene.json:1:60: syntax error while parsing value - invalid literal");
-  EXPECT_EQ(ErrorOf(head + "Infinity}}"), "dir/scene.json:1:60: syntax error while parsing value - invalid literal");
+  const std::string head =
+      R"({"camera": {"eye": [0, 0, 0], "look_at": [0, 0, 1], "fov": )";  // the value starts at
+                                                                         // column 60
+  EXPECT_EQ(ErrorOf(head + "NaN}}"),
+            "dir/scene.json:1:60: syntax error while parsing value - invalid literal");
+  EXPECT_EQ(ErrorOf(head + "Infinity}}"),
+            "dir/scene.json:1:60: syntax error while parsing value - invalid literal");
   EXPECT_EQ(ErrorOf(head + "-Infinity}}"),
-            "dir/scene.json:1:60: syntax error while parsing value - invalid number; expected digit after '-'");
-  EXPECT_EQ(ErrorOf(head + "\"nan\"}}"), "dir/scene.json:1:60: fov: expected a number, found a string");
+            "dir/scene.json:1:60: syntax error while parsing value - invalid number; expected "
+            "digit after '-'");
+  EXPECT_EQ(ErrorOf(head + "\"nan\"}}"),
+            "dir/scene.json:1:60: fov: expected a number, found a string");
   EXPECT_EQ(ErrorOf(head + "1e999}}"), "dir/scene.json:1:60: number 1e999 is out of range");
-  EXPECT_EQ(ErrorOf(head + "1e39}}"), "dir/scene.json:1:60: fov: 1e39 is out of range of a 32-bit float");
+  EXPECT_EQ(ErrorOf(head + "1e39}}"),
+            "dir/scene.json:1:60: fov: 1e39 is out of range of a 32-bit float");
 }
 
 TEST(JsonErrors, DeepNestingIsAnErrorNotACrash) {
-  EXPECT_EQ(ErrorOf(std::string(100000, '[')), "dir/scene.json:1:65: nesting deeper than 64 levels");
-  EXPECT_EQ(ErrorOf("{\"a\":" + std::string(100000, '[')), "dir/scene.json:1:69: nesting deeper than 64 levels");
+  EXPECT_EQ(ErrorOf(std::string(100000, '[')),
+            "dir/scene.json:1:65: nesting deeper than 64 levels");
+  EXPECT_EQ(ErrorOf("{\"a\":" + std::string(100000, '[')),
+            "dir/scene.json:1:69: nesting deeper than 64 levels");
 }
 
 TEST(JsonErrors, HugeArrayOfTheWrongThingStopsAtTheFirst) {

@@ -1,9 +1,8 @@
 #include "scene/json_tree.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <charconv>
+#include <nlohmann/json.hpp>
 #include <string_view>
 
 namespace rowtrace {
@@ -27,7 +26,9 @@ class TreeBuilder final : public nlohmann::json_sax<nlohmann::json> {
   bool null() override { return Scalar(JsonKind::kNull, 0, 4); }
   bool boolean(bool v) override { return Scalar(JsonKind::kBool, v ? 1 : 0, v ? 4 : 5); }
   bool number_integer(number_integer_t v) override { return Number(static_cast<double>(v), true); }
-  bool number_unsigned(number_unsigned_t v) override { return Number(static_cast<double>(v), true); }
+  bool number_unsigned(number_unsigned_t v) override {
+    return Number(static_cast<double>(v), true);
+  }
   bool number_float(number_float_t v, const string_t&) override { return Number(v, false); }
   bool string(string_t& v) override { return Text(JsonKind::kString, v); }
   bool binary(binary_t&) override { return false; }  // never produced by JSON text
@@ -51,7 +52,8 @@ class TreeBuilder final : public nlohmann::json_sax<nlohmann::json> {
       error_ = "number " + last_token + " is out of range";
     } else {
       std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
-      // Outside strings nlohmann's "last read" may hold earlier tokens too; the location says enough.
+      // Outside strings nlohmann's "last read" may hold earlier tokens too; the location says
+      // enough.
       const size_t last_read = detail.find("; last read:");
       if (!in_string && last_read != std::string::npos) detail.erase(last_read);
       error_ = detail.rfind("syntax error", 0) == 0 ? detail : "syntax error: " + detail;
@@ -169,12 +171,19 @@ JsonDocument ParseJsonTree(const std::string& path, const std::string& text) {
 
 const char* KindName(JsonKind k) {
   switch (k) {
-    case JsonKind::kNull: return "null";
-    case JsonKind::kBool: return "a boolean";
-    case JsonKind::kNumber: return "a number";
-    case JsonKind::kString: case JsonKind::kKey: return "a string";
-    case JsonKind::kArray: return "an array";
-    case JsonKind::kObject: return "an object";
+    case JsonKind::kNull:
+      return "null";
+    case JsonKind::kBool:
+      return "a boolean";
+    case JsonKind::kNumber:
+      return "a number";
+    case JsonKind::kString:
+    case JsonKind::kKey:
+      return "a string";
+    case JsonKind::kArray:
+      return "an array";
+    case JsonKind::kObject:
+      return "an object";
   }
   return "a value";
 }

@@ -25,13 +25,16 @@ std::vector<std::string> ShippedSceneFolders() {
   std::vector<std::string> folders;
   const std::string exe = ExecutableFolder();
   if (!exe.empty())
-    folders.push_back((std::filesystem::path(exe) / "../share/rowtrace/scenes").lexically_normal().string() + "/");
+    folders.push_back(
+        (std::filesystem::path(exe) / "../share/rowtrace/scenes").lexically_normal().string() +
+        "/");
   folders.push_back(std::string(ROWTRACE_SOURCE_DIR) + "/scenes/");
   return folders;
 }
 
 std::string FindShippedScene(const std::string& name, const SceneFiles& files) {
-  if (name.empty() || name.find('/') != std::string::npos || name.find('.') != std::string::npos) return "";
+  if (name.empty() || name.find('/') != std::string::npos || name.find('.') != std::string::npos)
+    return "";
   for (const std::string& folder : ShippedSceneFolders())
     for (const char* sub : kSceneSubfolders)
       for (const char* ext : kSceneExtensions) {
@@ -48,12 +51,15 @@ std::vector<std::pair<std::string, std::string>> ListShippedScenes() {
     for (const char* sub : kSceneSubfolders) {
       std::error_code ec;
       std::vector<std::filesystem::path> entries;
-      for (const auto& e : std::filesystem::directory_iterator(folder + sub, ec)) entries.push_back(e.path());
+      for (const auto& e : std::filesystem::directory_iterator(folder + sub, ec))
+        entries.push_back(e.path());
       std::sort(entries.begin(), entries.end());
       for (const auto& path : entries) {
         const std::string name = path.stem().string();
-        const bool known = std::any_of(found.begin(), found.end(), [&](const auto& f) { return f.first == name; });
-        if (!known && FindShippedScene(name, disk) == path.string()) found.emplace_back(name, path.string());
+        const bool known =
+            std::any_of(found.begin(), found.end(), [&](const auto& f) { return f.first == name; });
+        if (!known && FindShippedScene(name, disk) == path.string())
+          found.emplace_back(name, path.string());
       }
     }
     if (!found.empty()) break;  // the installed scenes, or else the source tree's
@@ -70,7 +76,8 @@ Scene LoadScene(const std::string& given, SceneFiles& files) {
   if (!files.Has(spec))
     if (const std::string shipped = FindShippedScene(spec, files); !shipped.empty()) spec = shipped;
   std::string ext = std::filesystem::path(spec).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   Scene scene;
   if (ext == ".json") {
     scene = LoadJsonScene(spec, files);
@@ -81,7 +88,8 @@ Scene LoadScene(const std::string& given, SceneFiles& files) {
   } else {
     std::error_code ec;
     if (ext.empty() && !std::filesystem::exists(spec, ec))
-      throw UsageError("unknown scene '" + spec + "' (`rowtrace scenes` lists the built-in and shipped ones)");
+      throw UsageError("unknown scene '" + spec +
+                       "' (`rowtrace scenes` lists the built-in and shipped ones)");
     throw UsageError(spec + ": unknown scene format '" + ext + "' (known: .json .nff .obj)");
   }
   scene.Validate();

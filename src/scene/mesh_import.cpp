@@ -60,7 +60,8 @@ void AppendScene(Scene& into, const Scene& from, const Transform& t) {
     for (const Vec3f& n : src.normals) m.normals.push_back(t.Normal(n));
     m.indices = src.indices;
     if (mirrors)
-      for (size_t i = 0; i + 2 < m.indices.size(); i += 3) std::swap(m.indices[i + 1], m.indices[i + 2]);
+      for (size_t i = 0; i + 2 < m.indices.size(); i += 3)
+        std::swap(m.indices[i + 1], m.indices[i + 2]);
     m.face_materials.reserve(src.face_materials.size());
     for (MaterialId id : src.face_materials) m.face_materials.push_back(id + base);
     into.meshes.push_back(std::move(m));

@@ -62,9 +62,7 @@ class Tokenizer {
   size_t RemainingBytes() const { return text_.size() - std::min(pos_, text_.size()); }
 
   FileLoc Loc(const Token& t) const { return FileLoc{file_, t.line, t.column}; }
-  FileLoc EndLoc() const {
-    return FileLoc{file_, line_, static_cast<int>(pos_ - line_start_) + 1};
-  }
+  FileLoc EndLoc() const { return FileLoc{file_, line_, static_cast<int>(pos_ - line_start_) + 1}; }
 
   [[noreturn]] void Fail(const Token& t, const std::string& message) const {
     throw InputError(Loc(t), message);
@@ -101,7 +99,8 @@ class Tokenizer {
       const std::string name = what + channels[i];
       Token t;
       linear[i] = SrgbToLinearExtended(Number(name.c_str(), &t));
-      if (!std::isfinite(linear[i])) Fail(t, name + " is too large for a colour: " + Quoted(t.text));
+      if (!std::isfinite(linear[i]))
+        Fail(t, name + " is too large for a colour: " + Quoted(t.text));
     }
     return {linear[0], linear[1], linear[2]};
   }
@@ -124,8 +123,8 @@ class Tokenizer {
   Token Expect(std::string_view word, const char* context) {
     const auto t = Next();
     if (!t)
-      throw InputError(EndLoc(), "unexpected end of file: expected '" + std::string(word) +
-                                     "' in " + context);
+      throw InputError(
+          EndLoc(), "unexpected end of file: expected '" + std::string(word) + "' in " + context);
     if (t->text != word)
       Fail(*t, "expected '" + std::string(word) + "' in " + context + ", got " + Quoted(t->text));
     return *t;
@@ -224,13 +223,14 @@ class NffParser {
       } else if (k == "pp") {
         Polygon(*t, true);
       } else {
-        in_.Fail(*t, "unknown NFF keyword " + Quoted(k) +
-                         " (known: v b l f c s p pp, and # comments)");
+        in_.Fail(*t,
+                 "unknown NFF keyword " + Quoted(k) + " (known: v b l f c s p pp, and # comments)");
       }
     }
     // Lights without a colour share a total intensity: each gets 1/sqrt(n), as SPD's own
     // conversions to other renderers do.
-    const float intensity = 1.0f / std::sqrt(static_cast<float>(std::max<size_t>(1, lights_.size())));
+    const float intensity =
+        1.0f / std::sqrt(static_cast<float>(std::max<size_t>(1, lights_.size())));
     for (const auto& [light, has_colour] : lights_) {
       PointLight l = light;
       if (!has_colour) l.color = RGB(intensity);
@@ -313,7 +313,8 @@ class NffParser {
     fill.ior = in_.Number("fill index of refraction");
     // SPD writes an index of 0 for opaque surfaces, where it does not matter.
     if (fill.t == 0 && !(fill.ior > 0)) fill.ior = 1;
-    if (!(fill.ior > 0)) in_.Fail(f, "fill index of refraction must be positive for a transparent fill");
+    if (!(fill.ior > 0))
+      in_.Fail(f, "fill index of refraction must be positive for a transparent fill");
     // Identical fills share one material, so that the polygons using them share a mesh.
     auto it = fills_.find(fill);
     if (it == fills_.end()) {
@@ -397,8 +398,7 @@ class NffParser {
       if (smooth) {
         const auto before = in_.EndLoc();
         const Vec3f normal = in_.Vector("patch vertex normal");
-        if (!(Length(normal) > 0))
-          throw InputError(before, "patch vertex normal has zero length");
+        if (!(Length(normal) > 0)) throw InputError(before, "patch vertex normal has zero length");
         scratch_normals_.push_back(Normalize(normal));
       }
     }
@@ -422,7 +422,8 @@ class NffParser {
         mesh->positions.insert(mesh->positions.end(), scratch_positions_.begin(),
                                scratch_positions_.end());
         if (smooth)
-          mesh->normals.insert(mesh->normals.end(), scratch_normals_.begin(), scratch_normals_.end());
+          mesh->normals.insert(mesh->normals.end(), scratch_normals_.begin(),
+                               scratch_normals_.end());
       }
       mesh->indices.insert(mesh->indices.end(), {base, base + static_cast<uint32_t>(i),
                                                  base + static_cast<uint32_t>(i + 1)});

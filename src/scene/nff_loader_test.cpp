@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -7,8 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <string>
 
 #include "accel/accel.h"
@@ -75,8 +75,7 @@ class NffTest : public ::testing::Test {
   fs::path dir_;
 };
 
-const char* kView =
-    "v\nfrom 0 -10 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0.1\nresolution 64 48\n";
+const char* kView = "v\nfrom 0 -10 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0.1\nresolution 64 48\n";
 
 // The sRGB decoding curve (IEC 61966-2-1), written out here rather than taken from
 // core/color so that a wrong curve there cannot pass.
@@ -107,7 +106,8 @@ TEST_F(NffTest, ViewSetsCameraAndSize) {
 }
 
 TEST_F(NffTest, BackgroundAndLights) {
-  const Scene s = Load(std::string(kView) + "b 0.1 0.2 0.3\nl 1 2 3\nl 4 5 6 0.5 0.25 1\nl 7 8 9\n");
+  const Scene s =
+      Load(std::string(kView) + "b 0.1 0.2 0.3\nl 1 2 3\nl 4 5 6 0.5 0.25 1\nl 7 8 9\n");
   ExpectRgbNear(s.background, Linear(0.1, 0.2, 0.3));  // colours are sRGB display values
   ASSERT_EQ(s.lights.size(), 3u);
   const float share = 1.0f / std::sqrt(3.0f);  // an intensity, not a colour: not decoded
@@ -256,20 +256,22 @@ TEST_F(NffTest, ObjectBeforeAnyFillGetsDefaultAndOneWarning) {
   std::vector<std::string> warnings;
   const Scene s = Import("s 0 0 0 1\ns 1 0 0 1\n", &warnings);
   ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_NE(warnings[0].find("scene.nff:1:1: object before any fill"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("scene.nff:1:1: object before any fill"), std::string::npos)
+      << warnings[0];
   EXPECT_EQ(s.materials.size(), 1u);
   s.Validate();
 }
 
 TEST_F(NffTest, DegeneratePolygonsAreSkippedWithOneWarning) {
   std::vector<std::string> warnings;
-  const Scene s = Import(std::string(kView) +
-                             "f 1 1 1 1 0 1 0 1\n"
-                             "p 3\n0 0 0\n1 0 0\n2 0 0\n"   // collinear (line 9)
-                             "p 3\n0 0 0\n0 0 0\n0 0 0\n"   // one point
-                             "p 4\n0 0 0\n1 0 0\n1 0 0\n0 1 0\n"  // repeated vertex: one triangle left
-                             "p 3\n0 0 0\n1 0 0\n0 1 0\n",
-                         &warnings);
+  const Scene s =
+      Import(std::string(kView) +
+                 "f 1 1 1 1 0 1 0 1\n"
+                 "p 3\n0 0 0\n1 0 0\n2 0 0\n"         // collinear (line 9)
+                 "p 3\n0 0 0\n0 0 0\n0 0 0\n"         // one point
+                 "p 4\n0 0 0\n1 0 0\n1 0 0\n0 1 0\n"  // repeated vertex: one triangle left
+                 "p 3\n0 0 0\n1 0 0\n0 1 0\n",
+             &warnings);
   EXPECT_EQ(s.TriangleCount(), 2u);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("scene.nff:9: skipped 2 polygons of zero area"), std::string::npos)
@@ -285,8 +287,9 @@ TEST_F(NffTest, ImportWithoutViewIsAllowedButLoadNeedsOne) {
 // ---- hostile input: every error names file:line:column, nothing crashes ----
 
 TEST_F(NffTest, ErrorUnknownKeywordHasLocation) {
-  EXPECT_EQ(ErrorOf(std::string(kView) + "f 1 1 1 1 0 1 0 1\n  sphere 0 0 0 1\n"),
-            "scene.nff:9:3: unknown NFF keyword 'sphere' (known: v b l f c s p pp, and # comments)");
+  EXPECT_EQ(
+      ErrorOf(std::string(kView) + "f 1 1 1 1 0 1 0 1\n  sphere 0 0 0 1\n"),
+      "scene.nff:9:3: unknown NFF keyword 'sphere' (known: v b l f c s p pp, and # comments)");
 }
 
 TEST_F(NffTest, ErrorBadNumberHasLocation) {
@@ -323,8 +326,10 @@ TEST_F(NffTest, ErrorHugePolygonCountIsRefusedBeforeAllocating) {
 }
 
 TEST_F(NffTest, ErrorHugeResolution) {
-  EXPECT_EQ(ErrorOf("v\nfrom 0 -10 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0.1\nresolution 100000 100000\n"),
-            "scene.nff:7:12: resolution width must be 1 to 32768");
+  EXPECT_EQ(
+      ErrorOf(
+          "v\nfrom 0 -10 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0.1\nresolution 100000 100000\n"),
+      "scene.nff:7:12: resolution width must be 1 to 32768");
   EXPECT_EQ(ErrorOf("v\nfrom 0 -10 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0.1\nresolution 64 0\n"),
             "scene.nff:7:15: resolution height must be 1 to 32768");
 }
@@ -338,7 +343,8 @@ TEST_F(NffTest, ErrorBadView) {
             "scene.nff:1:1: view 'from' and 'at' are the same point");
   EXPECT_EQ(ErrorOf("v\nfrom 0 0 0\nlookat 0 0 1\n"),
             "scene.nff:3:1: expected 'at' in the view, got 'lookat'");
-  EXPECT_EQ(ErrorOf(std::string(kView) + kView), "scene.nff:8:1: a second view ('v'); the first is at line 1");
+  EXPECT_EQ(ErrorOf(std::string(kView) + kView),
+            "scene.nff:8:1: a second view ('v'); the first is at line 1");
 }
 
 TEST_F(NffTest, ErrorTruncatedFile) {
@@ -346,9 +352,11 @@ TEST_F(NffTest, ErrorTruncatedFile) {
             "scene.nff:12:6: unexpected end of file: expected polygon vertex");
   EXPECT_EQ(ErrorOf(std::string(kView) + "s 0 0 0"),
             "scene.nff:8:8: unexpected end of file: expected sphere radius");
-  EXPECT_EQ(ErrorOf("v\nfrom 0 0 0\n"), "scene.nff:3:1: unexpected end of file: expected 'at' in the view");
-  EXPECT_EQ(ErrorOf(std::string(kView) + "pp 3\n0 0 0 0 0 1\n"),
-            "scene.nff:8:4: patch claims 3 vertices, more than the 13 bytes left in the file can hold");
+  EXPECT_EQ(ErrorOf("v\nfrom 0 0 0\n"),
+            "scene.nff:3:1: unexpected end of file: expected 'at' in the view");
+  EXPECT_EQ(
+      ErrorOf(std::string(kView) + "pp 3\n0 0 0 0 0 1\n"),
+      "scene.nff:8:4: patch claims 3 vertices, more than the 13 bytes left in the file can hold");
   EXPECT_EQ(ErrorOf(std::string(kView) + "pp 3\n0 0 0 0 0 1\n" + std::string(30, ' ')),
             "scene.nff:10:31: unexpected end of file: expected patch vertex");
 }
@@ -357,8 +365,10 @@ TEST_F(NffTest, ErrorBadShapes) {
   const std::string f = std::string(kView) + "f 1 1 1 1 0 1 0 1\n";
   EXPECT_EQ(ErrorOf(f + "s 0 0 0 0\n"), "scene.nff:9:1: sphere radius is zero");
   EXPECT_EQ(ErrorOf(f + "c 0 0 0 1 0 0 1 -1\n"),
-            "scene.nff:9:1: cone radii must not have opposite signs (negative for both means inside only)");
-  EXPECT_EQ(ErrorOf(f + "c 0 0 0 1 0 0 0 1\n"), "scene.nff:9:1: cone base and apex are the same point");
+            "scene.nff:9:1: cone radii must not have opposite signs (negative for both means "
+            "inside only)");
+  EXPECT_EQ(ErrorOf(f + "c 0 0 0 1 0 0 0 1\n"),
+            "scene.nff:9:1: cone base and apex are the same point");
   EXPECT_EQ(ErrorOf(f + "c 0 0 0 0 0 0 1 0\n"), "scene.nff:9:1: cone radii are both zero");
   EXPECT_EQ(ErrorOf(f + "pp 3\n0 0 0 0 0 0\n1 0 0 0 0 1\n0 1 0 0 0 1\n"),
             "scene.nff:10:6: patch vertex normal has zero length");
@@ -367,7 +377,9 @@ TEST_F(NffTest, ErrorBadShapes) {
 }
 
 TEST_F(NffTest, ErrorBinaryGarbage) {
-  std::string garbage = "\x7f" "ELF\x02\x01\x01";
+  std::string garbage =
+      "\x7f"
+      "ELF\x02\x01\x01";
   garbage += std::string("\0\0\0\xff\xfe", 5);
   EXPECT_EQ(ErrorOf(garbage),
             "scene.nff:1:1: unknown NFF keyword '\\x7fELF\\x02\\x01\\x01\\x00\\x00\\x00\\xff\\xfe' "
@@ -392,7 +404,9 @@ TEST_F(NffTest, CommandLineExitsWith2AndLocation) {
   EXPECT_EQ(WEXITSTATUS(status), 2);
   std::ifstream in(log);
   const std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(err.find("bad.nff:9:1: unexpected end of file: expected sphere radius"), std::string::npos) << err;
+  EXPECT_NE(err.find("bad.nff:9:1: unexpected end of file: expected sphere radius"),
+            std::string::npos)
+      << err;
 }
 
 // The bytes of a binary 8-bit PPM ("P6 w h 255"), checked against the size asked for.
@@ -430,7 +444,8 @@ TEST_F(NffTest, PixelsSeeingOnlyTheBackgroundAreItsDisplayValue) {
                             background + "\nl 0 5 -5\nf 1 0 0 1 0 1 0 1\ns 0 0 -10 1\n");
     const std::string ppm = (dir_ / "bg.ppm").string(), png = (dir_ / "bg.png").string();
     for (const std::string& out : {ppm, png}) {
-      const std::string cmd = std::string(ROWTRACE_BINARY) + " render " + scene + " --aa 4 -q -o " + out;
+      const std::string cmd =
+          std::string(ROWTRACE_BINARY) + " render " + scene + " --aa 4 -q -o " + out;
       ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     }
     const std::array<long, 3> want = {std::lround(255 * b[0]), std::lround(255 * b[1]),
@@ -453,7 +468,9 @@ TEST_F(NffTest, PixelsSeeingOnlyTheBackgroundAreItsDisplayValue) {
 
 // ---- Haines' Standard Procedural Databases ----
 
-std::string Spd(const std::string& name) { return std::string(ROWTRACE_SOURCE_DIR) + "/scenes/spd/" + name; }
+std::string Spd(const std::string& name) {
+  return std::string(ROWTRACE_SOURCE_DIR) + "/scenes/spd/" + name;
+}
 
 TEST(NffSpd, Balls) {
   SceneFiles files;

@@ -21,16 +21,20 @@ struct ObjShape {
 };
 
 struct ObjGeometry {
-  std::vector<float> vertices;  // x y z per `v`
-  std::vector<float> normals;   // x y z per `vn`
+  std::vector<float> vertices;         // x y z per `v`
+  std::vector<float> normals;          // x y z per `vn`
   std::vector<int32_t> corner_vertex;  // 0-based, per face corner
   std::vector<int32_t> corner_normal;  // 0-based or -1; empty when no corner names one
   std::vector<uint8_t> face_size;      // corners per face
   std::vector<int32_t> face_material;  // material per face, -1 for none; empty: none at all
   std::vector<ObjShape> shapes;
 
-  int32_t NormalOf(size_t corner) const { return corner < corner_normal.size() ? corner_normal[corner] : -1; }
-  int32_t MaterialOf(size_t face) const { return face < face_material.size() ? face_material[face] : -1; }
+  int32_t NormalOf(size_t corner) const {
+    return corner < corner_normal.size() ? corner_normal[corner] : -1;
+  }
+  int32_t MaterialOf(size_t face) const {
+    return face < face_material.size() ? face_material[face] : -1;
+  }
 };
 
 // Called now and then with how many bytes of the text are parsed.

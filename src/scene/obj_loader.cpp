@@ -19,10 +19,10 @@
 
 #include "core/color.h"
 #include "core/error.h"
+#include "core/progress.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
 #include "scene/obj_geometry.h"
-#include "core/progress.h"
 
 namespace rowtrace {
 
@@ -121,9 +121,12 @@ class ObjScanner {
   void Run() {
     // Positive indices may refer to vertices defined later in the file, so count first.
     ForEachLine(text_, [&](std::string_view s, int) {
-      if (IsCommand(s, "v")) ++nv_;
-      else if (IsCommand(s, "vn")) ++nvn_;
-      else if (IsCommand(s, "vt")) ++nvt_;
+      if (IsCommand(s, "v"))
+        ++nv_;
+      else if (IsCommand(s, "vn"))
+        ++nvn_;
+      else if (IsCommand(s, "vt"))
+        ++nvt_;
     });
     long v = 0, vn = 0, vt = 0;  // defined so far, for relative (negative) indices
     ForEachLine(text_, [&](std::string_view s, int line) {
@@ -172,13 +175,15 @@ class ObjScanner {
     errno = 0;
     char* end = nullptr;
     const long idx = std::strtol(buf.c_str(), &end, 10);
-    if (end == buf.c_str()) Fail(line, std::string("face has a bad ") + what + " index " + Quoted(field) + "");
+    if (end == buf.c_str())
+      Fail(line, std::string("face has a bad ") + what + " index " + Quoted(field) + "");
     if (errno == ERANGE || idx > INT_MAX || idx < -static_cast<long>(INT_MAX))
-      Fail(line, std::string("face ") + what + " index " + std::string(field.substr(0, 60)) + " is out of range");
+      Fail(line, std::string("face ") + what + " index " + std::string(field.substr(0, 60)) +
+                     " is out of range");
     if (idx == 0) Fail(line, std::string("face ") + what + " index 0 (OBJ counts from 1)");
     if (idx > 0 && idx > total)
-      Fail(line, std::string("face ") + what + " index " + std::to_string(idx) + " is out of range (the file has " +
-                     std::to_string(total) + ")");
+      Fail(line, std::string("face ") + what + " index " + std::to_string(idx) +
+                     " is out of range (the file has " + std::to_string(total) + ")");
     if (idx < 0 && -idx > defined)
       Fail(line, std::string("face ") + what + " index " + std::to_string(idx) +
                      " reaches before the first (" + std::to_string(defined) + " defined so far)");
@@ -247,7 +252,8 @@ class SceneFilesMaterialReader : public tinyobj::MaterialReader {
     try {
       std::istringstream in(files_.Read(resolved, obj_path_));
       tinyobj::LoadMtl(material_map, materials, &in, warn, err);
-      for (size_t i = loaded_from_.size(); i < materials->size(); ++i) loaded_from_.push_back(resolved);
+      for (size_t i = loaded_from_.size(); i < materials->size(); ++i)
+        loaded_from_.push_back(resolved);
       return true;
     } catch (const InputError& e) {
       if (err) *err += e.what();
@@ -361,7 +367,8 @@ class VertexRemap {
       return {next, true};
     }
     if (e.key == key) return {e.vertex, false};
-    auto [it, added] = more_.emplace((static_cast<uint64_t>(static_cast<uint32_t>(v)) << 32) | key, next);
+    auto [it, added] =
+        more_.emplace((static_cast<uint64_t>(static_cast<uint32_t>(v)) << 32) | key, next);
     return {it->second, added};
   }
   // Forgets the shape's vertices, for the next shape.
@@ -410,13 +417,15 @@ class MeshBuilder {
   }
   uint32_t Vertex(size_t corner, bool smooth, TriangleMesh& mesh) {
     const int32_t n = g_.NormalOf(corner);
-    const auto [vertex, added] = remap_.Find(g_.corner_vertex[corner], smooth ? static_cast<uint32_t>(n) : 0u,
-                                             static_cast<uint32_t>(mesh.positions.size()));
+    const auto [vertex, added] =
+        remap_.Find(g_.corner_vertex[corner], smooth ? static_cast<uint32_t>(n) : 0u,
+                    static_cast<uint32_t>(mesh.positions.size()));
     if (added) {
       mesh.positions.push_back(Position(corner));
       if (smooth) {
         const size_t k = static_cast<size_t>(n);
-        mesh.normals.push_back(Normalize(Vec3f(g_.normals[3 * k], g_.normals[3 * k + 1], g_.normals[3 * k + 2])));
+        mesh.normals.push_back(
+            Normalize(Vec3f(g_.normals[3 * k], g_.normals[3 * k + 1], g_.normals[3 * k + 2])));
       }
     }
     return vertex;
@@ -451,14 +460,16 @@ TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
     // Fan triangulation from the first corner: exact for convex faces, which is what
     // OBJ writers produce; triangles of zero area are left out.
     for (size_t k = 1; k + 1 < count; ++k) {
-      const Vec3f a = Position(offset), e1 = Position(offset + k) - a, e2 = Position(offset + k + 1) - a;
+      const Vec3f a = Position(offset), e1 = Position(offset + k) - a,
+                  e2 = Position(offset + k + 1) - a;
       const float area2 = Length(Cross(e1, e2));
       if (!(area2 > 1e-7f * Length(e1) * Length(e2)) || !std::isfinite(area2)) {
         ++degenerate_;
         continue;
       }
-      mesh.indices.insert(mesh.indices.end(), {Vertex(offset, smooth, mesh), Vertex(offset + k, smooth, mesh),
-                                               Vertex(offset + k + 1, smooth, mesh)});
+      mesh.indices.insert(mesh.indices.end(),
+                          {Vertex(offset, smooth, mesh), Vertex(offset + k, smooth, mesh),
+                           Vertex(offset + k + 1, smooth, mesh)});
       // One material for the mesh until a second appears; then one per triangle.
       if (!first_material) first_material = material;
       if (mesh.face_materials.empty() && material != *first_material)
@@ -546,7 +557,8 @@ void TinyObjImport::AddMaterials(Scene& scene) {
     if (!Finite3(src.ambient) || !Finite3(src.diffuse) || !Finite3(src.specular) ||
         !Finite3(src.transmittance) || !std::isfinite(src.shininess) || !std::isfinite(src.ior) ||
         !std::isfinite(src.dissolve))
-      throw InputError(FileLoc{lib, line, 0}, "material " + Quoted(src.name) + " has a non-finite value");
+      throw InputError(FileLoc{lib, line, 0},
+                       "material " + Quoted(src.name) + " has a non-finite value");
     const bool has_illum = info && info->has_illum.count(src.name) > 0;
     const Material material = ToMaterial(src, has_illum);
     if (!material.pigment.color.IsFinite() || !std::isfinite(material.ambient) ||
@@ -573,14 +585,17 @@ ObjGeometry TinyObjImport::Geometry() {
     size_t corners = 0;
     for (unsigned char n : sm.num_face_vertices) corners += n;
     if (corners != sm.indices.size() || sm.material_ids.size() != sm.num_face_vertices.size())
-      throw InputError(FileLoc{path_, 0, 0}, "shape " + Quoted(shape.name) + ": inconsistent faces");
+      throw InputError(FileLoc{path_, 0, 0},
+                       "shape " + Quoted(shape.name) + ": inconsistent faces");
     g.shapes.push_back(ObjShape{shape.name, g.face_size.size(), sm.num_face_vertices.size(),
                                 g.corner_vertex.size(), sm.indices.size()});
     for (const tinyobj::index_t& ix : sm.indices) {
       if (ix.vertex_index < 0 || static_cast<size_t>(ix.vertex_index) >= nv)
-        throw InputError(FileLoc{path_, 0, 0}, "shape " + Quoted(shape.name) + ": vertex index out of range");
+        throw InputError(FileLoc{path_, 0, 0},
+                         "shape " + Quoted(shape.name) + ": vertex index out of range");
       if (ix.normal_index >= 0 && static_cast<size_t>(ix.normal_index) >= nn)
-        throw InputError(FileLoc{path_, 0, 0}, "shape " + Quoted(shape.name) + ": normal index out of range");
+        throw InputError(FileLoc{path_, 0, 0},
+                         "shape " + Quoted(shape.name) + ": normal index out of range");
       g.corner_vertex.push_back(ix.vertex_index);
       g.corner_normal.push_back(ix.normal_index < 0 ? -1 : ix.normal_index);
     }
@@ -648,7 +663,8 @@ Scene LoadObjScene(const std::string& path, SceneFiles& files) {
   const float distance = radius / std::sin(Radians(0.5f * c.fov_degrees)) * 1.05f;
   c.look_at = center;
   c.eye = center + dir * distance;
-  scene.lights = {PointLight{center + Normalize(Vec3f(-0.5f, 1.0f, 0.8f)) * (2 * distance), RGB(1)}};
+  scene.lights = {
+      PointLight{center + Normalize(Vec3f(-0.5f, 1.0f, 0.8f)) * (2 * distance), RGB(1)}};
   scene.background = RGB(0.1f, 0.1f, 0.12f);
   scene.ambient = RGB(1);
   std::fprintf(stderr,

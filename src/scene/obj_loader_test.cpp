@@ -22,7 +22,8 @@ Scene ImportFromMap(std::map<std::string, std::string> files_map, const std::str
   return ImportObj(path, files, options);
 }
 
-std::string ErrorOf(std::map<std::string, std::string> files_map, const std::string& path = "m.obj") {
+std::string ErrorOf(std::map<std::string, std::string> files_map,
+                    const std::string& path = "m.obj") {
   try {
     ImportFromMap(std::move(files_map), path);
   } catch (const InputError& e) {
@@ -61,7 +62,8 @@ const char* kCubeMtl =
     "newmtl glass\nKd 1 1 1\nKs 0.1 0.1 0.1\nNs 200\nNi 1.5\nd 0.2\nTf 0.9 1 0.9\nillum 7\n";
 
 TEST(ObjLoader, QuadsWithMtl) {
-  const Scene s = ImportFromMap({{"dir/cube.obj", kCube}, {"dir/cube.mtl", kCubeMtl}}, "dir/cube.obj");
+  const Scene s =
+      ImportFromMap({{"dir/cube.obj", kCube}, {"dir/cube.mtl", kCubeMtl}}, "dir/cube.obj");
   ASSERT_EQ(s.meshes.size(), 1u);
   const TriangleMesh& m = s.meshes[0];
   EXPECT_EQ(m.name, "cube");
@@ -97,7 +99,8 @@ TEST(ObjLoader, IllumModelsAndDefaults) {
       "newmtl mirror\nKd 0.1 0.1 0.1\nKs 0.9 0.8 0.7\nillum 3\n"
       "newmtl unsaid\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\nNs 0\nNi 0\n";
   std::string obj = "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n";
-  for (const char* name : {"flat", "matte", "mirror", "unsaid"}) obj += std::string("usemtl ") + name + "\nf 1 2 3\n";
+  for (const char* name : {"flat", "matte", "mirror", "unsaid"})
+    obj += std::string("usemtl ") + name + "\nf 1 2 3\n";
   const Scene s = ImportFromMap({{"a.obj", obj}, {"a.mtl", mtl}}, "a.obj");
   ASSERT_EQ(s.materials.size(), 4u);
   const Material& flat = s.materials[0];
@@ -119,9 +122,9 @@ TEST(ObjLoader, MtlColoursAreDecodedScalarsAreNot) {
   const char* mtl =
       "newmtl m\nKa 0.5 0.5 0.5\nKd 0.5 0.02 1\nKs 0.5 0.25 0\nTf 0.5 0.5 0.5\n"
       "Ns 0.5\nNi 0.5\nd 0.5\nillum 3\n";
-  const Scene s = ImportFromMap({{"a.obj", "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n"},
-                                 {"a.mtl", mtl}},
-                                "a.obj");
+  const Scene s = ImportFromMap(
+      {{"a.obj", "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n"}, {"a.mtl", mtl}},
+      "a.obj");
   ASSERT_EQ(s.materials.size(), 1u);
   const Material& m = s.materials[0];
   EXPECT_NEAR(m.pigment.color.r, 0.21404f, 1e-5f);
@@ -144,9 +147,9 @@ TEST(ObjLoader, ErrorColourTooLargeToDecode) {
 TEST(ObjLoader, NgonsAndNegativeIndices) {
   const std::string obj =
       "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 2 2 0\nv 0 2 0\nv -1 1 0\n"
-      "f 1 2 3 4 5 6\n"           // hexagon: four triangles
+      "f 1 2 3 4 5 6\n"  // hexagon: four triangles
       "v 0 0 1\nv 1 0 1\nv 0 1 1\n"
-      "f -3 -2 -1\n";             // relative indices: the last three vertices
+      "f -3 -2 -1\n";  // relative indices: the last three vertices
   const Scene s = ImportFromMap({{"n.obj", obj}}, "n.obj");
   ASSERT_EQ(s.meshes.size(), 1u);
   EXPECT_EQ(s.meshes[0].TriangleCount(), 5u);
@@ -182,8 +185,9 @@ TEST(ObjLoader, GroupsAndObjectsBecomeMeshes) {
 
 TEST(ObjLoader, DegenerateFacesSkippedWithOneWarning) {
   std::vector<std::string> warnings;
-  const Scene s = ImportFromMap({{"d.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 4\nf 1 2 4\nf 1 2\n"}},
-                                "d.obj", &warnings);
+  const Scene s = ImportFromMap(
+      {{"d.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 4\nf 1 2 4\nf 1 2\n"}},
+      "d.obj", &warnings);
   EXPECT_EQ(s.TriangleCount(), 1u);
   ASSERT_EQ(warnings.size(), 2u);
   EXPECT_EQ(warnings[0], "d.obj: skipped 2 triangles of zero area");
@@ -215,7 +219,8 @@ TEST(ObjLoader, ErrorMissingMtl) {
 }
 
 TEST(ObjLoader, ErrorUnknownMaterial) {
-  EXPECT_EQ(ErrorOf({{"m.obj", "mtllib a.mtl\nv 0 0 0\nusemtl nope\n"}, {"a.mtl", "newmtl yes\nKd 1 1 1\n"}}),
+  EXPECT_EQ(ErrorOf({{"m.obj", "mtllib a.mtl\nv 0 0 0\nusemtl nope\n"},
+                     {"a.mtl", "newmtl yes\nKd 1 1 1\n"}}),
             "m.obj:3: usemtl 'nope': no such material in the mtllib files");
 }
 
@@ -233,7 +238,8 @@ TEST(ObjLoader, ErrorTooManyFaceCorners) {
     obj += ' ';
     obj += std::to_string(i % 3 + 1);
   }
-  EXPECT_EQ(ErrorOf({{"m.obj", obj + "\n"}}), "m.obj:4: face has 300 vertices; at most 255 are supported");
+  EXPECT_EQ(ErrorOf({{"m.obj", obj + "\n"}}),
+            "m.obj:4: face has 300 vertices; at most 255 are supported");
 }
 
 TEST(ObjLoader, BinaryGarbageDoesNotCrash) {
@@ -255,12 +261,14 @@ TEST(ObjLoader, SkinWeightWithHugeJointIdIsIgnored) {
   const std::string crash(kCrash, sizeof kCrash - 1);
   ASSERT_EQ(crash.size(), 46u);
   EXPECT_NO_THROW(ImportFromMap({{"m.obj", crash}}, "m.obj").Validate());
-  const Scene s = ImportFromMap({{"m.obj", "v 0 0 0\nv 1 0 0\nvw 0 1e30 1\nv 0 1 0\nf 1 2 3\n"}}, "m.obj");
+  const Scene s =
+      ImportFromMap({{"m.obj", "v 0 0 0\nv 1 0 0\nvw 0 1e30 1\nv 0 1 0\nf 1 2 3\n"}}, "m.obj");
   EXPECT_EQ(s.TriangleCount(), 1u);
 }
 
 TEST(ObjLoader, BareObjGetsCameraLightAndWarning) {
-  const auto dir = std::filesystem::temp_directory_path() / ("rowtrace_obj_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("rowtrace_obj_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "tri.obj").string();
   std::ofstream(path) << "v 10 0 0\nv 12 0 0\nv 10 2 0\nf 1 2 3\n";
@@ -269,7 +277,8 @@ TEST(ObjLoader, BareObjGetsCameraLightAndWarning) {
   const Scene s = LoadScene(path, files);
   const std::string err = testing::internal::GetCapturedStderr();
   std::filesystem::remove_all(dir);
-  EXPECT_NE(err.find("warning: " + path + ": OBJ has no camera or lights"), std::string::npos) << err;
+  EXPECT_NE(err.find("warning: " + path + ": OBJ has no camera or lights"), std::string::npos)
+      << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1);
   ASSERT_EQ(s.lights.size(), 1u);
   EXPECT_NEAR(Length(s.camera.look_at - Vec3f(11, 1, 0)), 0, 1e-5f);

@@ -40,7 +40,8 @@ struct ShapeStart {
 struct Chunk {
   std::vector<float> vertices, normals;
   size_t texcoords = 0;
-  std::vector<int32_t> corner_vertex, corner_normal;  // corner_normal may stop short: -1 past its end
+  std::vector<int32_t> corner_vertex,
+      corner_normal;  // corner_normal may stop short: -1 past its end
   std::vector<uint8_t> face_size;
   std::vector<RelativeIndex> relative;
   std::vector<ShapeStart> starts;
@@ -83,7 +84,8 @@ bool ParseReal(const char*& p, const char* end, float* out) {
   }
   if (c < end && !IsBlank(*c) && !IsLineEnd(*c)) return false;
   const double value =
-      (sign == '+' ? 1 : -1) * (exponent ? std::ldexp(mantissa * std::pow(5.0, exponent), exponent) : mantissa);
+      (sign == '+' ? 1 : -1) *
+      (exponent ? std::ldexp(mantissa * std::pow(5.0, exponent), exponent) : mantissa);
   *out = static_cast<float>(value);
   p = c;
   return true;
@@ -91,7 +93,8 @@ bool ParseReal(const char*& p, const char* end, float* out) {
 
 class ChunkParser {
  public:
-  ChunkParser(const char* begin, const char* end, Chunk& out, const std::function<void(size_t)>& parsed)
+  ChunkParser(const char* begin, const char* end, Chunk& out,
+              const std::function<void(size_t)>& parsed)
       : p_(begin), end_(end), out_(out), parsed_(parsed), reported_(begin) {}
 
   bool Run() {
@@ -163,8 +166,9 @@ class ChunkParser {
       *out = static_cast<int32_t>(value - 1);
       return true;
     }
-    const size_t defined = kind == kVertex ? out_.vertices.size() / 3
-                           : kind == kNormal ? out_.normals.size() / 3 : out_.texcoords;
+    const size_t defined = kind == kVertex   ? out_.vertices.size() / 3
+                           : kind == kNormal ? out_.normals.size() / 3
+                                             : out_.texcoords;
     out_.relative.push_back({corner, kind, static_cast<int64_t>(defined) - value});
     *out = -1;
     return true;
@@ -298,14 +302,17 @@ std::vector<ChunkOffsets> PrefixCounts(const std::vector<Chunk>& chunks, ChunkOf
 
 // Resolves relative indices and checks every index against the file's counts, as the
 // checks of the tinyobjloader path would; false where they would object.
-bool ResolveIndices(std::vector<Chunk>& chunks, const std::vector<ChunkOffsets>& at, const ChunkOffsets& total) {
-  const int64_t counts[3] = {static_cast<int64_t>(total.vertices), static_cast<int64_t>(total.normals),
+bool ResolveIndices(std::vector<Chunk>& chunks, const std::vector<ChunkOffsets>& at,
+                    const ChunkOffsets& total) {
+  const int64_t counts[3] = {static_cast<int64_t>(total.vertices),
+                             static_cast<int64_t>(total.normals),
                              static_cast<int64_t>(total.texcoords)};
   for (size_t i = 0; i < chunks.size(); ++i) {
     Chunk& c = chunks[i];
     for (int kind = 0; kind < 3; ++kind)
       if (c.max_index[kind] >= counts[kind]) return false;
-    const int64_t before[3] = {static_cast<int64_t>(at[i].vertices), static_cast<int64_t>(at[i].normals),
+    const int64_t before[3] = {static_cast<int64_t>(at[i].vertices),
+                               static_cast<int64_t>(at[i].normals),
                                static_cast<int64_t>(at[i].texcoords)};
     for (const RelativeIndex& r : c.relative) {
       const int64_t index = before[r.kind] + r.local;
@@ -317,7 +324,8 @@ bool ResolveIndices(std::vector<Chunk>& chunks, const std::vector<ChunkOffsets>&
   return true;
 }
 
-std::vector<ObjShape> CollectShapes(const std::vector<Chunk>& chunks, const std::vector<ChunkOffsets>& at,
+std::vector<ObjShape> CollectShapes(const std::vector<Chunk>& chunks,
+                                    const std::vector<ChunkOffsets>& at,
                                     const ChunkOffsets& total) {
   std::vector<ObjShape> shapes;
   ObjShape current;
@@ -335,7 +343,8 @@ std::vector<ObjShape> CollectShapes(const std::vector<Chunk>& chunks, const std:
   return shapes;
 }
 
-ObjGeometry Merge(std::vector<Chunk>& chunks, const std::vector<ChunkOffsets>& at, const ChunkOffsets& total) {
+ObjGeometry Merge(std::vector<Chunk>& chunks, const std::vector<ChunkOffsets>& at,
+                  const ChunkOffsets& total) {
   ObjGeometry g;
   g.vertices.resize(3 * total.vertices);
   g.normals.resize(3 * total.normals);
@@ -359,9 +368,11 @@ ObjGeometry Merge(std::vector<Chunk>& chunks, const std::vector<ChunkOffsets>& a
 
 }  // namespace
 
-std::optional<ObjGeometry> ParsePlainObj(std::string_view text, const ParseProgress& progress, size_t chunk_bytes) {
+std::optional<ObjGeometry> ParsePlainObj(std::string_view text, const ParseProgress& progress,
+                                         size_t chunk_bytes) {
   if (std::memchr(text.data(), '\0', text.size())) return std::nullopt;
-  const std::vector<std::string_view> pieces = SplitAtLines(text, chunk_bytes ? chunk_bytes : kDefaultChunkBytes);
+  const std::vector<std::string_view> pieces =
+      SplitAtLines(text, chunk_bytes ? chunk_bytes : kDefaultChunkBytes);
   std::vector<Chunk> chunks(pieces.size());
   std::atomic<size_t> parsed{0};
   const std::function<void(size_t)> add = [&](size_t bytes) {
@@ -369,13 +380,15 @@ std::optional<ObjGeometry> ParsePlainObj(std::string_view text, const ParseProgr
     if (progress) progress(now);
   };
   ForEachChunk(pieces.size(), [&](size_t i) {
-    chunks[i].plain = ChunkParser(pieces[i].data(), pieces[i].data() + pieces[i].size(), chunks[i], add).Run();
+    chunks[i].plain =
+        ChunkParser(pieces[i].data(), pieces[i].data() + pieces[i].size(), chunks[i], add).Run();
   });
   for (const Chunk& c : chunks)
     if (!c.plain) return std::nullopt;
   ChunkOffsets total;
   const std::vector<ChunkOffsets> at = PrefixCounts(chunks, &total);
-  if (total.vertices > INT32_MAX || total.normals > INT32_MAX || total.texcoords > INT32_MAX) return std::nullopt;
+  if (total.vertices > INT32_MAX || total.normals > INT32_MAX || total.texcoords > INT32_MAX)
+    return std::nullopt;
   if (!ResolveIndices(chunks, at, total)) return std::nullopt;
   return Merge(chunks, at, total);
 }

@@ -55,7 +55,8 @@ std::string VariedObj(unsigned seed, int blocks) {
         const long v = vertices - 8 + static_cast<long>(rng() % 8);  // 0-based, in this block
         const bool relative = rng() % 2;
         add({" ", std::to_string(relative ? v - vertices : v + 1)});
-        if (smooth) add({"/", rng() % 2 ? "1" : "", "/", std::to_string(normals - 8 + (v % 8) + 1)});
+        if (smooth)
+          add({"/", rng() % 2 ? "1" : "", "/", std::to_string(normals - 8 + (v % 8) + 1)});
       }
       text += br;
     }
@@ -73,7 +74,8 @@ Scene Import(const std::string& text, std::vector<std::string>* warnings = nullp
 // Every field of the meshes and materials, bit for bit.
 void ExpectSameScene(const Scene& a, const Scene& b) {
   ASSERT_EQ(a.materials.size(), b.materials.size());
-  for (size_t i = 0; i < a.materials.size(); ++i) EXPECT_EQ(a.materials[i].name, b.materials[i].name);
+  for (size_t i = 0; i < a.materials.size(); ++i)
+    EXPECT_EQ(a.materials[i].name, b.materials[i].name);
   ASSERT_EQ(a.meshes.size(), b.meshes.size());
   auto same_bytes = [](const auto& x, const auto& y) {
     return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
@@ -113,8 +115,8 @@ TEST(ObjPlainParser, ChunkedParseGivesTheSingleChunkResult) {
   // Chunks of a few lines: shapes and relative indices cross chunk boundaries.
   for (size_t chunk : {size_t{1}, size_t{97}, size_t{4096}}) {
     size_t last_report = 0;
-    const std::optional<ObjGeometry> chunked =
-        ParsePlainObj(text, [&](size_t parsed) { last_report = std::max(last_report, parsed); }, chunk);
+    const std::optional<ObjGeometry> chunked = ParsePlainObj(
+        text, [&](size_t parsed) { last_report = std::max(last_report, parsed); }, chunk);
     ASSERT_TRUE(chunked.has_value()) << chunk;
     ExpectSameGeometry(*whole, *chunked);
     EXPECT_EQ(last_report, text.size());
@@ -129,7 +131,8 @@ TEST(ObjPlainParser, ReadsAsTinyObjLoaderDoes) {
     const std::string declined = text + "\nbevel off\n";
     ASSERT_FALSE(ParsePlainObj(declined).has_value());
     std::vector<std::string> plain_warnings, reference_warnings;
-    const Scene plain = Import(text, &plain_warnings), reference = Import(declined, &reference_warnings);
+    const Scene plain = Import(text, &plain_warnings),
+                reference = Import(declined, &reference_warnings);
     EXPECT_EQ(plain_warnings, reference_warnings);
     ASSERT_GT(plain.meshes.size(), 10u);
     ExpectSameScene(plain, reference);
@@ -137,19 +140,22 @@ TEST(ObjPlainParser, ReadsAsTinyObjLoaderDoes) {
 }
 
 TEST(ObjPlainParser, DeclinesWhatItDoesNotRead) {
-  for (const char* text : {"mtllib a.mtl\nv 0 0 0\n", "v 0 0 0\nusemtl red\n", "v 1 2\n", "v 1 2 3 4\n",
-                           "v 1x 2 3\n", "v 1 2 3\nv 1 2 4\nv 2 2 2\nf 1 2\n", "v 0 0 0\nf 1 2 0\n",
-                           "v 0 0 0\nf 1 2 4\n", "v 0 0 0\nf -2 1 1\n", "v 0 0 0\nf 1/ 1 1\n", "l 1 2\n",
-                           "v 1e 0 0\n", "v 0 0 0\nf 1 1 1 # corner\n",
-                           "v 0 0 0\nf 1 1 16666666666666666666666666666/1\n"})
+  for (const char* text :
+       {"mtllib a.mtl\nv 0 0 0\n", "v 0 0 0\nusemtl red\n", "v 1 2\n", "v 1 2 3 4\n", "v 1x 2 3\n",
+        "v 1 2 3\nv 1 2 4\nv 2 2 2\nf 1 2\n", "v 0 0 0\nf 1 2 0\n", "v 0 0 0\nf 1 2 4\n",
+        "v 0 0 0\nf -2 1 1\n", "v 0 0 0\nf 1/ 1 1\n", "l 1 2\n", "v 1e 0 0\n",
+        "v 0 0 0\nf 1 1 1 # corner\n", "v 0 0 0\nf 1 1 16666666666666666666666666666/1\n"})
     EXPECT_FALSE(ParsePlainObj(text).has_value()) << text;
   EXPECT_FALSE(ParsePlainObj(std::string("v 0 0 0\0\n", 10)).has_value());
 }
 
 TEST(ObjPlainParser, ProblemsInBigFilesKeepTheirLine) {
   std::string text;
-  for (int i = 0; i < 3000; ++i) text += "v " + std::to_string(i) + " 0 " + std::to_string(i % 7) + "\n";
-  for (int i = 1; i + 2 <= 3000; ++i) text += "f " + std::to_string(i) + " " + std::to_string(i + 1) + " " + std::to_string(i + 2) + "\n";
+  for (int i = 0; i < 3000; ++i)
+    text += "v " + std::to_string(i) + " 0 " + std::to_string(i % 7) + "\n";
+  for (int i = 1; i + 2 <= 3000; ++i)
+    text +=
+        "f " + std::to_string(i) + " " + std::to_string(i + 1) + " " + std::to_string(i + 2) + "\n";
   ASSERT_TRUE(ParsePlainObj(text).has_value());
   auto error_of = [](const std::string& t) -> std::string {
     try {
@@ -159,9 +165,11 @@ TEST(ObjPlainParser, ProblemsInBigFilesKeepTheirLine) {
     }
     return "no error";
   };
-  EXPECT_EQ(error_of(text + "f 1 2 3001\n"), "m.obj:5999: face vertex index 3001 is out of range (the file has 3000)");
+  EXPECT_EQ(error_of(text + "f 1 2 3001\n"),
+            "m.obj:5999: face vertex index 3001 is out of range (the file has 3000)");
   std::string bad_vertex = text;
-  bad_vertex.replace(bad_vertex.find("v 2000 0"), 8, "v 1e99 0");  // finite as a double, not as a float
+  bad_vertex.replace(bad_vertex.find("v 2000 0"), 8,
+                     "v 1e99 0");  // finite as a double, not as a float
   EXPECT_EQ(error_of(bad_vertex), "m.obj:2001: vertex has a non-finite coordinate");
   EXPECT_EQ(error_of(text + "vn 0 0 0\n"), "m.obj:5999: normal is zero or not finite");
 }

@@ -15,7 +15,8 @@ CellIndex CheckerCell(const Vec3f& pos, float cell) {
   // side of it despite rounding in the hit point.
   constexpr float kBias = 1e-4f;
   const float inv = 1.0f / cell;
-  return {static_cast<long long>(std::floor(pos.x * inv + kBias)), static_cast<long long>(std::floor(pos.y * inv + kBias)),
+  return {static_cast<long long>(std::floor(pos.x * inv + kBias)),
+          static_cast<long long>(std::floor(pos.y * inv + kBias)),
           static_cast<long long>(std::floor(pos.z * inv + kBias))};
 }
 }  // namespace
@@ -91,14 +92,15 @@ void Scene::Validate() const {
   }
   for (size_t i = 0; i < cones.size(); ++i) {
     const auto& c = cones[i];
-    Check(IsFinite(c.base) && IsFinite(c.apex) && Finite(c.base_radius) &&
-              Finite(c.apex_radius) && c.base_radius >= 0 && c.apex_radius >= 0 &&
+    Check(IsFinite(c.base) && IsFinite(c.apex) && Finite(c.base_radius) && Finite(c.apex_radius) &&
+              c.base_radius >= 0 && c.apex_radius >= 0 &&
               (c.base_radius > 0 || c.apex_radius > 0) && Length(c.apex - c.base) > 0,
           name + "': cone " + std::to_string(i) + " is degenerate");
     Check(c.material < nmat, name + "': cone " + std::to_string(i) + " material out of range");
   }
   for (const auto& m : meshes) {
-    Check(m.indices.size() % 3 == 0, name + "': mesh '" + m.name + "' index count not a multiple of 3");
+    Check(m.indices.size() % 3 == 0,
+          name + "': mesh '" + m.name + "' index count not a multiple of 3");
     Check(m.normals.empty() || m.normals.size() == m.positions.size(),
           name + "': mesh '" + m.name + "' needs one normal per vertex");
     Check(m.face_materials.empty() || m.face_materials.size() == m.TriangleCount(),
@@ -109,7 +111,8 @@ void Scene::Validate() const {
     for (const auto& n : m.normals)
       if (!IsFinite(n)) Check(false, name + "': mesh '" + m.name + "' has a non-finite normal");
     for (uint32_t idx : m.indices)
-      if (idx >= m.positions.size()) Check(false, name + "': mesh '" + m.name + "' index out of range");
+      if (idx >= m.positions.size())
+        Check(false, name + "': mesh '" + m.name + "' index out of range");
     Check(m.material < nmat || !m.face_materials.empty(),
           name + "': mesh '" + m.name + "' material out of range");
     for (MaterialId id : m.face_materials)

@@ -75,7 +75,8 @@ struct Material {
 };
 
 // Inline: shading calls it per hit, and its arithmetic is the renderer's own.
-inline Material::SpecularWeights Material::SpecularAt(const Vec3f& dir, const Vec3f& n, bool entering) const {
+inline Material::SpecularWeights Material::SpecularAt(const Vec3f& dir, const Vec3f& n,
+                                                      bool entering) const {
   SpecularWeights w{reflection, transmission, Vec3f()};
   if (!Transmissive()) return w;
   const float eta_i = entering ? 1.0f : ior;
@@ -150,7 +151,9 @@ struct Scene {
   // Object numbers (Hit::object, what the interpolation's similarity test compares):
   // spheres first, then cones, then one number per mesh.
   uint32_t FirstConeObject() const { return static_cast<uint32_t>(spheres.size()); }
-  uint32_t FirstMeshObject() const { return FirstConeObject() + static_cast<uint32_t>(cones.size()); }
+  uint32_t FirstMeshObject() const {
+    return FirstConeObject() + static_cast<uint32_t>(cones.size());
+  }
   uint32_t ObjectCount() const { return FirstMeshObject() + static_cast<uint32_t>(meshes.size()); }
 
   // Throws InputError naming the first inconsistency (a material id out of range, an index

@@ -22,7 +22,8 @@ const std::string& SceneFiles::Read(const std::string& path, const std::string& 
   const std::string where = referenced_from.empty() ? path : referenced_from + ": " + path;
   if (!disk_allowed_) throw InputError(where + ": file was not sent with the scene");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(where + ": is a folder, not a file");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(where + ": is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(where + ": cannot open: " + std::strerror(errno));
   const auto size = std::filesystem::file_size(path, ec);
@@ -31,7 +32,8 @@ const std::string& SceneFiles::Read(const std::string& path, const std::string& 
   std::string bytes;
   if (!ec) bytes.resize(size);
   in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (in.bad() || static_cast<uint64_t>(in.gcount()) != bytes.size()) throw InputError(where + ": read error");
+  if (in.bad() || static_cast<uint64_t>(in.gcount()) != bytes.size())
+    throw InputError(where + ": read error");
   std::ostringstream rest;  // whatever the file grew by since its size was read
   rest << in.rdbuf();
   bytes += rest.str();

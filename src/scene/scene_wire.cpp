@@ -21,7 +21,9 @@ class Writer {
   }
   void String(const std::string& s) { Array(s.data(), s.size()); }
   template <typename T>
-  void Array(const std::vector<T>& v) { Array(v.data(), v.size()); }
+  void Array(const std::vector<T>& v) {
+    Array(v.data(), v.size());
+  }
   template <typename T>
   void Array(const T* data, size_t n) {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -89,9 +91,18 @@ struct MaterialFields {
 
 void PutMaterial(Writer& w, const Material& m) {
   w.String(m.name);
-  MaterialFields f{m.pigment.color, m.pigment.checker_other.value_or(RGB(0)), m.reflection, m.transmission,
-                   m.pigment.cell, m.ambient, m.diffuse, m.specular, m.shininess, m.ior,
-                   static_cast<uint8_t>(m.pigment.checker_other.has_value()), static_cast<uint8_t>(m.fresnel)};
+  MaterialFields f{m.pigment.color,
+                   m.pigment.checker_other.value_or(RGB(0)),
+                   m.reflection,
+                   m.transmission,
+                   m.pigment.cell,
+                   m.ambient,
+                   m.diffuse,
+                   m.specular,
+                   m.shininess,
+                   m.ior,
+                   static_cast<uint8_t>(m.pigment.checker_other.has_value()),
+                   static_cast<uint8_t>(m.fresnel)};
   w.Put(f);
 }
 
@@ -158,7 +169,8 @@ std::string EncodeScene(const Scene& s, uint64_t hash) {
 
 Scene DecodeScene(std::string_view bytes, uint64_t* hash) {
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-    throw RuntimeFailure("malformed scene message (" + std::to_string(bytes.size()) + " bytes): not a scene");
+    throw RuntimeFailure("malformed scene message (" + std::to_string(bytes.size()) +
+                         " bytes): not a scene");
   Reader r(bytes.substr(sizeof kMagic));
   Scene s;
   *hash = r.Get<uint64_t>();

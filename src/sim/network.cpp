@@ -22,7 +22,8 @@ const Network kPresets[] = {
 };
 
 // "100mbit" -> 12.5e6 bytes/s; "200us" -> 200e-6 s. Returns false on anything else.
-bool ParseQuantity(const std::string& text, const std::vector<std::pair<std::string, double>>& units, double* out) {
+bool ParseQuantity(const std::string& text,
+                   const std::vector<std::pair<std::string, double>>& units, double* out) {
   size_t used = 0;
   double value = 0;
   try {
@@ -49,13 +50,14 @@ Network NetworkPreset(const std::string& name) {
   const std::string latency = comma == std::string::npos ? "50us" : name.substr(comma + 1);
   Network link = NetworkPreset("1gbe");
   link.name = name;
-  if (!ParseQuantity(bandwidth, {{"bit", 1 / 8.0}, {"kbit", 1e3 / 8}, {"mbit", 1e6 / 8}, {"gbit", 1e9 / 8}},
+  if (!ParseQuantity(bandwidth,
+                     {{"bit", 1 / 8.0}, {"kbit", 1e3 / 8}, {"mbit", 1e6 / 8}, {"gbit", 1e9 / 8}},
                      &link.bandwidth) ||
       !ParseQuantity(latency, {{"us", 1e-6}, {"ms", 1e-3}, {"s", 1}}, &link.latency)) {
     std::string names;
     for (const std::string& n : NetworkPresetNames()) names += (names.empty() ? "" : ", ") + n;
-    throw UsageError("expected one of " + names + ", or BANDWIDTH[,LATENCY] such as 100mbit,200us, not '" +
-                     name + "'");
+    throw UsageError("expected one of " + names +
+                     ", or BANDWIDTH[,LATENCY] such as 100mbit,200us, not '" + name + "'");
   }
   return link;
 }
@@ -65,6 +67,5 @@ std::vector<std::string> NetworkPresetNames() {
   for (const Network& n : kPresets) names.push_back(n.name);
   return names;
 }
-
 
 }  // namespace rowtrace::sim

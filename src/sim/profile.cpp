@@ -61,47 +61,63 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
     if (line.empty()) continue;
     if (line[0] == '#') {
       const size_t at = line.find("width=");
-      if (at != std::string::npos) p.width = static_cast<int>(ParseNumber(line.substr(at + 6, line.find(' ', at) - at - 6), loc, "width"));
+      if (at != std::string::npos)
+        p.width = static_cast<int>(
+            ParseNumber(line.substr(at + 6, line.find(' ', at) - at - 6), loc, "width"));
       const size_t wire_at = line.find("wire=");
-      if (wire_at != std::string::npos) p.wire = line.substr(wire_at + 5, line.find(' ', wire_at) - wire_at - 5);
+      if (wire_at != std::string::npos)
+        p.wire = line.substr(wire_at + 5, line.find(' ', wire_at) - wire_at - 5);
       continue;
     }
     const std::vector<std::string> fields = SplitCsv(line);
     if (!header) {
       for (size_t i = 0; i < fields.size(); ++i) {
         const int c = static_cast<int>(i);
-        if (fields[i] == "band") col_band = c;
-        else if (fields[i] == "rows") col_rows = c;
-        else if (fields[i] == "seconds") col_seconds = c;
-        else if (fields[i] == "width") col_width = c;
-        else if (fields[i] == "bytes") col_bytes = c;
+        if (fields[i] == "band")
+          col_band = c;
+        else if (fields[i] == "rows")
+          col_rows = c;
+        else if (fields[i] == "seconds")
+          col_seconds = c;
+        else if (fields[i] == "width")
+          col_width = c;
+        else if (fields[i] == "bytes")
+          col_bytes = c;
       }
       if (col_band < 0 || col_rows < 0 || col_seconds < 0)
-        throw InputError(loc, "expected a header naming the columns band, rows and seconds (rowtrace render --profile)");
+        throw InputError(loc,
+                         "expected a header naming the columns band, rows and seconds (rowtrace "
+                         "render --profile)");
       columns = fields.size();
       header = true;
       continue;
     }
     if (fields.size() != columns)
-      throw InputError(loc, "expected " + std::to_string(columns) + " fields, found " + std::to_string(fields.size()));
+      throw InputError(loc, "expected " + std::to_string(columns) + " fields, found " +
+                                std::to_string(fields.size()));
     const double band = ParseNumber(fields[col_band], loc, "band");
     if (band != static_cast<double>(p.seconds.size()))
       throw InputError(loc, "band " + fields[col_band] + " out of order: expected band " +
                                 std::to_string(p.seconds.size()));
     const double rows = ParseNumber(fields[col_rows], loc, "rows");
-    if (rows < 1 || rows != std::floor(rows)) throw InputError(loc, "rows: expected a positive whole number, not '" + fields[col_rows] + "'");
+    if (rows < 1 || rows != std::floor(rows))
+      throw InputError(loc,
+                       "rows: expected a positive whole number, not '" + fields[col_rows] + "'");
     const double seconds = ParseNumber(fields[col_seconds], loc, "seconds");
-    if (seconds < 0) throw InputError(loc, "seconds: must not be negative, not '" + fields[col_seconds] + "'");
+    if (seconds < 0)
+      throw InputError(loc, "seconds: must not be negative, not '" + fields[col_seconds] + "'");
     if (col_width >= 0) p.width = static_cast<int>(ParseNumber(fields[col_width], loc, "width"));
     if (col_bytes >= 0) {
       const double bytes = ParseNumber(fields[col_bytes], loc, "bytes");
-      if (bytes < 0) throw InputError(loc, "bytes: must not be negative, not '" + fields[col_bytes] + "'");
+      if (bytes < 0)
+        throw InputError(loc, "bytes: must not be negative, not '" + fields[col_bytes] + "'");
       p.bytes.push_back(bytes);
     }
     p.seconds.push_back(seconds);
     p.rows.push_back(static_cast<int>(rows));
   }
-  if (!header) throw InputError(FileLoc{file, 0, 0}, "empty profile: expected a header and one line per band");
+  if (!header)
+    throw InputError(FileLoc{file, 0, 0}, "empty profile: expected a header and one line per band");
   if (p.seconds.empty()) throw InputError(FileLoc{file, line_no, 0}, "the profile has no bands");
   return p;
 }

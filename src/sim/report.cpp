@@ -74,24 +74,32 @@ std::string Describe(const Scaling& s) {
   char line[400];
   if (s.half_efficiency_workers > 0)
     std::snprintf(line, sizeof line,
-                  "%s: peak speedup %.1f at %d ranks (90 %% of it from %d); below 50 %% per render thread from %d ranks, "
+                  "%s: peak speedup %.1f at %d ranks (90 %% of it from %d); below 50 %% per render "
+                  "thread from %d ranks, "
                   "bound by %s",
-                  s.schedule.c_str(), s.peak_speedup, s.peak_workers, s.near_peak_workers, s.half_efficiency_workers,
-                  why(s.limit).c_str());
+                  s.schedule.c_str(), s.peak_speedup, s.peak_workers, s.near_peak_workers,
+                  s.half_efficiency_workers, why(s.limit).c_str());
   else
     std::snprintf(line, sizeof line,
-                  "%s: peak speedup %.1f at %d ranks (90 %% of it from %d); 50 %% or more per render thread throughout, "
+                  "%s: peak speedup %.1f at %d ranks (90 %% of it from %d); 50 %% or more per "
+                  "render thread throughout, "
                   "bound by %s at the peak",
-                  s.schedule.c_str(), s.peak_speedup, s.peak_workers, s.near_peak_workers, why(s.limit).c_str());
+                  s.schedule.c_str(), s.peak_speedup, s.peak_workers, s.near_peak_workers,
+                  why(s.limit).c_str());
   return line;
 }
 
 std::vector<int> ParseWorkers(const std::string& text) {
-  auto bad = [&]() { return UsageError("expected N, A-B or a list such as 1,2,4-8, not '" + text + "'"); };
+  auto bad = [&]() {
+    return UsageError("expected N, A-B or a list such as 1,2,4-8, not '" + text + "'");
+  };
   auto number = [&](const std::string& part) {
-    if (part.empty() || part.size() > 4 || part.find_first_not_of("0123456789") != std::string::npos) throw bad();
+    if (part.empty() || part.size() > 4 ||
+        part.find_first_not_of("0123456789") != std::string::npos)
+      throw bad();
     const int v = std::stoi(part);
-    if (v < 1 || v > 4096) throw UsageError("rank counts must be from 1 to 4096, not '" + text + "'");
+    if (v < 1 || v > 4096)
+      throw UsageError("rank counts must be from 1 to 4096, not '" + text + "'");
     return v;
   };
   std::vector<int> out;

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
@@ -25,7 +24,7 @@ struct Scaling {
   std::string schedule;
   double peak_speedup = 0;
   int peak_workers = 0;
-  int near_peak_workers = 0;  // fewest ranks reaching 90 % of the peak speedup
+  int near_peak_workers = 0;        // fewest ranks reaching 90 % of the peak speedup
   int half_efficiency_workers = 0;  // fewest ranks below 50 % speedup per render thread; 0 if none
   std::string limit;  // Limit() where efficiency first falls below 50 %, else at the peak
 };

@@ -51,7 +51,6 @@ struct Profile {
 Profile ParseProfile(const std::string& text, const std::string& file);
 Profile ReadProfile(const std::string& path);
 
-
 struct Config {
   Schedule schedule = Schedule::kDynamic;
   int ranks = 1;           // MPI processes, rank 0 included (mpirun -np)
@@ -67,12 +66,12 @@ struct Config {
   // A finished band wakes its rank's loop at once.
   double poll = -1;
   double worker_poll = -1;
-  int width = 0;             // pixels per row, for the size of raw bands
-  bool origins = false;      // bands carry the traced-pixel map (1 byte per pixel)
+  int width = 0;         // pixels per row, for the size of raw bands
+  bool origins = false;  // bands carry the traced-pixel map (1 byte per pixel)
   // Bands weigh what the profile measured (its bytes column); without one, or with this
   // set, they travel raw: 12 bytes a pixel.
   bool raw_bands = false;
-  int job_bytes = 200;       // the paper's job block: ints, hash and the settings line
+  int job_bytes = 200;  // the paper's job block: ints, hash and the settings line
 };
 
 struct Result {
@@ -81,7 +80,7 @@ struct Result {
   double speedup = 0;         // serial_seconds / seconds
   double efficiency = 0;      // speedup per render thread the job holds (ranks x threads)
   int nodes = 1;
-  int render_threads = 0;     // threads that render (none on rank 0 under paper)
+  int render_threads = 0;       // threads that render (none on rank 0 under paper)
   bool oversubscribed = false;  // some node runs more render threads than it has cores
   // Busy time of rank 0's incoming link (its node's network link when other nodes send
   // to it, else its shared-memory receive) over `seconds`.
@@ -91,9 +90,9 @@ struct Result {
   double tail_seconds = 0;  // thread-seconds idle after a thread's last band
   uint64_t messages = 0;
   uint64_t bytes = 0;
-  int chunks = 0;                // dynamic: chunks handed out, rank 0's own included
-  std::vector<double> finish;    // by rank: when its last band was done (0 for none)
-  std::string limit;             // what bounds the run; see Limit()
+  int chunks = 0;              // dynamic: chunks handed out, rank 0's own included
+  std::vector<double> finish;  // by rank: when its last band was done (0 for none)
+  std::string limit;           // what bounds the run; see Limit()
 };
 
 // Replays one run. Throws UsageError on an impossible configuration.

@@ -1,3 +1,5 @@
+#include "sim/sim.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,7 +13,6 @@
 #include "cluster/schedule.h"
 #include "core/error.h"
 #include "sim/report.h"
-#include "sim/sim.h"
 
 namespace rowtrace::sim {
 namespace {
@@ -63,7 +64,8 @@ TEST(SimOneWorker, IsTheSumOfCostsPlusTheJobAndTheLastRow) {
   c.poll = 1e-4;
   const Result r = Simulate(p, c);
   const double job = c.network.latency + c.network.per_message + c.job_bytes / c.network.bandwidth;
-  const double row = c.network.latency + c.network.per_message + (26 + 12.0 * 100) / c.network.bandwidth + c.poll;
+  const double row =
+      c.network.latency + c.network.per_message + (26 + 12.0 * 100) / c.network.bandwidth + c.poll;
   EXPECT_NEAR(r.seconds, job + p.Total() + row, 1e-9);
   EXPECT_EQ(r.messages, 1u + 40u);
   EXPECT_EQ(r.render_threads, 1);
@@ -150,7 +152,8 @@ TEST(SimNetwork, ParsesBandwidthAndLatency) {
   EXPECT_NEAR(NetworkPreset("1gbit").latency, 50e-6, 1e-12);
   EXPECT_NEAR(NetworkPreset("20mbit,2ms").latency, 2e-3, 1e-12);
   EXPECT_NEAR(NetworkPreset("800kbit,1s").bandwidth, 1e5, 1e-6);
-  for (const char* bad : {"fast", "100", "100mbit,", "100mbit,5", "-1gbit", "0mbit", "1gbit,1xs", "nangbit"})
+  for (const char* bad :
+       {"fast", "100", "100mbit,", "100mbit,5", "-1gbit", "0mbit", "1gbit,1xs", "nangbit"})
     EXPECT_THROW(NetworkPreset(bad), UsageError) << bad;
 }
 
@@ -215,8 +218,9 @@ TEST(SimJson, RecordHasTheFieldsTheCommandPromises) {
   run.config.network = NetworkPreset("10gbe");
   run.result = Simulate(Uniform(30, 0.01), run.config);
   const nlohmann::ordered_json j = ToJson(run);
-  for (const char* key : {"schedule", "workers", "seconds", "speedup", "efficiency", "link_utilisation", "network",
-                          "nodes", "threads", "limit", "oversubscribed"})
+  for (const char* key :
+       {"schedule", "workers", "seconds", "speedup", "efficiency", "link_utilisation", "network",
+        "nodes", "threads", "limit", "oversubscribed"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["schedule"], "dynamic");
   EXPECT_EQ(j["workers"], 3);
@@ -256,7 +260,8 @@ TEST(SimJson, CommandPrintsOneRecordPerScheduleAndRankCount) {
 }
 
 TEST(SimProfile, ReadsTheRenderProfileAndReportsBadLines) {
-  const Profile p = ParseProfile("band,first_row,rows,seconds\n0,0,1,0.5\n1,1,2,0.25\n", "rows.csv");
+  const Profile p =
+      ParseProfile("band,first_row,rows,seconds\n0,0,1,0.5\n1,1,2,0.25\n", "rows.csv");
   ASSERT_EQ(p.seconds.size(), 2u);
   EXPECT_DOUBLE_EQ(p.Total(), 0.75);
   EXPECT_EQ(p.Rows(), 3);
@@ -267,7 +272,9 @@ TEST(SimProfile, ReadsTheRenderProfileAndReportsBadLines) {
     ParseProfile("band,first_row,rows,seconds\n0,0,1,0.5\n1,1,1,fast\n", "rows.csv");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("rows.csv:3: seconds: expected a number"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rows.csv:3: seconds: expected a number"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(ParseProfile("x,y\n", "p"), InputError);
   EXPECT_THROW(ParseProfile("band,rows,seconds\n1,1,0.1\n", "p"), InputError);  // band 0 missing

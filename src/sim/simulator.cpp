@@ -33,7 +33,7 @@
 namespace rowtrace::sim {
 namespace {
 
-constexpr int kSpanBytes = 8;           // a chunk: begin and end
+constexpr int kSpanBytes = 8;  // a chunk: begin and end
 
 enum class EventKind { kNodeDone, kReachesReceiver, kDelivered, kFlush };
 enum class MessageKind { kJob, kRequest, kChunk, kBands };
@@ -46,7 +46,9 @@ struct Event {
   uint64_t version;  // kNodeDone: valid while the node's version is unchanged
 };
 struct Later {
-  bool operator()(const Event& a, const Event& b) const { return a.t > b.t || (a.t == b.t && a.seq > b.seq); }
+  bool operator()(const Event& a, const Event& b) const {
+    return a.t > b.t || (a.t == b.t && a.seq > b.seq);
+  }
 };
 
 struct Message {
@@ -55,7 +57,7 @@ struct Message {
   double bytes = 0;
   double sender_done = 0;  // when the sender's end had sent it all
   bool local = false;
-  bool blocking = false;  // the sender waits until it is delivered
+  bool blocking = false;   // the sender waits until it is delivered
   int begin = 0, end = 0;  // job and chunk spans
   int rows = 0;            // bands: rows they hold
 };
@@ -113,10 +115,18 @@ class Simulation {
       events_.pop();
       now_ = e.t;
       switch (e.kind) {
-        case EventKind::kNodeDone: NodeDone(e.index, e.version); break;
-        case EventKind::kReachesReceiver: ReachesReceiver(e.index); break;
-        case EventKind::kDelivered: Delivered(e.index); break;
-        case EventKind::kFlush: Flush(e.index); break;
+        case EventKind::kNodeDone:
+          NodeDone(e.index, e.version);
+          break;
+        case EventKind::kReachesReceiver:
+          ReachesReceiver(e.index);
+          break;
+        case EventKind::kDelivered:
+          Delivered(e.index);
+          break;
+        case EventKind::kFlush:
+          Flush(e.index);
+          break;
       }
     }
     if (rows_got_ != p_.Rows()) throw std::logic_error("simulation ended with rows missing");
@@ -131,7 +141,8 @@ class Simulation {
     if (c_.ranks_per_node < 1) throw UsageError("a simulated node needs at least one rank");
     if (c_.cores_per_node < 1) throw UsageError("a simulated node needs at least one core");
     if (c_.width < 1) throw UsageError("the simulated image's row width is unknown");
-    if (c_.network.bandwidth <= 0 || c_.local.bandwidth <= 0) throw UsageError("bandwidth must be positive");
+    if (c_.network.bandwidth <= 0 || c_.local.bandwidth <= 0)
+      throw UsageError("bandwidth must be positive");
     count_ = static_cast<int>(p_.seconds.size());
     if (!c_.raw_bands && !p_.bytes.empty() && p_.bytes.size() != p_.seconds.size())
       throw UsageError("the profile's bytes column does not cover every band");
@@ -151,7 +162,8 @@ class Simulation {
       }
     }
     const bool gather_only = c_.schedule == Schedule::kPaper && n > 1;
-    root_poll_ = c_.poll >= 0 ? c_.poll : 0.5e-6 * (gather_only ? kGatherOnlyPollUs : RootPollUs(n - 1));
+    root_poll_ =
+        c_.poll >= 0 ? c_.poll : 0.5e-6 * (gather_only ? kGatherOnlyPollUs : RootPollUs(n - 1));
     worker_poll_ = c_.worker_poll >= 0 ? c_.worker_poll : 0.5e-6 * kWorkerWaitingPollUs;
     if (c_.schedule == Schedule::kPaper && n > 1) {
       double t = 0;  // blocking sends, one after the other
@@ -184,7 +196,8 @@ class Simulation {
   }
 
   // Sends at `t`; returns when the sender's end is done with it (a blocking send returns).
-  double Send(MessageKind kind, int src, int dst, double bytes, double t, int begin = 0, int end = 0) {
+  double Send(MessageKind kind, int src, int dst, double bytes, double t, int begin = 0,
+              int end = 0) {
     Message m;
     m.kind = kind;
     m.src = src;
@@ -228,7 +241,8 @@ class Simulation {
       done = std::max(to.in_free, m.sender_done + c_.network.latency);
     }
     // A worker waits for its job inside MPI_Probe, so nothing delays it.
-    const double noticed = m.dst == 0 ? root_poll_ : (m.kind == MessageKind::kJob ? 0 : worker_poll_);
+    const double noticed =
+        m.dst == 0 ? root_poll_ : (m.kind == MessageKind::kJob ? 0 : worker_poll_);
     Push(done + noticed, EventKind::kDelivered, index);
   }
 
@@ -268,7 +282,8 @@ class Simulation {
   // Rank 0's own chunks, taken as its main loop does.
   void RefillRoot() {
     Rank& root = ranks_[0];
-    while (!root.closed && root.queue.size() <= static_cast<size_t>(RequestAheadThreshold(root.threads))) {
+    while (!root.closed &&
+           root.queue.size() <= static_cast<size_t>(RequestAheadThreshold(root.threads))) {
       const int n = DynamicChunk(count_ - next_, root.threads, total_threads_);
       if (n == 0) {
         root.closed = true;
@@ -372,7 +387,8 @@ class Simulation {
     Rank& rank = ranks_[r];
     rank.flush_due = false;
     if (rank.sending || rank.pending_rows == 0) return;
-    const bool blocking = c_.schedule == Schedule::kPaper && rank.pending_bytes > Channel(r, 0).eager_limit;
+    const bool blocking =
+        c_.schedule == Schedule::kPaper && rank.pending_bytes > Channel(r, 0).eager_limit;
     Send(MessageKind::kBands, r, 0, rank.pending_bytes, now_);
     messages_list_.back().rows = rank.pending_rows;
     messages_list_.back().blocking = blocking;
@@ -393,14 +409,16 @@ class Simulation {
     res.efficiency = res.speedup / (static_cast<double>(c_.ranks) * c_.threads);
     res.nodes = static_cast<int>(nodes_.size());
     res.render_threads = total_threads_;
-    for (const Node& node : nodes_) res.oversubscribed = res.oversubscribed || node.threads > node.cores;
+    for (const Node& node : nodes_)
+      res.oversubscribed = res.oversubscribed || node.threads > node.cores;
     const double in = nodes_.size() > 1 ? nodes_[0].in_busy : 0;
     const double busiest = std::max(in, ranks_[0].recv_busy);
     res.link_utilisation = res.seconds > 0 ? busiest / res.seconds : 0;
     res.busy_seconds = busy_;
     res.wait_seconds = wait_;
     for (const Rank& rank : ranks_) {
-      for (const Lane& l : rank.lanes) res.tail_seconds += std::max(0.0, res.seconds - l.idle_since);
+      for (const Lane& l : rank.lanes)
+        res.tail_seconds += std::max(0.0, res.seconds - l.idle_since);
       res.finish.push_back(rank.finish);
     }
     res.messages = messages_;
@@ -442,17 +460,23 @@ std::string Limit(const Profile& profile, const Config& config, const Result& re
   const int nodes = result.nodes;
   for (int node = 0; node < nodes; ++node) {
     int threads = 0;
-    for (int r = node * config.ranks_per_node; r < std::min(config.ranks, (node + 1) * config.ranks_per_node); ++r)
-      if (r > 0 || config.ranks == 1 || config.schedule != Schedule::kPaper) threads += config.threads;
+    for (int r = node * config.ranks_per_node;
+         r < std::min(config.ranks, (node + 1) * config.ranks_per_node); ++r)
+      if (r > 0 || config.ranks == 1 || config.schedule != Schedule::kPaper)
+        threads += config.threads;
     usable += std::min(threads, config.cores_per_node);
   }
-  const double render_efficiency = result.seconds > 0 && usable > 0 ? result.serial_seconds / (result.seconds * usable) : 0;
+  const double render_efficiency =
+      result.seconds > 0 && usable > 0 ? result.serial_seconds / (result.seconds * usable) : 0;
   if (render_efficiency >= 0.8)
-    return config.schedule == Schedule::kPaper && config.ranks > 1 && result.efficiency < 0.8 ? "master" : "none";
+    return config.schedule == Schedule::kPaper && config.ranks > 1 && result.efficiency < 0.8
+               ? "master"
+               : "none";
   if (result.link_utilisation >= 0.75) return "link";
   double largest = 0;
   for (double s : profile.seconds) largest = std::max(largest, s * config.cost_scale);
-  if (profile.seconds.size() < 4.0 * result.render_threads || largest >= 0.4 * result.seconds) return "granularity";
+  if (profile.seconds.size() < 4.0 * result.render_threads || largest >= 0.4 * result.seconds)
+    return "granularity";
   if (result.wait_seconds > result.tail_seconds) return "latency";
   return "imbalance";
 }
