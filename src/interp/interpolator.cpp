@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/hash_rng.h"
+#include "core/instance_id.h"
 #include "interp/similarity.h"
 
 namespace rowtrace {
@@ -411,13 +412,6 @@ class BandJob {
 
 }  // namespace
 
-namespace {
-uint64_t NextRendererId() {
-  static std::atomic<uint64_t> next{1};
-  return next.fetch_add(1);
-}
-}  // namespace
-
 Interpolator::Interpolator(const Renderer& renderer, const InterpSettings& settings)
     : Interpolator(std::make_shared<RendererSource>(renderer), renderer.settings().width,
                    renderer.settings().height, settings) {}
@@ -429,7 +423,7 @@ Interpolator::Interpolator(std::shared_ptr<const PixelSource> source, int width,
       width_(width),
       height_(height),
       band_height_(settings.mode == InterpMode::kBlock ? settings.step : 1),
-      id_(NextRendererId()) {
+      id_(NextInstanceId()) {
   if (settings.step < 1) throw UsageError("the interpolation step must be at least 1");
 }
 

@@ -8,6 +8,7 @@
 #include <new>
 
 #include "core/hash_rng.h"
+#include "core/instance_id.h"
 
 namespace rowtrace {
 
@@ -68,18 +69,11 @@ std::vector<uint16_t> SpreadCellOrder(int n) {
 
 }  // namespace
 
-namespace {
-uint64_t NextRendererId() {
-  static std::atomic<uint64_t> next{1};
-  return next.fetch_add(1);
-}
-}  // namespace
-
 Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings)
     : scene_(scene),
       accel_(accel),
       settings_(settings),
-      id_(NextRendererId()),
+      id_(NextInstanceId()),
       camera_(scene.camera, settings.width, settings.height),
       grid_(SampleGridSide(settings.adaptive_max > 0 ? settings.adaptive_max
                                                      : settings.samples_per_pixel)) {
