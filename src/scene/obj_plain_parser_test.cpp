@@ -78,7 +78,9 @@ void ExpectSameScene(const Scene& a, const Scene& b) {
     EXPECT_EQ(a.materials[i].name, b.materials[i].name);
   ASSERT_EQ(a.meshes.size(), b.meshes.size());
   auto same_bytes = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+    // memcmp must not see the null data() of an empty vector.
+    return x.size() == y.size() &&
+           (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0);
   };
   for (size_t i = 0; i < a.meshes.size(); ++i) {
     const TriangleMesh &m = a.meshes[i], &n = b.meshes[i];
