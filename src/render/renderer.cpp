@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -336,11 +337,9 @@ void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, Ra
             PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
       }
     }
-    IntersectBatch(rays, n, hits);
-    stats->primary += static_cast<uint64_t>(n);
-    uint64_t sigs[kShadeBatch] = {};
+    uint64_t sigs[kShadeBatch];
     BatchArray<RGB, kShadeBatch> colors;
-    ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
+    TracePrimaryBatch(rays, n, hits, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
       const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);
@@ -449,14 +448,20 @@ struct Renderer::AdaptivePixel {
   }
 };
 
+void Renderer::TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
+                                 RGB* colors, RayStats* stats) const {
+  IntersectBatch(rays, count, hits);
+  stats->primary += static_cast<uint64_t>(count);
+  std::fill(signatures, signatures + count, uint64_t{0});
+  ShadeBatch(rays, hits, count, 1, nullptr, signatures, colors, stats);
+}
+
 void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views,
                             RayStats* stats, Hit* hits_out) const {
   BatchArray<Hit, kShadeBatch> hits;
-  IntersectBatch(rays, n, hits);
-  stats->primary += static_cast<uint64_t>(n);
-  uint64_t sigs[kShadeBatch] = {};
+  uint64_t sigs[kShadeBatch];
   BatchArray<RGB, kShadeBatch> colors;
-  ShadeBatch(rays, hits, n, 1, nullptr, sigs, colors, stats);
+  TracePrimaryBatch(rays, n, hits, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
     const RGB c = SanitizeSample(colors[k], xs_of[k], y);
     views[k] = SampleView::Of(c, sigs[k], rays[k], hits[k]);

@@ -124,6 +124,9 @@ class Renderer {
   // so that few packets travel with idle lanes.
   static constexpr int kShadeBatch = 64;
   void IntersectBatch(const Ray* rays, int count, Hit* hits) const;
+  // Primary rays, `count` <= kShadeBatch: their hits, colours and path signatures.
+  void TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures, RGB* colors,
+                         RayStats* stats) const;
   // Shades `count` (<= kShadeBatch) hits of rays at `depth`: direct light through packets of
   // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
   // colour and signature depend on that lane alone.
