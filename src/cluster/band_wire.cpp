@@ -4,9 +4,9 @@
 
 #include <cstring>
 
-#include "cluster/wire_bytes.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "core/wire_bytes.h"
 
 namespace rowtrace {
 namespace {

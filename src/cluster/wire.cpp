@@ -3,8 +3,8 @@
 #include <cstring>
 #include <type_traits>
 
-#include "cluster/wire_bytes.h"
 #include "core/error.h"
+#include "core/wire_bytes.h"
 
 namespace rowtrace {
 namespace {
