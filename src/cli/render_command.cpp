@@ -95,6 +95,9 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
                  "Threads per process (default: cores per rank on the host)");
   app.add_option("--report", o.report, "Write a JSON report of the run to this file");
   app.add_flag("-q,--quiet", o.quiet, "No progress display and no summary on stderr");
+  app.add_flag("--strict", o.strict,
+               "Refuse a scene file with a problem other readers recover from (a missing MTL "
+               "file or texture, an unknown material, a zero normal) instead of warning");
   AddWholeOption(app, "--step", o.step, 1, kMaxStep,
                  "Interpolation step: trace every K-th pixel (1 traces all)");
   AddWholeOption(app, "--threshold", o.threshold, 0, 255,
@@ -277,6 +280,7 @@ void LoadFromFiles(const RenderOptions& o, bool distributed, LoadedScene* out) {
   double t = WallSeconds();
   {
     SceneFiles files;
+    files.set_strict(o.strict);
     out->scene.emplace(LoadScene(o.scene, files));
   }
   out->settings.emplace(Resolve(o, *out->scene));

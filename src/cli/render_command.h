@@ -29,6 +29,7 @@ struct RenderOptions {
   std::optional<int> threads;  // unset: cores per rank on the host
   std::string report;          // JSON report file
   bool quiet = false;
+  bool strict = false;  // what a loader could recover from in the scene's files is an error
   // Interpolation.
   int step = 1;
   int threshold = 3;  // --threshold, or the paper's --koef

@@ -99,6 +99,14 @@ uint64_t HashScene(const Scene& s) {
     h.I(m.material);
     h.I(m.face_materials.size());
     h.Bytes(m.face_materials.data(), m.face_materials.size() * sizeof(MaterialId));
+    // Hashed only where present, so that the hashes of scenes without them stay as they were.
+    if (!m.colors.empty() || !m.texcoords.empty()) {
+      h.List(m.colors, [&](const RGB& c) { h.C(c); });
+      h.List(m.texcoords, [&](const TexCoord& t) {
+        h.F(t.u);
+        h.F(t.v);
+      });
+    }
   });
   h.I(static_cast<uint64_t>(s.width));
   h.I(static_cast<uint64_t>(s.height));

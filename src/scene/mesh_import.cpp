@@ -64,6 +64,8 @@ void AppendScene(Scene& into, const Scene& from, const Transform& t) {
         std::swap(m.indices[i + 1], m.indices[i + 2]);
     m.face_materials.reserve(src.face_materials.size());
     for (MaterialId id : src.face_materials) m.face_materials.push_back(id + base);
+    m.colors = src.colors;
+    m.texcoords = src.texcoords;
     into.meshes.push_back(std::move(m));
   }
 }

@@ -16,6 +16,9 @@ namespace rowtrace {
 // as "warning: ..." lines.
 struct ImportOptions {
   std::vector<std::string>* warnings = nullptr;
+  // Problems a reader can recover from (docs/scene-format.md) are errors, not warnings;
+  // also when `files.strict()` says so.
+  bool strict = false;
 };
 
 // A whole NFF scene: camera, background, lights, materials and geometry. Throws InputError

@@ -25,9 +25,12 @@ struct ObjGeometry {
   std::vector<float> normals;          // x y z per `vn`
   std::vector<int32_t> corner_vertex;  // 0-based, per face corner
   std::vector<int32_t> corner_normal;  // 0-based or -1; empty when no corner names one
-  std::vector<uint8_t> face_size;      // corners per face
+  std::vector<uint32_t> face_size;     // corners per face
   std::vector<int32_t> face_material;  // material per face, -1 for none; empty: none at all
   std::vector<ObjShape> shapes;
+  std::vector<float> colors;             // r g b per `v`; empty unless every `v` has one
+  std::vector<float> texcoords;          // u v per `vt`
+  std::vector<int32_t> corner_texcoord;  // 0-based or -1; empty when no corner names one
 
   int32_t NormalOf(size_t corner) const {
     return corner < corner_normal.size() ? corner_normal[corner] : -1;
@@ -41,7 +44,7 @@ struct ObjGeometry {
 using ParseProgress = std::function<void(size_t parsed_bytes)>;
 
 // Reads an OBJ file that uses only what big meshes use: `v` and `vn` with three plain
-// decimal numbers, `vt`, `f` with 3 to 255 valid corners, `o`, `g`, `s` and comments.
+// decimal numbers, `vt`, `f` with 3 or more valid corners, `o`, `g`, `s` and comments.
 // Lines are split into chunks parsed on every CPU the process may run on when the text
 // is big.
 // Returns nothing for anything else (materials, other statements, any number or index

@@ -2,7 +2,9 @@
 // none with a useful line, and its triangulation reads vertices through unchecked indices,
 // so a scan of our own checks every face, normal and material reference first (with
 // file:line), and the faces are triangulated here from tinyobjloader's untriangulated
-// output. See docs/scene-format.md for how MTL materials map to ours.
+// output. Problems a reader can recover from (a missing MTL file, an unknown material, a
+// zero normal) are warnings with a fallback, or errors with ImportOptions::strict. See
+// docs/scene-format.md for how MTL materials map to ours.
 #include <tiny_obj_loader.h>
 
 #include <cerrno>
@@ -23,14 +25,30 @@
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
 #include "scene/obj_geometry.h"
+#include "scene/polygon_triangulation.h"
 
 namespace rowtrace {
 
 namespace {
 
-constexpr size_t kMaxFaceVertices = 255;  // tinyobjloader stores the count in a byte
-
 bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+
+// A name that runs to the end of the line (`usemtl`, `newmtl`, a texture file), trimmed.
+std::string_view RestOfLine(std::string_view s) {
+  while (!s.empty() && (IsBlank(s.front()) || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (IsBlank(s.back()) || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+// tinyobjloader takes a `usemtl` name up to the first blank and a `newmtl` name to the end
+// of the line, untrimmed: names are handed to it with their inner blanks as control bytes,
+// and turned back after.
+char Joined(char c) { return c == ' ' ? '\x1f' : c == '\t' ? '\x1e' : c; }
+
+std::string Unjoined(std::string name) {
+  for (char& c : name) c = c == '\x1f' ? ' ' : c == '\x1e' ? '\t' : c;
+  return std::string(RestOfLine(name));
+}
 
 // The lines as tinyobjloader splits them: at "\n", "\r\n" or a lone "\r".
 template <typename F>
@@ -80,11 +98,52 @@ std::vector<std::string> SplitMtllib(std::string_view s) {
   return names;
 }
 
-std::string ResolveBeside(const std::string& obj_path, const std::string& name) {
+// `name` beside `obj_path`; `\\` separates folders as `/` does (files from Windows tools).
+std::string ResolveBeside(const std::string& obj_path, std::string name) {
+  std::replace(name.begin(), name.end(), '\\', '/');
   const std::filesystem::path p(name);
   if (p.is_absolute()) return name;
   return (std::filesystem::path(obj_path).parent_path() / p).lexically_normal().string();
 }
+
+void Warn(const ImportOptions& options, const std::string& message) {
+  if (options.warnings) {
+    options.warnings->push_back(message);
+  } else {
+    std::fprintf(stderr, "warning: %s\n", message.c_str());
+  }
+}
+
+// Problems a reader can recover from, each kind reported once: its first occurrence at
+// file:line, with how many more followed. With `strict` the first is an InputError.
+class ObjProblems {
+ public:
+  ObjProblems(const ImportOptions& options, bool strict) : options_(options), strict_(strict) {}
+
+  void Add(const std::string& kind, const FileLoc& loc, const std::string& message) {
+    if (strict_) throw InputError(loc, message + " (an error with --strict)");
+    for (Kind& k : kinds_)
+      if (k.kind == kind) {
+        ++k.more;
+        return;
+      }
+    kinds_.push_back(Kind{kind, loc.ToString() + ": " + message, 0});
+  }
+  void Report() const {
+    for (const Kind& k : kinds_)
+      Warn(options_,
+           k.first + (k.more ? " (and " + std::to_string(k.more) + " more like it)" : ""));
+  }
+
+ private:
+  struct Kind {
+    std::string kind, first;
+    size_t more;
+  };
+  const ImportOptions& options_;
+  bool strict_;
+  std::vector<Kind> kinds_;
+};
 
 // What the scan learns about one MTL library: where each material starts and whether it
 // says how to light it.
@@ -92,7 +151,27 @@ struct MtlInfo {
   std::string path;
   std::map<std::string, int> line_of;  // newmtl name -> line
   std::set<std::string> has_illum;
+  // map_Kd and map_d: the file name (the rest of the line when it has no options) and line.
+  std::map<std::string, std::pair<std::string, int>> map_kd, map_d;
 };
+
+// The text of an MTL library as tinyobjloader is given it: `newmtl` names trimmed, their
+// inner blanks joined.
+std::string JoinMtlNames(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  ForEachLine(text, [&](std::string_view s, int) {
+    if (IsCommand(s, "newmtl")) {
+      std::string name(RestOfLine(s.substr(7)));
+      for (char& c : name) c = Joined(c);
+      out += "newmtl " + name;
+    } else {
+      out += s;
+    }
+    out += '\n';
+  });
+  return out;
+}
 
 MtlInfo ScanMtl(const std::string& path, const std::string& text) {
   MtlInfo info;
@@ -100,13 +179,14 @@ MtlInfo ScanMtl(const std::string& path, const std::string& text) {
   std::string current;
   ForEachLine(text, [&](std::string_view s, int line) {
     if (IsCommand(s, "newmtl")) {
-      std::string_view name = s.substr(7);
-      while (!name.empty() && IsBlank(name.front())) name.remove_prefix(1);
-      const size_t e = name.find_first_of(" \t\r");
-      current = std::string(name.substr(0, e));
+      current = std::string(RestOfLine(s.substr(7)));
       info.line_of.emplace(current, line);
     } else if (IsCommand(s, "illum")) {
       info.has_illum.insert(current);
+    } else if (IsCommand(s, "map_Kd") || IsCommand(s, "map_d")) {
+      const std::string_view name = RestOfLine(s.substr(s[4] == 'K' ? 7 : 6));
+      if (!name.empty() && name.front() != '-')
+        (s[4] == 'K' ? info.map_kd : info.map_d)[current] = {std::string(name), line};
     }
   });
   return info;
@@ -115,8 +195,9 @@ MtlInfo ScanMtl(const std::string& path, const std::string& text) {
 // The scan of the OBJ text: counts, and the first problem tinyobjloader would miss.
 class ObjScanner {
  public:
-  ObjScanner(const std::string& path, const std::string& text, SceneFiles& files)
-      : path_(path), text_(text), files_(files) {}
+  ObjScanner(const std::string& path, const std::string& text, SceneFiles& files,
+             ObjProblems& problems)
+      : path_(path), text_(text), files_(files), problems_(problems) {}
 
   void Run() {
     // Positive indices may refer to vertices defined later in the file, so count first.
@@ -139,12 +220,10 @@ class ObjScanner {
       } else if (IsCommand(s, "f")) {
         Face(s.substr(2), line, v, vn, vt);
       } else if (IsCommand(s, "mtllib")) {
+        names_library_ = true;
         for (const std::string& name : SplitMtllib(s.substr(7))) Library(name, line);
       } else if (s.substr(0, 6) == "usemtl") {
-        std::string_view name = s.substr(6);
-        while (!name.empty() && IsBlank(name.front())) name.remove_prefix(1);
-        const size_t e = name.find_first_of(" \t\r");
-        usemtl_.emplace_back(std::string(name.substr(0, e)), line);
+        usemtl_.emplace_back(std::string(RestOfLine(s.substr(6))), line);
       }
     });
   }
@@ -160,8 +239,12 @@ class ObjScanner {
   }
 
   const std::vector<MtlInfo>& libraries() const { return libraries_; }
-  size_t short_faces() const { return short_faces_; }  // faces of fewer than 3 corners
+  bool names_library() const { return names_library_; }  // has an `mtllib`, found or not
+  size_t short_faces() const { return short_faces_; }    // faces of fewer than 3 corners
   const std::vector<std::pair<std::string, int>>& usemtl() const { return usemtl_; }
+  // The corners of each face of 3 or more, in the order of the file (tinyobjloader keeps
+  // only the low byte of the count).
+  const std::vector<uint32_t>& face_sizes() const { return face_sizes_; }
 
  private:
   [[noreturn]] void Fail(int line, const std::string& message) const {
@@ -216,16 +299,21 @@ class ObjScanner {
         CheckIndex(normal, line, vn, nvn_, "normal");
       }
     }
-    if (corners < 3) ++short_faces_;
-    if (corners > kMaxFaceVertices)
-      Fail(line, "face has " + std::to_string(corners) + " vertices; at most " +
-                     std::to_string(kMaxFaceVertices) + " are supported");
+    if (corners < 3)
+      ++short_faces_;
+    else
+      face_sizes_.push_back(static_cast<uint32_t>(corners));
   }
 
   void Library(const std::string& name, int line) {
     const std::string resolved = ResolveBeside(path_, name);
     for (const auto& lib : libraries_)
       if (lib.path == resolved) return;
+    if (!files_.Has(resolved)) {
+      problems_.Add("mtllib", FileLoc{path_, line, 0},
+                    "mtllib " + Quoted(name) + ": no such file; its materials are the default one");
+      return;
+    }
     const std::string& text = files_.Read(resolved, FileLoc{path_, line, 0}.ToString());
     libraries_.push_back(ScanMtl(resolved, text));
   }
@@ -233,10 +321,13 @@ class ObjScanner {
   const std::string& path_;
   const std::string& text_;
   SceneFiles& files_;
+  ObjProblems& problems_;
   long nv_ = 0, nvn_ = 0, nvt_ = 0;
   std::vector<MtlInfo> libraries_;
   std::vector<std::pair<std::string, int>> usemtl_;
+  std::vector<uint32_t> face_sizes_;
   size_t short_faces_ = 0;
+  bool names_library_ = false;
 };
 
 // Serves mtllib names to tinyobjloader from SceneFiles (the scan has read them already).
@@ -249,8 +340,9 @@ class SceneFilesMaterialReader : public tinyobj::MaterialReader {
                   std::map<std::string, int>* material_map, std::string* warn,
                   std::string* err) override {
     const std::string resolved = ResolveBeside(obj_path_, name);
+    if (!files_.Has(resolved)) return false;  // the scan has warned
     try {
-      std::istringstream in(files_.Read(resolved, obj_path_));
+      std::istringstream in(JoinMtlNames(files_.Read(resolved, obj_path_)));
       tinyobj::LoadMtl(material_map, materials, &in, warn, err);
       for (size_t i = loaded_from_.size(); i < materials->size(); ++i)
         loaded_from_.push_back(resolved);
@@ -324,14 +416,6 @@ Material DefaultMaterial() {
   return m;
 }
 
-void Warn(const ImportOptions& options, const std::string& message) {
-  if (options.warnings) {
-    options.warnings->push_back(message);
-  } else {
-    std::fprintf(stderr, "warning: %s\n", message.c_str());
-  }
-}
-
 }  // namespace
 
 namespace {
@@ -352,14 +436,15 @@ long FirstBadNormal(const std::vector<float>& normals) {
   return -1;
 }
 
-// One mesh vertex per distinct (position, normal) pair a shape uses, numbered in the order
-// of first use: the first pair of each position in an array, any further pair in a map.
+// One mesh vertex per distinct (position, normal, texture coordinate) a shape uses,
+// numbered in the order of first use: the first of each position in an array, any further
+// one in a map.
 class VertexRemap {
  public:
   explicit VertexRemap(size_t positions) : first_(positions, Entry{kNone, 0}) {}
 
-  // The mesh vertex of position `v` with normal key `key`, and whether it is new.
-  std::pair<uint32_t, bool> Find(int32_t v, uint32_t key, uint32_t next) {
+  // The mesh vertex of position `v` with attribute key `key`, and whether it is new.
+  std::pair<uint32_t, bool> Find(int32_t v, uint64_t key, uint32_t next) {
     Entry& e = first_[static_cast<size_t>(v)];
     if (e.vertex == kNone) {
       e = Entry{next, key};
@@ -367,8 +452,7 @@ class VertexRemap {
       return {next, true};
     }
     if (e.key == key) return {e.vertex, false};
-    auto [it, added] =
-        more_.emplace((static_cast<uint64_t>(static_cast<uint32_t>(v)) << 32) | key, next);
+    auto [it, added] = more_.emplace(std::make_pair(v, key), next);
     return {it->second, added};
   }
   // Forgets the shape's vertices, for the next shape.
@@ -382,19 +466,32 @@ class VertexRemap {
   static constexpr uint32_t kNone = 0xffffffffu;
   struct Entry {
     uint32_t vertex;
-    uint32_t key;
+    uint64_t key;
+  };
+  struct PairHash {
+    size_t operator()(const std::pair<int32_t, uint64_t>& p) const {
+      return std::hash<uint64_t>()(p.second * 0x9e3779b97f4a7c15ull ^
+                                   static_cast<uint32_t>(p.first));
+    }
   };
   std::vector<Entry> first_;
   std::vector<int32_t> touched_;
-  std::unordered_map<uint64_t, uint32_t> more_;
+  std::unordered_map<std::pair<int32_t, uint64_t>, uint32_t, PairHash> more_;
 };
 
-// Turns the file's shapes into meshes: fan triangulation, zero-area triangles left out
-// (counted in `degenerate`), materials from MTL by index or the default one.
+// Turns the file's shapes into meshes: faces triangulated (TriangulatePolygon), zero-area
+// triangles left out (counted in `degenerate`), materials from MTL by index or the default
+// one, a zero or non-finite `vn` replaced by the triangle's own normal.
 class MeshBuilder {
  public:
   MeshBuilder(const ObjGeometry& g, size_t mtl_materials, Scene& scene)
-      : g_(g), mtl_materials_(mtl_materials), scene_(scene), remap_(g.vertices.size() / 3) {}
+      : g_(g), mtl_materials_(mtl_materials), scene_(scene), remap_(g.vertices.size() / 3) {
+    bad_normal_.resize(g.normals.size() / 3);
+    for (size_t i = 0; i < bad_normal_.size(); ++i) {
+      const Vec3f n(g.normals[3 * i], g.normals[3 * i + 1], g.normals[3 * i + 2]);
+      bad_normal_[i] = !IsFinite(n) || !(Length(n) > 0);
+    }
+  }
 
   void Run() {
     for (const ObjShape& shape : g_.shapes) {
@@ -415,25 +512,43 @@ class MeshBuilder {
     const size_t v = static_cast<size_t>(g_.corner_vertex[corner]);
     return Vec3f(g_.vertices[3 * v], g_.vertices[3 * v + 1], g_.vertices[3 * v + 2]);
   }
-  uint32_t Vertex(size_t corner, bool smooth, TriangleMesh& mesh) {
+  void AddAttributes(size_t corner, TriangleMesh& mesh, const Vec3f* normal) {
+    const size_t v = static_cast<size_t>(g_.corner_vertex[corner]);
+    mesh.positions.push_back(Position(corner));
+    if (normal) mesh.normals.push_back(*normal);
+    if (!g_.colors.empty())
+      mesh.colors.push_back(RGB(g_.colors[3 * v], g_.colors[3 * v + 1], g_.colors[3 * v + 2]));
+    if (textured_) {
+      const size_t t = static_cast<size_t>(g_.corner_texcoord[corner]);
+      mesh.texcoords.push_back(TexCoord{g_.texcoords[2 * t], g_.texcoords[2 * t + 1]});
+    }
+  }
+  // The mesh vertex of a corner; `face_normal` stands in for a bad `vn`.
+  uint32_t Vertex(size_t corner, bool smooth, const Vec3f& face_normal, TriangleMesh& mesh) {
     const int32_t n = g_.NormalOf(corner);
-    const auto [vertex, added] =
-        remap_.Find(g_.corner_vertex[corner], smooth ? static_cast<uint32_t>(n) : 0u,
-                    static_cast<uint32_t>(mesh.positions.size()));
+    const uint32_t next = static_cast<uint32_t>(mesh.positions.size());
+    if (smooth && bad_normal_[static_cast<size_t>(n)]) {
+      AddAttributes(corner, mesh, &face_normal);  // a vertex of this triangle alone
+      return next;
+    }
+    const uint64_t key =
+        (smooth ? static_cast<uint32_t>(n) : 0u) |
+        (textured_ ? uint64_t{static_cast<uint32_t>(g_.corner_texcoord[corner])} << 32 : 0u);
+    const auto [vertex, added] = remap_.Find(g_.corner_vertex[corner], key, next);
     if (added) {
-      mesh.positions.push_back(Position(corner));
+      Vec3f normal;
       if (smooth) {
         const size_t k = static_cast<size_t>(n);
-        mesh.normals.push_back(
-            Normalize(Vec3f(g_.normals[3 * k], g_.normals[3 * k + 1], g_.normals[3 * k + 2])));
+        normal = Normalize(Vec3f(g_.normals[3 * k], g_.normals[3 * k + 1], g_.normals[3 * k + 2]));
       }
+      AddAttributes(corner, mesh, smooth ? &normal : nullptr);
     }
     return vertex;
   }
-  bool Smooth(const ObjShape& shape) const {
-    if (g_.corner_normal.empty()) return false;
+  bool EveryCorner(const ObjShape& shape, const std::vector<int32_t>& index) const {
+    if (index.size() < shape.first_corner + shape.corner_count) return false;
     for (size_t c = shape.first_corner; c < shape.first_corner + shape.corner_count; ++c)
-      if (g_.corner_normal[c] < 0) return false;
+      if (index[c] < 0) return false;
     return true;
   }
   TriangleMesh Build(const ObjShape& shape);
@@ -442,6 +557,8 @@ class MeshBuilder {
   size_t mtl_materials_;
   Scene& scene_;
   VertexRemap remap_;
+  std::vector<bool> bad_normal_;
+  bool textured_ = false;  // every corner of the shape being built has a `vt`
   std::optional<MaterialId> default_material_;
   size_t degenerate_ = 0;
 };
@@ -449,27 +566,34 @@ class MeshBuilder {
 TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
   TriangleMesh mesh;
   mesh.name = shape.name;
-  const bool smooth = Smooth(shape);
+  const bool smooth = EveryCorner(shape, g_.corner_normal);
+  textured_ = EveryCorner(shape, g_.corner_texcoord);
   const size_t triangles_at_most = shape.corner_count - 2 * shape.face_count;
   mesh.indices.reserve(3 * triangles_at_most);
   std::optional<MaterialId> first_material;
+  std::vector<Vec3f> polygon;
+  std::vector<uint32_t> triangles;
   size_t offset = shape.first_corner;
   for (size_t f = shape.first_face; f < shape.first_face + shape.face_count; ++f) {
     const size_t count = g_.face_size[f];
     const MaterialId material = MaterialOf(g_.MaterialOf(f));
-    // Fan triangulation from the first corner: exact for convex faces, which is what
-    // OBJ writers produce; triangles of zero area are left out.
-    for (size_t k = 1; k + 1 < count; ++k) {
-      const Vec3f a = Position(offset), e1 = Position(offset + k) - a,
-                  e2 = Position(offset + k + 1) - a;
+    polygon.clear();
+    for (size_t k = 0; k < count; ++k) polygon.push_back(Position(offset + k));
+    triangles.clear();
+    TriangulatePolygon(polygon.data(), count, &triangles);
+    for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+      const size_t i0 = offset + triangles[t], i1 = offset + triangles[t + 1],
+                   i2 = offset + triangles[t + 2];
+      const Vec3f a = Position(i0), e1 = Position(i1) - a, e2 = Position(i2) - a;
       const float area2 = Length(Cross(e1, e2));
       if (!(area2 > 1e-7f * Length(e1) * Length(e2)) || !std::isfinite(area2)) {
         ++degenerate_;
         continue;
       }
-      mesh.indices.insert(mesh.indices.end(),
-                          {Vertex(offset, smooth, mesh), Vertex(offset + k, smooth, mesh),
-                           Vertex(offset + k + 1, smooth, mesh)});
+      const Vec3f face_normal = Normalize(Cross(e1, e2));
+      mesh.indices.insert(mesh.indices.end(), {Vertex(i0, smooth, face_normal, mesh),
+                                               Vertex(i1, smooth, face_normal, mesh),
+                                               Vertex(i2, smooth, face_normal, mesh)});
       // One material for the mesh until a second appears; then one per triangle.
       if (!first_material) first_material = material;
       if (mesh.face_materials.empty() && material != *first_material)
@@ -486,8 +610,11 @@ TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
 // InputError with file:line for what the plain reader declines.
 class TinyObjImport {
  public:
-  TinyObjImport(const std::string& path, SceneFiles& files)
-      : path_(path), files_(files), scan_(path, files.Read(path), files) {}
+  TinyObjImport(const std::string& path, SceneFiles& files, ObjProblems& problems)
+      : path_(path),
+        files_(files),
+        problems_(problems),
+        scan_(path, files.Read(path), files, problems) {}
 
   ObjGeometry Run(Scene& scene) {
     scan_.Run();
@@ -499,8 +626,9 @@ class TinyObjImport {
                        "vertex has a non-finite coordinate");
     const long bad_normal = FirstBadNormal(attrib_.normals);
     if (bad_normal >= 0)
-      throw InputError(FileLoc{path_, scan_.LineOf("vn", static_cast<size_t>(bad_normal)), 0},
-                       "normal is zero or not finite");
+      problems_.Add("normal",
+                    FileLoc{path_, scan_.LineOf("vn", static_cast<size_t>(bad_normal)), 0},
+                    "normal is zero or not finite; the face's own normal is used there");
     return Geometry();
   }
   size_t short_faces() const { return scan_.short_faces(); }
@@ -512,6 +640,7 @@ class TinyObjImport {
 
   const std::string& path_;
   SceneFiles& files_;
+  ObjProblems& problems_;
   ObjScanner scan_;
   tinyobj::attrib_t attrib_;
   std::vector<tinyobj::shape_t> shapes_;
@@ -525,9 +654,15 @@ void TinyObjImport::Load() {
   // Skin weights (`vw`) are not used, and tinyobjloader converts their joint ids from
   // float to int unchecked (undefined behaviour for large ones): comment them out,
   // keeping every other byte, so that line numbers stay the same.
+  // `usemtl` names have their inner blanks joined (see Joined), in place.
   std::string filtered = text;
   ForEachLine(text, [&](std::string_view s, int) {
-    if (IsCommand(s, "vw")) filtered[static_cast<size_t>(s.data() - text.data())] = '#';
+    const size_t at = static_cast<size_t>(s.data() - text.data());
+    if (IsCommand(s, "vw")) filtered[at] = '#';
+    if (s.substr(0, 6) != "usemtl") return;
+    const std::string_view name = RestOfLine(s.substr(6));
+    const size_t from = static_cast<size_t>(name.data() - text.data());
+    for (size_t i = from; i < from + name.size(); ++i) filtered[i] = Joined(filtered[i]);
   });
   SceneFilesMaterialReader reader(path_, files_);
   std::istringstream in(std::move(filtered));
@@ -544,7 +679,8 @@ void TinyObjImport::Load() {
 void TinyObjImport::AddMaterials(Scene& scene) {
   std::set<std::string> names;
   for (size_t i = 0; i < materials_.size(); ++i) {
-    const tinyobj::material_t& src = materials_[i];
+    tinyobj::material_t& src = materials_[i];
+    src.name = Unjoined(src.name);
     const std::string lib = i < loaded_from_.size() ? loaded_from_[i] : path_;
     const MtlInfo* info = nullptr;
     for (const auto& l : scan_.libraries())
@@ -569,25 +705,42 @@ void TinyObjImport::AddMaterials(Scene& scene) {
     scene.AddMaterial(material);
     names.insert(src.name);
   }
-  for (const auto& [name, line] : scan_.usemtl())
-    if (!names.count(name))
-      throw InputError(FileLoc{path_, line, 0},
-                       "usemtl " + Quoted(name) + ": no such material in the mtllib files");
+  for (const auto& [name, line] : scan_.usemtl()) {
+    if (names.count(name)) continue;
+    const std::string why =
+        scan_.names_library() ? "no such material" : "there is no material library";
+    problems_.Add("usemtl", FileLoc{path_, line, 0},
+                  "usemtl " + Quoted(name) + ": " + why + "; the default material is used");
+  }
 }
 
 ObjGeometry TinyObjImport::Geometry() {
   ObjGeometry g;
-  const size_t nv = attrib_.vertices.size() / 3, nn = attrib_.normals.size() / 3;
+  const size_t nv = attrib_.vertices.size() / 3, nn = attrib_.normals.size() / 3,
+               nt = attrib_.texcoords.size() / 2;
+  if (attrib_.colors.size() == attrib_.vertices.size()) g.colors = std::move(attrib_.colors);
   g.vertices = std::move(attrib_.vertices);
   g.normals = std::move(attrib_.normals);
+  g.texcoords = std::move(attrib_.texcoords);
+  const std::vector<uint32_t>& sizes = scan_.face_sizes();
+  bool any_texcoord = false;
   for (const tinyobj::shape_t& shape : shapes_) {
     const tinyobj::mesh_t& sm = shape.mesh;
+    // The true corner counts, from the scan: tinyobjloader keeps their low byte.
+    const size_t first_face = g.face_size.size();
     size_t corners = 0;
-    for (unsigned char n : sm.num_face_vertices) corners += n;
+    for (unsigned char n : sm.num_face_vertices) {
+      const size_t f = g.face_size.size();
+      if (f >= sizes.size() || (sizes[f] & 0xff) != n)
+        throw InputError(FileLoc{path_, 0, 0},
+                         "shape " + Quoted(shape.name) + ": inconsistent faces");
+      g.face_size.push_back(sizes[f]);
+      corners += sizes[f];
+    }
     if (corners != sm.indices.size() || sm.material_ids.size() != sm.num_face_vertices.size())
       throw InputError(FileLoc{path_, 0, 0},
                        "shape " + Quoted(shape.name) + ": inconsistent faces");
-    g.shapes.push_back(ObjShape{shape.name, g.face_size.size(), sm.num_face_vertices.size(),
+    g.shapes.push_back(ObjShape{shape.name, first_face, sm.num_face_vertices.size(),
                                 g.corner_vertex.size(), sm.indices.size()});
     for (const tinyobj::index_t& ix : sm.indices) {
       if (ix.vertex_index < 0 || static_cast<size_t>(ix.vertex_index) >= nv)
@@ -596,12 +749,16 @@ ObjGeometry TinyObjImport::Geometry() {
       if (ix.normal_index >= 0 && static_cast<size_t>(ix.normal_index) >= nn)
         throw InputError(FileLoc{path_, 0, 0},
                          "shape " + Quoted(shape.name) + ": normal index out of range");
+      const bool has_texcoord =
+          ix.texcoord_index >= 0 && static_cast<size_t>(ix.texcoord_index) < nt;
+      any_texcoord |= has_texcoord;
       g.corner_vertex.push_back(ix.vertex_index);
       g.corner_normal.push_back(ix.normal_index < 0 ? -1 : ix.normal_index);
+      g.corner_texcoord.push_back(has_texcoord ? ix.texcoord_index : -1);
     }
-    g.face_size.insert(g.face_size.end(), sm.num_face_vertices.begin(), sm.num_face_vertices.end());
     g.face_material.insert(g.face_material.end(), sm.material_ids.begin(), sm.material_ids.end());
   }
+  if (!any_texcoord) g.corner_texcoord.clear();
   return g;
 }
 
@@ -623,15 +780,17 @@ Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions&
   Scene scene;
   scene.name = path;
   size_t short_faces = 0;
+  ObjProblems problems(options, options.strict || files.strict());
   std::optional<ObjGeometry> geometry = ReadPlainObj(path, files.Read(path));
   if (!geometry) {
-    TinyObjImport import(path, files);
+    TinyObjImport import(path, files, problems);
     geometry = import.Run(scene);
     short_faces = import.short_faces();
   }
   MeshBuilder builder(*geometry, scene.materials.size(), scene);
   builder.Run();
   geometry.reset();
+  problems.Report();
   const size_t degenerate = builder.degenerate();
   if (degenerate > 0)
     Warn(options, path + ": skipped " + std::to_string(degenerate) + " triangle" +

@@ -22,10 +22,15 @@ Scene ImportFromMap(std::map<std::string, std::string> files_map, const std::str
   return ImportObj(path, files, options);
 }
 
-std::string ErrorOf(std::map<std::string, std::string> files_map,
-                    const std::string& path = "m.obj") {
+std::string ErrorOf(std::map<std::string, std::string> files_map, const std::string& path = "m.obj",
+                    bool strict = false) {
   try {
-    ImportFromMap(std::move(files_map), path);
+    SceneFiles files(std::move(files_map));
+    ImportOptions options;
+    options.strict = strict;
+    std::vector<std::string> warnings;
+    options.warnings = &warnings;
+    ImportObj(path, files, options);
   } catch (const InputError& e) {
     EXPECT_EQ(e.exit_code(), 2);
     return e.what();
@@ -211,35 +216,111 @@ TEST(ObjLoader, ErrorIndexOutOfRangeHasLine) {
             "m.obj:4: face has a bad vertex index 'x'");
 }
 
-TEST(ObjLoader, ErrorMissingMtl) {
-  const std::string msg = ErrorOf({{"m.obj", "# x\nmtllib nothere.mtl\nv 0 0 0\n"}});
-  EXPECT_EQ(msg, "m.obj:2: nothere.mtl: file was not sent with the scene");
+constexpr const char* kTri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+TEST(ObjLoader, MissingMtlIsAWarningAndTheDefaultMaterial) {
+  const std::string obj = std::string("# x\nmtllib nothere.mtl\n") + kTri + "usemtl red\nf 1 2 3\n";
+  std::vector<std::string> warnings;
+  const Scene s = ImportFromMap({{"m.obj", obj}}, "m.obj", &warnings);
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_EQ(warnings[0],
+            "m.obj:2: mtllib 'nothere.mtl': no such file; its materials are the default one");
+  EXPECT_EQ(warnings[1], "m.obj:6: usemtl 'red': no such material; the default material is used");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.materials.at(s.meshes[0].material).name, "default");
+  EXPECT_EQ(ErrorOf({{"m.obj", obj}}, "m.obj", /*strict=*/true),
+            "m.obj:2: mtllib 'nothere.mtl': no such file; its materials are the default one (an "
+            "error with --strict)");
   SceneFiles disk;
   EXPECT_THROW(ImportObj("/nonexistent/dir/x.obj", disk), InputError);
 }
 
-TEST(ObjLoader, ErrorUnknownMaterial) {
-  EXPECT_EQ(ErrorOf({{"m.obj", "mtllib a.mtl\nv 0 0 0\nusemtl nope\n"},
-                     {"a.mtl", "newmtl yes\nKd 1 1 1\n"}}),
-            "m.obj:3: usemtl 'nope': no such material in the mtllib files");
+TEST(ObjLoader, UnknownMaterialsWarnOncePerKind) {
+  const std::string obj = std::string("mtllib a.mtl\n") + kTri +
+                          "usemtl nope\nf 1 2 3\nusemtl yes\nf 1 3 2\nusemtl gone\nf 2 1 3\n";
+  std::vector<std::string> warnings;
+  const Scene s =
+      ImportFromMap({{"m.obj", obj}, {"a.mtl", "newmtl yes\nKd 1 1 1\n"}}, "m.obj", &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "m.obj:5: usemtl 'nope': no such material; the default material is used (and 1 more "
+            "like it)");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  ASSERT_EQ(s.meshes[0].face_materials.size(), 3u);
+  EXPECT_EQ(s.materials[s.meshes[0].face_materials[0]].name, "default");
+  EXPECT_EQ(s.materials[s.meshes[0].face_materials[1]].name, "yes");
+  EXPECT_EQ(s.materials[s.meshes[0].face_materials[2]].name, "default");
+  EXPECT_EQ(ErrorOf({{"m.obj", std::string(kTri) + "usemtl Default\nf 1 2 3\n"}}, "m.obj", true),
+            "m.obj:4: usemtl 'Default': there is no material library; the default material is "
+            "used (an error with --strict)");
+}
+
+TEST(ObjLoader, MaterialAndTextureNamesRunToTheEndOfTheLine) {
+  const std::string obj =
+      std::string("mtllib a.mtl\n") + kTri + "usemtl  Hard Shiny\tPlastic  \r\nf 1 2 3\n";
+  std::vector<std::string> warnings;
+  const Scene s =
+      ImportFromMap({{"m.obj", obj},
+                     {"a.mtl", "newmtl Other\nKd 0 0 1\nnewmtl Hard Shiny\tPlastic \nKd 1 0 0\n"}},
+                    "m.obj", &warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings[0];
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.materials.at(s.meshes[0].material).name, "Hard Shiny\tPlastic");
+  EXPECT_GT(s.materials.at(s.meshes[0].material).pigment.color.r, 0.9f);
+}
+
+TEST(ObjLoader, ZeroNormalIsReplacedByTheFaceNormal) {
+  std::vector<std::string> warnings;
+  const Scene s = ImportFromMap(
+      {{"m.obj", std::string(kTri) + "vn 0 0 1\nvn 0 0 0\nf 1//1 2//2 3//1\nf 1//2 3//2 2//2\n"}},
+      "m.obj", &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "m.obj:5: normal is zero or not finite; the face's own normal is used there");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const TriangleMesh& m = s.meshes[0];
+  ASSERT_EQ(m.normals.size(), m.positions.size());
+  // The first triangle's second corner and all of the second triangle's face their own way.
+  EXPECT_EQ(m.normals[m.indices[0]].z, 1.0f);
+  EXPECT_EQ(m.normals[m.indices[1]].z, 1.0f);
+  for (int k = 3; k < 6; ++k) EXPECT_EQ(m.normals[m.indices[k]].z, -1.0f);
 }
 
 TEST(ObjLoader, ErrorNonFiniteValues) {
   EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"}}),
             "m.obj:2: vertex has a non-finite coordinate");
-  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nvn 0 0 0\n"}}), "m.obj:2: normal is zero or not finite");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nvn 0 0 0\n"}}, "m.obj", true),
+            "m.obj:2: normal is zero or not finite; the face's own normal is used there (an error "
+            "with --strict)");
   EXPECT_EQ(ErrorOf({{"m.obj", "mtllib a.mtl\n"}, {"a.mtl", "# lib\nnewmtl bad\nKd 1e999 0 0\n"}}),
             "a.mtl:2: material 'bad' has a non-finite value");
 }
 
-TEST(ObjLoader, ErrorTooManyFaceCorners) {
-  std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
-  for (int i = 0; i < 300; ++i) {
+// A polygon of 300 corners (more than tinyobjloader's byte holds), on both readers: a
+// material sends the file to tinyobjloader.
+TEST(ObjLoader, FacesOfAnySize) {
+  std::string obj;
+  const int n = 300;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * kPi * i / n;
+    obj += "v ";
+    obj += std::to_string(std::cos(a));
     obj += ' ';
-    obj += std::to_string(i % 3 + 1);
+    obj += std::to_string(std::sin(a));
+    obj += " 0\n";
   }
-  EXPECT_EQ(ErrorOf({{"m.obj", obj + "\n"}}),
-            "m.obj:4: face has 300 vertices; at most 255 are supported");
+  obj += "f";
+  for (int i = 1; i <= n; ++i) {
+    obj += ' ';
+    obj += std::to_string(i);
+  }
+  obj += "\nf 1 2 3\n";
+  for (const std::string& prefix : {std::string(), std::string("usemtl x\n")}) {
+    std::vector<std::string> warnings;
+    const Scene s = ImportFromMap({{"m.obj", prefix + obj}}, "m.obj", &warnings);
+    ASSERT_EQ(s.meshes.size(), 1u) << prefix;
+    EXPECT_EQ(s.meshes[0].TriangleCount(), static_cast<size_t>(n - 2 + 1)) << prefix;
+  }
 }
 
 TEST(ObjLoader, BinaryGarbageDoesNotCrash) {

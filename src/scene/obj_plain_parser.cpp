@@ -15,8 +15,7 @@ namespace {
 
 constexpr size_t kDefaultChunkBytes = size_t{4} << 20;
 constexpr size_t kProgressBytes = size_t{1} << 20;
-constexpr size_t kMaxFaceCorners = 255;  // tinyobjloader stores the count in a byte
-constexpr int kMaxIndexDigits = 9;       // so that every index fits an int
+constexpr int kMaxIndexDigits = 9;  // so that every index fits an int
 enum IndexKind { kVertex = 0, kNormal = 1, kTexcoord = 2 };
 
 bool IsBlank(char c) { return c == ' ' || c == '\t'; }
@@ -42,7 +41,7 @@ struct Chunk {
   size_t texcoords = 0;
   std::vector<int32_t> corner_vertex,
       corner_normal;  // corner_normal may stop short: -1 past its end
-  std::vector<uint8_t> face_size;
+  std::vector<uint32_t> face_size;
   std::vector<RelativeIndex> relative;
   std::vector<ShapeStart> starts;
   int64_t max_index[3] = {-1, -1, -1};  // largest 0-based positive index, by kind
@@ -206,8 +205,8 @@ class ChunkParser {
       if (!Corner()) return false;
       ++corners;
     }
-    if (corners < 3 || corners > kMaxFaceCorners) return false;
-    out_.face_size.push_back(static_cast<uint8_t>(corners));
+    if (corners < 3 || corners > UINT32_MAX) return false;
+    out_.face_size.push_back(static_cast<uint32_t>(corners));
     return true;
   }
 

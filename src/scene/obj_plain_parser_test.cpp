@@ -173,7 +173,11 @@ TEST(ObjPlainParser, ProblemsInBigFilesKeepTheirLine) {
   bad_vertex.replace(bad_vertex.find("v 2000 0"), 8,
                      "v 1e99 0");  // finite as a double, not as a float
   EXPECT_EQ(error_of(bad_vertex), "m.obj:2001: vertex has a non-finite coordinate");
-  EXPECT_EQ(error_of(text + "vn 0 0 0\n"), "m.obj:5999: normal is zero or not finite");
+  std::vector<std::string> warnings;
+  Import(text + "vn 0 0 0\n", &warnings);
+  ASSERT_GE(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "m.obj:5999: normal is zero or not finite; the face's own normal is used there");
 }
 
 TEST(ObjPlainParser, SkipsZeroAreaTrianglesAsBefore) {

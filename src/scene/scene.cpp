@@ -105,6 +105,15 @@ void Scene::Validate() const {
           name + "': mesh '" + m.name + "' needs one normal per vertex");
     Check(m.face_materials.empty() || m.face_materials.size() == m.TriangleCount(),
           name + "': mesh '" + m.name + "' needs one material per triangle");
+    Check(m.colors.empty() || m.colors.size() == m.positions.size(),
+          name + "': mesh '" + m.name + "' needs one colour per vertex");
+    Check(m.texcoords.empty() || m.texcoords.size() == m.positions.size(),
+          name + "': mesh '" + m.name + "' needs one texture coordinate per vertex");
+    for (const auto& c : m.colors)
+      if (!c.IsFinite()) Check(false, name + "': mesh '" + m.name + "' has a non-finite colour");
+    for (const auto& t : m.texcoords)
+      if (!Finite(t.u) || !Finite(t.v))
+        Check(false, name + "': mesh '" + m.name + "' has a non-finite texture coordinate");
     // Per element, the message is made only for a bad one: meshes run to millions.
     for (const auto& p : m.positions)
       if (!IsFinite(p)) Check(false, name + "': mesh '" + m.name + "' has a non-finite vertex");

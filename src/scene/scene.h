@@ -110,8 +110,15 @@ struct Cone {
   bool inside_only = false;
 };
 
+// A texture coordinate: OBJ's `vt`, (0, 0) the image's lower left corner.
+struct TexCoord {
+  float u = 0, v = 0;
+};
+
 // Triangles sharing vertices. `normals`, when present, has one normal per vertex and the
 // surface is shaded smoothly; `face_materials`, when present, has one entry per triangle.
+// `colors` (a diffuse colour per vertex, replacing the pigment's) and `texcoords`, when
+// present, have one entry per vertex and are interpolated across each triangle.
 struct TriangleMesh {
   std::string name;
   std::vector<Vec3f> positions;
@@ -119,6 +126,8 @@ struct TriangleMesh {
   std::vector<uint32_t> indices;  // 3 per triangle
   MaterialId material = 0;
   std::vector<MaterialId> face_materials;
+  std::vector<RGB> colors;
+  std::vector<TexCoord> texcoords;
 
   size_t TriangleCount() const { return indices.size() / 3; }
   MaterialId MaterialOf(size_t triangle) const {

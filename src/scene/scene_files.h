@@ -23,9 +23,15 @@ class SceneFiles {
   // Whether Read(path) would find the file: in the map, or on disk when disk is allowed.
   bool Has(const std::string& path) const;
 
+  // Whether the loaders reading through this refuse what they could recover from
+  // (`--strict`).
+  bool strict() const { return strict_; }
+  void set_strict(bool strict) { strict_ = strict; }
+
  private:
   std::map<std::string, std::string> files_;
   bool disk_allowed_ = true;
+  bool strict_ = false;
 };
 
 }  // namespace rowtrace

@@ -63,6 +63,8 @@ void PutMesh(WireWriter& w, const TriangleMesh& m) {
   w.PutArray(m.indices);
   w.Put(m.material);
   w.PutArray(m.face_materials);
+  w.PutArray(m.colors);
+  w.PutArray(m.texcoords);
 }
 
 TriangleMesh GetMesh(WireReader& r) {
@@ -73,6 +75,8 @@ TriangleMesh GetMesh(WireReader& r) {
   m.indices = r.GetArray<uint32_t>();
   m.material = r.Get<MaterialId>();
   m.face_materials = r.GetArray<MaterialId>();
+  m.colors = r.GetArray<RGB>();
+  m.texcoords = r.GetArray<TexCoord>();
   return m;
 }
 
