@@ -102,6 +102,38 @@ TEST(Render, AnalyticDiffuseSphere) {
   EXPECT_EQ(stats.shadow, static_cast<uint64_t>(n));
 }
 
+// Vertex colours linear in position: interpolated across the triangles, each pixel shows
+// the colour of the point it sees, whichever triangle that lies in.
+TEST(Render, VertexColoursAreInterpolatedAcrossFaces) {
+  Scene s;
+  s.camera = Camera{{0, 0, -5}, {0, 0, 0}, {0, 1, 0}, 30, false, true};
+  s.background = RGB(0);
+  s.ambient = RGB(1);
+  Material m;
+  m.pigment.color = RGB(0);  // replaced by the vertex colours
+  m.ambient = 1;
+  m.diffuse = 0;
+  s.AddMaterial(m);
+  TriangleMesh quad;
+  quad.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+  for (const Vec3f& p : quad.positions)
+    quad.colors.push_back(RGB(0.5f + p.x / 40, 0.5f + p.y / 40, 0.25f));
+  quad.indices = {0, 1, 2, 0, 2, 3};
+  s.meshes.push_back(quad);
+  const int n = 33;
+  const Image img = RenderScene(s, n, n, 1, 1);
+  const RGB centre = img.at(n / 2, n / 2);
+  EXPECT_NEAR(centre.r, 0.5f, 1e-4f);
+  EXPECT_NEAR(centre.g, 0.5f, 1e-4f);
+  EXPECT_NEAR(centre.b, 0.25f, 1e-5f);
+  // The view spans tan(15 deg) * 5 = 1.34 either side: r and g vary by 1/40 a unit, along x
+  // and against the image's rows, alike on either side of the quad's diagonal.
+  const RGB left = img.at(0, n / 2), right = img.at(n - 1, n / 2), top = img.at(n / 2, 0);
+  EXPECT_NEAR(right.r - left.r, 2 * 1.34f * (n - 1) / n / 40, 2e-3f);
+  EXPECT_NEAR(top.g - centre.g, 1.34f * (n - 1) / n / 40, 1e-3f);
+  EXPECT_NEAR(left.g, right.g, 1e-5f);
+}
+
 TEST(Render, MirrorReflectsBackgroundScaled) {
   // Camera looking at a mirror plane (reflection 0.5, no diffuse): every pixel shows half
   // the background colour.

@@ -155,14 +155,13 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
       s.ng = Normalize(hit.geometric_normal);
       s.n = s.ng;
     }
-    if (hit.object >= mesh_base) {
-      const TriangleMesh& mesh = scene_.meshes[hit.object - mesh_base];
-      if (!mesh.normals.empty()) {
-        const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
-        const float w = 1.0f - hit.u - hit.v;
-        s.n = Normalize(mesh.normals[tri[0]] * w + mesh.normals[tri[1]] * hit.u +
-                        mesh.normals[tri[2]] * hit.v);
-      }
+    const TriangleMesh* mesh =
+        hit.object >= mesh_base ? &scene_.meshes[hit.object - mesh_base] : nullptr;
+    if (mesh && !mesh->normals.empty()) {
+      const uint32_t* tri = &mesh->indices[3 * static_cast<size_t>(hit.primitive)];
+      const float w = 1.0f - hit.u - hit.v;
+      s.n = Normalize(mesh->normals[tri[0]] * w + mesh->normals[tri[1]] * hit.u +
+                      mesh->normals[tri[2]] * hit.v);
     }
     // Face both normals towards the incoming ray; remember which side we came from.
     s.entering = Dot(s.dir, s.ng) < 0;
@@ -178,6 +177,12 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
       signatures[k] = Mix64(signatures[k] ^ cell);
     } else {
       s.pigment = m.pigment.ColorAt(s.p);
+    }
+    if (mesh && !mesh->colors.empty()) {  // vertex colours replace the material's
+      const uint32_t* tri = &mesh->indices[3 * static_cast<size_t>(hit.primitive)];
+      const float w = 1.0f - hit.u - hit.v;
+      s.pigment =
+          mesh->colors[tri[0]] * w + mesh->colors[tri[1]] * hit.u + mesh->colors[tri[2]] * hit.v;
     }
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }

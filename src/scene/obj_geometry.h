@@ -43,13 +43,13 @@ struct ObjGeometry {
 // Called now and then with how many bytes of the text are parsed.
 using ParseProgress = std::function<void(size_t parsed_bytes)>;
 
-// Reads an OBJ file that uses only what big meshes use: `v` and `vn` with three plain
-// decimal numbers, `vt`, `f` with 3 or more valid corners, `o`, `g`, `s` and comments.
-// Lines are split into chunks parsed on every CPU the process may run on when the text
-// is big.
-// Returns nothing for anything else (materials, other statements, any number or index
-// out of the plain forms, a NUL byte): tinyobjloader and the checks that report problems
-// with file:line read those files. Numbers are converted exactly as tinyobjloader does.
+// Reads an OBJ file that uses only what big meshes use: `v` (with or without an r g b
+// colour, but the same for every `v`) and `vn` with plain decimal numbers, `vt`, `f` with 3 or more
+// valid corners, `o`, `g`, `s` and comments. Lines are split into chunks parsed on every CPU the
+// process may run on when the text is big. Returns nothing for anything else (materials, other
+// statements, any number or index out of the plain forms, a NUL byte): tinyobjloader and the checks
+// that report problems with file:line read those files. Numbers are converted exactly as
+// tinyobjloader does.
 std::optional<ObjGeometry> ParsePlainObj(std::string_view text, const ParseProgress& progress = {},
                                          size_t chunk_bytes = 0);
 

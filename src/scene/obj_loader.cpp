@@ -427,6 +427,13 @@ long FirstBadVertex(const std::vector<float>& vertices) {
   return -1;
 }
 
+// The index of the first `v` whose colour is not finite or too large to decode, or -1.
+long FirstBadColor(const std::vector<float>& colors) {
+  for (size_t i = 0; i < colors.size(); ++i)
+    if (!(std::abs(colors[i]) <= 1e6f)) return static_cast<long>(i / 3);
+  return -1;
+}
+
 // The index of the first `vn` that is zero or not finite, or -1.
 long FirstBadNormal(const std::vector<float>& normals) {
   for (size_t i = 0; i < normals.size() / 3; ++i) {
@@ -516,8 +523,9 @@ class MeshBuilder {
     const size_t v = static_cast<size_t>(g_.corner_vertex[corner]);
     mesh.positions.push_back(Position(corner));
     if (normal) mesh.normals.push_back(*normal);
-    if (!g_.colors.empty())
-      mesh.colors.push_back(RGB(g_.colors[3 * v], g_.colors[3 * v + 1], g_.colors[3 * v + 2]));
+    if (!g_.colors.empty())  // display values, as MTL colours are
+      mesh.colors.push_back(
+          SrgbColorToLinear(RGB(g_.colors[3 * v], g_.colors[3 * v + 1], g_.colors[3 * v + 2])));
     if (textured_) {
       const size_t t = static_cast<size_t>(g_.corner_texcoord[corner]);
       mesh.texcoords.push_back(TexCoord{g_.texcoords[2 * t], g_.texcoords[2 * t + 1]});
@@ -624,6 +632,10 @@ class TinyObjImport {
     if (bad_vertex >= 0)
       throw InputError(FileLoc{path_, scan_.LineOf("v", static_cast<size_t>(bad_vertex)), 0},
                        "vertex has a non-finite coordinate");
+    const long bad_color = FirstBadColor(attrib_.colors);
+    if (bad_color >= 0)
+      throw InputError(FileLoc{path_, scan_.LineOf("v", static_cast<size_t>(bad_color)), 0},
+                       "vertex has a non-finite or too large colour");
     const long bad_normal = FirstBadNormal(attrib_.normals);
     if (bad_normal >= 0)
       problems_.Add("normal",
@@ -769,7 +781,9 @@ std::optional<ObjGeometry> ReadPlainObj(const std::string& path, const std::stri
   LoadProgress* progress = LoadProgress::Active();
   if (progress) progress->Stage(title, text.size());
   std::optional<ObjGeometry> g = ParsePlainObj(text, LoadProgress::Reporter());
-  if (g && (FirstBadVertex(g->vertices) >= 0 || FirstBadNormal(g->normals) >= 0)) g.reset();
+  if (g && (FirstBadVertex(g->vertices) >= 0 || FirstBadColor(g->colors) >= 0 ||
+            FirstBadNormal(g->normals) >= 0))
+    g.reset();
   if (!g && progress) progress->Stage(title + " (with tinyobjloader)");
   return g;
 }

@@ -269,6 +269,29 @@ TEST(ObjLoader, MaterialAndTextureNamesRunToTheEndOfTheLine) {
   EXPECT_GT(s.materials.at(s.meshes[0].material).pigment.color.r, 0.9f);
 }
 
+// `v x y z r g b`: display values, decoded, the same from both readers (a material sends
+// the file to tinyobjloader); colours on some vertices only are dropped, as tinyobjloader does.
+TEST(ObjLoader, VertexColoursFromBothReaders) {
+  const std::string obj = "v 0 0 0 1 0 0\nv 1 0 0 0 0.5 0\nv 0 1 0 0 0 1\nf 1 2 3\n";
+  std::vector<std::string> warnings;
+  const Scene plain = ImportFromMap({{"m.obj", obj}}, "m.obj", &warnings);
+  const Scene tiny = ImportFromMap({{"m.obj", "usemtl x\n" + obj}}, "m.obj", &warnings);
+  for (const Scene* s : {&plain, &tiny}) {
+    ASSERT_EQ(s->meshes.size(), 1u);
+    const TriangleMesh& m = s->meshes[0];
+    ASSERT_EQ(m.colors.size(), 3u);
+    EXPECT_EQ(m.colors[0], RGB(1, 0, 0));
+    EXPECT_FLOAT_EQ(m.colors[1].g, Linear(0.5));
+    EXPECT_EQ(m.colors[2], RGB(0, 0, 1));
+  }
+  const Scene some =
+      ImportFromMap({{"m.obj", "v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"}}, "m.obj");
+  ASSERT_EQ(some.meshes.size(), 1u);
+  EXPECT_TRUE(some.meshes[0].colors.empty());
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0 1 1 1\nv 1 0 0 1e30 0 0\nv 0 1 0 1 1 1\nf 1 2 3\n"}}),
+            "m.obj:2: vertex has a non-finite or too large colour");
+}
+
 TEST(ObjLoader, ZeroNormalIsReplacedByTheFaceNormal) {
   std::vector<std::string> warnings;
   const Scene s = ImportFromMap(

@@ -38,6 +38,7 @@ struct ShapeStart {
 
 struct Chunk {
   std::vector<float> vertices, normals;
+  std::vector<float> colors;  // r g b of the `v x y z r g b` statements, in order
   size_t texcoords = 0;
   std::vector<int32_t> corner_vertex,
       corner_normal;  // corner_normal may stop short: -1 past its end
@@ -128,13 +129,26 @@ class ChunkParser {
     SkipBlanks();
     if (AtLineEnd()) return true;
     if (*p_ == '#') return SkipLine(), true;
-    if (At(0, 'v') && BlankAt(1)) return p_ += 2, Triple(out_.vertices);
+    if (At(0, 'v') && BlankAt(1)) return p_ += 2, Vertex();
     if (At(0, 'v') && At(1, 'n') && BlankAt(2)) return p_ += 3, Triple(out_.normals);
     if (At(0, 'v') && At(1, 't') && BlankAt(2)) return ++out_.texcoords, SkipLine(), true;
     if (At(0, 'f') && BlankAt(1)) return p_ += 2, Face();
     if ((At(0, 'o') || At(0, 'g')) && BlankAt(1)) return ShapeName();
     if (At(0, 's') && BlankAt(1)) return SkipLine(), true;
     return false;
+  }
+
+  // `v x y z` or `v x y z r g b`.
+  bool Vertex() {
+    float xyz[3];
+    for (float& c : xyz) {
+      SkipBlanks();
+      if (!ParseReal(p_, end_, &c)) return false;
+    }
+    SkipBlanks();
+    if (!AtLineEnd() && !Triple(out_.colors)) return false;
+    out_.vertices.insert(out_.vertices.end(), xyz, xyz + 3);
+    return true;
   }
 
   bool Triple(std::vector<float>& into) {
@@ -389,7 +403,18 @@ std::optional<ObjGeometry> ParsePlainObj(std::string_view text, const ParseProgr
   if (total.vertices > INT32_MAX || total.normals > INT32_MAX || total.texcoords > INT32_MAX)
     return std::nullopt;
   if (!ResolveIndices(chunks, at, total)) return std::nullopt;
-  return Merge(chunks, at, total);
+  // Colours of some vertices only: tinyobjloader drops them, and reads the file.
+  size_t colored = 0;
+  for (const Chunk& c : chunks) colored += c.colors.size() / 3;
+  if (colored != 0 && colored != total.vertices) return std::nullopt;
+  std::vector<float> colors;
+  if (colored) {
+    colors.reserve(3 * colored);
+    for (const Chunk& c : chunks) colors.insert(colors.end(), c.colors.begin(), c.colors.end());
+  }
+  ObjGeometry g = Merge(chunks, at, total);
+  g.colors = std::move(colors);
+  return g;
 }
 
 }  // namespace rowtrace
