@@ -46,6 +46,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # stb_image, for image textures
 
 # One static library per folder of src/, each linking only the layers below it; the
 # libraries that only one layer may use are PRIVATE to it. tests/layers.sh checks the
@@ -62,7 +64,7 @@ endfunction()
 rowtrace_layer(core PRIVATE ZLIB::ZLIB Threads::Threads)
 target_compile_definitions(rowtrace_core PUBLIC ROWTRACE_VERSION="${PROJECT_VERSION}"
   ROWTRACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-rowtrace_layer(scene PUBLIC rowtrace_core PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
+rowtrace_layer(scene PUBLIC rowtrace_core PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads PkgConfig::STB)
 # Its numbers must round as tinyobjloader's (built without fused multiply-add) do.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/scene/obj_plain_parser.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 rowtrace_layer(accel PUBLIC rowtrace_scene PRIVATE embree TBB::tbb)
@@ -114,7 +116,7 @@ enable_testing()
 find_package(GTest REQUIRED)
 file(GLOB_RECURSE ROWTRACE_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*_test.cpp)
 add_executable(rowtrace_tests ${ROWTRACE_TESTS})
-target_link_libraries(rowtrace_tests PRIVATE rowtrace_cli PNG::PNG ZLIB::ZLIB GTest::gtest GTest::gtest_main)
+target_link_libraries(rowtrace_tests PRIVATE rowtrace_cli PNG::PNG ZLIB::ZLIB PkgConfig::STB GTest::gtest GTest::gtest_main)
 target_compile_definitions(rowtrace_tests PRIVATE
   ROWTRACE_BINARY="$<TARGET_FILE:rowtrace>")
 add_dependencies(rowtrace_tests rowtrace)

@@ -8,7 +8,7 @@ packages=(
   libembree-dev libtbb-dev
   openmpi-bin libopenmpi-dev
   libpng-dev zlib1g-dev libopenexr-dev libzstd-dev
-  nlohmann-json3-dev libtinyobjloader-dev libcli11-dev
+  nlohmann-json3-dev libtinyobjloader-dev libcli11-dev libstb-dev
   libgtest-dev libbenchmark-dev
   iproute2 python3
 )

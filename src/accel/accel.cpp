@@ -25,6 +25,7 @@ struct GeomInfo {
   std::vector<uint32_t> scene_index;  // primitive -> index into scene.spheres / scene.cones
   uint32_t mesh = 0;                  // index into scene.meshes
   bool inside_only = false;
+  bool cutout = false;  // a mesh some of whose materials have a cut-out
 
   MaterialId MaterialOf(uint32_t prim) const {
     switch (kind) {
@@ -73,11 +74,33 @@ bool AbsorbShadowHit(const GeomInfo& info, uint32_t prim, unsigned lane, ShadowC
   return std::max(t[0], std::max(t[1], t[2])) < kOpaqueEnough;
 }
 
+// Whether the hit of lane i lies where its triangle is cut away (scene.h's CutAway).
+bool HitCutAway(const GeomInfo& info, const RTCFilterFunctionNArguments* args, unsigned i) {
+  if (!info.cutout) return false;
+  const Vec3f org(RTCRayN_org_x(args->ray, args->N, i), RTCRayN_org_y(args->ray, args->N, i),
+                  RTCRayN_org_z(args->ray, args->N, i));
+  const Vec3f dir(RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
+                  RTCRayN_dir_z(args->ray, args->N, i));
+  return CutAway(*info.scene, info.scene->meshes[info.mesh], RTCHitN_primID(args->hit, args->N, i),
+                 org, dir);
+}
+
+// Meshes with a cut-out: closest-hit rays pass through where it is transparent.
+void CutOutFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i)
+    if (args->valid[i] == -1 && HitCutAway(*info, args, i)) args->valid[i] = 0;
+}
+
 void OcclusionFilter(const RTCFilterFunctionNArguments* args) {
   const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
   auto* ctx = reinterpret_cast<ShadowContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
+    if (HitCutAway(*info, args, i)) {
+      args->valid[i] = 0;
+      continue;
+    }
     if (info->inside_only) {
       const float ngx = RTCHitN_Ng_x(args->hit, args->N, i);
       const float ngy = RTCHitN_Ng_y(args->hit, args->N, i);
@@ -269,13 +292,19 @@ struct Accel::Impl {
     auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
         g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.TriangleCount()));
     std::copy(mesh.indices.begin(), mesh.indices.end(), idx);
-    bool transmissive = false;
+    bool transmissive = false, cutout = false;
+    auto note = [&](MaterialId id) {
+      transmissive |= scene.materials[id].Transmissive();
+      cutout |= scene.materials[id].cutout >= 0 && !mesh.texcoords.empty();
+    };
     if (mesh.face_materials.empty()) {
-      transmissive = scene.materials[mesh.material].Transmissive();
+      note(mesh.material);
     } else {
-      for (MaterialId id : mesh.face_materials) transmissive |= scene.materials[id].Transmissive();
+      for (MaterialId id : mesh.face_materials) note(id);
     }
-    if (transmissive) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
+    info->cutout = cutout;
+    if (cutout) rtcSetGeometryIntersectFilterFunction(g, CutOutFilter);
+    if (transmissive || cutout) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
     Attach(g, std::move(info));
   }
 };

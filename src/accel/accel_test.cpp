@@ -190,6 +190,43 @@ TEST_P(AccelShadow, OpaqueBlocksTransparentFilters) {
   EXPECT_EQ(accel.Transmittance(Ray{{5, 0, 0}, {0, 0, 1}, 0, 3.5f}), RGB(1));
 }
 
+// A quad textured with a 2x2 cut-out: opaque on the left column of texels, transparent on
+// the right. Closest-hit and shadow rays alike pass through the transparent half.
+TEST_P(AccelMesh, CutOutLetsRaysThroughTransparentTexels) {
+  Scene s;
+  Texture t;
+  t.name = "cut";
+  t.width = t.height = 2;
+  t.rgba = {0, 0, 0, 255, 0, 0, 0, 0, 0, 0, 0, 255, 0, 0, 0, 0};
+  s.textures.push_back(t);
+  Material cut;
+  cut.cutout = 0;
+  s.AddMaterial(cut);
+  s.AddMaterial(Material{});
+  TriangleMesh quad;
+  quad.positions = {{-1, -1, 3}, {1, -1, 3}, {1, 1, 3}, {-1, 1, 3}};
+  quad.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  quad.indices = {0, 1, 2, 0, 2, 3};
+  s.meshes.push_back(quad);
+  TriangleMesh wall = quad;  // behind, opaque, without a cut-out
+  for (Vec3f& p : wall.positions) p.z = 6;
+  wall.material = 1;
+  s.meshes.push_back(wall);
+  const Accel accel(s, GetParam());
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{-0.5f, 0.3f, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 3.0f, 1e-5f);
+  ASSERT_TRUE(accel.Intersect(Ray{{0.5f, -0.3f, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 6.0f, 1e-5f);  // through the cut-out, onto the wall
+  EXPECT_TRUE(accel.Transmittance(Ray{{-0.5f, 0.3f, 0}, {0, 0, 1}, 0, 5}).IsBlack());
+  EXPECT_EQ(accel.Transmittance(Ray{{0.5f, 0.3f, 0}, {0, 0, 1}, 0, 5}), RGB(1));
+  // Without texture coordinates a cut-out has nothing to read: the quad is whole.
+  s.meshes[0].texcoords.clear();
+  const Accel whole(s, GetParam());
+  ASSERT_TRUE(whole.Intersect(Ray{{0.5f, -0.3f, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 3.0f, 1e-5f);
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, AccelCone,
                          ::testing::Values(Intersector::kFlat, Intersector::kEmbree),
                          IntersectorLabel);

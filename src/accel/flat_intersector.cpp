@@ -137,6 +137,17 @@ struct Shadow {
 
 }  // namespace
 
+template <typename MaskT>
+void FlatIntersector::DropCutAway(const FlatTriangle& tri, const Ray* rays, int count,
+                                  MaskT* ok) const {
+  if (!tri.cutout) return;
+  const TriangleMesh& mesh = scene_.meshes[tri.mesh];
+  for (int i = 0; i < kLanes; ++i) {
+    const Ray& r = rays[i < count ? i : 0];
+    if ((*ok)[i] && CutAway(scene_, mesh, tri.primitive, r.org, r.dir)) (*ok)[i] = 0;
+  }
+}
+
 bool FlatIntersector::Suits(const Scene& scene) {
   return scene.spheres.size() + 2 * scene.TriangleCount() + 8 * scene.cones.size() <= kMaxCost;
 }
@@ -164,6 +175,8 @@ FlatIntersector::FlatIntersector(const Scene& scene) : scene_(scene) {
       tri.object = mesh_base + mi;
       tri.primitive = k;
       tri.material = mesh.MaterialOf(k);
+      tri.mesh = mi;
+      tri.cutout = scene.materials[tri.material].cutout >= 0 && !mesh.texcoords.empty();
       // Edges b-c, c-a, a-b (the weights of a, b, c), each taken in the lexicographic order
       // of its end points.
       const Vec3f from[3] = {b, c, a}, to[3] = {c, a, b};
@@ -209,7 +222,8 @@ void FlatIntersector::IntersectPacket(const Ray* rays, int count, Hit* hits) con
     }
   }
   for (size_t k = 0; k < triangles_.size(); ++k) {
-    const TriangleCrossing x = CrossTriangle(l, triangles_[k]);
+    TriangleCrossing x = CrossTriangle(l, triangles_[k]);
+    DropCutAway(triangles_[k], rays, count, &x.ok);
     l.tfar = x.ok ? x.t : l.tfar;
     hit_u = x.ok ? x.u : hit_u;
     hit_v = x.ok ? x.v : hit_v;
@@ -275,7 +289,8 @@ void FlatIntersector::TransmittancePacket(const Ray* rays, int count, RGB* out) 
     }
   }
   for (size_t k = 0; k < triangles_.size() && !shadow.AllBlocked(); ++k) {
-    const TriangleCrossing x = CrossTriangle(l, triangles_[k]);
+    TriangleCrossing x = CrossTriangle(l, triangles_[k]);
+    DropCutAway(triangles_[k], rays, count, &x.ok);
     if (!Any(x.ok)) continue;
     shadow.Cross(x.ok, nullptr, scene_.materials[triangles_[k].material]);
   }

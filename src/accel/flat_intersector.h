@@ -21,6 +21,8 @@ struct FlatTriangle {
   float edge_sign[3];
   uint32_t object, primitive;
   MaterialId material;
+  uint32_t mesh;
+  bool cutout;  // its material cuts it out where a texture is transparent (CutAway)
 };
 
 class FlatIntersector {
@@ -43,6 +45,9 @@ class FlatIntersector {
   std::vector<float> cx_, cy_, cz_, radius_sq_;
   std::vector<uint8_t> sphere_inside_only_;
   std::vector<FlatTriangle> triangles_;
+  // Clears the lanes of `ok` whose ray hits the triangle where it is cut away.
+  template <typename Mask>
+  void DropCutAway(const FlatTriangle& tri, const Ray* rays, int count, Mask* ok) const;
   uint32_t cone_base_, triangle_base_;  // hit codes: spheres, then cones, then triangles
 };
 

@@ -75,6 +75,10 @@ uint64_t HashScene(const Scene& s) {
     h.C(m.transmission);
     h.F(m.ior);
     h.B(m.fresnel);
+    if (m.texture >= 0 || m.cutout >= 0) {  // as for meshes' colours below
+      h.I(static_cast<uint64_t>(m.texture));
+      h.I(static_cast<uint64_t>(m.cutout));
+    }
   });
   h.List(s.spheres, [&](const Sphere& sp) {
     h.V(sp.center);
@@ -111,6 +115,15 @@ uint64_t HashScene(const Scene& s) {
   h.I(static_cast<uint64_t>(s.width));
   h.I(static_cast<uint64_t>(s.height));
   h.I(static_cast<uint64_t>(s.max_depth));
+  if (!s.textures.empty()) {
+    h.List(s.textures, [&](const Texture& t) {
+      h.S(t.name);
+      h.I(static_cast<uint64_t>(t.width));
+      h.I(static_cast<uint64_t>(t.height));
+      h.B(t.grey_alpha);
+      h.Bytes(t.rgba.data(), t.rgba.size());
+    });
+  }
   return h.value();
 }
 

@@ -49,6 +49,22 @@ std::vector<Scene> Scenes() {
   mesh.meshes.push_back(m);
   mesh.spheres.at(0).inside_only = true;
   scenes.push_back(mesh);
+  // Textures (a colour and a cut-out), texture coordinates and vertex colours.
+  Scene textured = *MakeBuiltinScene("whitted");
+  Texture checker;
+  checker.name = "checker.png";
+  checker.width = checker.height = 2;
+  checker.rgba = {255, 0, 0, 255, 0, 255, 0, 0, 0, 0, 255, 0, 255, 255, 255, 255};
+  textured.textures.push_back(checker);
+  Material cut;
+  cut.texture = 0;
+  cut.cutout = 0;
+  textured.AddMaterial(cut);
+  m.face_materials = {static_cast<MaterialId>(textured.materials.size() - 1), 0};
+  m.texcoords = {{0, 0}, {3, 0}, {0, 3}, {3, 3}};
+  m.colors = {RGB(1, 0, 0), RGB(0, 1, 0), RGB(0, 0, 1), RGB(1)};
+  textured.meshes.push_back(m);
+  scenes.push_back(textured);
   return scenes;
 }
 

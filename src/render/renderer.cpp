@@ -178,6 +178,10 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     } else {
       s.pigment = m.pigment.ColorAt(s.p);
     }
+    if (mesh && m.texture >= 0 && !mesh->texcoords.empty()) {  // MTL's map_Kd: times Kd
+      const TexCoord t = TexCoordOnRay(*mesh, hit.primitive, rays[k].org, rays[k].dir);
+      s.pigment = s.pigment * scene_.textures[static_cast<size_t>(m.texture)].ColorAt(t.u, t.v);
+    }
     if (mesh && !mesh->colors.empty()) {  // vertex colours replace the material's
       const uint32_t* tri = &mesh->indices[3 * static_cast<size_t>(hit.primitive)];
       const float w = 1.0f - hit.u - hit.v;

@@ -31,7 +31,13 @@ void AppendScene(Scene& into, const Scene& from, const Transform& t) {
                      (from.spheres.empty() ? "a cone" : "a sphere") + " elliptical");
 
   const auto base = static_cast<MaterialId>(into.materials.size());
+  const auto texture_base = static_cast<int32_t>(into.textures.size());
   into.materials.insert(into.materials.end(), from.materials.begin(), from.materials.end());
+  for (size_t i = base; i < into.materials.size(); ++i) {
+    if (into.materials[i].texture >= 0) into.materials[i].texture += texture_base;
+    if (into.materials[i].cutout >= 0) into.materials[i].cutout += texture_base;
+  }
+  into.textures.insert(into.textures.end(), from.textures.begin(), from.textures.end());
 
   const float scale = uniform ? static_cast<float>(*uniform) : 1.0f;
   into.spheres.reserve(into.spheres.size() + from.spheres.size());

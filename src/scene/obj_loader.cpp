@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 #include <string_view>
+#include <tuple>
 #include <unordered_map>
 
 #include "core/color.h"
@@ -648,6 +649,8 @@ class TinyObjImport {
  private:
   void Load();
   void AddMaterials(Scene& scene);
+  int32_t TextureOf(const MtlInfo* info, const std::string& lib, const std::string& material,
+                    const std::string& tiny_name, bool diffuse, int newmtl_line, Scene& scene);
   ObjGeometry Geometry();
 
   const std::string& path_;
@@ -658,7 +661,37 @@ class TinyObjImport {
   std::vector<tinyobj::shape_t> shapes_;
   std::vector<tinyobj::material_t> materials_;
   std::vector<std::string> loaded_from_;  // the library of each material
+  std::map<std::string, int32_t> texture_of_path_;
 };
+
+// The index in scene.textures of a material's map_Kd (`diffuse`) or map_d image, decoded
+// on first use; -1 for none, or (with a warning) when the file does not exist.
+int32_t TinyObjImport::TextureOf(const MtlInfo* info, const std::string& lib,
+                                 const std::string& material, const std::string& tiny_name,
+                                 bool diffuse, int newmtl_line, Scene& scene) {
+  // Our scan's name runs to the end of the line; tinyobjloader's, after options, does not.
+  std::string name = tiny_name;
+  int line = newmtl_line;
+  if (info) {
+    const auto& names = diffuse ? info->map_kd : info->map_d;
+    if (auto it = names.find(material); it != names.end()) std::tie(name, line) = it->second;
+  }
+  if (name.empty()) return -1;
+  const std::string resolved = ResolveBeside(lib, name);
+  if (auto it = texture_of_path_.find(resolved); it != texture_of_path_.end()) return it->second;
+  const FileLoc loc{lib, line, 0};
+  if (!files_.Has(resolved)) {
+    problems_.Add("texture", loc,
+                  std::string(diffuse ? "map_Kd " : "map_d ") + Quoted(name) + ": no such file; " +
+                      (diffuse ? "the Kd colour is used" : "the surface is not cut out"));
+    return texture_of_path_[resolved] = -1;
+  }
+  int64_t used = 0;
+  for (const Texture& t : scene.textures) used += int64_t{t.width} * t.height;
+  scene.textures.push_back(DecodeTexture(files_.Read(resolved, loc.ToString()), resolved,
+                                         loc.ToString(), kMaxSceneTextureTexels - used));
+  return texture_of_path_[resolved] = static_cast<int32_t>(scene.textures.size() - 1);
+}
 
 void TinyObjImport::Load() {
   const std::string& text = files_.Read(path_);
@@ -708,7 +741,9 @@ void TinyObjImport::AddMaterials(Scene& scene) {
       throw InputError(FileLoc{lib, line, 0},
                        "material " + Quoted(src.name) + " has a non-finite value");
     const bool has_illum = info && info->has_illum.count(src.name) > 0;
-    const Material material = ToMaterial(src, has_illum);
+    Material material = ToMaterial(src, has_illum);
+    material.texture = TextureOf(info, lib, src.name, src.diffuse_texname, true, line, scene);
+    material.cutout = TextureOf(info, lib, src.name, src.alpha_texname, false, line, scene);
     if (!material.pigment.color.IsFinite() || !std::isfinite(material.ambient) ||
         !std::isfinite(material.specular) || !material.reflection.IsFinite() ||
         !material.transmission.IsFinite())

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <stb_image_write.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -290,6 +291,49 @@ TEST(ObjLoader, VertexColoursFromBothReaders) {
   EXPECT_TRUE(some.meshes[0].colors.empty());
   EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0 1 1 1\nv 1 0 0 1e30 0 0\nv 0 1 0 1 1 1\nf 1 2 3\n"}}),
             "m.obj:2: vertex has a non-finite or too large colour");
+}
+
+std::string Png(int w, int h, int channels, const std::vector<uint8_t>& texels) {
+  std::string out;
+  stbi_write_png_to_func(
+      [](void* context, void* data, int size) {
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                                   static_cast<size_t>(size));
+      },
+      &out, w, h, channels, texels.data(), w * channels);
+  return out;
+}
+
+// map_Kd and map_d beside the MTL file, named with Windows separators and a space; both
+// materials share one decoded image; a missing one is a warning and no texture.
+TEST(ObjLoader, TexturesAreReadBesideTheirLibrary) {
+  const std::string obj =
+      "mtllib mtl/a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+      "usemtl one\nf 1/1 2/2 3/3\nusemtl two\nf 1/1 3/3 2/2\nusemtl three\nf 2/2 1/1 3/3\n";
+  const std::string mtl =
+      "newmtl one\nKd 1 1 1\nmap_Kd .\\img\\my tex.png\n"
+      "newmtl two\nKd 1 1 1\nmap_Kd img/my tex.png\nmap_d -clamp on img/my tex.png\n"
+      "newmtl three\nKd 0.5 0.5 0.5\nmap_Kd .\\gone.jpg\n";
+  std::vector<std::string> warnings;
+  const Scene s = ImportFromMap({{"d/m.obj", obj},
+                                 {"d/mtl/a.mtl", mtl},
+                                 {"d/mtl/img/my tex.png", Png(1, 1, 4, {10, 20, 30, 0})}},
+                                "d/m.obj", &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "d/mtl/a.mtl:10: map_Kd '.\\gone.jpg': no such file; the Kd colour is used");
+  ASSERT_EQ(s.textures.size(), 1u);
+  EXPECT_EQ(s.textures[0].name, "d/mtl/img/my tex.png");
+  ASSERT_EQ(s.materials.size(), 3u);
+  EXPECT_EQ(s.materials[0].texture, 0);
+  EXPECT_EQ(s.materials[0].cutout, -1);
+  EXPECT_EQ(s.materials[1].texture, 0);
+  EXPECT_EQ(s.materials[1].cutout, 0);  // through tinyobjloader's name, after its options
+  EXPECT_EQ(s.materials[2].texture, -1);
+  ASSERT_EQ(s.meshes.size(), 1u);
+  ASSERT_EQ(s.meshes[0].texcoords.size(), 3u);
+  EXPECT_EQ(s.meshes[0].texcoords[1].u, 1.0f);
+  EXPECT_NO_THROW(s.Validate());
 }
 
 TEST(ObjLoader, ZeroNormalIsReplacedByTheFaceNormal) {

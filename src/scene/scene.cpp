@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include <array>
 #include <cmath>
 
 #include "core/error.h"
@@ -129,9 +130,54 @@ void Scene::Validate() const {
   }
   for (const auto& l : lights)
     Check(IsFinite(l.position) && l.color.IsFinite(), name + "': light has a non-finite value");
-  for (const auto& mat : materials)
+  for (const auto& mat : materials) {
     Check(mat.ior > 0 && Finite(mat.ior) && Finite(mat.shininess),
           name + "': material '" + mat.name + "' has a bad ior or shininess");
+    Check(mat.texture < static_cast<int64_t>(textures.size()) &&
+              mat.cutout < static_cast<int64_t>(textures.size()) && mat.texture >= -1 &&
+              mat.cutout >= -1,
+          name + "': material '" + mat.name + "' names a texture out of range");
+  }
+  for (const auto& t : textures)
+    Check(t.width > 0 && t.height > 0 &&
+              t.rgba.size() == 4 * static_cast<size_t>(t.width) * static_cast<size_t>(t.height),
+          name + "': texture '" + t.name + "' has the wrong number of texels");
+}
+
+TexCoord TexCoordOnRay(const TriangleMesh& mesh, uint32_t triangle, const Vec3f& org,
+                       const Vec3f& dir) {
+  const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(triangle)];
+  auto d3 = [](const Vec3f& p) { return std::array<double, 3>{p.x, p.y, p.z}; };
+  auto sub = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::array<double, 3>{a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+  };
+  auto cross = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::array<double, 3>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                 a[0] * b[1] - a[1] * b[0]};
+  };
+  auto dot = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  };
+  const auto a = d3(mesh.positions[tri[0]]);
+  const auto e1 = sub(d3(mesh.positions[tri[1]]), a), e2 = sub(d3(mesh.positions[tri[2]]), a);
+  const auto d = d3(dir), s = sub(d3(org), a);
+  const auto p = cross(d, e2), q = cross(s, e1);
+  const double det = dot(e1, p);
+  const double u = det != 0 ? dot(s, p) / det : 0, v = det != 0 ? dot(d, q) / det : 0;
+  const double w = 1 - u - v;
+  const TexCoord& ta = mesh.texcoords[tri[0]];
+  const TexCoord& tb = mesh.texcoords[tri[1]];
+  const TexCoord& tc = mesh.texcoords[tri[2]];
+  return TexCoord{static_cast<float>(ta.u * w + tb.u * u + tc.u * v),
+                  static_cast<float>(ta.v * w + tb.v * u + tc.v * v)};
+}
+
+bool CutAway(const Scene& scene, const TriangleMesh& mesh, uint32_t triangle, const Vec3f& org,
+             const Vec3f& dir) {
+  const Material& m = scene.materials[mesh.MaterialOf(triangle)];
+  if (m.cutout < 0 || mesh.texcoords.empty()) return false;
+  const TexCoord t = TexCoordOnRay(mesh, triangle, org, dir);
+  return scene.textures[static_cast<size_t>(m.cutout)].AlphaAt(t.u, t.v) < kCutOutOpacity;
 }
 
 }  // namespace rowtrace

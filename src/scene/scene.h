@@ -10,6 +10,7 @@
 #include "core/color.h"
 #include "core/ray.h"  // MaterialId
 #include "core/vec.h"
+#include "scene/texture.h"
 
 namespace rowtrace {
 
@@ -60,6 +61,11 @@ struct Material {
   RGB transmission{0, 0, 0};
   float ior = 1;
   bool fresnel = false;
+  // Indices into Scene::textures, -1 for none: an image multiplying the colour (OBJ's
+  // map_Kd), and one whose opacity cuts the surface out (map_d), on meshes with texture
+  // coordinates.
+  int32_t texture = -1;
+  int32_t cutout = -1;
 
   bool Transmissive() const { return !transmission.IsBlack(); }
 
@@ -148,7 +154,8 @@ struct Scene {
   // Defaults the command line may override.
   int width = 600;
   int height = 600;
-  int max_depth = 5;  // the primary ray counts as depth 1
+  int max_depth = 5;              // the primary ray counts as depth 1
+  std::vector<Texture> textures;  // Material::texture and ::cutout index them
 
   MaterialId AddMaterial(Material m) {
     materials.push_back(std::move(m));
@@ -169,5 +176,18 @@ struct Scene {
   // past the vertex array, a non-finite coordinate, a non-positive radius...).
   void Validate() const;
 };
+
+// The texture coordinate where a ray crosses the plane of triangle `triangle` of a mesh
+// that has texture coordinates. Computed from the ray and the triangle alone (in double, in
+// one place), not from an intersector's barycentrics, so that both intersectors and the
+// shading see the same texel to the bit.
+TexCoord TexCoordOnRay(const TriangleMesh& mesh, uint32_t triangle, const Vec3f& org,
+                       const Vec3f& dir);
+
+// Whether a ray's hit on a mesh triangle is cut away by its material's cut-out (the
+// texture's opacity there is below kCutOutOpacity): both intersectors ask, for closest
+// hits and shadow rays alike.
+bool CutAway(const Scene& scene, const TriangleMesh& mesh, uint32_t triangle, const Vec3f& org,
+             const Vec3f& dir);
 
 }  // namespace rowtrace

@@ -36,6 +36,7 @@ void PutMaterial(WireWriter& w, const Material& m) {
                    static_cast<uint8_t>(m.pigment.checker_other.has_value()),
                    static_cast<uint8_t>(m.fresnel)};
   w.Put(f);
+  w.Put(std::array<int32_t, 2>{m.texture, m.cutout});
 }
 
 Material GetMaterial(WireReader& r) {
@@ -53,6 +54,9 @@ Material GetMaterial(WireReader& r) {
   m.transmission = f.transmission;
   m.ior = f.ior;
   m.fresnel = f.fresnel != 0;
+  const auto textures = r.Get<std::array<int32_t, 2>>();
+  m.texture = textures[0];
+  m.cutout = textures[1];
   return m;
 }
 
@@ -100,6 +104,12 @@ std::string EncodeScene(const Scene& s, uint64_t hash) {
   w.Put(static_cast<uint64_t>(s.meshes.size()));
   for (const TriangleMesh& m : s.meshes) PutMesh(w, m);
   w.Put(std::array<int32_t, 3>{s.width, s.height, s.max_depth});
+  w.Put(static_cast<uint64_t>(s.textures.size()));
+  for (const Texture& t : s.textures) {
+    w.PutString(t.name);
+    w.Put(std::array<int32_t, 3>{t.width, t.height, t.grey_alpha ? 1 : 0});
+    w.PutArray(t.rgba);
+  }
   return out;
 }
 
@@ -125,6 +135,17 @@ Scene DecodeScene(std::string_view bytes, uint64_t* hash) {
   s.width = sizes[0];
   s.height = sizes[1];
   s.max_depth = sizes[2];
+  const uint64_t textures = r.Get<uint64_t>();
+  for (uint64_t i = 0; i < textures; ++i) {
+    Texture t;
+    t.name = r.GetString();
+    const auto dims = r.Get<std::array<int32_t, 3>>();
+    t.width = dims[0];
+    t.height = dims[1];
+    t.grey_alpha = dims[2] != 0;
+    t.rgba = r.GetArray<uint8_t>();
+    s.textures.push_back(std::move(t));
+  }
   r.End();
   return s;
 }

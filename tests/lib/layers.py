@@ -26,6 +26,7 @@ HEADER_OWNERS = [
     (re.compile(r"CLI/"), "CLI11::CLI11"),
     (re.compile(r"nlohmann/"), "nlohmann_json::nlohmann_json"),
     (re.compile(r"tiny_obj_loader\.h$"), "tinyobjloader::tinyobjloader"),
+    (re.compile(r"stb_image(_write)?\.h$"), "PkgConfig::STB"),
 ]
 
 
