@@ -851,10 +851,93 @@ Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions&
   return scene;
 }
 
+namespace {
+
+// Where a camera looking along -`view` (unit) sees `points` centred, their projection
+// spanning `fill` of the height of a square frame of vertical field `fov_degrees` in its
+// larger dimension: the perspective extents of the points, not of their bounding sphere.
+struct Framing {
+  Vec3f look_at;
+  float distance;
+};
+
+class FramingSearch {
+ public:
+  FramingSearch(std::vector<Vec3f> points, const Vec3f& view)
+      : points_(std::move(points)), view_(view) {
+    right_ = Normalize(Cross(std::abs(view.y) < 0.99f ? Vec3f(0, 1, 0) : Vec3f(1, 0, 0), view));
+    up_ = Cross(view, right_);
+  }
+
+  Framing Run(Vec3f center, float radius, float fov_degrees, float fill) {
+    const double target = fill * 2 * std::tan(Radians(0.5f * fov_degrees));
+    double distance = radius;
+    for (int round = 0; round < 3; ++round) {
+      // The nearest the eye may come: every point in front of it.
+      double nearest = 0;
+      for (const Vec3f& p : points_)
+        nearest = std::max(nearest, static_cast<double>(Dot(p - center, view_)));
+      double lo = nearest + 1e-6 * radius, hi = nearest + 1e4 * radius;
+      for (int step = 0; step < 60; ++step) {  // the span shrinks as the eye backs away
+        const double mid = 0.5 * (lo + hi);
+        (Project(center, mid).Span() > target ? lo : hi) = mid;
+      }
+      distance = hi;
+      // Centre the projection: move the look-at point across the view by its offset, at
+      // the distance of the centre.
+      const Box e = Project(center, distance);
+      center = center + right_ * static_cast<float>(0.5 * (e.lo_x + e.hi_x) * distance) +
+               up_ * static_cast<float>(0.5 * (e.lo_y + e.hi_y) * distance);
+    }
+    return Framing{center, static_cast<float>(distance)};
+  }
+
+ private:
+  struct Box {
+    double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
+    double Span() const { return std::max(hi_x - lo_x, hi_y - lo_y); }
+  };
+  // The tangents of the points' directions across the view, seen from center + view * d.
+  Box Project(const Vec3f& center, double d) const {
+    Box b;
+    for (const Vec3f& p : points_) {
+      const Vec3f rel = p - center;
+      const double depth = d - Dot(rel, view_);
+      const double x = Dot(rel, right_) / depth, y = Dot(rel, up_) / depth;
+      b.lo_x = std::min(b.lo_x, x);
+      b.hi_x = std::max(b.hi_x, x);
+      b.lo_y = std::min(b.lo_y, y);
+      b.hi_y = std::max(b.hi_y, y);
+    }
+    return b;
+  }
+
+  std::vector<Vec3f> points_;
+  Vec3f view_, right_, up_;
+};
+
+// At most this many vertices stand for a mesh's silhouette when framing it (every k-th).
+constexpr size_t kFramingPoints = 1 << 16;
+
+std::vector<Vec3f> FramingPoints(const Scene& scene) {
+  size_t total = 0;
+  for (const TriangleMesh& m : scene.meshes) total += m.positions.size();
+  const size_t stride = std::max<size_t>(1, total / kFramingPoints);
+  std::vector<Vec3f> points;
+  size_t k = 0;
+  for (const TriangleMesh& m : scene.meshes)
+    for (const Vec3f& p : m.positions)
+      if (k++ % stride == 0) points.push_back(p);
+  return points;
+}
+
+}  // namespace
+
 Scene LoadObjScene(const std::string& path, SceneFiles& files) {
   Scene scene = ImportObj(path, files);
-  // OBJ has no camera or lights: look at the bounds from the front (+z, y up, as OBJ
-  // modellers do) a little from the right and above, with a light beside the eye.
+  // OBJ has no camera or lights: look at the model from the front (+z, y up, as OBJ
+  // modellers do) a little from the right and above, centred and filling 80 % of a square
+  // frame, with a light beside the eye.
   const Bounds3f b = scene.Bounds();
   Vec3f center(0, 0, 0);
   float radius = 1;
@@ -868,16 +951,18 @@ Scene LoadObjScene(const std::string& path, SceneFiles& files) {
   c.left_handed = false;
   c.up = Vec3f(0, 1, 0);
   const Vec3f dir = Normalize(Vec3f(0.35f, 0.45f, 1.0f));
-  const float distance = radius / std::sin(Radians(0.5f * c.fov_degrees)) * 1.05f;
-  c.look_at = center;
-  c.eye = center + dir * distance;
-  scene.lights = {
-      PointLight{center + Normalize(Vec3f(-0.5f, 1.0f, 0.8f)) * (2 * distance), RGB(1)}};
+  Framing framing{center, radius / std::sin(Radians(0.5f * c.fov_degrees)) * 1.05f};
+  if (!b.Empty() && Length(b.Diagonal()) > 0)
+    framing = FramingSearch(FramingPoints(scene), dir).Run(center, radius, c.fov_degrees, 0.8f);
+  c.look_at = framing.look_at;
+  c.eye = framing.look_at + dir * framing.distance;
+  scene.lights = {PointLight{
+      framing.look_at + Normalize(Vec3f(-0.5f, 1.0f, 0.8f)) * (2 * framing.distance), RGB(1)}};
   scene.background = RGB(0.1f, 0.1f, 0.12f);
   scene.ambient = RGB(1);
   std::fprintf(stderr,
-               "warning: %s: OBJ has no camera or lights; using a camera framing its bounds and "
-               "one white light\n",
+               "warning: %s: OBJ has no camera or lights; using a camera framing it and one "
+               "white light\n",
                path.c_str());
   return scene;
 }

@@ -418,8 +418,10 @@ TEST(ObjLoader, BareObjGetsCameraLightAndWarning) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("rowtrace_obj_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const std::string path = (dir / "tri.obj").string();
-  std::ofstream(path) << "v 10 0 0\nv 12 0 0\nv 10 2 0\nf 1 2 3\n";
+  const std::string path = (dir / "l.obj").string();
+  // An L-shaped pair of triangles off the origin: its bounds' centre is not its view's.
+  std::ofstream(path) << "v 10 0 0\nv 14 0 0\nv 10 1 0\nv 10 0 0\nv 11 0 0\nv 10 3 -1\n"
+                         "f 1 2 3\nf 4 5 6\n";
   SceneFiles files;
   testing::internal::CaptureStderr();
   const Scene s = LoadScene(path, files);
@@ -429,13 +431,22 @@ TEST(ObjLoader, BareObjGetsCameraLightAndWarning) {
       << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1);
   ASSERT_EQ(s.lights.size(), 1u);
-  EXPECT_NEAR(Length(s.camera.look_at - Vec3f(11, 1, 0)), 0, 1e-5f);
-  // Everything lies inside the field of view.
+  // Seen from the camera, the vertices are centred and span 80 % of a square frame in
+  // their larger dimension.
   const Vec3f fwd = Normalize(s.camera.look_at - s.camera.eye);
-  for (const Vec3f& p : s.meshes[0].positions) {
-    const float cos_angle = Dot(Normalize(p - s.camera.eye), fwd);
-    EXPECT_GT(cos_angle, std::cos(0.5f * s.camera.fov_degrees * kPi / 180.0f));
-  }
+  const Vec3f right = Normalize(Cross(fwd, s.camera.up)), up = Cross(right, fwd);
+  float lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
+  for (const TriangleMesh& m : s.meshes)
+    for (const Vec3f& p : m.positions) {
+      const Vec3f rel = p - s.camera.eye;
+      const float x = Dot(rel, right) / Dot(rel, fwd), y = Dot(rel, up) / Dot(rel, fwd);
+      lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+      lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+    }
+  const float frame = 2 * std::tan(0.5f * s.camera.fov_degrees * kPi / 180.0f);
+  EXPECT_NEAR(std::max(hi_x - lo_x, hi_y - lo_y), 0.8f * frame, 0.01f * frame);
+  EXPECT_NEAR(lo_x + hi_x, 0, 0.01f * frame);
+  EXPECT_NEAR(lo_y + hi_y, 0, 0.01f * frame);
 }
 
 }  // namespace

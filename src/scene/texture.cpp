@@ -33,7 +33,8 @@ Footprint FootprintOf(const Texture& t, float u, float v) {
   Footprint f;
   f.fx = static_cast<float>(su - x0);
   f.fy = static_cast<float>(sv - y0);
-  const int xa = Wrap(static_cast<int64_t>(x0), t.width), xb = Wrap(static_cast<int64_t>(x0) + 1, t.width);
+  const int xa = Wrap(static_cast<int64_t>(x0), t.width),
+            xb = Wrap(static_cast<int64_t>(x0) + 1, t.width);
   const int ya = Wrap(static_cast<int64_t>(y0), t.height),
             yb = Wrap(static_cast<int64_t>(y0) + 1, t.height);
   auto offset = [&](int x, int y) { return 4 * (static_cast<size_t>(y) * t.width + x); };
@@ -80,18 +81,18 @@ Texture DecodeTexture(const std::string& bytes, const std::string& name, const s
   const int size = static_cast<int>(bytes.size());
   int w = 0, h = 0, channels = 0;
   if (!stbi_info_from_memory(data, size, &w, &h, &channels))
-    throw InputError(where + ": texture " + Quoted(name) + ": cannot decode: " +
-                     stbi_failure_reason());
+    throw InputError(where + ": texture " + Quoted(name) +
+                     ": cannot decode: " + stbi_failure_reason());
   if (w <= 0 || h <= 0 || int64_t{w} * h > max_texels)
-    throw InputError(where + ": texture " + Quoted(name) + " is " + std::to_string(w) + "x" +
-                     std::to_string(h) + ": too large (at most " + std::to_string(max_texels) +
-                     " texels" + (max_texels < kMaxTextureTexels ? " left for the scene's textures" : "") +
-                     ")");
+    throw InputError(
+        where + ": texture " + Quoted(name) + " is " + std::to_string(w) + "x" + std::to_string(h) +
+        ": too large (at most " + std::to_string(max_texels) + " texels" +
+        (max_texels < kMaxTextureTexels ? " left for the scene's textures" : "") + ")");
   std::unique_ptr<stbi_uc, void (*)(void*)> pixels(
       stbi_load_from_memory(data, size, &w, &h, &channels, 4), stbi_image_free);
   if (!pixels)
-    throw InputError(where + ": texture " + Quoted(name) + ": cannot decode: " +
-                     stbi_failure_reason());
+    throw InputError(where + ": texture " + Quoted(name) +
+                     ": cannot decode: " + stbi_failure_reason());
   Texture t;
   t.name = name;
   t.width = w;
