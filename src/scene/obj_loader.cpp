@@ -619,11 +619,13 @@ TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
 // InputError with file:line for what the plain reader declines.
 class TinyObjImport {
  public:
-  TinyObjImport(const std::string& path, SceneFiles& files, ObjProblems& problems)
+  TinyObjImport(const std::string& path, const std::string& text, SceneFiles& files,
+                ObjProblems& problems)
       : path_(path),
+        text_(text),
         files_(files),
         problems_(problems),
-        scan_(path, files.Read(path), files, problems) {}
+        scan_(path, text, files, problems) {}
 
   ObjGeometry Run(Scene& scene) {
     scan_.Run();
@@ -654,6 +656,7 @@ class TinyObjImport {
   ObjGeometry Geometry();
 
   const std::string& path_;
+  const std::string& text_;
   SceneFiles& files_;
   ObjProblems& problems_;
   ObjScanner scan_;
@@ -694,7 +697,7 @@ int32_t TinyObjImport::TextureOf(const MtlInfo* info, const std::string& lib,
 }
 
 void TinyObjImport::Load() {
-  const std::string& text = files_.Read(path_);
+  const std::string& text = text_;
   std::string warn, err;
   // Skin weights (`vw`) are not used, and tinyobjloader converts their joint ids from
   // float to int unchecked (undefined behaviour for large ones): comment them out,
@@ -809,6 +812,49 @@ ObjGeometry TinyObjImport::Geometry() {
   return g;
 }
 
+// The text of a file that starts with a byte order mark, as UTF-8 without it (in
+// `*converted`): some Windows tools write OBJ files in UTF-16. Other text is returned as it
+// is. Line breaks, and so line numbers, are kept.
+const std::string& WithoutByteOrderMark(const std::string& text, std::string* converted) {
+  if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0) {
+    *converted = text.substr(3);
+    return *converted;
+  }
+  const bool big = text.size() >= 2 && text[0] == '\xFE' && text[1] == '\xFF';
+  const bool little = text.size() >= 2 && text[0] == '\xFF' && text[1] == '\xFE';
+  if (!big && !little) return text;
+  converted->clear();
+  converted->reserve(text.size() / 2);
+  auto unit = [&](size_t i) -> uint32_t {
+    const auto a = static_cast<unsigned char>(text[i]), b = static_cast<unsigned char>(text[i + 1]);
+    return big ? (a << 8) | b : (b << 8) | a;
+  };
+  for (size_t i = 2; i + 1 < text.size(); i += 2) {
+    uint32_t c = unit(i);
+    if (c >= 0xD800 && c < 0xDC00 && i + 3 < text.size() && unit(i + 2) >= 0xDC00 &&
+        unit(i + 2) < 0xE000) {
+      c = 0x10000 + ((c - 0xD800) << 10) + (unit(i + 2) - 0xDC00);
+      i += 2;
+    }
+    if (c < 0x80) {
+      *converted += static_cast<char>(c);
+    } else if (c < 0x800) {
+      *converted += static_cast<char>(0xC0 | (c >> 6));
+      *converted += static_cast<char>(0x80 | (c & 0x3F));
+    } else if (c < 0x10000) {
+      *converted += static_cast<char>(0xE0 | (c >> 12));
+      *converted += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      *converted += static_cast<char>(0x80 | (c & 0x3F));
+    } else {
+      *converted += static_cast<char>(0xF0 | (c >> 18));
+      *converted += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+      *converted += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      *converted += static_cast<char>(0x80 | (c & 0x3F));
+    }
+  }
+  return *converted;
+}
+
 // The plain reader's geometry when the file is plain and passes every check the
 // tinyobjloader path makes; otherwise nothing, and that path reads it (and reports).
 std::optional<ObjGeometry> ReadPlainObj(const std::string& path, const std::string& text) {
@@ -830,9 +876,11 @@ Scene ImportObj(const std::string& path, SceneFiles& files, const ImportOptions&
   scene.name = path;
   size_t short_faces = 0;
   ObjProblems problems(options, options.strict || files.strict());
-  std::optional<ObjGeometry> geometry = ReadPlainObj(path, files.Read(path));
+  std::string converted;
+  const std::string& text = WithoutByteOrderMark(files.Read(path), &converted);
+  std::optional<ObjGeometry> geometry = ReadPlainObj(path, text);
   if (!geometry) {
-    TinyObjImport import(path, files, problems);
+    TinyObjImport import(path, text, files, problems);
     geometry = import.Run(scene);
     short_faces = import.short_faces();
   }

@@ -336,6 +336,30 @@ TEST(ObjLoader, TexturesAreReadBesideTheirLibrary) {
   EXPECT_NO_THROW(s.Validate());
 }
 
+// Text after a byte order mark (UTF-8, or UTF-16 either way round) reads as UTF-8, with
+// its lines where they were.
+TEST(ObjLoader, ByteOrderMarksAndUtf16) {
+  const std::string obj = std::string(kTri) + "f 1 2 3\nf 1 2 9\n";
+  auto utf16 = [&](bool big) {
+    std::string out = big ? "\xFE\xFF" : "\xFF\xFE";
+    for (char c : obj) {
+      out += big ? '\0' : c;
+      out += big ? c : '\0';
+    }
+    return out;
+  };
+  for (const std::string& text : {"\xEF\xBB\xBF" + obj, utf16(true), utf16(false)})
+    EXPECT_EQ(ErrorOf({{"m.obj", text}}),
+              "m.obj:5: face vertex index 9 is out of range (the file has 3)");
+  const std::string good = std::string(kTri) + "f 1 2 3\n";
+  std::string le = "\xFF\xFE";
+  for (char c : good) {
+    le += c;
+    le += '\0';
+  }
+  EXPECT_EQ(ImportFromMap({{"m.obj", le}}, "m.obj").TriangleCount(), 1u);
+}
+
 TEST(ObjLoader, ZeroNormalIsReplacedByTheFaceNormal) {
   std::vector<std::string> warnings;
   const Scene s = ImportFromMap(
