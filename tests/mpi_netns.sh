@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Across a real network: three hosts made as Linux network namespaces on one bridge,
 # OpenMPI's TCP transport only. Ranks 1 and 2 run in their own namespace, hostname and
-# mount namespace, where the scene file's folder is hidden: the scene can only reach
-# them through the broadcast of its bytes. The image must equal one process's.
+# mount namespace, where the scene file's folder is hidden: the scene (a JSON scene, then an
+# OBJ with its MTL file and texture images) can only reach them through the broadcast of
+# its bytes. The image must equal one process's.
 set -u
 BIN=$1
 ROOT=$2
@@ -41,4 +42,22 @@ for sched in dynamic paper; do
   esac
   grep '^rank ' "$WORK/log" | sed 's/^/  | /'
 done
+
+# A textured OBJ: its MTL file and images (a colour texture and a cut-out) are read by
+# rank 0 alone and reach the workers inside the scene's bytes.
+cp "$ROOT"/tests/data/textured/* "$WORK/scenes/"
+if ! "$WORK/launch.sh" "$NET.2" test ! -e "$WORK/scenes/holes.png"; then
+  echo "FAIL: the textures are visible on the worker hosts; the test would prove nothing"; exit 1
+fi
+ARGS=(render "$WORK/scenes/panels.obj" --size 80x60 --aa 4 --threads 1)
+"$BIN" "${ARGS[@]}" -q -o "$WORK/ref.pfm" 2>/dev/null || { echo "FAIL: single-process textured render"; exit 1; }
+netns_mpirun -np 3 "$BIN" "${ARGS[@]}" --schedule dynamic -q -o "$WORK/out.pfm" >"$WORK/log" 2>&1
+rc=$?
+if [ $rc != 0 ]; then
+  echo "FAIL: textured: mpirun exited $rc"; sed 's/^/  | /' "$WORK/log" | tail -30; fail=1
+elif ! cmp -s "$WORK/out.pfm" "$WORK/ref.pfm"; then
+  echo "FAIL: textured: image differs from one process"; fail=1
+else
+  echo "ok: textured OBJ with its images hidden from the workers: identical image"
+fi
 exit $fail
