@@ -8,7 +8,7 @@ WERROR ?= OFF
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 
-.PHONY: all build deps run test test-slurm test-sanitize install deb bench bench-peers fuzz format format-check clean
+.PHONY: all build deps run test test-slurm test-corpus test-sanitize install deb bench bench-peers fuzz format format-check clean
 
 all: build
 
@@ -36,6 +36,12 @@ test: build
 test-slurm: build
 	@scripts/install-deps.sh slurm
 	@cd $(BUILD) && ctest --output-on-failure -R '^cli\.slurm$$'
+
+# tests/obj_corpus.sh renders every OBJ of Debian's assimp-testmodels (it skips without
+# them, as in `make test`); this installs them first.
+test-corpus: build
+	@scripts/install-deps.sh corpus
+	@cd $(BUILD) && ctest --output-on-failure -R '^cli\.obj_corpus$$'
 
 # make install PREFIX=DIR: the binary, scenes, job scripts, docs and man page.
 PREFIX ?= /usr/local
