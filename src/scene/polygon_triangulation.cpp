@@ -16,8 +16,8 @@ double Cross2(const P2& a, const P2& b, const P2& c) {
 }
 
 // The polygon projected along the axis of its Newell normal's largest component, turned
-// so that it winds counter-clockwise.
-std::vector<P2> Project(const Vec3f* p, size_t n) {
+// so that it winds counter-clockwise, into `q` (reused: meshes have millions of faces).
+void Project(const Vec3f* p, size_t n, std::vector<P2>& q) {
   double nx = 0, ny = 0, nz = 0;
   for (size_t i = 0; i < n; ++i) {
     const Vec3f& a = p[i];
@@ -27,7 +27,7 @@ std::vector<P2> Project(const Vec3f* p, size_t n) {
     nz += (static_cast<double>(a.x) - b.x) * (static_cast<double>(a.y) + b.y);
   }
   const double ax = std::abs(nx), ay = std::abs(ny), az = std::abs(nz);
-  std::vector<P2> q(n);
+  q.resize(n);
   for (size_t i = 0; i < n; ++i) {
     if (az >= ax && az >= ay)
       q[i] = {p[i].x, nz >= 0 ? p[i].y : -static_cast<double>(p[i].y)};
@@ -36,7 +36,6 @@ std::vector<P2> Project(const Vec3f* p, size_t n) {
     else
       q[i] = {p[i].z, ny >= 0 ? p[i].x : -static_cast<double>(p[i].x)};
   }
-  return q;
 }
 
 bool Convex(const std::vector<P2>& q) {
@@ -87,8 +86,13 @@ bool IsEar(const std::vector<P2>& q, const std::vector<uint32_t>& ring, size_t i
 
 void TriangulatePolygon(const Vec3f* points, size_t n, std::vector<uint32_t>* out) {
   if (n < 3) return;
-  const std::vector<P2> q = Project(points, n);
-  if (n == 3 || Convex(q)) {
+  if (n == 3) {
+    out->insert(out->end(), {0, 1, 2});
+    return;
+  }
+  thread_local std::vector<P2> q;
+  Project(points, n, q);
+  if (Convex(q)) {
     for (uint32_t k = 1; k + 1 < n; ++k) out->insert(out->end(), {0, k, k + 1});
     return;
   }
