@@ -178,18 +178,24 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     } else {
       s.pigment = m.pigment.ColorAt(s.p);
     }
-    if (mesh && m.texture >= 0 && !mesh->texcoords.empty()) {  // MTL's map_Kd: times Kd
-      const TexCoord t = TexCoordOnRay(*mesh, hit.primitive, rays[k].org, rays[k].dir);
-      s.pigment = s.pigment * scene_.textures[static_cast<size_t>(m.texture)].ColorAt(t.u, t.v);
-    }
-    if (mesh && !mesh->colors.empty()) {  // vertex colours replace the material's
-      const uint32_t* tri = &mesh->indices[3 * static_cast<size_t>(hit.primitive)];
-      const float w = 1.0f - hit.u - hit.v;
-      s.pigment =
-          mesh->colors[tri[0]] * w + mesh->colors[tri[1]] * hit.u + mesh->colors[tri[2]] * hit.v;
-    }
+    if (mesh && (!mesh->colors.empty() || !mesh->texcoords.empty()))
+      s.pigment = MeshPigment(*mesh, m, rays[k], hit, s.pigment);
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
+}
+
+// The colour of a mesh hit with vertex colours (which replace the material's) or a
+// texture (MTL's map_Kd, times the colour).
+RGB Renderer::MeshPigment(const TriangleMesh& mesh, const Material& m, const Ray& ray,
+                          const Hit& hit, RGB pigment) const {
+  if (!mesh.colors.empty()) {
+    const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
+    const float w = 1.0f - hit.u - hit.v;
+    return mesh.colors[tri[0]] * w + mesh.colors[tri[1]] * hit.u + mesh.colors[tri[2]] * hit.v;
+  }
+  if (m.texture < 0 || mesh.texcoords.empty()) return pigment;
+  const TexCoord t = TexCoordOnRay(mesh, hit.primitive, ray.org, ray.dir);
+  return pigment * scene_.textures[static_cast<size_t>(m.texture)].ColorAt(t.u, t.v);
 }
 
 void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,

@@ -138,6 +138,8 @@ class Renderer {
   // background for a miss); the lights' share; the mirror and refracted rays' share.
   void SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                      Surface* surf, RGB* colors) const;
+  RGB MeshPigment(const TriangleMesh& mesh, const Material& m, const Ray& ray, const Hit& hit,
+                  RGB pigment) const;
   void AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
                       RayStats* stats) const;
   void FollowSpecular(const Hit* hits, int count, int depth, const float* weights,

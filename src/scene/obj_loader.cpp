@@ -452,7 +452,7 @@ class VertexRemap {
   explicit VertexRemap(size_t positions) : first_(positions, Entry{kNone, 0}) {}
 
   // The mesh vertex of position `v` with attribute key `key`, and whether it is new.
-  std::pair<uint32_t, bool> Find(int32_t v, uint64_t key, uint32_t next) {
+  std::pair<uint32_t, bool> Find(int32_t v, uint32_t key, uint32_t next) {
     Entry& e = first_[static_cast<size_t>(v)];
     if (e.vertex == kNone) {
       e = Entry{next, key};
@@ -460,7 +460,8 @@ class VertexRemap {
       return {next, true};
     }
     if (e.key == key) return {e.vertex, false};
-    auto [it, added] = more_.emplace(std::make_pair(v, key), next);
+    auto [it, added] =
+        more_.emplace((static_cast<uint64_t>(static_cast<uint32_t>(v)) << 32) | key, next);
     return {it->second, added};
   }
   // Forgets the shape's vertices, for the next shape.
@@ -474,17 +475,11 @@ class VertexRemap {
   static constexpr uint32_t kNone = 0xffffffffu;
   struct Entry {
     uint32_t vertex;
-    uint64_t key;
-  };
-  struct PairHash {
-    size_t operator()(const std::pair<int32_t, uint64_t>& p) const {
-      return std::hash<uint64_t>()(p.second * 0x9e3779b97f4a7c15ull ^
-                                   static_cast<uint32_t>(p.first));
-    }
+    uint32_t key;
   };
   std::vector<Entry> first_;
   std::vector<int32_t> touched_;
-  std::unordered_map<std::pair<int32_t, uint64_t>, uint32_t, PairHash> more_;
+  std::unordered_map<uint64_t, uint32_t> more_;
 };
 
 // Turns the file's shapes into meshes: faces triangulated (TriangulatePolygon), zero-area
@@ -498,6 +493,7 @@ class MeshBuilder {
     for (size_t i = 0; i < bad_normal_.size(); ++i) {
       const Vec3f n(g.normals[3 * i], g.normals[3 * i + 1], g.normals[3 * i + 2]);
       bad_normal_[i] = !IsFinite(n) || !(Length(n) > 0);
+      any_bad_normal_ |= bad_normal_[i];
     }
   }
 
@@ -540,9 +536,14 @@ class MeshBuilder {
       AddAttributes(corner, mesh, &face_normal);  // a vertex of this triangle alone
       return next;
     }
-    const uint64_t key =
-        (smooth ? static_cast<uint32_t>(n) : 0u) |
-        (textured_ ? uint64_t{static_cast<uint32_t>(g_.corner_texcoord[corner])} << 32 : 0u);
+    const uint32_t normal_key = smooth ? static_cast<uint32_t>(n) : 0u;
+    uint32_t key = normal_key;
+    if (textured_) {  // (normal, texture coordinate) pairs, numbered as they come
+      const uint64_t pair =
+          (uint64_t{static_cast<uint32_t>(g_.corner_texcoord[corner])} << 32) | normal_key;
+      key =
+          attribute_ids_.emplace(pair, static_cast<uint32_t>(attribute_ids_.size())).first->second;
+    }
     const auto [vertex, added] = remap_.Find(g_.corner_vertex[corner], key, next);
     if (added) {
       Vec3f normal;
@@ -567,7 +568,9 @@ class MeshBuilder {
   Scene& scene_;
   VertexRemap remap_;
   std::vector<bool> bad_normal_;
+  bool any_bad_normal_ = false;
   bool textured_ = false;  // every corner of the shape being built has a `vt`
+  std::unordered_map<uint64_t, uint32_t> attribute_ids_;  // for textured shapes
   std::optional<MaterialId> default_material_;
   size_t degenerate_ = 0;
 };
@@ -586,10 +589,14 @@ TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
   for (size_t f = shape.first_face; f < shape.first_face + shape.face_count; ++f) {
     const size_t count = g_.face_size[f];
     const MaterialId material = MaterialOf(g_.MaterialOf(f));
-    polygon.clear();
-    for (size_t k = 0; k < count; ++k) polygon.push_back(Position(offset + k));
     triangles.clear();
-    TriangulatePolygon(polygon.data(), count, &triangles);
+    if (count == 3) {
+      triangles.insert(triangles.end(), {0, 1, 2});
+    } else {
+      polygon.clear();
+      for (size_t k = 0; k < count; ++k) polygon.push_back(Position(offset + k));
+      TriangulatePolygon(polygon.data(), count, &triangles);
+    }
     for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
       const size_t i0 = offset + triangles[t], i1 = offset + triangles[t + 1],
                    i2 = offset + triangles[t + 2];
@@ -599,7 +606,7 @@ TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
         ++degenerate_;
         continue;
       }
-      const Vec3f face_normal = Normalize(Cross(e1, e2));
+      const Vec3f face_normal = any_bad_normal_ ? Normalize(Cross(e1, e2)) : Vec3f();
       mesh.indices.insert(mesh.indices.end(), {Vertex(i0, smooth, face_normal, mesh),
                                                Vertex(i1, smooth, face_normal, mesh),
                                                Vertex(i2, smooth, face_normal, mesh)});
@@ -926,7 +933,7 @@ class FramingSearch {
       for (const Vec3f& p : points_)
         nearest = std::max(nearest, static_cast<double>(Dot(p - center, view_)));
       double lo = nearest + 1e-6 * radius, hi = nearest + 1e4 * radius;
-      for (int step = 0; step < 60; ++step) {  // the span shrinks as the eye backs away
+      for (int step = 0; step < 32; ++step) {  // the span shrinks as the eye backs away
         const double mid = 0.5 * (lo + hi);
         (Project(center, mid).Span() > target ? lo : hi) = mid;
       }
@@ -964,8 +971,9 @@ class FramingSearch {
   Vec3f view_, right_, up_;
 };
 
-// At most this many vertices stand for a mesh's silhouette when framing it (every k-th).
-constexpr size_t kFramingPoints = 1 << 16;
+// At most this many vertices stand for a mesh's silhouette when framing it (every k-th):
+// the search projects each some 100 times, and must stay a small part of a big load.
+constexpr size_t kFramingPoints = 1 << 13;
 
 std::vector<Vec3f> FramingPoints(const Scene& scene) {
   size_t total = 0;
