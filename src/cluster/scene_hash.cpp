@@ -75,9 +75,11 @@ uint64_t HashScene(const Scene& s) {
     h.C(m.transmission);
     h.F(m.ior);
     h.B(m.fresnel);
-    if (m.texture >= 0 || m.cutout >= 0) {  // as for meshes' colours below
+    if (m.texture >= 0 || m.cutout >= 0 || m.pigment.image >= 0) {  // as for meshes' colours
       h.I(static_cast<uint64_t>(m.texture));
       h.I(static_cast<uint64_t>(m.cutout));
+      h.I(static_cast<uint64_t>(m.pigment.image));
+      for (float f : m.pigment.image_from_world) h.F(f);
     }
   });
   h.List(s.spheres, [&](const Sphere& sp) {

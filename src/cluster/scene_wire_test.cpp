@@ -60,6 +60,8 @@ std::vector<Scene> Scenes() {
   cut.texture = 0;
   cut.cutout = 0;
   textured.AddMaterial(cut);
+  textured.materials.at(0).pigment.image = 0;  // an image pigment, turned and scaled
+  textured.materials.at(0).pigment.image_from_world = {0.5f, 0.25f, 0, 0.1f, -0.25f, 0.5f, 0, 0};
   m.face_materials = {static_cast<MaterialId>(textured.materials.size() - 1), 0};
   m.texcoords = {{0, 0}, {3, 0}, {0, 3}, {3, 3}};
   m.colors = {RGB(1, 0, 0), RGB(0, 1, 0), RGB(0, 0, 1), RGB(1)};

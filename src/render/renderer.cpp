@@ -178,6 +178,10 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     } else {
       s.pigment = m.pigment.ColorAt(s.p);
     }
+    if (m.pigment.image >= 0) {
+      const TexCoord t = m.pigment.ImageCoordAt(s.p);
+      s.pigment = scene_.textures[static_cast<size_t>(m.pigment.image)].ColorAt(t.u, t.v);
+    }
     if (mesh && (!mesh->colors.empty() || !mesh->texcoords.empty()))
       s.pigment = MeshPigment(*mesh, m, rays[k], hit, s.pigment);
     colors[k] = m.ambient * scene_.ambient * s.pigment;

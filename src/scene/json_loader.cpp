@@ -53,8 +53,9 @@ const std::vector<JsonObjectKeys> kSchema = {
     {"light", {"position", "color"}},
     {"material",
      {"name", "color", "checker", "ambient", "diffuse", "specular", "shininess", "reflection",
-      "transmission", "ior", "fresnel"}},
+      "transmission", "ior", "fresnel", "image"}},
     {"checker", {"color", "cell"}},
+    {"image", {"file", "transform"}},
     {"sphere", {"type", "center", "radius", "material", "inside_only"}},
     {"cylinder", {"type", "base", "apex", "radius", "material", "inside_only"}},
     {"cone", {"type", "base", "base_radius", "apex", "apex_radius", "material", "inside_only"}},
@@ -299,7 +300,8 @@ class Loader {
 
   Camera ReadCamera(uint32_t node) const;
   PointLight ReadLight(uint32_t node) const;
-  Material ReadMaterial(uint32_t node) const;
+  Material ReadMaterial(uint32_t node, Scene& scene) const;
+  void ReadImage(uint32_t node, Material& mat, Scene& scene) const;
   void ReadObject(uint32_t node, Scene& scene) const;
   void ReadMesh(const Members& m, Scene& scene) const;
   void ReadPolygon(const Members& m, Scene& scene) const;
@@ -350,7 +352,7 @@ PointLight Loader::ReadLight(uint32_t node) const {
   return l;
 }
 
-Material Loader::ReadMaterial(uint32_t node) const {
+Material Loader::ReadMaterial(uint32_t node, Scene& scene) const {
   Members m(*this, node, "material");
   m.Check("material");
   Material mat;
@@ -372,7 +374,34 @@ Material Loader::ReadMaterial(uint32_t node) const {
   if (auto v = m.Get("transmission")) mat.transmission = Color(*v, "transmission", kUnit);
   if (auto v = m.Get("ior")) mat.ior = Float(*v, "ior", kPositive);
   if (auto v = m.Get("fresnel")) mat.fresnel = Bool(*v, "fresnel");
+  if (auto v = m.Get("image")) ReadImage(*v, mat, scene);
   return mat;
+}
+
+// An image pigment: the file beside the scene, decoded into scene.textures, and the
+// inverse of its placement.
+void Loader::ReadImage(uint32_t node, Material& mat, Scene& scene) const {
+  Members m(*this, node, "'image'");
+  m.Check("image");
+  if (mat.pigment.checker_other) Fail(node, "a material has an 'image' or a 'checker', not both");
+  const uint32_t file = m.Require("file");
+  const std::string rel = String(file, "file");
+  const std::filesystem::path dir = std::filesystem::path(path_).parent_path();
+  const std::string resolved =
+      std::filesystem::path(rel).is_absolute() || dir.empty() ? rel : (dir / rel).string();
+  const std::string where = Loc(file).ToString();
+  int64_t used = 0;
+  for (const Texture& t : scene.textures) used += int64_t{t.width} * t.height;
+  scene.textures.push_back(
+      DecodeTexture(files_.Read(resolved, where), resolved, where, kMaxSceneTextureTexels - used));
+  mat.pigment.image = static_cast<int32_t>(scene.textures.size() - 1);
+  const auto transform = m.Get("transform");
+  if (!transform) return;
+  const std::optional<Transform> inverse = ReadTransform(*transform).Inverse();
+  if (!inverse) Fail(*transform, "image transform is singular (it flattens the image)");
+  for (int row = 0; row < 2; ++row)
+    for (int col = 0; col < 4; ++col)
+      mat.pigment.image_from_world[4 * row + col] = static_cast<float>(inverse->m[row][col]);
 }
 
 void Loader::CheckPolygon(uint32_t node, const std::vector<Vec3f>& p, const uint32_t* index,
@@ -633,7 +662,7 @@ Scene Loader::Load() {
   if (auto v = top.Get("materials")) {
     Expect(*v, JsonKind::kArray, "materials");
     ForEach(*v, [&](uint32_t e, size_t) {
-      Material mat = ReadMaterial(e);
+      Material mat = ReadMaterial(e, s);
       if (material_ids_.count(mat.name)) {
         Members m(*this, e, "material");
         Fail(*m.Get("name"), "duplicate material name " + Quoted(mat.name));

@@ -1,6 +1,7 @@
 #include "scene/json_loader.h"
 
 #include <gtest/gtest.h>
+#include <stb_image_write.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -577,6 +578,49 @@ TEST(JsonErrors, HugeArrayOfTheWrongThingStopsAtTheFirst) {
 // ---- the format's vocabulary: used, tested and documented ----
 
 // A scene using every key of every kind of object.
+// A 2x1 PNG, black then white.
+std::string kBlackWhitePng() {
+  std::string out;
+  const unsigned char texels[6] = {0, 0, 0, 255, 255, 255};
+  stbi_write_png_to_func(
+      [](void* context, void* data, int size) {
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                                   static_cast<size_t>(size));
+      },
+      &out, 2, 1, 3, texels, 6);
+  return out;
+}
+
+// An image pigment is projected along z from its unit square, placed by its transform.
+TEST(JsonLoader, ImagePigmentProjectsTheImageThroughItsTransform) {
+  const Scene s = Load("{" + kCam + R"(, "materials": [{"name": "m", "image": {"file": "img.png",
+      "transform": [{"scale": 2}, {"translate": [1, 0, 0]}]}}]})",
+                       {{"dir/img.png", kBlackWhitePng()}});
+  ASSERT_EQ(s.textures.size(), 1u);
+  EXPECT_EQ(s.textures[0].name, "dir/img.png");
+  const Pigment& p = s.materials.at(0).pigment;
+  ASSERT_EQ(p.image, 0);
+  // The square spans x in [1, 3], y in [0, 2]; z does not matter.
+  auto color_at = [&](Vec3f pos) {
+    const TexCoord t = p.ImageCoordAt(pos);
+    return s.textures[0].ColorAt(t.u, t.v);
+  };
+  EXPECT_EQ(color_at(Vec3f(1.5f, 1, 7)), RGB(0));
+  EXPECT_EQ(color_at(Vec3f(2.5f, 0.5f, -3)), RGB(1));
+  EXPECT_EQ(color_at(Vec3f(3.5f, 2.5f, 0)), RGB(0));  // the image repeats
+  EXPECT_EQ(ErrorOf("{" + kCam + R"(, "materials": [{"name": "m",
+      "image": {"file": "gone.png"}}]})"),
+            "dir/scene.json:2:25: dir/gone.png: file was not sent with the scene");
+  EXPECT_EQ(ErrorOf("{" + kCam + R"(, "materials": [{"name": "m",
+      "image": {"file": "img.png", "transform": {"scale": [1, 1, 0]}}}]})",
+                    {{"dir/img.png", kBlackWhitePng()}}),
+            "dir/scene.json:2:59: scale by zero flattens the model");
+  EXPECT_EQ(ErrorOf("{" + kCam + R"(, "materials": [{"name": "m", "checker": {"color": 0},
+      "image": {"file": "img.png"}}]})",
+                    {{"dir/img.png", kBlackWhitePng()}}),
+            "dir/scene.json:2:16: a material has an 'image' or a 'checker', not both");
+}
+
 const char* kEveryKey = R"({
   "comment": "every key",
   "name": "all", "width": 64, "height": 48, "max_depth": 3,
@@ -588,7 +632,7 @@ const char* kEveryKey = R"({
     {"name": "a", "color": 0.5, "checker": {"color": 0.1, "cell": 2}, "ambient": 0.1,
      "diffuse": 0.6, "specular": 0.3, "shininess": 20, "reflection": 0.2,
      "transmission": 0.1, "ior": 1.2, "fresnel": true},
-    {"name": "b"}
+    {"name": "b", "image": {"file": "img.png", "transform": {"scale": 2}}}
   ],
   "objects": [
     {"type": "sphere", "center": [0, 1, 0], "radius": 1, "material": "a", "inside_only": false},
@@ -611,7 +655,7 @@ const char* kEveryKey = R"({
 
 TEST(JsonKeys, EveryKeyOfTheFormatIsExercised) {
   std::set<std::string> used;
-  Load(kEveryKey, {{"dir/tri.obj", kTriangleObj}}, &used);
+  Load(kEveryKey, {{"dir/tri.obj", kTriangleObj}, {"dir/img.png", kBlackWhitePng()}}, &used);
   std::set<std::string> all = {"*.comment"};
   for (const auto& kind : JsonSceneKeys())
     for (const auto& key : kind.keys) all.insert(kind.kind + "." + key);

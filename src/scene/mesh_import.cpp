@@ -36,6 +36,7 @@ void AppendScene(Scene& into, const Scene& from, const Transform& t) {
   for (size_t i = base; i < into.materials.size(); ++i) {
     if (into.materials[i].texture >= 0) into.materials[i].texture += texture_base;
     if (into.materials[i].cutout >= 0) into.materials[i].cutout += texture_base;
+    if (into.materials[i].pigment.image >= 0) into.materials[i].pigment.image += texture_base;
   }
   into.textures.insert(into.textures.end(), from.textures.begin(), from.textures.end());
 

@@ -134,8 +134,9 @@ void Scene::Validate() const {
     Check(mat.ior > 0 && Finite(mat.ior) && Finite(mat.shininess),
           name + "': material '" + mat.name + "' has a bad ior or shininess");
     Check(mat.texture < static_cast<int64_t>(textures.size()) &&
-              mat.cutout < static_cast<int64_t>(textures.size()) && mat.texture >= -1 &&
-              mat.cutout >= -1,
+              mat.cutout < static_cast<int64_t>(textures.size()) &&
+              mat.pigment.image < static_cast<int64_t>(textures.size()) && mat.texture >= -1 &&
+              mat.cutout >= -1 && mat.pigment.image >= -1,
           name + "': material '" + mat.name + "' names a texture out of range");
   }
   for (const auto& t : textures)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -31,6 +32,11 @@ struct PointLight {
   RGB color{1, 1, 1};  // no fall-off with distance
 };
 
+// A texture coordinate: OBJ's `vt`, (0, 0) the image's lower left corner.
+struct TexCoord {
+  float u = 0, v = 0;
+};
+
 // A solid colour, or a 3D checker of two colours with cubic cells of side `cell`.
 struct Pigment {
   RGB color{1, 1, 1};
@@ -42,6 +48,18 @@ struct Pigment {
   // CellAt, and in `key` which cell of the checker `pos` lies in, hashed (0 for a solid colour).
   int CellAt(const Vec3f& pos, uint64_t* key) const;
   RGB ColorAt(const Vec3f& pos) const { return CellAt(pos) == 0 ? color : *checker_other; }
+
+  // An image (an index into Scene::textures, -1 for none) in place of `color`, projected
+  // along z: the point p takes the texel at (u, v) = (a . p + a[3], b . p + b[3]) for the
+  // rows a and b of `image_from_world`, the inverse of the transform that places the
+  // image's unit square [0, 1]^2 of the x-y plane in the scene.
+  int32_t image = -1;
+  std::array<float, 8> image_from_world{1, 0, 0, 0, 0, 1, 0, 0};
+  TexCoord ImageCoordAt(const Vec3f& p) const {
+    const auto& m = image_from_world;
+    return TexCoord{m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3],
+                    m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7]};
+  }
 };
 
 // Whitted's shading model with POV-Ray's names:
@@ -114,11 +132,6 @@ struct Cone {
   float apex_radius = 1;
   MaterialId material = 0;
   bool inside_only = false;
-};
-
-// A texture coordinate: OBJ's `vt`, (0, 0) the image's lower left corner.
-struct TexCoord {
-  float u = 0, v = 0;
 };
 
 // Triangles sharing vertices. `normals`, when present, has one normal per vertex and the

@@ -37,6 +37,8 @@ void PutMaterial(WireWriter& w, const Material& m) {
                    static_cast<uint8_t>(m.fresnel)};
   w.Put(f);
   w.Put(std::array<int32_t, 2>{m.texture, m.cutout});
+  w.Put(m.pigment.image);
+  w.Put(m.pigment.image_from_world);
 }
 
 Material GetMaterial(WireReader& r) {
@@ -57,6 +59,8 @@ Material GetMaterial(WireReader& r) {
   const auto textures = r.Get<std::array<int32_t, 2>>();
   m.texture = textures[0];
   m.cutout = textures[1];
+  m.pigment.image = r.Get<int32_t>();
+  m.pigment.image_from_world = r.Get<std::array<float, 8>>();
   return m;
 }
 
