@@ -169,8 +169,10 @@ TexCoord TexCoordOnRay(const TriangleMesh& mesh, uint32_t triangle, const Vec3f&
   const TexCoord& ta = mesh.texcoords[tri[0]];
   const TexCoord& tb = mesh.texcoords[tri[1]];
   const TexCoord& tc = mesh.texcoords[tri[2]];
-  return TexCoord{static_cast<float>(ta.u * w + tb.u * u + tc.u * v),
-                  static_cast<float>(ta.v * w + tb.v * u + tc.v * v)};
+  // A ray grazing the plane can give barycentrics past float's range: no texel there.
+  auto to_float = [](double x) { return std::abs(x) < 1e30 ? static_cast<float>(x) : 0.0f; };
+  return TexCoord{to_float(ta.u * w + tb.u * u + tc.u * v),
+                  to_float(ta.v * w + tb.v * u + tc.v * v)};
 }
 
 bool CutAway(const Scene& scene, const TriangleMesh& mesh, uint32_t triangle, const Vec3f& org,
