@@ -137,5 +137,17 @@ done
 cmp -s "$tmp/t--koef12.pfm" "$tmp/t--threshold12.pfm" || { echo "FAIL --koef 12 and --threshold 12 differ"; fail=1; }
 cmp -s "$tmp/t--threshold12.pfm" "$tmp/t--threshold0.pfm" && { echo "FAIL --threshold 12 and 0 give one image"; fail=1; }
 
+# An OBJ whose MTL file is missing renders with one warning naming the line; --strict
+# refuses it there, with exit 2 and no image.
+printf 'mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n' >"$tmp/lax.obj"
+"$rowtrace" render "$tmp/lax.obj" --size 16x12 -q -o "$tmp/lax.png" 2>"$tmp/stderr" ||
+  { echo "FAIL an OBJ with a missing MTL file was refused"; cat "$tmp/stderr"; fail=1; }
+grep -q "^warning: $tmp/lax.obj:1: mtllib 'gone.mtl': no such file" "$tmp/stderr" ||
+  { echo "FAIL no warning at the mtllib line:"; cat "$tmp/stderr"; fail=1; }
+"$rowtrace" render "$tmp/lax.obj" --size 16x12 -q --strict -o "$tmp/strict.png" 2>"$tmp/stderr"
+rc=$?
+[[ $rc == 2 && ! -e $tmp/strict.png ]] && grep -q "^error: $tmp/lax.obj:1: .*(an error with --strict)" "$tmp/stderr" ||
+  { echo "FAIL --strict: exit $rc, $(cat "$tmp/stderr")"; fail=1; }
+
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail
