@@ -103,6 +103,41 @@ TEST(Transform, AppendSceneMovesEverythingAndRenumbersMaterials) {
   into.Validate();
 }
 
+// Textures come along, their materials renumbered past those already in the scene; mesh
+// colours and texture coordinates stay with their vertices.
+TEST(Transform, AppendSceneCarriesTexturesAndVertexAttributes) {
+  Texture one;
+  one.name = "one";
+  one.width = one.height = 1;
+  one.rgba = {1, 2, 3, 255};
+  Scene into;
+  into.textures.push_back(one);
+  Material first;
+  first.texture = 0;
+  into.AddMaterial(first);
+  Scene from = SmallScene();
+  Texture two = one;
+  two.name = "two";
+  from.textures.push_back(two);
+  from.materials[0].texture = 0;
+  from.materials[0].cutout = 0;
+  from.materials[0].pigment.image = 0;
+  TriangleMesh& m = from.meshes[0];
+  m.colors.assign(m.positions.size(), RGB(0.5f));
+  m.texcoords.assign(m.positions.size(), TexCoord{0.25f, 0.75f});
+  AppendScene(into, from, Transform::Translate({1, 0, 0}));
+  ASSERT_EQ(into.textures.size(), 2u);
+  EXPECT_EQ(into.textures[1].name, "two");
+  EXPECT_EQ(into.materials[0].texture, 0);
+  EXPECT_EQ(into.materials[1].texture, 1);
+  EXPECT_EQ(into.materials[1].cutout, 1);
+  EXPECT_EQ(into.materials[1].pigment.image, 1);
+  EXPECT_EQ(into.meshes[0].colors, m.colors);
+  ASSERT_EQ(into.meshes[0].texcoords.size(), m.texcoords.size());
+  EXPECT_EQ(into.meshes[0].texcoords[0].v, 0.75f);
+  into.Validate();
+}
+
 TEST(Transform, AppendSceneMirrorFlipsWinding) {
   Scene into;
   Scene from = SmallScene();
