@@ -107,6 +107,59 @@ Scene MakeWhittedScene() {
   return s;
 }
 
+Scene MakeOrbitScene() {
+  Scene s = MakeWhittedScene();
+  s.name = "orbit";
+  s.width = 640;
+  s.height = 360;
+  return s;
+}
+
+Animation MakeOrbitAnimation() {
+  Animation a;
+  a.frames = kOrbitFrames;
+  a.fps = 24;
+  const Scene base = MakeWhittedScene();
+  const Vec3f centre(base.camera.look_at.x, base.camera.eye.y, base.camera.look_at.z);
+  const Vec3f arm = base.camera.eye - centre;
+  // The camera circles once: keys on the circle every 4 frames, Catmull-Rom between them.
+  Track eye{TrackTarget::kEye, TrackCurve::kCatmullRom, 0, {0, 1, 0}, {}};
+  auto eye_at = [&](int f) {
+    const double angle = 2 * M_PI * (f - 1) / kOrbitFrames;
+    const double c = std::cos(angle), sn = std::sin(angle);
+    const Vec3f turned(static_cast<float>(arm.x * c + arm.z * sn), arm.y,
+                       static_cast<float>(arm.z * c - arm.x * sn));
+    return Keyframe{f, centre + turned};
+  };
+  for (int f = 1; f <= kOrbitFrames; f += 4) eye.keys.push_back(eye_at(f));
+  eye.keys.push_back(eye_at(kOrbitFrames));
+  a.tracks.push_back(eye);
+  // The small blue sphere bounces four times: |sin|, keyed every 2 frames, linear.
+  constexpr uint32_t kBlue = 4;
+  a.objects.push_back(ObjectSpan{kBlue, kBlue + 1, 0, 0, 0, 0});
+  Track bounce{TrackTarget::kTranslate, TrackCurve::kLinear, 0, {0, 1, 0}, {}};
+  auto height_at = [](int f) {
+    const double h = 1.5 * std::abs(std::sin(4 * M_PI * (f - 1) / kOrbitFrames));
+    return Keyframe{f, Vec3f(0, static_cast<float>(h), 0)};
+  };
+  for (int f = 1; f <= kOrbitFrames; f += 2) bounce.keys.push_back(height_at(f));
+  bounce.keys.push_back(height_at(kOrbitFrames));
+  a.tracks.push_back(bounce);
+  // The main light swings across and back.
+  const Vec3f light = base.lights[0].position;
+  a.tracks.push_back(Track{TrackTarget::kLightPosition,
+                           TrackCurve::kLinear,
+                           0,
+                           {0, 1, 0},
+                           {{1, light}, {120, Vec3f(10, 15, -4)}, {kOrbitFrames, light}}});
+  return a;
+}
+
+Animation BuiltinAnimation(const std::string& spec) {
+  if (spec == "orbit") return MakeOrbitAnimation();
+  return Animation();
+}
+
 Scene MakeSphereflakeScene(int depth) {
   Scene s;
   s.name = "sphereflake";
@@ -207,6 +260,7 @@ const std::vector<BuiltinSceneInfo>& BuiltinScenes() {
   static const std::vector<BuiltinSceneInfo> scenes = {
       {"whitted",
        "five spheres (two mirrors, glass, two diffuse) over a checker floor; the default"},
+      {"orbit", "whitted animated: the camera circles once in 240 frames, the blue sphere bounces"},
       {"sphereflake", "Haines' sphereflake; sphereflake:D for depth D (default 4: 7,381 spheres)"},
       {"imbalance", "glass and mirror balls piled in one quarter of the frame, nothing elsewhere"},
       {"thin", "poles and wires 0.3 to 3 pixels wide (at 600x600) in front of a smooth wall"},
@@ -224,6 +278,10 @@ std::optional<Scene> MakeBuiltinScene(const std::string& spec) {
   if (name == "whitted") {
     no_param();
     return MakeWhittedScene();
+  }
+  if (name == "orbit") {
+    no_param();
+    return MakeOrbitScene();
   }
   if (name == "imbalance") {
     no_param();

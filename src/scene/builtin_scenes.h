@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/animation.h"
 #include "scene/scene.h"
 
 namespace rowtrace {
@@ -20,7 +21,13 @@ const std::vector<BuiltinSceneInfo>& BuiltinScenes();
 // 3). Returns nothing when no built-in has that name; throws UsageError for a bad parameter.
 std::optional<Scene> MakeBuiltinScene(const std::string& spec);
 
+// The animation of a built-in scene (frames 0 for a still one).
+Animation BuiltinAnimation(const std::string& spec);
+
+constexpr int kOrbitFrames = 240;
 Scene MakeWhittedScene();
+Scene MakeOrbitScene();  // frame 1 of MakeOrbitAnimation
+Animation MakeOrbitAnimation();
 Scene MakeSphereflakeScene(int depth);
 Scene MakeImbalanceScene();
 Scene MakeThinScene();

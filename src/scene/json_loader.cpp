@@ -44,25 +44,31 @@ constexpr Range kAny{};
 constexpr Range kNonNegative{0, INFINITY, false, false};
 constexpr Range kPositive{0, INFINITY, true, false};
 constexpr Range kUnit{0, 1, false, false};
+constexpr int kMaxFrames = 1000000;
 
 const std::vector<JsonObjectKeys> kSchema = {
     {"scene",
      {"name", "width", "height", "max_depth", "camera", "background", "ambient", "lights",
-      "materials", "objects"}},
+      "materials", "objects", "frames", "fps"}},
     {"camera", {"eye", "look_at", "up", "fov", "fov_between", "handedness"}},
     {"light", {"position", "color"}},
     {"material",
      {"name", "color", "checker", "ambient", "diffuse", "specular", "shininess", "reflection",
       "transmission", "ior", "fresnel"}},
     {"checker", {"color", "cell"}},
-    {"sphere", {"type", "center", "radius", "material", "inside_only"}},
-    {"cylinder", {"type", "base", "apex", "radius", "material", "inside_only"}},
-    {"cone", {"type", "base", "base_radius", "apex", "apex_radius", "material", "inside_only"}},
-    {"mesh", {"type", "name", "vertices", "normals", "faces", "material", "face_materials"}},
-    {"polygon", {"type", "name", "vertices", "normals", "material"}},
-    {"include", {"type", "file", "transform", "lights"}},
+    {"sphere", {"type", "center", "radius", "material", "inside_only", "animate"}},
+    {"cylinder", {"type", "base", "apex", "radius", "material", "inside_only", "animate"}},
+    {"cone",
+     {"type", "base", "base_radius", "apex", "apex_radius", "material", "inside_only", "animate"}},
+    {"mesh",
+     {"type", "name", "vertices", "normals", "faces", "material", "face_materials", "animate"}},
+    {"polygon", {"type", "name", "vertices", "normals", "material", "animate"}},
+    {"include", {"type", "file", "transform", "lights", "animate"}},
     {"transform", {"translate", "scale", "rotate", "matrix"}},
     {"rotate", {"axis", "degrees"}},
+    {"animate", {"translate", "rotate", "scale"}},
+    {"track", {"interpolation", "keys", "axis"}},
+    {"key", {"frame", "value"}},
 };
 
 const std::vector<std::string>& KeysOf(std::string_view kind) {
@@ -78,8 +84,8 @@ const std::vector<std::string> kObjectTypes = {"sphere", "cylinder", "cone",
 class Loader {
  public:
   Loader(const std::string& path, const std::string& text, const JsonDocument& doc,
-         SceneFiles& files, std::set<std::string>* used)
-      : path_(path), text_(text), doc_(doc), files_(files), used_(used) {}
+         SceneFiles& files, std::set<std::string>* used, Animation* animation)
+      : path_(path), text_(text), doc_(doc), files_(files), used_(used), animation_(animation) {}
 
   Scene Load();
 
@@ -298,7 +304,15 @@ class Loader {
   // ---- parts of the scene ----
 
   Camera ReadCamera(uint32_t node) const;
-  PointLight ReadLight(uint32_t node) const;
+  // A vector, or a track of them (whose frame-1 value is returned, the track kept).
+  Vec3f AnimatedVec3(uint32_t node, const std::string& what, TrackTarget target, int index) const;
+  // Reads the track at `node` into the animation; `what` names it in messages.
+  const Track& ReadTrack(uint32_t node, const std::string& what, TrackTarget target,
+                         int index) const;
+  Vec3f KeyValue(uint32_t node, const std::string& what, TrackTarget target) const;
+  void ReadAnimate(uint32_t node, const ObjectSpan& span) const;
+  void CheckCameraFrames(uint32_t node, const Camera& base) const;
+  PointLight ReadLight(uint32_t node, int index) const;
   Material ReadMaterial(uint32_t node) const;
   void ReadObject(uint32_t node, Scene& scene) const;
   void ReadMesh(const Members& m, Scene& scene) const;
@@ -315,6 +329,7 @@ class Loader {
   const JsonDocument& doc_;
   SceneFiles& files_;
   std::set<std::string>* used_;
+  Animation* animation_;
   std::map<std::string, MaterialId> material_ids_;
 };
 
@@ -322,30 +337,127 @@ Camera Loader::ReadCamera(uint32_t node) const {
   Members m(*this, node, "'camera'");
   m.Check("camera");
   Camera c;
-  c.eye = Vec3(m.Require("eye"), "eye");
+  c.eye = AnimatedVec3(m.Require("eye"), "eye", TrackTarget::kEye, 0);
   const uint32_t look_at = m.Require("look_at");
-  c.look_at = Vec3(look_at, "look_at");
+  c.look_at = AnimatedVec3(look_at, "look_at", TrackTarget::kLookAt, 0);
   if (Length(c.look_at - c.eye) == 0) Fail(look_at, "camera 'look_at' equals 'eye'");
   const auto up = m.Get("up");
-  if (up) c.up = Vec3(*up, "up");
+  if (up) c.up = AnimatedVec3(*up, "up", TrackTarget::kUp, 0);
   if (!(Length(Cross(c.look_at - c.eye, c.up)) > 0))
     Fail(up ? *up : node,
          up ? "camera 'up' is zero or parallel to the view direction"
             : "camera: the default 'up' [0, 1, 0] is parallel to the view direction; give 'up'");
-  if (auto v = m.Get("fov")) c.fov_degrees = Float(*v, "fov", Range{0, 180, true, true});
+  if (auto v = m.Get("fov")) {
+    if (N(*v).kind == JsonKind::kObject)
+      c.fov_degrees = ReadTrack(*v, "fov", TrackTarget::kFov, 0).keys.front().value.x;
+    else
+      c.fov_degrees = Float(*v, "fov", Range{0, 180, true, true});
+  }
   if (auto v = m.Get("fov_between"))
     c.fov_between_pixel_centres =
         Choice(*v, "fov_between", {"edges", "pixel_centres", "pixel_centers"}) != "edges";
   if (auto v = m.Get("handedness"))
     c.left_handed = Choice(*v, "handedness", {"left", "right"}) == "left";
+  CheckCameraFrames(node, c);
   return c;
 }
 
-PointLight Loader::ReadLight(uint32_t node) const {
+Vec3f Loader::AnimatedVec3(uint32_t node, const std::string& what, TrackTarget target,
+                           int index) const {
+  if (N(node).kind != JsonKind::kObject) return Vec3(node, what);
+  return ReadTrack(node, what, target, index).ValueAt(1);
+}
+
+Vec3f Loader::KeyValue(uint32_t node, const std::string& what, TrackTarget target) const {
+  switch (target) {
+    case TrackTarget::kFov:
+      return Vec3f(Float(node, what, Range{0, 180, true, true}), 0, 0);
+    case TrackTarget::kRotate:
+      return Vec3f(Float(node, what), 0, 0);
+    case TrackTarget::kScale:
+      return Vec3f(Float(node, what, kPositive), 0, 0);
+    default:
+      return Vec3(node, what);
+  }
+}
+
+const Track& Loader::ReadTrack(uint32_t node, const std::string& what, TrackTarget target,
+                               int index) const {
+  Members m(*this, node, what);
+  m.Check("track");
+  if (!animation_->animated())
+    Fail(node, what + ": a track needs the scene's 'frames' (how many frames the animation has)");
+  Track t;
+  t.target = target;
+  t.index = index;
+  if (auto v = m.Get("interpolation"))
+    t.curve = Choice(*v, "interpolation", {"linear", "catmull-rom"}) == "linear"
+                  ? TrackCurve::kLinear
+                  : TrackCurve::kCatmullRom;
+  const auto axis = m.Get("axis");
+  if (axis && target != TrackTarget::kRotate)
+    Fail(*axis, what + ": only a 'rotate' track has an 'axis'");
+  if (target == TrackTarget::kRotate) {
+    const uint32_t a = m.Require("axis");
+    t.axis = Vec3(a, "axis");
+    if (Length(t.axis) == 0) Fail(a, "rotation axis of zero length");
+  }
+  const uint32_t keys = m.Require("keys");
+  Expect(keys, JsonKind::kArray, what + " keys");
+  if (N(keys).aux == 0) Fail(keys, what + ": a track needs at least one key");
+  ForEach(keys, [&](uint32_t k, size_t i) {
+    Members key(*this, k, "key");
+    key.Check("key");
+    const uint32_t frame = key.Require("frame");
+    Keyframe f;
+    f.frame = Int(frame, "frame", 1, animation_->frames);
+    if (i > 0 && f.frame <= t.keys.back().frame)
+      Fail(frame, "keyframes out of order: frame " + std::to_string(f.frame) + " after frame " +
+                      std::to_string(t.keys.back().frame) + " (frames must increase)");
+    f.value = KeyValue(key.Require("value"), what + " value", target);
+    t.keys.push_back(f);
+  });
+  animation_->tracks.push_back(std::move(t));
+  return animation_->tracks.back();
+}
+
+void Loader::CheckCameraFrames(uint32_t node, const Camera& base) const {
+  for (int f = 2; f <= animation_->frames; ++f) {
+    try {
+      CameraAtFrame(base, *animation_, f);
+    } catch (const InputError& e) {
+      Fail(node, e.what());
+    }
+  }
+}
+
+void Loader::ReadAnimate(uint32_t node, const ObjectSpan& span) const {
+  Members m(*this, node, "'animate'");
+  const std::vector<uint32_t> keys = m.Keys();
+  const auto& tracks = KeysOf("animate");
+  for (uint32_t k : keys)
+    if (std::find(tracks.begin(), tracks.end(), Str(k)) == tracks.end())
+      Fail(k, "unknown track " + Quoted(Str(k)) + Suggest(Str(k), tracks) +
+                  " (an object's tracks: " + Join(tracks) + ")");
+  m.Check("animate");
+  if (keys.empty()) Fail(node, "'animate' needs a track: " + Join(tracks));
+  const int index = static_cast<int>(animation_->objects.size());
+  if (auto v = m.Get("translate")) ReadTrack(*v, "translate", TrackTarget::kTranslate, index);
+  if (auto v = m.Get("rotate")) ReadTrack(*v, "rotate", TrackTarget::kRotate, index);
+  if (auto v = m.Get("scale")) {
+    const Track& t = ReadTrack(*v, "scale", TrackTarget::kScale, index);
+    for (int f = 1; f <= animation_->frames; ++f)
+      if (!(t.ValueAt(f).x > 0))
+        Fail(*v, "scale: the curve through the keys is not positive at frame " + std::to_string(f));
+  }
+  animation_->objects.push_back(span);
+}
+
+PointLight Loader::ReadLight(uint32_t node, int index) const {
   Members m(*this, node, "light");
   m.Check("light");
   PointLight l;
-  l.position = Vec3(m.Require("position"), "position");
+  l.position = AnimatedVec3(m.Require("position"), "position", TrackTarget::kLightPosition, index);
   if (auto v = m.Get("color")) l.color = Color(*v, "color", kNonNegative);
   return l;
 }
@@ -574,6 +686,9 @@ void Loader::ReadObject(uint32_t node, Scene& scene) const {
   const std::string type = Choice(type_node, "type", kObjectTypes);
   m.Check(type);
   m.Get("type");  // recorded as used
+  const ObjectSpan before{static_cast<uint32_t>(scene.spheres.size()), 0,
+                          static_cast<uint32_t>(scene.cones.size()),   0,
+                          static_cast<uint32_t>(scene.meshes.size()),  0};
   auto inside_only = [&]() {
     const auto v = m.Get("inside_only");
     return v ? Bool(*v, "inside_only") : false;
@@ -609,6 +724,13 @@ void Loader::ReadObject(uint32_t node, Scene& scene) const {
   } else {
     ReadInclude(m, scene);
   }
+  if (auto v = m.Get("animate")) {
+    ObjectSpan span = before;
+    span.sphere_end = static_cast<uint32_t>(scene.spheres.size());
+    span.cone_end = static_cast<uint32_t>(scene.cones.size());
+    span.mesh_end = static_cast<uint32_t>(scene.meshes.size());
+    ReadAnimate(*v, span);
+  }
 }
 
 Scene Loader::Load() {
@@ -622,12 +744,18 @@ Scene Loader::Load() {
   if (auto v = top.Get("width")) s.width = Int(*v, "width", 1, 32768);
   if (auto v = top.Get("height")) s.height = Int(*v, "height", 1, 32768);
   if (auto v = top.Get("max_depth")) s.max_depth = Int(*v, "max_depth", 1, 64);
+  if (auto v = top.Get("frames")) animation_->frames = Int(*v, "frames", 1, kMaxFrames);
+  if (auto v = top.Get("fps")) {
+    if (!animation_->animated()) Fail(*v, "'fps' needs 'frames'");
+    animation_->fps = Float(*v, "fps", Range{0, 1000, true, false});
+  }
   s.camera = ReadCamera(top.Require("camera"));
   if (auto v = top.Get("background")) s.background = Color(*v, "background", kNonNegative);
   if (auto v = top.Get("ambient")) s.ambient = Color(*v, "ambient", kNonNegative);
   if (auto v = top.Get("lights")) {
     Expect(*v, JsonKind::kArray, "lights");
-    ForEach(*v, [&](uint32_t e, size_t) { s.lights.push_back(ReadLight(e)); });
+    ForEach(*v,
+            [&](uint32_t e, size_t i) { s.lights.push_back(ReadLight(e, static_cast<int>(i))); });
   }
   // Materials first, wherever the key stands, so objects may name any of them.
   if (auto v = top.Get("materials")) {
@@ -653,11 +781,17 @@ Scene Loader::Load() {
 
 const std::vector<JsonObjectKeys>& JsonSceneKeys() { return kSchema; }
 
-Scene LoadJsonScene(const std::string& path, SceneFiles& files, std::set<std::string>* keys_used) {
+Scene LoadJsonScene(const std::string& path, SceneFiles& files, std::set<std::string>* keys_used,
+                    Animation* animation) {
   const std::string& text = files.Read(path);
   const JsonDocument doc = ParseJsonTree(path, text);
-  Loader loader(path, text, doc, files, keys_used);
+  Animation own;
+  Loader loader(path, text, doc, files, keys_used, animation ? animation : &own);
   return loader.Load();
+}
+
+Scene LoadJsonScene(const std::string& path, SceneFiles& files, std::set<std::string>* keys_used) {
+  return LoadJsonScene(path, files, keys_used, nullptr);
 }
 
 Scene LoadJsonScene(const std::string& path, SceneFiles& files) {

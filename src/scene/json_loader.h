@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/animation.h"
 #include "scene/scene.h"
 #include "scene/scene_files.h"
 
@@ -21,5 +22,8 @@ const std::vector<JsonObjectKeys>& JsonSceneKeys();
 
 // LoadJsonScene that also records every "kind.key" it read (comments as "*.comment").
 Scene LoadJsonScene(const std::string& path, SceneFiles& files, std::set<std::string>* keys_used);
+// The same, also reading the scene's animation into `animation` (frames 0 for a still scene).
+Scene LoadJsonScene(const std::string& path, SceneFiles& files, std::set<std::string>* keys_used,
+                    Animation* animation);
 
 }  // namespace rowtrace

@@ -430,7 +430,7 @@ TEST(JsonErrors, SyntaxError) {
 TEST(JsonErrors, ColumnsCountCharactersNotBytes) {
   EXPECT_EQ(ErrorOf("{\"comment\": \"\xC3\xA9\xC3\xA9\", \"x\": 1}"),
             "dir/scene.json:1:19: unknown key 'x' in scene (known: name, width, height, max_depth, "
-            "camera, background, ambient, lights, materials, objects)");
+            "camera, background, ambient, lights, materials, objects, frames, fps)");
 }
 
 TEST(JsonErrors, EmptyAndTruncatedFiles) {
@@ -454,7 +454,7 @@ TEST(JsonErrors, UnknownKey) {
       ErrorOf(WithObjects(
           R"({"type": "sphere", "center": [0,0,3], "radius": 1, "material": "m", "color": 1})")),
       "dir/scene.json:1:164: unknown key 'color' in sphere (known: type, center, radius, "
-      "material, inside_only)");
+      "material, inside_only, animate)");
 }
 
 TEST(JsonErrors, DuplicateKey) {
@@ -579,7 +579,7 @@ TEST(JsonErrors, HugeArrayOfTheWrongThingStopsAtTheFirst) {
 // A scene using every key of every kind of object.
 const char* kEveryKey = R"({
   "comment": "every key",
-  "name": "all", "width": 64, "height": 48, "max_depth": 3,
+  "name": "all", "width": 64, "height": 48, "max_depth": 3, "frames": 3, "fps": 24,
   "camera": {"eye": [0, 2, -8], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": 50,
              "fov_between": "edges", "handedness": "left"},
   "background": 0.2, "ambient": [1, 1, 1],
@@ -591,18 +591,23 @@ const char* kEveryKey = R"({
     {"name": "b"}
   ],
   "objects": [
-    {"type": "sphere", "center": [0, 1, 0], "radius": 1, "material": "a", "inside_only": false},
+    {"type": "sphere", "center": [0, 1, 0], "radius": 1, "material": "a", "inside_only": false,
+     "animate": {"translate": {"interpolation": "catmull-rom",
+                               "keys": [{"frame": 1, "value": [0, 0, 0]}, {"frame": 3, "value": [0, 1, 0]}]},
+                 "rotate": {"axis": [0, 1, 0], "keys": [{"frame": 2, "value": 45}]},
+                 "scale": {"keys": [{"frame": 1, "value": 1}, {"frame": 3, "value": 1.5}]}}},
     {"type": "cylinder", "base": [2, 0, 0], "apex": [2, 2, 0], "radius": 0.2, "material": "b",
-     "inside_only": false},
+     "inside_only": false, "animate": {"translate": {"keys": [{"frame": 1, "value": [0, 0, 0]}, {"frame": 3, "value": [0, 1, 0]}]}}},
     {"type": "cone", "base": [-2, 0, 0], "base_radius": 0.5, "apex": [-2, 2, 0], "apex_radius": 0,
-     "material": "b", "inside_only": false},
+     "material": "b", "inside_only": false, "animate": {"translate": {"keys": [{"frame": 1, "value": [0, 0, 0]}, {"frame": 3, "value": [0, 1, 0]}]}}},
     {"type": "mesh", "name": "m", "vertices": [[0,0,0], [1,0,0], [0,0,1]],
-     "normals": [[0,1,0], [0,1,0], [0,1,0]], "faces": [[0, 2, 1]], "material": "a"},
+     "normals": [[0,1,0], [0,1,0], [0,1,0]], "faces": [[0, 2, 1]], "material": "a",
+     "animate": {"translate": {"keys": [{"frame": 1, "value": [0, 0, 0]}, {"frame": 3, "value": [0, 1, 0]}]}}},
     {"type": "mesh", "vertices": [[0,0,0], [1,0,0], [0,0,1]], "faces": [[0, 2, 1]],
      "face_materials": ["b"]},
     {"type": "polygon", "name": "p", "vertices": [[-5,0,-5], [5,0,-5], [5,0,5], [-5,0,5]],
-     "normals": [[0,1,0], [0,1,0], [0,1,0], [0,1,0]], "material": "b"},
-    {"type": "include", "file": "tri.obj", "lights": false,
+     "normals": [[0,1,0], [0,1,0], [0,1,0], [0,1,0]], "material": "b", "animate": {"translate": {"keys": [{"frame": 1, "value": [0, 0, 0]}, {"frame": 3, "value": [0, 1, 0]}]}}},
+    {"type": "include", "file": "tri.obj", "lights": false, "animate": {"translate": {"keys": [{"frame": 1, "value": [0, 0, 0]}, {"frame": 3, "value": [0, 1, 0]}]}},
      "transform": [{"translate": [0, 1, 0]}, {"scale": [1, 2, 1]},
                    {"rotate": {"axis": [0, 1, 0], "degrees": 30}},
                    {"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]}]}

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "scene/builtin_scenes.h"
+#include "scene/json_loader.h"
 
 namespace rowtrace {
 
@@ -68,9 +69,16 @@ std::vector<std::pair<std::string, std::string>> ListShippedScenes() {
 }
 
 Scene LoadScene(const std::string& given, SceneFiles& files) {
+  return LoadAnimatedScene(given, files).base;
+}
+
+AnimatedScene LoadAnimatedScene(const std::string& given, SceneFiles& files) {
+  AnimatedScene out;
   if (auto builtin = MakeBuiltinScene(given)) {
     builtin->Validate();
-    return std::move(*builtin);
+    out.base = std::move(*builtin);
+    out.animation = BuiltinAnimation(given);
+    return out;
   }
   std::string spec = given;
   if (!files.Has(spec))
@@ -78,9 +86,9 @@ Scene LoadScene(const std::string& given, SceneFiles& files) {
   std::string ext = std::filesystem::path(spec).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
-  Scene scene;
+  Scene& scene = out.base;
   if (ext == ".json") {
-    scene = LoadJsonScene(spec, files);
+    scene = LoadJsonScene(spec, files, nullptr, &out.animation);
   } else if (ext == ".nff") {
     scene = LoadNffScene(spec, files);
   } else if (ext == ".obj") {
@@ -93,7 +101,7 @@ Scene LoadScene(const std::string& given, SceneFiles& files) {
     throw UsageError(spec + ": unknown scene format '" + ext + "' (known: .json .nff .obj)");
   }
   scene.Validate();
-  return scene;
+  return out;
 }
 
 }  // namespace rowtrace

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "scene/animation.h"
 #include "scene/scene.h"
 #include "scene/scene_files.h"
 
@@ -15,6 +16,8 @@ namespace rowtrace {
 // built-in or extension. Validates the scene before returning it. A bare name that is
 // neither a built-in nor a file is looked up among the shipped scenes.
 Scene LoadScene(const std::string& spec, SceneFiles& files);
+// LoadScene with the scene's animation (a still scene has frames 0).
+AnimatedScene LoadAnimatedScene(const std::string& spec, SceneFiles& files);
 
 // Folders of shipped scenes, searched in order: share/rowtrace/scenes beside an installed
 // binary, then the source tree's scenes/ (a binary run from its build folder).
