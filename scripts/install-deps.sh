@@ -13,7 +13,8 @@ packages=(
   iproute2 python3
 )
 # Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang,
-# `slurm` a Slurm for tests/slurm.sh, `format` clang-format.
+# `slurm` a Slurm for tests/slurm.sh, `format` clang-format, `video` the ffmpeg binary that
+# `-o NAME.mp4` pipes an animation's frames to.
 for group in "$@"; do
   case "$group" in
     bench) packages+=(python3 python3-matplotlib) ;;
@@ -21,7 +22,8 @@ for group in "$@"; do
     peers) packages+=(tachyon tachyon-bin-nox libtachyon-mt-0 povray hyperfine time python3) ;;
     slurm) packages+=(slurm-wlm munge) ;;
     format) packages+=(clang-format) ;;
-    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format)" >&2; exit 2 ;;
+    video) packages+=(ffmpeg) ;;
+    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format, video)" >&2; exit 2 ;;
   esac
 done
 

@@ -24,7 +24,8 @@ mapfile -t SCENES < <("$BIN" scenes | awk '{ print $1 }')
 render_hash() {  # label, then rowtrace render arguments; prints "label hash"
   local label=$1
   shift
-  "$@" --size 96x72 --aa 4 -q -o "$WORK/out.pfm" >"$WORK/log" 2>&1 || {
+  # --frames 1: an animated scene's first frame; a still scene's only one.
+  "$@" --size 96x72 --aa 4 --frames 1 -q -o "$WORK/out.pfm" >"$WORK/log" 2>&1 || {
     echo "FAIL: $label: exit $?"; sed 's/^/  | /' "$WORK/log" | tail -5 >&2; return 1; }
   echo "$label $(sha256sum <"$WORK/out.pfm" | cut -c1-16)"
 }

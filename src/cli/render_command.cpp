@@ -12,6 +12,7 @@
 #include "accel/parallel.h"
 #include "cli/number_options.h"
 #include "cli/render_report.h"
+#include "cli/render_sequence.h"
 #include "cluster/cluster.h"
 #include "cluster/launch.h"
 #include "cluster/scene_hash.h"
@@ -123,6 +124,11 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_flag("--resume", o.resume, "Continue the render journalled in --checkpoint");
   app.add_option("--profile", o.profile,
                  "Write each band's render time and wire bytes to this CSV file");
+  app.add_option("--frames", o.frames,
+                 "Frames of an animated scene to render: all, K, or A-B (default all); numbered "
+                 "from 1");
+  app.add_flag("--overwrite", o.overwrite,
+               "Replace existing frames (or video) of an animation; without it they are refused");
   app.add_option("--wire", o.wire,
                  "How ranks send finished bands: auto (the output file's own form), png (its PNG "
                  "segments), "
@@ -136,7 +142,10 @@ namespace {
 // rows too under a journal); auto sends each band in the form the root keeps, so the
 // root converts nothing.
 void ResolveWire(const RenderOptions& o, RunOptions* run) {
-  const BandForm file_form = o.output.empty() ? kBandMissing : NativeForm(FormatFromPath(o.output));
+  // A video is made from the frames' 8-bit rows, as a PPM file is.
+  const std::string image_path = IsVideoPath(o.output) ? "frame.ppm" : o.output;
+  const BandForm file_form =
+      o.output.empty() ? kBandMissing : NativeForm(FormatFromPath(image_path));
   run->keep_form = file_form;
   const bool journal = !o.checkpoint.empty();
   if (o.wire == "auto") {
@@ -265,6 +274,8 @@ Image OriginMap(const std::vector<PixelOrigin>& origins, int width, int height,
 // The scene, its settings and hash on one rank, and the bytes rank 0 sends the others.
 struct LoadedScene {
   std::optional<Scene> scene;
+  Animation animation;
+  std::string animation_bytes;
   std::optional<ResolvedRender> settings;
   uint64_t hash = 0;
   std::string bytes;
@@ -277,7 +288,9 @@ void LoadFromFiles(const RenderOptions& o, bool distributed, LoadedScene* out) {
   double t = WallSeconds();
   {
     SceneFiles files;
-    out->scene.emplace(LoadScene(o.scene, files));
+    AnimatedScene loaded = LoadAnimatedScene(o.scene, files);
+    out->scene.emplace(std::move(loaded.base));
+    out->animation = std::move(loaded.animation);
   }
   out->settings.emplace(Resolve(o, *out->scene));
   out->hash = HashScene(*out->scene);
@@ -285,8 +298,32 @@ void LoadFromFiles(const RenderOptions& o, bool distributed, LoadedScene* out) {
   if (distributed) {
     t = WallSeconds();
     out->bytes = EncodeScene(*out->scene, out->hash);
+    out->animation_bytes = EncodeAnimation(out->animation);
     out->times.broadcast = WallSeconds() - t;
   }
+}
+
+// Root: an animated scene's frames, checked against the options and the files there;
+// for a still scene, a refusal of what only an animation takes.
+void PlanFrames(const RenderOptions& o, bool default_output, const LoadedScene& load,
+                SequenceJob* job, std::vector<int>* todo) {
+  if (!load.animation.animated()) {
+    if (!o.frames.empty() && o.frames != "1" && o.frames != "all")
+      throw UsageError("--frames " + o.frames + ": " + o.scene +
+                       " is not animated (it has one frame)");
+    if (IsVideoPath(o.output) || IsFramePattern(o.output))
+      throw UsageError("-o " + o.output + ": " + o.scene +
+                       " is not animated; give a plain image file name");
+    return;
+  }
+  if (!o.traced_map.empty()) throw UsageError("--traced-map: not with an animated scene");
+  if (!o.profile.empty()) throw UsageError("--profile: not with an animated scene");
+  if (o.check_lost) throw UsageError("--check-lost: not with an animated scene");
+  job->plan = PlanSequence(o, load.animation, default_output);
+  job->base = &*load.scene;
+  job->animation = &load.animation;
+  job->settings = *load.settings;
+  *todo = FramesToRender(o, *job);
 }
 
 // The BVH build takes every CPU this rank may run on, whatever --threads says for
@@ -314,7 +351,8 @@ namespace {
 // replaces a file that is there.
 bool CheckOutputs(const RenderOptions& o) {
   bool replaces_file = false;
-  if (!o.output.empty()) {
+  // A sequence's outputs are checked once the scene says how many frames it has.
+  if (!o.output.empty() && !IsVideoPath(o.output) && !IsFramePattern(o.output)) {
     FormatFromPath(o.output);
     CheckOutputPath(o.output);
     replaces_file = std::filesystem::exists(o.output);
@@ -401,10 +439,13 @@ int RunRender(const RenderOptions& options) {
   LoadedScene load;
   std::optional<LoadProgress> load_progress;
   if (cluster.is_root()) load_progress.emplace(!o.quiet);
+  SequenceJob job;
+  std::vector<int> todo;
   if (cluster.is_root())
     attempt([&] {
       replaces_file = CheckOutputs(o);  // first, so that a bad path costs no render
       LoadFromFiles(o, cluster.distributed(), &load);
+      PlanFrames(o, default_output, load, &job, &todo);
     });
   cluster.WaitQuietly();
   if (const int code = cluster.Agree(failed, why)) return code;
@@ -415,13 +456,30 @@ int RunRender(const RenderOptions& options) {
       load_progress->Stage("sending the scene to " + std::to_string(others) +
                            (others == 1 ? " rank" : " ranks"));
     cluster.ShareBytes(&load.bytes);
+    cluster.ShareBytes(&load.animation_bytes);
     if (!cluster.is_root())
       attempt([&] {
         load.scene.emplace(DecodeCheckedScene(load.bytes, &load.hash));
+        load.animation = DecodeAnimation(load.animation_bytes);
         load.settings.emplace(Resolve(o, *load.scene));
       });
     load.bytes = std::string();
+    load.animation_bytes = std::string();
     load.times.broadcast += WallSeconds() - t;
+  }
+  if (load.animation.animated()) {
+    // A rank whose decoding failed takes the still scene's path, which agrees likewise.
+    if (cluster.distributed()) {
+      cluster.WaitQuietly();
+      if (const int code = cluster.Agree(failed, why)) return code;
+    }
+    load_progress.reset();
+    job.base = &*load.scene;
+    job.animation = &load.animation;
+    job.settings = *load.settings;
+    job.times = load.times;
+    job.t_start = t_start;
+    return RunSequence(o, cluster, job, std::move(todo));
   }
   // Rank 0 builds its BVH while the others decode and check the scene; they agree after.
   std::optional<Accel> built;

@@ -44,6 +44,9 @@ struct RenderOptions {
   std::string profile;  // CSV of per-band render times
   std::string intersector = "auto";
   std::string wire = "auto";  // how workers send bands: auto|png|rgb8|float|raw
+  // Animation.
+  std::string frames;      // --frames A-B|all|K; empty: all of an animated scene's frames
+  bool overwrite = false;  // replace existing frames or video
 };
 
 void AddRenderOptions(CLI::App& app, RenderOptions& options);
@@ -66,6 +69,9 @@ struct ResolvedRender {
 struct LoadTimes {
   double parse = 0, broadcast = 0, build = 0;
 };
+
+// What every pixel depends on, one line, for the journal and for ranks to compare.
+std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash);
 
 // Parses "WxH"; throws UsageError naming the option on anything else or a side outside
 // 1..32768.

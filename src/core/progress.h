@@ -26,6 +26,11 @@ class Progress {
   }
   // Draws the final state and stops the drawing thread.
   void Finish();
+  // A new title for the lines still to come ("frame 3/240").
+  void SetTitle(std::string title) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    title_ = std::move(title);
+  }
 
   // The line the display shows, for tests: "title [####    ] 120/600 rows ...".
   static std::string Format(const std::string& title, int64_t done, int64_t total, uint64_t rays,

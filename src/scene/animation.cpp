@@ -133,9 +133,9 @@ Scene SceneAtFrame(const Scene& base, const Animation& animation, int frame) {
     }
   }
   for (size_t o = 0; o < animation.objects.size(); ++o) {
-    if (!(scale[o] > 0)) throw InputError("frame " + std::to_string(frame) + ": scale is not positive");
-    const Transform t =
-        translate[o] * rotate[o] * Transform::Scale(static_cast<float>(scale[o]));
+    if (!(scale[o] > 0))
+      throw InputError("frame " + std::to_string(frame) + ": scale is not positive");
+    const Transform t = translate[o] * rotate[o] * Transform::Scale(static_cast<float>(scale[o]));
     if (!t.IsIdentity()) ApplyToObject(animation.objects[o], t, scale[o], &s);
   }
   return s;
@@ -160,8 +160,8 @@ std::string EncodeAnimation(const Animation& a) {
 }
 
 Animation DecodeAnimation(std::string_view bytes) {
-  if (bytes.size() < sizeof kMagic || std::string_view(bytes.data(), sizeof kMagic) !=
-                                          std::string_view(kMagic, sizeof kMagic))
+  if (bytes.size() < sizeof kMagic ||
+      std::string_view(bytes.data(), sizeof kMagic) != std::string_view(kMagic, sizeof kMagic))
     throw RuntimeFailure("malformed animation message (" + std::to_string(bytes.size()) +
                          " bytes)");
   WireReader r(bytes.substr(sizeof kMagic), "animation");

@@ -1,0 +1,507 @@
+#include "cli/render_sequence.h"
+
+#include <unistd.h>
+
+#include <csignal>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <cstring>
+#include <algorithm>
+#include <set>
+#include <sstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "accel/accel.h"
+#include "accel/parallel.h"
+#include "cluster/cluster.h"
+#include "cluster/journal.h"
+#include "cluster/scene_hash.h"
+#include "core/error.h"
+#include "core/fnv1a.h"
+#include "core/progress.h"
+#include "image/image_io.h"
+#include "render/renderer.h"
+
+namespace rowtrace {
+
+namespace {
+
+// Where the frame number goes in a pattern: [begin, end) of the conversion, its width
+// and whether it pads with zeros. begin is npos when there is none.
+struct Conversion {
+  size_t begin = std::string::npos, end = 0;
+  int width = 0;
+  bool zero = false;
+};
+
+Conversion FindConversion(const std::string& path) {
+  Conversion found;
+  for (size_t i = 0; i < path.size(); ++i) {
+    if (path[i] != '%') continue;
+    if (i + 1 < path.size() && path[i + 1] == '%') {
+      ++i;
+      continue;
+    }
+    Conversion c;
+    c.begin = i;
+    size_t j = i + 1;
+    if (j < path.size() && path[j] == '0') c.zero = true, ++j;
+    while (j < path.size() && std::isdigit(static_cast<unsigned char>(path[j])) && c.width < 100)
+      c.width = c.width * 10 + (path[j++] - '0');
+    if (j >= path.size() || path[j] != 'd' || c.width > 16)
+      throw UsageError("-o " + path +
+                       ": a frame pattern takes one %d, %4d or %04d (write %% for a percent sign)");
+    c.end = j + 1;
+    if (found.begin != std::string::npos)
+      throw UsageError("-o " + path + ": more than one frame number conversion in the pattern");
+    found = c;
+    i = j;
+  }
+  return found;
+}
+
+std::string Unescape(const std::string& s) {
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    out += s[i];
+    if (s[i] == '%' && i + 1 < s.size() && s[i + 1] == '%') ++i;
+  }
+  return out;
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+int ParseFrameNumber(const std::string& text, const std::string& all) {
+  if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos)
+    throw UsageError("--frames: expected all, K or A-B (frame numbers from 1), not '" + all + "'");
+  return std::stoi(text);
+}
+
+// The frame log beside a sequence's row journal: a header, then "done K" for each frame
+// whose file is written.
+std::string FramesLogPath(const std::string& checkpoint) { return checkpoint + ".frames"; }
+
+std::string SequenceHeader(const SequenceJob& job) {
+  char hash[32];
+  const std::string animation = EncodeAnimation(*job.animation);
+  std::snprintf(hash, sizeof hash, "%016llx",
+                static_cast<unsigned long long>(Fnv1a(animation.data(), animation.size())));
+  return "rowtrace-frames 1\nsettings=" + SettingsLine(job.settings, HashScene(*job.base)) +
+         " animation=" + hash + "\n";
+}
+
+std::set<int> ReadFramesLog(const std::string& path, const std::string& header) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError("--resume: " + path + ": no frame log of a sequence to resume");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string all = text.str();
+  if (all.compare(0, header.size(), header) != 0)
+    throw UsageError("--resume: " + path +
+                     " was written for another scene, animation or settings than this render");
+  std::set<int> done;
+  std::istringstream lines(all.substr(header.size()));
+  std::string word;
+  int frame = 0;
+  while (lines >> word >> frame)
+    if (word == "done") done.insert(frame);
+  return done;
+}
+
+// The settings line of the row journal at `path`, or empty when there is none.
+std::string JournalSettings(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  try {
+    return ParseJournal(bytes.str(), path).settings;
+  } catch (const Error&) {
+    return "";
+  }
+}
+
+std::string ShellQuoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// Writes finished frames in the order given, on a thread of its own: image files, or
+// raw 8-bit frames into ffmpeg's pipe. Then records each frame in the frame log.
+class FrameWriter {
+ public:
+  FrameWriter(const SequencePlan& plan, double fps, std::string frames_log)
+      : plan_(plan), fps_(fps), log_path_(std::move(frames_log)) {
+    thread_ = std::thread([this] { Run(); });
+  }
+  ~FrameWriter() { Finish(); }
+
+  // Waits while a few frames are queued already, so memory stays bounded.
+  void Push(int frame, FramePixels pixels) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    room_.wait(lock, [this] { return queue_.size() < kMaxQueued; });
+    queue_.emplace_back(frame, std::move(pixels));
+    wake_.notify_all();
+  }
+
+  // Waits for every frame to be written; returns the first failure, or empty.
+  std::string Finish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    if (thread_.joinable()) thread_.join();
+    if (video_) {
+      const int status = pclose(video_);
+      video_ = nullptr;
+      if (status != 0 && error_.empty()) error_ = plan_.output + ": ffmpeg failed";
+      std::error_code ec;
+      if (error_.empty()) {
+        std::filesystem::rename(plan_.output + ".part", plan_.output, ec);
+        if (ec) error_ = plan_.output + ": " + ec.message();
+      } else {
+        std::filesystem::remove(plan_.output + ".part", ec);
+      }
+    }
+    return error_;
+  }
+  double busy_seconds() const { return busy_; }
+
+ private:
+  static constexpr size_t kMaxQueued = 4;
+
+  void Run() {
+    for (;;) {
+      std::pair<int, FramePixels> item;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+        if (queue_.empty()) return;
+        item = std::move(queue_.front());
+        queue_.pop_front();
+        room_.notify_all();
+      }
+      const double t = WallSeconds();
+      try {
+        if (error_.empty()) Write(item.first, item.second);
+      } catch (const Error& e) {
+        error_ = e.what();
+      }
+      busy_ += WallSeconds() - t;
+    }
+  }
+
+  void Write(int frame, const FramePixels& pixels) {
+    if (plan_.video) {
+      WriteVideoFrame(pixels);
+    } else if (!plan_.output.empty()) {
+      WriteImage(FramePath(plan_.output, frame), pixels);
+    }
+    if (!log_path_.empty()) {
+      std::ofstream log(log_path_, std::ios::app);
+      log << "done " << frame << "\n";
+      log.flush();
+      if (!log) throw RuntimeFailure(log_path_ + ": cannot record frame " + std::to_string(frame));
+    }
+  }
+
+  void WriteVideoFrame(const FramePixels& pixels) {
+    if (!pixels.AllHave(kBandDisplay))
+      throw RuntimeFailure(plan_.output + ": a frame arrived without its 8-bit rows");
+    if (!video_) {
+      const bool webm = Lower(std::filesystem::path(plan_.output).extension().string()) == ".webm";
+      char head[256];
+      std::snprintf(head, sizeof head,
+                    " -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgb24 -s %dx%d "
+                    "-framerate %.9g -i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' ",
+                    pixels.width, pixels.height, fps_);
+      const std::string codec = webm ? "-c:v libvpx-vp9 -b:v 0 -crf 32 -f webm "
+                                     : "-c:v libx264 -pix_fmt yuv420p -f mp4 ";
+      const std::string command = ShellQuoted(FindFfmpeg()) + head + codec +
+                                  ShellQuoted(plan_.output + ".part");
+      video_ = popen(command.c_str(), "w");
+      if (!video_) throw RuntimeFailure(plan_.output + ": cannot start ffmpeg");
+    }
+    const size_t bytes = pixels.display.size();
+    if (std::fwrite(pixels.display.data(), 1, bytes, video_) != bytes)
+      throw RuntimeFailure(plan_.output + ": ffmpeg stopped taking frames");
+  }
+
+  const SequencePlan& plan_;
+  double fps_;
+  std::string log_path_;
+  std::mutex mutex_;
+  std::condition_variable wake_, room_;
+  std::deque<std::pair<int, FramePixels>> queue_;
+  bool stop_ = false;
+  std::string error_;
+  FILE* video_ = nullptr;
+  double busy_ = 0;
+  std::thread thread_;
+};
+
+struct FrameTiming {
+  int frame = 0;
+  double wall = 0;    // from the frame's scene to its pixels on the root
+  double build = 0;   // the frame's acceleration structure
+  double render = 0;  // RenderFrame's own render time
+  double startup = 0;  // RenderFrame's set-up (the ranks' check-in)
+  uint64_t rays = 0;
+  int resumed_rows = 0;
+};
+
+// The frames' list, the same on every rank: the root's.
+void ShareFrames(Cluster& cluster, std::vector<int>* todo) {
+  std::string bytes(reinterpret_cast<const char*>(todo->data()), todo->size() * sizeof(int));
+  cluster.ShareBytes(&bytes);
+  todo->assign(bytes.size() / sizeof(int), 0);
+  if (!todo->empty()) std::memcpy(todo->data(), bytes.data(), todo->size() * sizeof(int));
+}
+
+// The frame whose rows the journal holds goes first, so that no other frame's journal
+// replaces them.
+void ResumableFrameFirst(const RenderOptions& o, const SequenceJob& job, std::vector<int>* todo) {
+  if (!o.resume || todo->empty()) return;
+  const std::string held = JournalSettings(o.checkpoint);
+  if (held.empty()) return;
+  for (size_t i = 0; i < todo->size(); ++i) {
+    const Scene scene = SceneAtFrame(*job.base, *job.animation, (*todo)[i]);
+    if (SettingsLine(job.settings, HashScene(scene)) == held) {
+      std::rotate(todo->begin(), todo->begin() + static_cast<long>(i),
+                  todo->begin() + static_cast<long>(i) + 1);
+      return;
+    }
+  }
+}
+
+int BuildThreads(const Cluster& cluster) {
+  const int cpus = AllowedCpus();
+  return cpus > 0 ? std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus())) : 0;
+}
+
+std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
+                               const std::vector<FrameTiming>& frames, int ranks, double total,
+                               double loaded, double write_busy) {
+  nlohmann::ordered_json j;
+  j["scene"] = o.scene;
+  j["width"] = job.settings.render.width;
+  j["height"] = job.settings.render.height;
+  j["aa"] = job.settings.render.samples_per_pixel;
+  j["ranks"] = ranks;
+  j["fps"] = job.animation->fps;
+  j["output"] = job.plan.output;
+  double render = 0, build = 0, wall = 0;
+  uint64_t rays = 0;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const FrameTiming& f : frames) {
+    list.push_back({{"frame", f.frame},
+                    {"wall_seconds", f.wall},
+                    {"build_seconds", f.build},
+                    {"render_seconds", f.render},
+                    {"setup_seconds", f.startup},
+                    {"rays", f.rays},
+                    {"resumed_rows", f.resumed_rows}});
+    render += f.render;
+    build += f.build;
+    wall += f.wall;
+    rays += f.rays;
+  }
+  j["totals"] = {{"frames", frames.size()},     {"seconds", total},
+                 {"load_seconds", loaded},      {"frames_wall_seconds", wall},
+                 {"render_seconds", render},    {"build_seconds", build},
+                 {"write_busy_seconds", write_busy}, {"rays", rays}};
+  j["frames"] = std::move(list);
+  return j.dump(2) + "\n";
+}
+
+}  // namespace
+
+int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job,
+                std::vector<int> todo) {
+  if (cluster.is_root()) ResumableFrameFirst(o, job, &todo);
+  ShareFrames(cluster, &todo);
+  const bool root = cluster.is_root();
+  const double t_loaded = WallSeconds();
+  const int height = job.settings.render.height;
+  Progress progress("frames", static_cast<int64_t>(todo.size()) * height, root && !o.quiet);
+  std::optional<FrameWriter> writer;
+  if (root) {
+    if (job.plan.video) std::signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg is an error, not death
+    std::string log;
+    if (!o.checkpoint.empty()) {
+      log = FramesLogPath(o.checkpoint);
+      if (!o.resume) WriteFileAtomically(log, SequenceHeader(job));
+    }
+    writer.emplace(job.plan, job.animation->fps, log);
+  }
+  const std::string journal_held = root && o.resume ? JournalSettings(o.checkpoint) : "";
+  std::vector<FrameTiming> timings;
+  FloatModeGuard float_mode;
+  for (size_t i = 0; i < todo.size(); ++i) {
+    progress.SetTitle("frame " + std::to_string(i + 1) + "/" + std::to_string(todo.size()));
+    FrameTiming timing;
+    timing.frame = todo[i];
+    const double t0 = WallSeconds();
+    const Scene scene = SceneAtFrame(*job.base, *job.animation, todo[i]);
+    RunOptions run = job.settings.run;
+    run.scene_hash = HashScene(scene);
+    run.settings = SettingsLine(job.settings, run.scene_hash);
+    run.progress = false;
+    run.resume = !journal_held.empty() && journal_held == run.settings;
+    const double t_build = WallSeconds();
+    const Accel accel(scene, job.settings.intersector, BuildThreads(cluster));
+    timing.build = WallSeconds() - t_build;
+    const Renderer renderer(scene, accel, job.settings.render);
+    const Interpolator bands(renderer, job.settings.interp);
+    FrameResult frame = RenderFrame(bands, run, cluster);
+    if (!frame.is_root) {
+      if (frame.exit_code) return frame.exit_code;
+      continue;
+    }
+    timing.render = frame.render_seconds;
+    timing.startup = frame.startup_seconds - (i == 0 ? 0 : cluster.startup_seconds());
+    timing.rays = frame.stats.rays.Total();
+    timing.resumed_rows = frame.resumed_rows;
+    timing.wall = WallSeconds() - t0;
+    timings.push_back(timing);
+    progress.Add(height, timing.rays);
+    writer->Push(todo[i], std::move(frame.pixels));
+  }
+  if (!root) return 0;
+  const std::string failure = writer->Finish();
+  progress.Finish();
+  if (!failure.empty()) throw RuntimeFailure(failure);
+  const double t_end = WallSeconds();
+  if (!o.report.empty())
+    WriteFileAtomically(o.report,
+                        SequenceReportJson(o, job, timings, cluster.size(), t_end - job.t_start,
+                                           t_loaded - job.t_start, writer->busy_seconds()));
+  if (!o.quiet) {
+    double render = 0;
+    for (const FrameTiming& f : timings) render += f.render;
+    std::fprintf(stderr, "rendered %zu frame%s of %s (%dx%d) in %.2f s (%.1f ms a frame, %.2f s "
+                 "rendering)%s%s\n",
+                 timings.size(), timings.size() == 1 ? "" : "s", o.scene.c_str(),
+                 job.settings.render.width, height, t_end - t_loaded,
+                 timings.empty() ? 0.0 : 1000 * (t_end - t_loaded) / timings.size(), render,
+                 job.plan.output.empty() ? "" : " -> ", job.plan.output.c_str());
+  }
+  return 0;
+}
+
+std::vector<int> ParseFrames(const std::string& text, int frames) {
+  int first = 1, last = frames;
+  if (text != "all") {
+    const size_t dash = text.find('-');
+    if (dash == std::string::npos) {
+      first = last = ParseFrameNumber(text, text);
+    } else {
+      first = ParseFrameNumber(text.substr(0, dash), text);
+      last = ParseFrameNumber(text.substr(dash + 1), text);
+    }
+    if (first < 1 || last > frames || first > last)
+      throw UsageError("--frames " + text + ": the scene's frames are 1 to " +
+                       std::to_string(frames) + (first > last ? " and A-B needs A <= B" : ""));
+  }
+  std::vector<int> out;
+  for (int f = first; f <= last; ++f) out.push_back(f);
+  return out;
+}
+
+bool IsFramePattern(const std::string& path) {
+  return FindConversion(path).begin != std::string::npos;
+}
+
+std::string FramePath(const std::string& pattern, int frame) {
+  const Conversion c = FindConversion(pattern);
+  if (c.begin == std::string::npos) return pattern;
+  char number[32];
+  std::snprintf(number, sizeof number, c.zero ? "%0*d" : "%*d", c.width, frame);
+  return Unescape(pattern.substr(0, c.begin)) + number + Unescape(pattern.substr(c.end));
+}
+
+bool IsVideoPath(const std::string& path) {
+  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  return ext == ".mp4" || ext == ".webm";
+}
+
+std::string FindFfmpeg() {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path ? path : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const std::string candidate = (dir.empty() ? std::string(".") : dir) + "/ffmpeg";
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation,
+                          bool default_output) {
+  SequencePlan plan;
+  plan.frames = ParseFrames(o.frames.empty() ? "all" : o.frames, animation.frames);
+  plan.output = o.output;
+  if (default_output && plan.frames.size() > 1) {
+    const std::string name = DefaultOutputName(o.scene);
+    plan.output = name.substr(0, name.size() - 4) + "-%04d.png";
+  }
+  if (plan.output.empty()) return plan;
+  plan.video = IsVideoPath(plan.output);
+  plan.pattern = !plan.video && IsFramePattern(plan.output);
+  if (plan.video) {
+    if (!o.checkpoint.empty())
+      throw UsageError("--checkpoint: a video cannot be resumed; write frames with -o NAME-%04d.png");
+    if (o.wire != "auto" && o.wire != "rgb8")
+      throw UsageError("--wire " + o.wire + ": a video is made from 8-bit rows; use auto or rgb8");
+  } else if (plan.frames.size() > 1 && !plan.pattern) {
+    throw UsageError("-o " + plan.output + ": " + std::to_string(plan.frames.size()) +
+                     " frames need a file name pattern such as out/orbit-%04d.png, or a .mp4 or "
+                     ".webm video");
+  } else if (plan.frames.size() == 1 && plan.pattern) {
+    throw UsageError("-o " + plan.output +
+                     ": a pattern names many frames but --frames picks one; give a plain file name");
+  }
+  return plan;
+}
+
+std::vector<int> FramesToRender(const RenderOptions& o, const SequenceJob& job) {
+  const SequencePlan& plan = job.plan;
+  std::set<int> done;
+  if (o.resume) done = ReadFramesLog(FramesLogPath(o.checkpoint), SequenceHeader(job));
+  std::vector<int> todo;
+  for (int f : plan.frames)
+    if (!done.count(f)) todo.push_back(f);
+  if (plan.output.empty()) return todo;
+  if (plan.video) {
+    if (FindFfmpeg().empty())
+      throw UsageError("-o " + plan.output +
+                       ": encoding a video needs the ffmpeg program, which is not on PATH "
+                       "(scripts/install-deps.sh video installs it)");
+    CheckOutputPath(plan.output + ".png");  // its folder exists and is writable
+    if (!o.overwrite && std::filesystem::exists(plan.output))
+      throw UsageError(plan.output + " exists; --overwrite replaces it");
+    return todo;
+  }
+  FormatFromPath(plan.output);
+  if (!todo.empty()) CheckOutputPath(FramePath(plan.output, todo.front()));
+  // Under --resume, a frame the log lacks is rendered again whatever file is there; one
+  // frame to a plain file name replaces it, as a still scene's image does.
+  if (plan.pattern && !o.overwrite && !o.resume)
+    for (int f : todo)
+      if (std::filesystem::exists(FramePath(plan.output, f)))
+        throw UsageError(FramePath(plan.output, f) + " exists; --overwrite replaces existing frames");
+  return todo;
+}
+
+}  // namespace rowtrace
