@@ -112,6 +112,16 @@ else
   echo "FAIL: report: $(head -c 400 rep.json)"; fail=1
 fi
 
+# --profile: one CSV a frame through a pattern, as the simulator reads them.
+"$BIN" render orbit "${SIZE[@]}" --frames 2-3 -q --no-image --profile prof-%d.csv
+if [ "$(grep -c '^[0-9]' prof-2.csv)" -ge 27 ] && [ -s prof-3.csv ] && [ ! -e prof-1.csv ]; then
+  echo "ok: --profile pattern"
+else
+  echo "FAIL: --profile pattern: $(ls prof-* 2>&1)"; fail=1
+fi
+expect_exit2 "--profile without a pattern" "many frames need a pattern such as prof-%04d.csv" \
+  render orbit --frames 1-2 --no-image --profile prof.csv
+
 # --resume skips the frames the frame log records, whatever files are there.
 mkdir res
 "$BIN" render orbit "${SIZE[@]}" --frames 1-3 -q -o res/f-%d.pfm --checkpoint res/j

@@ -317,13 +317,29 @@ void PlanFrames(const RenderOptions& o, bool default_output, const LoadedScene& 
     return;
   }
   if (!o.traced_map.empty()) throw UsageError("--traced-map: not with an animated scene");
-  if (!o.profile.empty()) throw UsageError("--profile: not with an animated scene");
   if (o.check_lost) throw UsageError("--check-lost: not with an animated scene");
   job->plan = PlanSequence(o, load.animation, default_output);
   job->base = &*load.scene;
   job->animation = &load.animation;
   job->settings = *load.settings;
   *todo = FramesToRender(o, *job);
+}
+
+// Every rank, once the scene is shared: a rank whose decoding failed takes the still
+// scene's path, whose agreement this one's meets.
+int RenderAnimation(const RenderOptions& o, Cluster& cluster, const LoadedScene& load, int failed,
+                    const std::string& why, double t_start, SequenceJob* job,
+                    std::vector<int> todo) {
+  if (cluster.distributed()) {
+    cluster.WaitQuietly();
+    if (const int code = cluster.Agree(failed, why)) return code;
+  }
+  job->base = &*load.scene;
+  job->animation = &load.animation;
+  job->settings = *load.settings;
+  job->times = load.times;
+  job->t_start = t_start;
+  return RunSequence(o, cluster, *job, std::move(todo));
 }
 
 // The BVH build takes every CPU this rank may run on, whatever --threads says for
@@ -367,7 +383,8 @@ bool CheckOutputs(const RenderOptions& o) {
   return replaces_file;
 }
 
-// --profile's CSV: each band's rows, render seconds and wire bytes.
+}  // namespace
+
 std::string ProfileCsv(const Interpolator& bands, const FrameResult& frame, Wire wire) {
   std::string csv = "# width=" + std::to_string(bands.width()) + " wire=" + ToString(wire) +
                     "\nband,first_row,rows,seconds,bytes\n";
@@ -377,8 +394,6 @@ std::string ProfileCsv(const Interpolator& bands, const FrameResult& frame, Wire
            std::to_string(frame.band_bytes[b]) + "\n";
   return csv;
 }
-
-}  // namespace
 
 std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
   char line[512];
@@ -468,18 +483,8 @@ int RunRender(const RenderOptions& options) {
     load.times.broadcast += WallSeconds() - t;
   }
   if (load.animation.animated()) {
-    // A rank whose decoding failed takes the still scene's path, which agrees likewise.
-    if (cluster.distributed()) {
-      cluster.WaitQuietly();
-      if (const int code = cluster.Agree(failed, why)) return code;
-    }
     load_progress.reset();
-    job.base = &*load.scene;
-    job.animation = &load.animation;
-    job.settings = *load.settings;
-    job.times = load.times;
-    job.t_start = t_start;
-    return RunSequence(o, cluster, job, std::move(todo));
+    return RenderAnimation(o, cluster, load, failed, why, t_start, &job, std::move(todo));
   }
   // Rank 0 builds its BVH while the others decode and check the scene; they agree after.
   std::optional<Accel> built;

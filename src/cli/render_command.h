@@ -70,6 +70,9 @@ struct LoadTimes {
   double parse = 0, broadcast = 0, build = 0;
 };
 
+// --profile's CSV: each band's rows, render seconds and wire bytes.
+std::string ProfileCsv(const Interpolator& bands, const FrameResult& frame, Wire wire);
+
 // What every pixel depends on, one line, for the journal and for ranks to compare.
 std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash);
 

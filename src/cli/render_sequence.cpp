@@ -2,19 +2,19 @@
 
 #include <unistd.h>
 
-#include <csignal>
+#include <algorithm>
 #include <condition_variable>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
-#include <cstring>
-#include <algorithm>
 #include <set>
 #include <sstream>
-#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "accel/accel.h"
@@ -228,8 +228,8 @@ class FrameWriter {
                     pixels.width, pixels.height, fps_);
       const std::string codec = webm ? "-c:v libvpx-vp9 -b:v 0 -crf 32 -f webm "
                                      : "-c:v libx264 -pix_fmt yuv420p -f mp4 ";
-      const std::string command = ShellQuoted(FindFfmpeg()) + head + codec +
-                                  ShellQuoted(plan_.output + ".part");
+      const std::string command =
+          ShellQuoted(FindFfmpeg()) + head + codec + ShellQuoted(plan_.output + ".part");
       video_ = popen(command.c_str(), "w");
       if (!video_) throw RuntimeFailure(plan_.output + ": cannot start ffmpeg");
     }
@@ -253,9 +253,9 @@ class FrameWriter {
 
 struct FrameTiming {
   int frame = 0;
-  double wall = 0;    // from the frame's scene to its pixels on the root
-  double build = 0;   // the frame's acceleration structure
-  double render = 0;  // RenderFrame's own render time
+  double wall = 0;     // from the frame's scene to its pixels on the root
+  double build = 0;    // the frame's acceleration structure
+  double render = 0;   // RenderFrame's own render time
   double startup = 0;  // RenderFrame's set-up (the ranks' check-in)
   uint64_t rays = 0;
   int resumed_rows = 0;
@@ -317,9 +317,9 @@ std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
     wall += f.wall;
     rays += f.rays;
   }
-  j["totals"] = {{"frames", frames.size()},     {"seconds", total},
-                 {"load_seconds", loaded},      {"frames_wall_seconds", wall},
-                 {"render_seconds", render},    {"build_seconds", build},
+  j["totals"] = {{"frames", frames.size()},          {"seconds", total},
+                 {"load_seconds", loaded},           {"frames_wall_seconds", wall},
+                 {"render_seconds", render},         {"build_seconds", build},
                  {"write_busy_seconds", write_busy}, {"rays", rays}};
   j["frames"] = std::move(list);
   return j.dump(2) + "\n";
@@ -376,6 +376,8 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
     timing.wall = WallSeconds() - t0;
     timings.push_back(timing);
     progress.Add(height, timing.rays);
+    if (!o.profile.empty())
+      WriteFileAtomically(FramePath(o.profile, todo[i]), ProfileCsv(bands, frame, run.wire));
     writer->Push(todo[i], std::move(frame.pixels));
   }
   if (!root) return 0;
@@ -390,7 +392,8 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   if (!o.quiet) {
     double render = 0;
     for (const FrameTiming& f : timings) render += f.render;
-    std::fprintf(stderr, "rendered %zu frame%s of %s (%dx%d) in %.2f s (%.1f ms a frame, %.2f s "
+    std::fprintf(stderr,
+                 "rendered %zu frame%s of %s (%dx%d) in %.2f s (%.1f ms a frame, %.2f s "
                  "rendering)%s%s\n",
                  timings.size(), timings.size() == 1 ? "" : "s", o.scene.c_str(),
                  job.settings.render.width, height, t_end - t_loaded,
@@ -447,8 +450,7 @@ std::string FindFfmpeg() {
   return "";
 }
 
-SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation,
-                          bool default_output) {
+SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation, bool default_output) {
   SequencePlan plan;
   plan.frames = ParseFrames(o.frames.empty() ? "all" : o.frames, animation.frames);
   plan.output = o.output;
@@ -456,12 +458,17 @@ SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation,
     const std::string name = DefaultOutputName(o.scene);
     plan.output = name.substr(0, name.size() - 4) + "-%04d.png";
   }
+  if (!o.profile.empty() && (plan.frames.size() > 1) != IsFramePattern(o.profile))
+    throw UsageError("--profile " + o.profile +
+                     (plan.frames.size() > 1 ? ": many frames need a pattern such as prof-%04d.csv"
+                                             : ": one frame takes a plain file name"));
   if (plan.output.empty()) return plan;
   plan.video = IsVideoPath(plan.output);
   plan.pattern = !plan.video && IsFramePattern(plan.output);
   if (plan.video) {
     if (!o.checkpoint.empty())
-      throw UsageError("--checkpoint: a video cannot be resumed; write frames with -o NAME-%04d.png");
+      throw UsageError(
+          "--checkpoint: a video cannot be resumed; write frames with -o NAME-%04d.png");
     if (o.wire != "auto" && o.wire != "rgb8")
       throw UsageError("--wire " + o.wire + ": a video is made from 8-bit rows; use auto or rgb8");
   } else if (plan.frames.size() > 1 && !plan.pattern) {
@@ -469,8 +476,9 @@ SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation,
                      " frames need a file name pattern such as out/orbit-%04d.png, or a .mp4 or "
                      ".webm video");
   } else if (plan.frames.size() == 1 && plan.pattern) {
-    throw UsageError("-o " + plan.output +
-                     ": a pattern names many frames but --frames picks one; give a plain file name");
+    throw UsageError(
+        "-o " + plan.output +
+        ": a pattern names many frames but --frames picks one; give a plain file name");
   }
   return plan;
 }
@@ -482,6 +490,7 @@ std::vector<int> FramesToRender(const RenderOptions& o, const SequenceJob& job) 
   std::vector<int> todo;
   for (int f : plan.frames)
     if (!done.count(f)) todo.push_back(f);
+  if (!o.profile.empty() && !todo.empty()) CheckOutputPath(FramePath(o.profile, todo.front()));
   if (plan.output.empty()) return todo;
   if (plan.video) {
     if (FindFfmpeg().empty())
@@ -500,7 +509,8 @@ std::vector<int> FramesToRender(const RenderOptions& o, const SequenceJob& job) 
   if (plan.pattern && !o.overwrite && !o.resume)
     for (int f : todo)
       if (std::filesystem::exists(FramePath(plan.output, f)))
-        throw UsageError(FramePath(plan.output, f) + " exists; --overwrite replaces existing frames");
+        throw UsageError(FramePath(plan.output, f) +
+                         " exists; --overwrite replaces existing frames");
   return todo;
 }
 

@@ -34,8 +34,7 @@ struct SequencePlan {
 
 // Checks --frames and -o against each other and the animation; `default_output` when no
 // -o was given. Throws UsageError.
-SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation,
-                          bool default_output);
+SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation, bool default_output);
 
 // Everything a sequence renders from, on every rank.
 struct SequenceJob {
