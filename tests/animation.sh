@@ -47,6 +47,12 @@ expect_exit2 "a conversion other than %d" "a frame pattern takes one %d" \
 expect_exit2 "--traced-map with an animation" "--traced-map: not with an animated scene" \
   render orbit --frames 1-2 -o rules/f-%d.png --traced-map rules/map.png
 [ -z "$(ls rules)" ] || { echo "FAIL: a refused render left files: $(ls rules)"; fail=1; }
+# A still image's name may hold a percent sign that is no frame number.
+if "$BIN" render whitted "${SIZE[@]}" -q -o "still-50%.png" && [ -s "still-50%.png" ]; then
+  echo "ok: a still image named with %"
+else
+  echo "FAIL: a still image named with %"; fail=1
+fi
 
 # Existing frames: refused up front (nothing rendered, nothing replaced), or replaced
 # with --overwrite.

@@ -311,7 +311,7 @@ void PlanFrames(const RenderOptions& o, bool default_output, const LoadedScene& 
     if (!o.frames.empty() && o.frames != "1" && o.frames != "all")
       throw UsageError("--frames " + o.frames + ": " + o.scene +
                        " is not animated (it has one frame)");
-    if (IsVideoPath(o.output) || IsFramePattern(o.output))
+    if (IsVideoPath(o.output) || NamesFrames(o.output))
       throw UsageError("-o " + o.output + ": " + o.scene +
                        " is not animated; give a plain image file name");
     return;
@@ -368,7 +368,7 @@ namespace {
 bool CheckOutputs(const RenderOptions& o) {
   bool replaces_file = false;
   // A sequence's outputs are checked once the scene says how many frames it has.
-  if (!o.output.empty() && !IsVideoPath(o.output) && !IsFramePattern(o.output)) {
+  if (!o.output.empty() && !IsVideoPath(o.output) && !NamesFrames(o.output)) {
     FormatFromPath(o.output);
     CheckOutputPath(o.output);
     replaces_file = std::filesystem::exists(o.output);

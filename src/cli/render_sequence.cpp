@@ -177,6 +177,11 @@ class FrameWriter {
     return error_;
   }
   double busy_seconds() const { return busy_; }
+  // The first failure so far, or empty; the render need not go on after one.
+  std::string failure() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_;
+  }
 
  private:
   static constexpr size_t kMaxQueued = 4;
@@ -194,8 +199,9 @@ class FrameWriter {
       }
       const double t = WallSeconds();
       try {
-        if (error_.empty()) Write(item.first, item.second);
+        if (failure().empty()) Write(item.first, item.second);
       } catch (const Error& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
         error_ = e.what();
       }
       busy_ += WallSeconds() - t;
@@ -379,6 +385,11 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
     if (!o.profile.empty())
       WriteFileAtomically(FramePath(o.profile, todo[i]), ProfileCsv(bands, frame, run.wire));
     writer->Push(todo[i], std::move(frame.pixels));
+    // A frame that could not be written ends the job now rather than after every frame.
+    if (const std::string failure = writer->failure(); !failure.empty()) {
+      if (cluster.distributed()) cluster.Abort(failure, 1);
+      break;
+    }
   }
   if (!root) return 0;
   const std::string failure = writer->Finish();
@@ -424,6 +435,14 @@ std::vector<int> ParseFrames(const std::string& text, int frames) {
 
 bool IsFramePattern(const std::string& path) {
   return FindConversion(path).begin != std::string::npos;
+}
+
+bool NamesFrames(const std::string& path) {
+  try {
+    return IsFramePattern(path);
+  } catch (const UsageError&) {
+    return false;
+  }
 }
 
 std::string FramePath(const std::string& pattern, int frame) {

@@ -18,6 +18,8 @@ std::vector<int> ParseFrames(const std::string& text, int frames);
 // Whether `path` holds a printf conversion for the frame number (%d, %4d, %04d); "%%" is
 // a percent sign. Throws UsageError for any other conversion, or more than one.
 bool IsFramePattern(const std::string& path);
+// IsFramePattern, false where it would throw: for a still image's file name.
+bool NamesFrames(const std::string& path);
 // The pattern with the frame number in it.
 std::string FramePath(const std::string& pattern, int frame);
 // .mp4 or .webm: encoded by the ffmpeg binary.
