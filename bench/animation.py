@@ -13,7 +13,7 @@ import common  # noqa: E402
 
 a = common.arguments("orbit as one job, as separate jobs, on 1 and 2 ranks, and in POV-Ray",
                      "out/animation")
-rowtrace, out = a.rowtrace, a.out
+rowtrace, out = a.rowtrace, os.path.abspath(a.out)
 FRAMES = 24 if a.quick else 240
 SIZE = "320x180" if a.quick else "640x360"
 W, H = (int(v) for v in SIZE.split("x"))

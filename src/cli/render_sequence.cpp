@@ -257,6 +257,8 @@ class FrameWriter {
   std::thread thread_;
 };
 
+constexpr int kBetweenFramesSleepUs = 100;
+
 struct FrameTiming {
   int frame = 0;
   double wall = 0;     // from the frame's scene to its pixels on the root
@@ -370,6 +372,9 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
     timing.build = WallSeconds() - t_build;
     const Renderer renderer(scene, accel, job.settings.render);
     const Interpolator bands(renderer, job.settings.interp);
+    // The first rank ready for the frame's set-up sleeps until the others are, rather
+    // than spin in its collectives on CPUs the others (and the writer) need.
+    if (i > 0) cluster.WaitQuietly(kBetweenFramesSleepUs);
     FrameResult frame = RenderFrame(bands, run, cluster);
     if (!frame.is_root) {
       if (frame.exit_code) return frame.exit_code;

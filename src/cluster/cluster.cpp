@@ -152,14 +152,14 @@ void Cluster::ShareBytes(std::string* bytes) {
   if (distributed_) BroadcastBytes(bytes, is_root());
 }
 
-void Cluster::WaitQuietly() {
+void Cluster::WaitQuietly(int sleep_us) {
   if (!distributed_) return;
   MPI_Request request;
   MPI_Ibarrier(MPI_COMM_WORLD, &request);
   int done = 0;
   for (MPI_Test(&request, &done, MPI_STATUS_IGNORE); !done;
        MPI_Test(&request, &done, MPI_STATUS_IGNORE))
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    std::this_thread::sleep_for(std::chrono::microseconds(sleep_us));
 }
 
 void Cluster::Abort(const std::string& line, int exit_code) {

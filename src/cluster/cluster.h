@@ -40,8 +40,9 @@ class Cluster {
   void ShareBytes(std::string* bytes);
 
   // Collective: returns once every rank has called it. A rank waiting here sleeps rather
-  // than polls, leaving its CPUs to the root while the root loads the scene.
-  void WaitQuietly();
+  // than polls, leaving its CPUs to the root while the root loads the scene; it looks
+  // again every `sleep_us` microseconds.
+  void WaitQuietly(int sleep_us = 2000);
 
   // Prints `line` on stderr and ends the whole job with `exit_code`, from any rank.
   [[noreturn]] void Abort(const std::string& line, int exit_code);
