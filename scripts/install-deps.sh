@@ -14,7 +14,8 @@ packages=(
 )
 # Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang,
 # `slurm` a Slurm for tests/slurm.sh, `format` clang-format, `corpus` the OBJ files of
-# assimp's tests for tests/obj_corpus.sh.
+# assimp's tests for tests/obj_corpus.sh, `video` the ffmpeg binary that `-o NAME.mp4`
+# pipes an animation's frames to.
 for group in "$@"; do
   case "$group" in
     bench) packages+=(python3 python3-matplotlib) ;;
@@ -23,7 +24,8 @@ for group in "$@"; do
     slurm) packages+=(slurm-wlm munge) ;;
     format) packages+=(clang-format) ;;
     corpus) packages+=(assimp-testmodels) ;;
-    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format, corpus)" >&2; exit 2 ;;
+    video) packages+=(ffmpeg) ;;
+    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format, corpus, video)" >&2; exit 2 ;;
   esac
 done
 

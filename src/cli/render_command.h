@@ -45,6 +45,9 @@ struct RenderOptions {
   std::string profile;  // CSV of per-band render times
   std::string intersector = "auto";
   std::string wire = "auto";  // how workers send bands: auto|png|rgb8|float|raw
+  // Animation.
+  std::string frames;      // --frames A-B|all|K; empty: all of an animated scene's frames
+  bool overwrite = false;  // replace existing frames or video
 };
 
 void AddRenderOptions(CLI::App& app, RenderOptions& options);
@@ -67,6 +70,12 @@ struct ResolvedRender {
 struct LoadTimes {
   double parse = 0, broadcast = 0, build = 0;
 };
+
+// --profile's CSV: each band's rows, render seconds and wire bytes.
+std::string ProfileCsv(const Interpolator& bands, const FrameResult& frame, Wire wire);
+
+// What every pixel depends on, one line, for the journal and for ranks to compare.
+std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash);
 
 // Parses "WxH"; throws UsageError naming the option on anything else or a side outside
 // 1..32768.
