@@ -36,12 +36,13 @@ for sched in paper interleaved dynamic; do
       cmp -s "$WORK/out.$ext" "$WORK/ref.$ext" || { echo "FAIL: $sched --wire $wire .$ext: file differs"; fail=1; continue; }
       # What the workers sent per pixel they rendered: at most a sixth of raw for the
       # 8-bit wires (whitted 1800x1200 takes 0.22: docs/cluster.md), under the raw 12 for
-      # float, about 12 for raw.
+      # float, about 12 for raw. No floor for float: a worker that the dynamic schedule
+      # happens to give only sky rows sends under 0.2 bytes a pixel.
       python3 - "$WORK/r.json" "$wire" <<'PY' || fail=1
 import json, sys
 r, wire = json.load(open(sys.argv[1])), sys.argv[2]
 bpp = r["wire_bytes_per_pixel"]
-limit = {"png": (0, 2.0), "rgb8": (0, 2.0), "float": (0.5, 8.0), "raw": (12.0, 12.6)}[wire]
+limit = {"png": (0, 2.0), "rgb8": (0, 2.0), "float": (0, 8.0), "raw": (12.0, 12.6)}[wire]
 hosts = {p["host"] for p in r["per_rank"]}
 if r["wire"] != wire or not limit[0] <= bpp <= limit[1] or len(hosts) != 3:
     print("FAIL: --wire %s: report says wire %s, %.3f bytes/pixel, hosts %s" % (wire, r["wire"], bpp, sorted(hosts)))
