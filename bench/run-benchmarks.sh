@@ -24,6 +24,7 @@ run bench/simulate-check.sh "$build" "${quick[@]}"
 run bench/wire.sh "$build" "${quick[@]}"
 run bench/shaped-link.sh "$build" "${quick[@]}"
 run bench/quality.sh "$build" "${quick[@]}"
+run bench/guard.sh "$build" "${quick[@]}"
 # LOAD_BASELINE=PATH/rowtrace adds another binary's loads, alternating with these.
 run bench/load.sh "$build" "${quick[@]}" ${LOAD_BASELINE:+--baseline "$LOAD_BASELINE"}
 bench/assemble.sh

@@ -17,27 +17,33 @@ std::string ToString(Similarity s) { return s == Similarity::kColor ? "color" : 
 
 // ---- the renderer as a pixel source ----
 
-RendererSource::RendererSource(const Renderer& renderer) : renderer_(renderer) {}
+RendererSource::RendererSource(const Renderer& renderer)
+    : renderer_(renderer),
+      map_(renderer.scene(), renderer.camera(), renderer.settings().width,
+           renderer.settings().height) {}
 
 void RendererSource::Trace(int y, const int* xs, int count, PixelResult* out,
                            RayStats* stats) const {
   renderer_.TracePixels(y, xs, count, out, stats);
 }
 
+ProbeHit MissedProbe() {
+  ProbeHit p;
+  p.object = kNoObject;
+  p.surface = static_cast<uint32_t>(Mix64(kNoObject));
+  return p;
+}
+
 namespace {
 // What a probe reports for a ray and its first hit. Out of line, so that a probe ray and a
 // traced pixel's own first sample give bit-identical answers.
 [[gnu::noinline]] ProbeHit ProbeOf(const Scene& scene, const Ray& ray, const Hit& hit) {
+  if (!hit.valid()) return MissedProbe();
   ProbeHit p;
   p.object = hit.object;
-  if (!hit.valid()) {
-    p.surface = static_cast<uint32_t>(Mix64(kNoObject));
-    return p;
-  }
   const Vec3f pos = ray.org + ray.dir * hit.t;
   const auto parity = static_cast<uint32_t>(scene.materials[hit.material].pigment.CellAt(pos));
-  p.surface = static_cast<uint32_t>(Mix64((static_cast<uint64_t>(hit.object) << 32) ^
-                                          (static_cast<uint64_t>(hit.material) << 1) ^ parity));
+  p.surface = SurfaceKey(hit.object, hit.material, parity);
   return p;
 }
 }  // namespace
@@ -52,6 +58,11 @@ void RendererSource::Probe(int y, const int* xs, int count, ProbeHit* out) const
     renderer_.accel().IntersectPacket(rays, n, hits);
     for (int k = 0; k < n; ++k) out[i0 + k] = ProbeOf(renderer_.scene(), rays[k], hits[k]);
   }
+}
+
+Footprint RendererSource::ProbeFootprint(int x0, int y0, int x1, int y1, uint32_t* keys,
+                                         int* count) const {
+  return map_.Probes(x0, y0, x1, y1, keys, count);
 }
 
 void RendererSource::TraceAndProbe(int y, const int* xs, int count, PixelResult* out,
@@ -111,6 +122,7 @@ struct Interpolator::WorkingMemory {
   std::vector<Display8> display;  // ToDisplay8 of each cell's colour, once worked out
   std::vector<uint8_t> display_known;
   std::vector<uint32_t> to_trace, to_probe;
+  std::vector<uint32_t> sorted, row_starts;  // scratch of BandJob::SortCells
   std::vector<Segment> segments, seg_candidates;
   std::vector<Rect> rects, next_rects, rect_candidates, splits;
   std::vector<int> keys;
@@ -223,6 +235,63 @@ class BandJob {
     });
   }
 
+  // Probes of the cells a segment or block would fill, unless the source knows their answer:
+  // all miss (the sky), or each hits a surface that one of the ends hits, or misses. Then the
+  // cells take a miss, or the probe of their nearest end, and cost no ray.
+  enum class Known { kNo, kMiss, kEnds };
+  Known Foreknown(int x0, int r0, int x1, int r1, const uint32_t* ends, int n) const {
+    uint32_t keys[ProbeMap::kMaxKeys];
+    int count;
+    switch (source_.ProbeFootprint(x0, y0_ + r0, x1, y0_ + r1, keys, &count)) {
+      case Footprint::kAllMiss:
+        return Known::kMiss;
+      case Footprint::kSurfaces:
+        for (int i = 0; i < count; ++i)
+          if (std::none_of(ends, ends + n,
+                           [&](uint32_t e) { return s_.probe[e].surface == keys[i]; }))
+            return Known::kNo;
+        return Known::kEnds;
+      case Footprint::kUnknown:
+        break;
+    }
+    return Known::kNo;
+  }
+
+  void RequestProbes(const Segment& g) {
+    const uint32_t first = g.a + g.stride, last = g.a + g.stride * g.inner;
+    const uint32_t ends[2] = {g.a, g.b()};
+    const Known known =
+        Foreknown(static_cast<int>(first % w_), static_cast<int>(first / w_),
+                  static_cast<int>(last % w_), static_cast<int>(last / w_), ends, 2);
+    for (int i = 1; i <= g.inner; ++i) {
+      const uint32_t c = g.a + g.stride * i;
+      if (known == Known::kNo)
+        s_.to_probe.push_back(c);
+      else
+        s_.probe[c] =
+            known == Known::kMiss ? MissedProbe() : s_.probe[2 * i <= g.inner + 1 ? g.a : g.b()];
+    }
+  }
+
+  void RequestProbes(const Rect& q) {
+    const uint32_t ends[4] = {Cell(q.x0, q.r0), Cell(q.x1, q.r0), Cell(q.x0, q.r1),
+                              Cell(q.x1, q.r1)};
+    const Known known = Foreknown(q.x0 + 1, q.r0 + 1, q.x1 - 1, q.r1 - 1, ends, 4);
+    for (int r = q.r0 + 1; r < q.r1; ++r)
+      for (int x = q.x0 + 1; x < q.x1; ++x) {
+        const uint32_t c = Cell(x, r);
+        if (known == Known::kNo) {
+          s_.to_probe.push_back(c);
+        } else if (known == Known::kMiss) {
+          s_.probe[c] = MissedProbe();
+        } else {
+          const int nearest =
+              (2 * (r - q.r0) > q.r1 - q.r0 ? 2 : 0) + (2 * (x - q.x0) > q.x1 - q.x0 ? 1 : 0);
+          s_.probe[c] = s_.probe[ends[nearest]];
+        }
+      }
+  }
+
   // Segments: interpolate those whose ends are similar (and pass the guard), trace the rest.
   void ProcessSegments(const std::vector<Segment>& segments) {
     s_.seg_candidates.clear();
@@ -232,7 +301,7 @@ class BandJob {
       if (!Similar(ends, 2)) {
         TraceSegment(g);
       } else if (guard_) {
-        for (int i = 1; i <= g.inner; ++i) s_.to_probe.push_back(g.a + g.stride * i);
+        RequestProbes(g);
         s_.seg_candidates.push_back(g);
       } else {
         FillSegment(g);
@@ -270,8 +339,7 @@ class BandJob {
         if (!Similar(corners, 4)) {
           FailRect(q);
         } else if (guard_) {
-          for (int r = q.r0 + 1; r < q.r1; ++r)
-            for (int x = q.x0 + 1; x < q.x1; ++x) s_.to_probe.push_back(Cell(x, r));
+          RequestProbes(q);
           s_.rect_candidates.push_back(q);
         } else {
           FillRect(q);
@@ -316,9 +384,34 @@ class BandJob {
   }
 
  private:
+  // Cells arrive row by row of many blocks, each row in a few ascending runs (those decided
+  // at once, then those the probes sent back): a stable pass by row and a merge of each
+  // row's runs sort them, where a comparison sort took a tenth of a guarded render.
+  void SortCells(std::vector<uint32_t>& cells) {
+    if (std::is_sorted(cells.begin(), cells.end())) return;
+    const auto w = static_cast<uint32_t>(w_);
+    const uint32_t rows = *std::max_element(cells.begin(), cells.end()) / w + 1;
+    s_.row_starts.assign(rows + 1, 0);
+    for (uint32_t c : cells) ++s_.row_starts[c / w + 1];
+    for (uint32_t r = 0; r < rows; ++r) s_.row_starts[r + 1] += s_.row_starts[r];
+    s_.sorted.resize(cells.size());
+    for (uint32_t c : cells) s_.sorted[s_.row_starts[c / w]++] = c;
+    std::swap(cells, s_.sorted);
+    auto begin = cells.begin();
+    for (uint32_t r = 0; r < rows; ++r) {
+      const auto end = cells.begin() + s_.row_starts[r];  // now where row r ends
+      for (auto run = std::is_sorted_until(begin, end); run != end;) {
+        const auto next = std::is_sorted_until(run, end);
+        std::inplace_merge(begin, run, next);
+        run = next;
+      }
+      begin = end;
+    }
+  }
+
   template <typename Send>
   void Flush(std::vector<uint32_t>& cells, Send send) {
-    if (!std::is_sorted(cells.begin(), cells.end())) std::sort(cells.begin(), cells.end());
+    SortCells(cells);
     int xs[kBatch];
     size_t i = 0;
     while (i < cells.size()) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/color.h"
+#include "interp/probe_map.h"
 #include "render/camera.h"
 #include "render/renderer.h"
 
@@ -68,6 +69,8 @@ struct ProbeHit {
   uint32_t object = kNoObject;
   uint32_t surface = 0;
 };
+// What a probe whose ray hits nothing reports.
+ProbeHit MissedProbe();
 
 // Where the interpolation gets its pixels from: the renderer, or a synthetic image in tests.
 class PixelSource {
@@ -78,6 +81,13 @@ class PixelSource {
   // What the first sample ray of pixel (xs[i], y) hits first: the same ray, and so the same
   // object, as PixelResult::object of a full trace, without any shading.
   virtual void Probe(int y, const int* xs, int count, ProbeHit* out) const = 0;
+  // What Probe is known to report for pixels [x0, x1] x [y0, y1] without casting a ray, as
+  // ProbeMap::Probes.
+  virtual Footprint ProbeFootprint(int /*x0*/, int /*y0*/, int /*x1*/, int /*y1*/,
+                                   uint32_t* /*keys*/, int* count) const {
+    *count = 0;
+    return Footprint::kUnknown;
+  }
   // Trace, and for each traced pixel what Probe would report for it. A source that can read
   // it off the trace's own first sample casts no probe ray; `probe_rays` counts those cast.
   virtual void TraceAndProbe(int y, const int* xs, int count, PixelResult* out, ProbeHit* probes,
@@ -94,11 +104,14 @@ class RendererSource : public PixelSource {
   explicit RendererSource(const Renderer& renderer);
   void Trace(int y, const int* xs, int count, PixelResult* out, RayStats* stats) const override;
   void Probe(int y, const int* xs, int count, ProbeHit* out) const override;
+  Footprint ProbeFootprint(int x0, int y0, int x1, int y1, uint32_t* keys,
+                           int* count) const override;
   void TraceAndProbe(int y, const int* xs, int count, PixelResult* out, ProbeHit* probes,
                      RayStats* stats, uint64_t* probe_rays) const override;
 
  private:
   const Renderer& renderer_;
+  ProbeMap map_;
 };
 
 class Interpolator {

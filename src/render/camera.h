@@ -18,6 +18,17 @@ class PinholeCamera {
     return Ray{eye_, forward_ + right_ * sx + up_ * sy, 0.0f, INFINITY};
   }
 
+  // Where point `p` appears on the film, as GenerateRay's (fx, fy); false when `p` does not
+  // lie in front of the eye.
+  bool Project(const Vec3f& p, float* fx, float* fy) const {
+    const Vec3f v = p - eye_;
+    const float depth = Dot(v, forward_);
+    if (!(depth > 0)) return false;
+    *fx = Dot(v, right_) / (depth * pixel_size_) + half_width_;
+    *fy = half_height_ - Dot(v, up_) / (depth * pixel_size_);
+    return true;
+  }
+
  private:
   Vec3f eye_, forward_, right_, up_;
   float pixel_size_;  // width of one pixel on the image plane at distance 1

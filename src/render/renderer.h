@@ -94,6 +94,7 @@ class Renderer {
   const RenderSettings& settings() const { return settings_; }
   const Scene& scene() const { return scene_; }
   const Accel& accel() const { return accel_; }
+  const PinholeCamera& camera() const { return camera_; }
 
   // Traces pixels (xs[i], y), i < count, with all their samples; primary rays go to the
   // intersector in packets. The result of each pixel does not depend on its companions.
