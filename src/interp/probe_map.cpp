@@ -5,15 +5,7 @@
 #include <cmath>
 #include <thread>
 
-#include "core/hash_rng.h"
-
 namespace rowtrace {
-
-uint32_t SurfaceKey(uint32_t object, MaterialId material, int parity) {
-  return static_cast<uint32_t>(Mix64((static_cast<uint64_t>(object) << 32) ^
-                                     (static_cast<uint64_t>(material) << 1) ^
-                                     static_cast<uint64_t>(parity)));
-}
 
 namespace {
 
@@ -34,7 +26,8 @@ std::vector<ProbeMap::ObjectBox> ObjectBoxes(const Scene& scene) {
   if (scene.ObjectCount() > ProbeMap::kMaxObjects) return {{scene.Bounds(), 0, false, 0}};
   std::vector<ProbeMap::ObjectBox> boxes;
   uint32_t id = 0;
-  for (const Sphere& s : scene.spheres) boxes.push_back({Ball(s.center, s.radius), id++, true, s.material});
+  for (const Sphere& s : scene.spheres)
+    boxes.push_back({Ball(s.center, s.radius), id++, true, s.material});
   for (const Cone& c : scene.cones) {
     Bounds3f b = Ball(c.base, c.base_radius);
     b.Extend(Ball(c.apex, c.apex_radius));
@@ -73,7 +66,9 @@ struct Cone4 {
     return true;
   }
 
-  static void SetAxis(Vec3f* v, int a, float value) { (a == 0 ? v->x : a == 1 ? v->y : v->z) = value; }
+  static void SetAxis(Vec3f* v, int a, float value) {
+    (a == 0 ? v->x : a == 1 ? v->y : v->z) = value;
+  }
 
   // Whether the cone meets box `b`, and where: `part` gets a box holding the part of `b`
   // inside the cone, when one is found. Along an axis where the eye lies outside b's slab,
@@ -131,7 +126,8 @@ int OneParity(const Pigment& pigment, const Bounds3f& b, const Vec3f& eye) {
     const float lo = b.lo[a], hi = b.hi[a], e = eye[a];
     const float pad = 1e-5f * (std::abs(e) + std::max(std::abs(lo), std::abs(hi)) +
                                std::max(std::abs(lo - e), std::abs(hi - e)));
-    const float c0 = std::floor((lo - pad) * inv + kBias), c1 = std::floor((hi + pad) * inv + kBias);
+    const float c0 = std::floor((lo - pad) * inv + kBias),
+                c1 = std::floor((hi + pad) * inv + kBias);
     if (c0 != c1) return -1;
     sum += static_cast<long long>(c0);
   }
@@ -218,8 +214,7 @@ void ProbeMap::BuildGroupRow(int gy) const {
     const bool one = group.kind == Footprint::kAllMiss || group.count == 1;
     for (int ty = y0; ty <= y1; ++ty)
       for (int tx = x0; tx <= x1; ++tx)
-        tiles_[static_cast<size_t>(ty) * tiles_x_ + tx] =
-            one ? group : Classify({tx, ty, tx, ty});
+        tiles_[static_cast<size_t>(ty) * tiles_x_ + tx] = one ? group : Classify({tx, ty, tx, ty});
   }
 }
 

@@ -14,13 +14,18 @@
 #include <memory>
 #include <vector>
 
+#include "core/hash_rng.h"
 #include "render/camera.h"
 #include "scene/scene.h"
 
 namespace rowtrace {
 
 // The surface key of ProbeHit for a hit of `object` with `material` and checker `parity`.
-uint32_t SurfaceKey(uint32_t object, MaterialId material, int parity);
+inline uint32_t SurfaceKey(uint32_t object, MaterialId material, int parity) {
+  return static_cast<uint32_t>(Mix64((static_cast<uint64_t>(object) << 32) ^
+                                     (static_cast<uint64_t>(material) << 1) ^
+                                     static_cast<uint64_t>(parity)));
+}
 
 enum class Footprint {
   kUnknown,   // a probe may hit a surface not listed
@@ -30,8 +35,8 @@ enum class Footprint {
 
 class ProbeMap {
  public:
-  static constexpr int kTile = 4;      // pixels a side
-  static constexpr int kTileKeys = 3;  // surfaces a tile lists at most
+  static constexpr int kTile = 4;                 // pixels a side
+  static constexpr int kTileKeys = 3;             // surfaces a tile lists at most
   static constexpr int kMaxKeys = 4 * kTileKeys;  // surfaces a footprint lists at most
   // Objects tested one by one; a scene with more is tested as one box.
   static constexpr size_t kMaxObjects = 256;
@@ -42,7 +47,7 @@ class ProbeMap {
   // kMaxKeys) receives the surfaces' keys, `*count` of them, without repeats.
   Footprint Probes(int x0, int y0, int x1, int y1, uint32_t* keys, int* count) const;
 
- // An object as the map sees it: its box, and its one material (none for a mesh of several
+  // An object as the map sees it: its box, and its one material (none for a mesh of several
   // materials, or for the whole scene as one box).
   struct ObjectBox {
     Bounds3f box;
@@ -66,7 +71,7 @@ class ProbeMap {
   struct MappedObject {
     ObjectBox box;
     TileRect tiles{0, 0, -1, -1};  // the tiles whose cones may meet it
-    bool ball = false;  // a sphere, of this centre and radius
+    bool ball = false;             // a sphere, of this centre and radius
     Vec3f centre;
     float radius = 0;
   };

@@ -39,7 +39,8 @@ TEST(ProbeMap, EveryProbeIsWhatTheMapSays) {
       std::vector<int> xs(w);
       for (int x = 0; x < w; ++x) xs[x] = x;
       std::vector<ProbeHit> probes(static_cast<size_t>(w) * h);
-      for (int y = 0; y < h; ++y) source.Probe(y, xs.data(), w, &probes[static_cast<size_t>(y) * w]);
+      for (int y = 0; y < h; ++y)
+        source.Probe(y, xs.data(), w, &probes[static_cast<size_t>(y) * w]);
       size_t known = 0, misses = 0, surfaces = 0;
       for (int size : {1, 3})
         for (int y0 = 0; y0 + size <= h; y0 += size == 1 ? 1 : 4)
