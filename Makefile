@@ -74,6 +74,8 @@ bench: build
 bench-peers: build
 	@scripts/install-deps.sh peers
 	@bench/peers.sh $(BUILD) $(PEERS_FLAGS)
+	@bench/peers-quality.sh $(BUILD) $(PEERS_FLAGS)
+	@bench/assemble.sh
 
 # Each harness runs FUZZ_SECONDS on one core, seeded with fuzz/seeds and the SPD scenes;
 # new inputs go to build-fuzz/corpus, crashes to build-fuzz/crash-*.
