@@ -61,12 +61,13 @@ for _ in range(runs):
 lines = [f"## Thin-object guard cost (`bench/guard.py`)", "",
          f"{common.machine(new)}; whitted {size} `--aa 4 --step 4 --interp block --threads "
          f"{a.threads}`, {runs} runs, colour and object test alternating in each run"
-         + (" (baseline's pair first)" if a.baseline else "") + ". *render*: the report's render "
+         + (f" (the baseline's pair first; baseline: `{a.baseline}`)" if a.baseline else "")
+         + ". *render*: the report's render "
          "seconds (wall); *CPU*: the process's user and system seconds, scene set-up included.", "",
          "| binary | measure | colour median (min) s | object median (min) s | object/colour median | "
          "min/min | median of pair ratios | probe rays | traced pixels (object) |",
          "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
-verdict = 0.0
+verdict = {}
 for b, _ in binaries:
     rep = reports[(b, "object")]
     for measure, values in (("render", times), ("CPU", cpu)):
@@ -74,12 +75,12 @@ for b, _ in binaries:
         pairs = statistics.median(o / c for o, c in zip(values[(b, "object")], values[(b, "color")]))
         lines.append(f"| {b} | {measure} | {mc:.3f} ({nc:.3f}) | {mo:.3f} ({no:.3f}) | {mo / mc:.2f} | "
                      f"{no / nc:.2f} | {pairs:.2f} | {rep['probe_rays']:,} | {rep['traced_pixels']:,} |")
-        if measure == "render":
-            verdict = mo / mc
+        verdict[measure] = mo / mc
 
 thin = common.render(new, ["thin", "--aa", "4", "--step", "4", "--interp", "block", "--check-lost"])
-lines += ["", f"Target: object/colour render time <= {TARGET} (median): "
-          + ("met" if verdict <= TARGET else "**missed**") + f" ({verdict:.2f}).",
+lines += ["", f"Target: object/colour <= {TARGET} (medians, this build): "
+          + "; ".join(f"{m} {v:.2f}, " + ("met" if v <= TARGET else "**missed**") for m, v in verdict.items())
+          + ". Where the machine is loaded, the CPU seconds are the steadier figure.",
           f"`thin` 600x600 `--aa 4 --step 4 --interp block --check-lost`: {thin['lost_objects']} of "
           f"{thin['objects_seen']} objects lost.", ""]
 open(os.path.join(a.out, "guard.md"), "w").write("\n".join(lines))

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <thread>
 
 namespace rowtrace {
 
@@ -206,41 +205,47 @@ ProbeMap::Tile ProbeMap::Classify(const TileRect& t) const {
 // A group of kGroup x kGroup tiles that its cone shows to be all sky, or all one surface,
 // is that for each of its tiles too (a tile of it may list a surface it cannot see, which
 // only costs probes); the rest are worked out tile by tile.
+ProbeMap::Tile ProbeMap::Group(int gx, int gy) const {
+  const int x0 = gx * kGroup, y0 = gy * kGroup;
+  return Classify(
+      {x0, y0, std::min(tiles_x_, x0 + kGroup) - 1, std::min(tiles_y_, y0 + kGroup) - 1});
+}
+
+ProbeMap::Tile ProbeMap::InGroup(const Tile& group, int tx, int ty) const {
+  const bool one = group.kind == Footprint::kAllMiss || group.count == 1;
+  return one ? group : Classify({tx, ty, tx, ty});
+}
+
 void ProbeMap::BuildGroupRow(int gy) const {
-  const int y0 = gy * kGroup, y1 = std::min(tiles_y_, y0 + kGroup) - 1;
-  for (int x0 = 0; x0 < tiles_x_; x0 += kGroup) {
-    const int x1 = std::min(tiles_x_, x0 + kGroup) - 1;
-    const Tile group = Classify({x0, y0, x1, y1});
-    const bool one = group.kind == Footprint::kAllMiss || group.count == 1;
-    for (int ty = y0; ty <= y1; ++ty)
-      for (int tx = x0; tx <= x1; ++tx)
-        tiles_[static_cast<size_t>(ty) * tiles_x_ + tx] = one ? group : Classify({tx, ty, tx, ty});
+  for (int gx = 0; gx * kGroup < tiles_x_; ++gx) {
+    const Tile group = Group(gx, gy);
+    for (int ty = gy * kGroup; ty < std::min(tiles_y_, (gy + 1) * kGroup); ++ty)
+      for (int tx = gx * kGroup; tx < std::min(tiles_x_, (gx + 1) * kGroup); ++tx)
+        tiles_[static_cast<size_t>(ty) * tiles_x_ + tx] = InGroup(group, tx, ty);
   }
 }
 
-const ProbeMap::Tile* ProbeMap::Row(int ty) const {
+ProbeMap::Tile ProbeMap::TileAt(int tx, int ty) const {
   std::atomic<uint8_t>& state = group_state_[ty / kGroup];
   if (state.load(std::memory_order_acquire) != kBuilt) {
     uint8_t unbuilt = kUnbuilt;
-    if (state.compare_exchange_strong(unbuilt, kBuilding, std::memory_order_acq_rel)) {
-      BuildGroupRow(ty / kGroup);
-      state.store(kBuilt, std::memory_order_release);
-    } else {
-      // Another thread is building it, which takes microseconds and waits on nothing.
-      while (state.load(std::memory_order_acquire) != kBuilt) std::this_thread::yield();
-    }
+    if (!state.compare_exchange_strong(unbuilt, kBuilding, std::memory_order_acq_rel))
+      // Another thread is building the row: work out what it will store here, rather
+      // than wait.
+      return InGroup(Group(tx / kGroup, ty / kGroup), tx, ty);
+    BuildGroupRow(ty / kGroup);
+    state.store(kBuilt, std::memory_order_release);
   }
-  return &tiles_[static_cast<size_t>(ty) * tiles_x_];
+  return tiles_[static_cast<size_t>(ty) * tiles_x_ + tx];
 }
 
 Footprint ProbeMap::Probes(int x0, int y0, int x1, int y1, uint32_t* keys, int* count) const {
   *count = 0;
   Footprint kind = Footprint::kAllMiss;
   const int tx1 = std::min(x1 / kTile, tiles_x_ - 1), ty1 = std::min(y1 / kTile, tiles_y_ - 1);
-  for (int ty = std::max(0, y0 / kTile); ty <= ty1; ++ty) {
-    const Tile* row = Row(ty);
+  for (int ty = std::max(0, y0 / kTile); ty <= ty1; ++ty)
     for (int tx = std::max(0, x0 / kTile); tx <= tx1; ++tx) {
-      const Tile& t = row[tx];
+      const Tile t = TileAt(tx, ty);
       if (t.kind == Footprint::kUnknown) return Footprint::kUnknown;
       for (int i = 0; i < t.count; ++i) {
         if (std::find(keys, keys + *count, t.keys[i]) != keys + *count) continue;
@@ -249,7 +254,6 @@ Footprint ProbeMap::Probes(int x0, int y0, int x1, int y1, uint32_t* keys, int* 
         kind = Footprint::kSurfaces;
       }
     }
-  }
   return kind;
 }
 

@@ -79,8 +79,11 @@ class ProbeMap {
   // front of the eye (a box in front projects inside the hull of its corners); else all.
   TileRect TilesOf(const Bounds3f& b) const;
   Tile Classify(const TileRect& tiles) const;
-  // A row of tiles, its row of groups built by the first thread that asks for it.
-  const Tile* Row(int ty) const;
+  Tile Group(int gx, int gy) const;
+  // What the map holds for tile (tx, ty) of group `group`.
+  Tile InGroup(const Tile& group, int tx, int ty) const;
+  // Tile (tx, ty), its row of groups built by the first thread that asks for it.
+  Tile TileAt(int tx, int ty) const;
   void BuildGroupRow(int gy) const;
   enum : uint8_t { kUnbuilt, kBuilding, kBuilt };
 

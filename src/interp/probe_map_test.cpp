@@ -27,13 +27,14 @@ RenderSettings Settings(int w, int h, bool adaptive) {
 // Whatever the map says of a footprint, every probe ray in it agrees: a miss where it says
 // all miss, and a miss or a listed surface where it lists surfaces. Footprints of one pixel
 // and of the 3 x 3 interiors of step-4 blocks, under uniform and adaptive sampling (whose
-// first sample lies at the pixel's corner).
+// first sample lies at the pixel's corner), through both intersectors.
 TEST(ProbeMap, EveryProbeIsWhatTheMapSays) {
   for (const Scene& s : {MakeWhittedScene(), MakeThinScene(), MakeImbalanceScene()})
-    for (bool adaptive : {false, true}) {
+    for (int variant = 0; variant < 3; ++variant) {
+      const bool adaptive = variant == 1;
       const int w = 240, h = 160;
       FloatModeGuard float_mode;
-      const Accel accel(s);
+      const Accel accel(s, variant == 2 ? Intersector::kEmbree : Intersector::kAuto);
       const Renderer renderer(s, accel, Settings(w, h, adaptive));
       const RendererSource source(renderer);
       std::vector<int> xs(w);
