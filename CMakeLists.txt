@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-option(ROWTRACE_NATIVE "Tune for the build machine's CPU (-march=native)" ON)
+option(ROWTRACE_NATIVE "Build the code outside the ISA kernels for this CPU (-march=native)" ON)
 option(ROWTRACE_WERROR "Treat compiler warnings as errors (CI builds so)" OFF)
 # Records every ray packet a render sends to the intersector, for bench/embree.sh's replay
 # through Embree alone; off in builds that render, so that the hot path has no branch for it.
@@ -66,6 +66,16 @@ rowtrace_layer(scene PUBLIC rowtrace_core PRIVATE nlohmann_json::nlohmann_json t
 # Its numbers must round as tinyobjloader's (built without fused multiply-add) do.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/scene/obj_plain_parser.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 rowtrace_layer(accel PUBLIC rowtrace_scene PRIVATE embree TBB::tbb)
+# The flat intersector's kernels, once per ISA (the x86-64 levels that match Embree's sse4.2,
+# avx2 and avx512), each -march overriding -march=native. Without contraction into fused
+# multiply-adds, which SSE4.2 lacks, all give the same bits.
+foreach(level sse42:x86-64-v2 avx2:x86-64-v3 avx512:x86-64-v4)
+  string(REPLACE ":" ";" level ${level})
+  list(GET level 0 isa)
+  list(GET level 1 march)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/accel/flat_kernels_${isa}.cpp PROPERTIES
+    COMPILE_OPTIONS "-march=${march};-mtune=generic;-ffp-contract=off")
+endforeach()
 rowtrace_layer(render PUBLIC rowtrace_accel)
 if(ROWTRACE_RAY_LOG)
   target_compile_definitions(rowtrace_render PUBLIC ROWTRACE_RAY_LOG)

@@ -280,14 +280,16 @@ struct Accel::Impl {
   }
 };
 
-Accel::Accel(const Scene& scene, Intersector intersector, int build_threads)
-    : scene_(scene), impl_(std::make_unique<Impl>()) {
+Accel::Accel(const Scene& scene, Intersector intersector, int build_threads, Isa isa)
+    : scene_(scene), isa_(isa), impl_(std::make_unique<Impl>()) {
   if (intersector == Intersector::kFlat ||
       (intersector == Intersector::kAuto && FlatIntersector::Suits(scene))) {
-    impl_->flat = std::make_unique<FlatIntersector>(scene);
+    impl_->flat = std::make_unique<FlatIntersector>(scene, isa);
     return;
   }
-  impl_->device = rtcNewDevice("verbose=0");
+  // Embree's ISA changes its hits (docs/bench/decisions.md, "ISA"): every rank of a job
+  // must run the same one.
+  impl_->device = rtcNewDevice((std::string("verbose=0,isa=") + IsaName(isa)).c_str());
   if (!impl_->device) throw RuntimeFailure("embree: cannot create a device");
   rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
@@ -414,14 +416,5 @@ void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
 std::string Accel::IntersectorName() const { return impl_->flat ? "flat" : "embree"; }
 
 std::string Accel::EmbreeVersion() { return RTC_VERSION_STRING; }
-
-std::string Accel::EmbreeIsa() {
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")) return "AVX512";
-  if (__builtin_cpu_supports("avx2")) return "AVX2";
-  if (__builtin_cpu_supports("avx")) return "AVX";
-  if (__builtin_cpu_supports("sse4.2")) return "SSE4.2";
-  return "SSE2";
-}
 
 }  // namespace rowtrace

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "accel/isa.h"
 #include "core/color.h"
 #include "core/ray.h"
 #include "core/vec.h"
@@ -24,8 +25,9 @@ enum class Intersector { kAuto, kEmbree, kFlat };
 class Accel {
  public:
   // `build_threads` > 0 builds the BVH on that many threads; 0 on as many as TBB may use.
+  // Both intersectors run in `isa` (the flat one's kernels; Embree's as its `isa=`).
   explicit Accel(const Scene& scene, Intersector intersector = Intersector::kAuto,
-                 int build_threads = 0);
+                 int build_threads = 0, Isa isa = ActiveIsa());
   ~Accel();
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;
@@ -45,13 +47,14 @@ class Accel {
   uint32_t ObjectCount() const;
 
   std::string IntersectorName() const;  // "flat" or "embree"
+  Isa isa() const { return isa_; }
 
   static std::string EmbreeVersion();
-  static std::string EmbreeIsa();  // best ISA this CPU offers Embree
 
  private:
   struct Impl;
   const Scene& scene_;
+  Isa isa_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "accel/accel.h"
+#include "accel/isa.h"
 
 namespace rowtrace {
 
@@ -23,6 +24,25 @@ struct FlatTriangle {
   MaterialId material;
 };
 
+// The scene as the packet kernels read it.
+struct FlatScene {
+  const Scene* scene = nullptr;
+  // Spheres as arrays of their fields, the order the lane loops read them in.
+  std::vector<float> cx, cy, cz, radius_sq;
+  std::vector<uint8_t> sphere_inside_only;
+  std::vector<FlatTriangle> triangles;
+  uint32_t cone_base = 0, triangle_base = 0;  // hit codes: spheres, then cones, then triangles
+};
+
+// The packet queries, compiled once per ISA (flat_kernels_*.cpp). All give the same bits:
+// they are built without contracting a * b + c into fused multiply-adds, which SSE4.2 lacks.
+struct FlatKernels {
+  void (*intersect)(const FlatScene& flat, const Ray* rays, int count, Hit* hits);
+  void (*transmittance)(const FlatScene& flat, const Ray* rays, int count, RGB* out);
+};
+extern const FlatKernels kFlatKernelsSse42, kFlatKernelsAvx2, kFlatKernelsAvx512;
+const FlatKernels& FlatKernelsFor(Isa isa);
+
 class FlatIntersector {
  public:
   // Whether a FlatIntersector beats Embree's BVH on this scene: its cost, counted in spheres (a
@@ -31,19 +51,20 @@ class FlatIntersector {
   static bool Suits(const Scene& scene);
   static constexpr size_t kMaxCost = 16;
 
-  explicit FlatIntersector(const Scene& scene);
+  // `isa` must be one the CPU runs (ChooseIsa checks it).
+  explicit FlatIntersector(const Scene& scene, Isa isa = ActiveIsa());
 
   // As Accel's packet queries, for up to kPacketSize rays.
-  void IntersectPacket(const Ray* rays, int count, Hit* hits) const;
-  void TransmittancePacket(const Ray* rays, int count, RGB* out) const;
+  void IntersectPacket(const Ray* rays, int count, Hit* hits) const {
+    kernels_.intersect(flat_, rays, count, hits);
+  }
+  void TransmittancePacket(const Ray* rays, int count, RGB* out) const {
+    kernels_.transmittance(flat_, rays, count, out);
+  }
 
  private:
-  const Scene& scene_;
-  // Spheres as arrays of their fields, the order the lane loops read them in.
-  std::vector<float> cx_, cy_, cz_, radius_sq_;
-  std::vector<uint8_t> sphere_inside_only_;
-  std::vector<FlatTriangle> triangles_;
-  uint32_t cone_base_, triangle_base_;  // hit codes: spheres, then cones, then triangles
+  FlatScene flat_;
+  const FlatKernels& kernels_;
 };
 
 }  // namespace rowtrace

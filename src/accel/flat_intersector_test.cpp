@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "accel/accel.h"
+#include "accel/isa.h"
 
 namespace rowtrace {
 namespace {
@@ -142,6 +144,54 @@ TEST(FlatIntersector, NoRaySlipsThroughSharedEdges) {
     EXPECT_TRUE(flat.Transmittance(Ray{org, target - org, 0, 2}).IsBlack());
   }
   EXPECT_EQ(missed, 0);
+}
+
+}  // namespace
+}  // namespace rowtrace
+
+namespace rowtrace {
+namespace {
+
+bool SameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Every ISA this CPU runs gives the flat intersector's answers to the bit: ranks on CPUs of
+// different generations must trace the same image.
+TEST(FlatIntersector, EveryIsaGivesTheSameBits) {
+  const CpuFeatures cpu = DetectCpuFeatures();
+  ASSERT_TRUE(cpu.sse42);
+  const Scene s = MixedScene();
+  const FlatIntersector reference(s, Isa::kSse42);
+  int compared = 0;
+  for (Isa isa : kAllIsas) {
+    if (isa == Isa::kSse42 || !cpu.Has(isa)) continue;
+    const FlatIntersector flat(s, isa);
+    std::mt19937 rng(11);
+    for (int packet = 0; packet < 3000; ++packet) {
+      Ray r[kPacketSize];
+      const int n = 1 + packet % kPacketSize;
+      for (int i = 0; i < n; ++i) r[i] = RandomRay(rng);
+      Hit a[kPacketSize], b[kPacketSize];
+      reference.IntersectPacket(r, n, a);
+      flat.IntersectPacket(r, n, b);
+      RGB ta[kPacketSize], tb[kPacketSize];
+      reference.TransmittancePacket(r, n, ta);
+      flat.TransmittancePacket(r, n, tb);
+      for (int i = 0; i < n; ++i) {
+        ASSERT_EQ(a[i].object, b[i].object) << IsaName(isa) << ", packet " << packet;
+        ASSERT_EQ(a[i].primitive, b[i].primitive);
+        ASSERT_TRUE(SameBits(a[i].t, b[i].t) && SameBits(a[i].u, b[i].u) &&
+                    SameBits(a[i].v, b[i].v))
+            << IsaName(isa) << ", packet " << packet << ", lane " << i;
+        ASSERT_TRUE(SameBits(a[i].geometric_normal.x, b[i].geometric_normal.x) &&
+                    SameBits(a[i].geometric_normal.y, b[i].geometric_normal.y) &&
+                    SameBits(a[i].geometric_normal.z, b[i].geometric_normal.z));
+        ASSERT_TRUE(SameBits(ta[i].r, tb[i].r) && SameBits(ta[i].g, tb[i].g) &&
+                    SameBits(ta[i].b, tb[i].b));
+        ++compared;
+      }
+    }
+  }
+  if (compared == 0) GTEST_SKIP() << "this CPU runs SSE4.2 only";
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "accel/accel.h"
+#include "accel/isa.h"
 #include "accel/parallel.h"
 #include "cluster/mpi_info.h"
 #include "image/image_io.h"
@@ -22,7 +23,9 @@ void PrintInfo() {
               "unknown"
 #endif
   );
-  std::printf("build     %s, %s vector code%s\n", ROWTRACE_BUILD_TYPE,
+  // Outside the ISA kernels the code is built for one ISA: baseline x86-64 unless
+  // ROWTRACE_NATIVE tuned it for the build machine.
+  std::printf("build     %s, %s code outside the ISA kernels%s\n", ROWTRACE_BUILD_TYPE,
 #if defined(__AVX512F__)
               "AVX-512",
 #elif defined(__AVX2__)
@@ -39,7 +42,12 @@ void PrintInfo() {
 #endif
   );
   std::printf("embree    %s\n", Accel::EmbreeVersion().c_str());
-  std::printf("isa       %s (best this CPU offers Embree)\n", Accel::EmbreeIsa().c_str());
+  // tests/image_hashes.sh keys its hashes on this line: say nothing here that does not
+  // change the images.
+  std::printf("isa       %s (flat kernels and Embree)\n", IsaName(ActiveIsa()));
+  std::printf(
+      "cpu       runs %s; %s\n", RunnableIsas(DetectCpuFeatures()).c_str(),
+      IsaForced() ? "ROWTRACE_ISA chose the isa" : "the best was chosen (ROWTRACE_ISA forces one)");
   std::printf("tbb       %s\n", ThreadPoolVersion().c_str());
   std::printf("mpi       %s\n", MpiLibraryVersion().c_str());
   std::printf("libpng    %s\n", PngLibraryVersion().c_str());

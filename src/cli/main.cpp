@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "accel/accel.h"
+#include "accel/isa.h"
 #include "cli/compare_command.h"
 #include "cli/info.h"
 #include "cli/render_command.h"
@@ -57,6 +58,8 @@ int main(int argc, char** argv) {
       if (LaunchRank() == 0) std::fprintf(stderr, "error: %s (see rowtrace --help)\n", e.what());
       return 2;
     }
+    // The ISA is chosen (or ROWTRACE_ISA refused) before anything runs a kernel.
+    ActiveIsa();
     if (render_cmd->parsed()) return RunRender(render);
     if (compare_cmd->parsed()) return RunCompare(compare);
     if (simulate_cmd->parsed()) return RunSimulate(simulate);

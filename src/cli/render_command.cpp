@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "accel/accel.h"
+#include "accel/isa.h"
 #include "accel/parallel.h"
 #include "cli/number_options.h"
 #include "cli/render_report.h"
@@ -423,6 +424,9 @@ int RunRender(const RenderOptions& options) {
     load.bytes = std::string();
     load.times.broadcast += WallSeconds() - t;
   }
+  // Ranks on CPUs of different generations all run the lowest ISA they share: Embree's
+  // hits differ between ISAs, and the image must not depend on which rank traced a row.
+  UseIsa(static_cast<Isa>(cluster.Lowest(static_cast<int>(ActiveIsa()))));
   // Rank 0 builds its BVH while the others decode and check the scene; they agree after.
   std::optional<Accel> built;
   if (!failed) {
@@ -468,9 +472,9 @@ int RunRender(const RenderOptions& options) {
 
   const RenderTimes times_of_run{t_start, t_loaded, t_rendered, t_written};
   if (!o.report.empty())
-    WriteFileAtomically(
-        o.report, RenderReportJson(o, settings, frame, renderer, accel.IntersectorName(), lost,
-                                   times, times_of_run));
+    WriteFileAtomically(o.report,
+                        RenderReportJson(o, settings, frame, renderer, accel.IntersectorName(),
+                                         accel.isa(), lost, times, times_of_run));
   if (!o.quiet)
     PrintRenderSummary(o, settings, frame, renderer, lost, default_output, replaces_file);
   return 0;

@@ -26,7 +26,7 @@ double SamplesPerTracedPixel(const FrameResult& frame) {
 
 std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& settings,
                              const FrameResult& frame, const Renderer& renderer,
-                             const std::string& intersector, const LostObjects& lost,
+                             const std::string& intersector, Isa isa, const LostObjects& lost,
                              const LoadTimes& times, const RenderTimes& t) {
   const uint64_t rays = frame.stats.rays.Total();
   const double render_s = frame.render_seconds;
@@ -58,6 +58,7 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
   j["secondary_rays"] = frame.stats.rays.secondary;
   j["rays_per_second"] = render_s > 0 ? static_cast<double>(rays) / render_s : 0.0;
   j["intersector"] = intersector;
+  j["isa"] = IsaName(isa);  // every rank's: a job runs the lowest its ranks share
   j["step"] = settings.interp.step;
   j["koef"] = settings.interp.threshold;  // the paper's name, as readers of reports know it
   j["interp"] = ToString(settings.interp.mode);

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "accel/isa.h"
 #include "cli/render_command.h"
 #include "cluster/frame.h"
 #include "interp/lost_objects.h"
@@ -18,7 +19,7 @@ struct RenderTimes {
 
 std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& settings,
                              const FrameResult& frame, const Renderer& renderer,
-                             const std::string& intersector, const LostObjects& lost,
+                             const std::string& intersector, Isa isa, const LostObjects& lost,
                              const LoadTimes& times, const RenderTimes& t);
 
 // Unless --quiet: what was rendered, how fast, objects lost, where the image went.

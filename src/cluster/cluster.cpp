@@ -106,6 +106,13 @@ std::string Cluster::RankName(int rank) const {
   return "rank " + std::to_string(rank) + " on " + HostOf(rank);
 }
 
+int Cluster::Lowest(int value) {
+  if (!distributed_) return value;
+  int lowest = value;
+  MPI_Allreduce(&value, &lowest, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  return lowest;
+}
+
 int Cluster::Agree(int exit_code, const std::string& message) {
   if (!distributed_) {
     if (exit_code != 0) throw Error(message, exit_code);

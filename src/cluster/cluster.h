@@ -36,6 +36,9 @@ class Cluster {
   // Returns 0 when none failed. Outside an MPI job a failure is thrown as Error.
   int Agree(int exit_code, const std::string& message);
 
+  // Collective: the lowest of every rank's `value`, on every rank.
+  int Lowest(int value);
+
   // Collective: the root's `bytes` replace every other rank's.
   void ShareBytes(std::string* bytes);
 

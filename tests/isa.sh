@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# ROWTRACE_ISA: every ISA this CPU runs gives the same image bytes on the flat path; an
+# unknown or missing ISA is one error line and exit 2, with no image; an MPI job whose ranks
+# are forced to different ISAs runs the lowest on all of them (Embree's hits depend on it)
+# and gives the bytes of one process at that ISA. The kernels built for wide ISAs share no
+# symbol but their table with the rest of the binary, which runs anywhere.
+set -u
+BIN=$1
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+MPIRUN=(mpirun --oversubscribe --bind-to none --mca pml ob1 --mca btl vader,self,tcp --mca mtl ^ofi)
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+fail=0
+field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
+
+mapfile -t ISAS < <(unset ROWTRACE_ISA; "$BIN" info | sed -n 's/^cpu *runs \([^;]*\);.*/\1/p' | tr ',' '\n' | tr -d ' ')
+[ "${#ISAS[@]}" -ge 1 ] || { echo "FAIL: rowtrace info names no ISA this CPU runs"; exit 1; }
+echo "this CPU runs: ${ISAS[*]}"
+
+# The flat path: whitted's spheres and the pyramid's triangles.
+for scene in whitted pyramid; do
+  before=$fail
+  for isa in "${ISAS[@]}"; do
+    ROWTRACE_ISA=$isa "$BIN" render "$scene" --size 120x90 --aa 4 -q 2>/dev/null -o "$WORK/$scene-$isa.pfm" \
+      --report "$WORK/$scene-$isa.json" || { echo "FAIL: $scene with $isa: exit $?"; fail=1; continue; }
+    got=$(field "$WORK/$scene-$isa.json" isa)/$(field "$WORK/$scene-$isa.json" intersector)
+    [ "$got" = "$isa/flat" ] || { echo "FAIL: $scene forced to $isa reports $got"; fail=1; }
+    if ! cmp -s "$WORK/$scene-${ISAS[0]}.pfm" "$WORK/$scene-$isa.pfm"; then
+      echo "FAIL: $scene: $isa's image differs from ${ISAS[0]}'s"; fail=1
+    fi
+  done
+  [ $fail = "$before" ] && echo "ok: $scene, flat path: the same bytes on ${ISAS[*]}"
+done
+
+refused() {  # ROWTRACE_ISA value, what the one line must say
+  local out
+  out=$(ROWTRACE_ISA=$1 "$BIN" render whitted --size 32x24 -q -o "$WORK/refused.png" 2>&1)
+  local rc=$?
+  if [ $rc != 2 ] || [ "$(printf '%s\n' "$out" | wc -l)" != 1 ] || [[ $out != *"$2"* ]] ||
+    [ -e "$WORK/refused.png" ]; then
+    echo "FAIL: ROWTRACE_ISA=$1: exit $rc, said:"; printf '%s\n' "$out" | sed 's/^/  | /'; fail=1
+  else
+    echo "ok: ROWTRACE_ISA=$1 is refused: $out"
+  fi
+}
+refused avx3 "unknown ISA"
+refused AVX2 "unknown ISA"
+for isa in sse4.2 avx2 avx512; do
+  [[ " ${ISAS[*]} " == *" $isa "* ]] || refused $isa "this CPU lacks it"
+done
+
+# Two ranks forced to different ISAs, the higher one on the root: the job pins the lower.
+if [ "${#ISAS[@]}" -ge 2 ] && command -v mpirun >/dev/null; then
+  low=${ISAS[0]} high=${ISAS[-1]}
+  for scene in teapot-3 whitted; do
+    args=(render "$scene" --size 96x72 --aa 4 -q)
+    ROWTRACE_ISA=$low "$BIN" "${args[@]}" -o "$WORK/single.pfm" || fail=1
+    ROWTRACE_ISA=$high "$BIN" "${args[@]}" -o "$WORK/high.pfm" || fail=1
+    # On Embree's path the two differ, and only the pin makes the job's image one of them.
+    cmp -s "$WORK/single.pfm" "$WORK/high.pfm" || echo "($scene: one process at $high and one at $low differ)"
+    timeout 120 "${MPIRUN[@]}" -np 1 -x ROWTRACE_ISA="$high" "$BIN" "${args[@]}" --threads 1 \
+      -o "$WORK/mixed.pfm" --report "$WORK/mixed.json" : \
+      -np 1 -x ROWTRACE_ISA="$low" "$BIN" "${args[@]}" --threads 1 \
+      -o "$WORK/mixed.pfm" --report "$WORK/mixed.json" >"$WORK/log" 2>&1 ||
+      { echo "FAIL: $scene, mixed-ISA job: exit $?"; sed 's/^/  | /' "$WORK/log"; fail=1; continue; }
+    if [ "$(field "$WORK/mixed.json" isa)" != "$low" ]; then
+      echo "FAIL: $scene: ranks at $high and $low ran $(field "$WORK/mixed.json" isa)"; fail=1
+    elif ! cmp -s "$WORK/single.pfm" "$WORK/mixed.pfm"; then
+      echo "FAIL: $scene: the $high+$low job's image differs from one process at $low"; fail=1
+    else
+      echo "ok: $scene: ranks at $high and $low run $low, the bytes of one process at $low"
+    fi
+  done
+fi
+
+# A kernel left out of line under a shared (weak) name could be picked by the linker for
+# baseline code too, and run AVX-512 instructions on any CPU.
+objects=$(dirname "$BIN")/CMakeFiles/rowtrace_accel.dir/src/accel
+if command -v nm >/dev/null && [ -e "$objects/flat_kernels_avx512.cpp.o" ]; then
+  for o in "$objects"/flat_kernels_*.cpp.o; do
+    extra=$(nm -C --defined-only --extern-only "$o" | grep -v ' rowtrace::kFlatKernels[A-Za-z0-9]*$')
+    if [ -n "$extra" ]; then
+      echo "FAIL: $(basename "$o") defines more than its table:"; printf '%s\n' "$extra" | sed 's/^/  | /'
+      fail=1
+    fi
+  done
+  [ $fail = 0 ] && echo "ok: each kernel object defines its table alone"
+fi
+exit $fail
