@@ -9,7 +9,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-option(ROWTRACE_NATIVE "Build the code outside the ISA kernels for this CPU (-march=native)" ON)
+# Off by default: the binary runs on any x86-64 node, its vector kernels chosen at start-up
+# (src/accel/isa.h). On, everything else is built for this machine's CPU too.
+option(ROWTRACE_NATIVE "Build the code outside the ISA kernels for this CPU (-march=native)" OFF)
 option(ROWTRACE_WERROR "Treat compiler warnings as errors (CI builds so)" OFF)
 # Records every ray packet a render sends to the intersector, for bench/embree.sh's replay
 # through Embree alone; off in builds that render, so that the hot path has no branch for it.
