@@ -68,17 +68,22 @@ rowtrace_layer(scene PUBLIC rowtrace_core PRIVATE nlohmann_json::nlohmann_json t
 # Its numbers must round as tinyobjloader's (built without fused multiply-add) do.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/scene/obj_plain_parser.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 rowtrace_layer(accel PUBLIC rowtrace_scene PRIVATE embree TBB::tbb)
-# The flat intersector's kernels, once per ISA (the x86-64 levels that match Embree's sse4.2,
-# avx2 and avx512), each -march overriding -march=native. Without contraction into fused
-# multiply-adds, which SSE4.2 lacks, all give the same bits.
-foreach(level sse42:x86-64-v2 avx2:x86-64-v3 avx512:x86-64-v4)
+
+rowtrace_layer(render PUBLIC rowtrace_accel)
+# The code built once per ISA: the flat intersector's kernels and the renderer's shading,
+# for the x86-64 levels that match Embree's sse4.2, avx2 and avx512, each -march overriding
+# -march=native. Without contraction into fused multiply-adds, which SSE4.2 lacks, every
+# ISA gives the same bits.
+foreach(level sse42:x86-64-v2:generic avx2:x86-64-v3:haswell avx512:x86-64-v4:icelake-server)
   string(REPLACE ":" ";" level ${level})
   list(GET level 0 isa)
   list(GET level 1 march)
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/accel/flat_kernels_${isa}.cpp PROPERTIES
-    COMPILE_OPTIONS "-march=${march};-mtune=generic;-ffp-contract=off")
+  list(GET level 2 mtune)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/accel/flat_kernels_${isa}.cpp
+    ${CMAKE_SOURCE_DIR}/src/accel/embree_packets_${isa}.cpp
+    ${CMAKE_SOURCE_DIR}/src/render/renderer_isa_${isa}.cpp
+    PROPERTIES COMPILE_OPTIONS "-march=${march};-mtune=${mtune};-ffp-contract=off")
 endforeach()
-rowtrace_layer(render PUBLIC rowtrace_accel)
 if(ROWTRACE_RAY_LOG)
   target_compile_definitions(rowtrace_render PUBLIC ROWTRACE_RAY_LOG)
 endif()

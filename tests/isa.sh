@@ -73,17 +73,28 @@ if [ "${#ISAS[@]}" -ge 2 ] && command -v mpirun >/dev/null; then
   done
 fi
 
-# A kernel left out of line under a shared (weak) name could be picked by the linker for
-# baseline code too, and run AVX-512 instructions on any CPU.
-objects=$(dirname "$BIN")/CMakeFiles/rowtrace_accel.dir/src/accel
-if command -v nm >/dev/null && [ -e "$objects/flat_kernels_avx512.cpp.o" ]; then
-  for o in "$objects"/flat_kernels_*.cpp.o; do
-    extra=$(nm -C --defined-only --extern-only "$o" | grep -v ' rowtrace::kFlatKernels[A-Za-z0-9]*$')
+# Code built for a wide ISA must share no symbol with the rest of the binary: the linker
+# could pick such a copy of an inline function for baseline code too, which would then run
+# AVX-512 instructions on any CPU. Kernel and packet objects define their table alone; the
+# renderer's define only templates instantiated for their own ISA.
+lib=$(dirname "$BIN")/CMakeFiles
+if command -v nm >/dev/null && [ -e "$lib/rowtrace_accel.dir/src/accel/flat_kernels_avx512.cpp.o" ]; then
+  before=$fail
+  check_symbols() {  # object, pattern every external symbol must match
+    local extra
+    extra=$(nm -C --defined-only --extern-only "$1" | grep -v -E "$2")
     if [ -n "$extra" ]; then
-      echo "FAIL: $(basename "$o") defines more than its table:"; printf '%s\n' "$extra" | sed 's/^/  | /'
+      echo "FAIL: $(basename "$1") defines more than it should:"; printf '%s\n' "$extra" | sed 's/^/  | /'
       fail=1
     fi
+  }
+  n=0
+  for isa in sse42:0 avx2:1 avx512:2; do
+    check_symbols "$lib/rowtrace_accel.dir/src/accel/flat_kernels_${isa%:*}.cpp.o" ' rowtrace::kFlatKernels[A-Za-z0-9]*$'
+    check_symbols "$lib/rowtrace_accel.dir/src/accel/embree_packets_${isa%:*}.cpp.o" ' rowtrace::kEmbreePackets[A-Za-z0-9]*$'
+    check_symbols "$lib/rowtrace_render.dir/src/render/renderer_isa_${isa%:*}.cpp.o" "<\(rowtrace::Isa\)${isa#*:}>"
+    n=$((n + 3))
   done
-  [ $fail = 0 ] && echo "ok: each kernel object defines its table alone"
+  [ $fail = "$before" ] && echo "ok: the $n objects built per ISA share no symbol with baseline code"
 fi
 exit $fail

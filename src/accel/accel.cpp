@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "accel/embree_packets.h"
 #include "accel/flat_intersector.h"
 #include "accel/parallel.h"
 #include "accel/shapes.h"
@@ -183,6 +184,7 @@ struct Accel::Impl {
   RTCScene scene = nullptr;
   std::vector<std::unique_ptr<GeomInfo>> geoms;  // indexed by Embree geometry id
   std::unique_ptr<FlatIntersector> flat;         // instead of Embree, for tiny scenes
+  const EmbreePackets* packets = nullptr;
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -280,6 +282,18 @@ struct Accel::Impl {
   }
 };
 
+const EmbreePackets& EmbreePacketsFor(Isa isa) {
+  switch (isa) {
+    case Isa::kSse42:
+      return kEmbreePacketsSse42;
+    case Isa::kAvx2:
+      return kEmbreePacketsAvx2;
+    case Isa::kAvx512:
+      return kEmbreePacketsAvx512;
+  }
+  return kEmbreePacketsSse42;
+}
+
 Accel::Accel(const Scene& scene, Intersector intersector, int build_threads, Isa isa)
     : scene_(scene), isa_(isa), impl_(std::make_unique<Impl>()) {
   if (intersector == Intersector::kFlat ||
@@ -289,6 +303,7 @@ Accel::Accel(const Scene& scene, Intersector intersector, int build_threads, Isa
   }
   // Embree's ISA changes its hits (docs/bench/decisions.md, "ISA"): every rank of a job
   // must run the same one.
+  impl_->packets = &EmbreePacketsFor(isa);
   impl_->device = rtcNewDevice((std::string("verbose=0,isa=") + IsaName(isa)).c_str());
   if (!impl_->device) throw RuntimeFailure("embree: cannot create a device");
   rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
@@ -331,25 +346,7 @@ void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(32) int valid[8];
   alignas(32) RTCRayHit8 rh;
-  for (int i = 0; i < 8; ++i) {
-    const bool on = i < count;
-    valid[i] = on ? -1 : 0;
-    const Ray& r = rays[on ? i : 0];
-    rh.ray.org_x[i] = r.org.x;
-    rh.ray.org_y[i] = r.org.y;
-    rh.ray.org_z[i] = r.org.z;
-    rh.ray.dir_x[i] = r.dir.x;
-    rh.ray.dir_y[i] = r.dir.y;
-    rh.ray.dir_z[i] = r.dir.z;
-    rh.ray.tnear[i] = r.tnear;
-    rh.ray.tfar[i] = r.tfar;
-    rh.ray.time[i] = 0;
-    rh.ray.mask[i] = 0xffffffffu;
-    rh.ray.id[i] = i;
-    rh.ray.flags[i] = 0;
-    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-  }
+  impl_->packets->ray_hit8(rays, count, valid, &rh);
   rtcIntersect8(valid, impl_->scene, &ctx, &rh);
   for (int i = 0; i < count; ++i) {
     Hit& hit = hits[i];
@@ -385,23 +382,7 @@ void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
   ctx.Reset();
   alignas(32) int valid[8];
   alignas(32) RTCRay8 r;
-  for (int i = 0; i < 8; ++i) {
-    const bool on = i < count;
-    valid[i] = on ? -1 : 0;
-    const Ray& ray = rays[on ? i : 0];
-    r.org_x[i] = ray.org.x;
-    r.org_y[i] = ray.org.y;
-    r.org_z[i] = ray.org.z;
-    r.dir_x[i] = ray.dir.x;
-    r.dir_y[i] = ray.dir.y;
-    r.dir_z[i] = ray.dir.z;
-    r.tnear[i] = ray.tnear;
-    r.tfar[i] = ray.tfar;
-    r.time[i] = 0;
-    r.mask[i] = 0xffffffffu;
-    r.id[i] = static_cast<unsigned>(i);
-    r.flags[i] = 0;
-  }
+  impl_->packets->ray8(rays, count, valid, &r);
   rtcOccluded8(valid, impl_->scene, &ctx.base, &r);
   for (int i = 0; i < count; ++i) {
     if (r.tfar[i] == -INFINITY) {

@@ -144,7 +144,6 @@ struct Shadow {
   }
 };
 
-
 void IntersectPacket(const FlatScene& f, const Ray* rays, int count, Hit* hits) {
   Lanes l(rays, count);
   // What each lane hit: a sphere's index, f.cone_base + a cone's, f.triangle_base + a

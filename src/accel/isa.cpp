@@ -64,8 +64,7 @@ Isa ChooseIsa(const char* forced, const CpuFeatures& cpu) {
   if (forced && *forced) {
     const std::optional<Isa> isa = ParseIsa(forced);
     const std::string quoted = Quoted(forced);
-    if (!isa)
-      throw UsageError("ROWTRACE_ISA=" + quoted + ": unknown ISA (sse4.2, avx2 or avx512)");
+    if (!isa) throw UsageError("ROWTRACE_ISA=" + quoted + ": unknown ISA (sse4.2, avx2 or avx512)");
     if (!cpu.Has(*isa))
       throw UsageError("ROWTRACE_ISA=" + quoted + ": this CPU lacks it (it runs " +
                        (cpu.sse42 ? RunnableIsas(cpu) : "none of sse4.2, avx2, avx512") + ")");

@@ -10,10 +10,9 @@
 
 #include "core/hash_rng.h"
 #include "core/instance_id.h"
+#include "render/render_internal.h"
 
 namespace rowtrace {
-
-namespace {}  // namespace
 
 int SampleGridSide(int samples) {
   const int r = static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
@@ -21,22 +20,6 @@ int SampleGridSide(int samples) {
 }
 
 namespace {
-
-uint64_t MixSignature(uint64_t signature, uint32_t object, uint32_t branch) {
-  return Mix64(signature ^ ((static_cast<uint64_t>(branch) << 32) | object));
-}
-
-// An array left uninitialised. Rays, hits and colours zero themselves when constructed,
-// and a batch's arrays (some 16 KB per shading call) were being cleared on every call;
-// every element is written before it is read.
-template <typename T, int N>
-class BatchArray {
- public:
-  operator T*() { return std::launder(reinterpret_cast<T*>(storage_)); }
-
- private:
-  alignas(T) std::byte storage_[sizeof(T) * N];
-};
 
 // The cells of an n x n grid in greedy farthest-point order, ties to the lowest index.
 // Distances wrap around the pixel, so the first cells do not crowd its corners: every
@@ -89,8 +72,7 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
   scene_epsilon_ = 2e-5f * extent;
 }
 
-RGB Renderer::SanitizeSample(RGB c, int x, int y) const {
-  if (c.IsFinite()) return c;
+RGB Renderer::NonFiniteSample(int x, int y) const {
   if (non_finite_.fetch_add(1) == 0) {
     std::fprintf(stderr,
                  "warning: non-finite radiance at pixel (%d, %d), set to black "
@@ -101,268 +83,20 @@ RGB Renderer::SanitizeSample(RGB c, int x, int y) const {
   return RGB(0);
 }
 
-// A hit prepared for shading: the point, both normals facing the incoming ray.
-struct Renderer::Surface {
-  Vec3f p, n, ng, dir;
-  bool entering;
-  float epsilon;
-  RGB pigment;
-};
-
-void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
-  for (int i0 = 0; i0 < count; i0 += kPacketSize) {
-    const int n = std::min(kPacketSize, count - i0);
-    accel_.IntersectPacket(rays + i0, n, hits + i0);
-#ifdef ROWTRACE_RAY_LOG
-    if (log_) log_->Add(RayLog::kClosest, rays + i0, n);
-#endif
-  }
-}
-
-void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth,
-                          const float* weights, uint64_t* signatures, RGB* colors,
-                          RayStats* stats) const {
-  BatchArray<Surface, kShadeBatch> surf;
-  SetUpSurfaces(rays, hits, count, depth, signatures, surf, colors);
-  AddDirectLight(hits, count, surf, colors, stats);
-  if (depth >= settings_.max_depth) return;
-  FollowSpecular(hits, count, depth, weights, surf, signatures, colors, stats);
-}
-
-void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth,
-                             uint64_t* signatures, Surface* surf, RGB* colors) const {
-  const uint32_t nspheres = scene_.FirstConeObject();
-  const uint32_t mesh_base = scene_.FirstMeshObject();
-  for (int k = 0; k < count; ++k) {
-    const Hit& hit = hits[k];
-    signatures[k] = MixSignature(signatures[k], hit.object, static_cast<uint32_t>(depth));
-    if (!hit.valid()) {
-      colors[k] = scene_.background;
-      continue;
-    }
-    const Material& m = scene_.materials[hit.material];
-    Surface& s = surf[k];
-    const float dir_length = Length(rays[k].dir);
-    s.dir = rays[k].dir / dir_length;
-    s.p = rays[k].org + rays[k].dir * hit.t;
-    // Geometric normal, and the shading normal (smooth for spheres and normal-carrying meshes).
-    if (hit.object < nspheres) {
-      const Sphere& sp = scene_.spheres[hit.object];
-      s.n = Normalize(s.p - sp.center);
-      s.ng = s.n;
-      s.p = sp.center + s.n * sp.radius;  // back onto the surface: far rays carry float error in t
-    } else {
-      s.ng = Normalize(hit.geometric_normal);
-      s.n = s.ng;
-    }
-    if (hit.object >= mesh_base) {
-      const TriangleMesh& mesh = scene_.meshes[hit.object - mesh_base];
-      if (!mesh.normals.empty()) {
-        const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
-        const float w = 1.0f - hit.u - hit.v;
-        s.n = Normalize(mesh.normals[tri[0]] * w + mesh.normals[tri[1]] * hit.u +
-                        mesh.normals[tri[2]] * hit.v);
-      }
-    }
-    // Face both normals towards the incoming ray; remember which side we came from.
-    s.entering = Dot(s.dir, s.ng) < 0;
-    if (!s.entering) s.ng = -s.ng;
-    if (Dot(s.n, s.ng) < 0) s.n = -s.n;
-    // The hit point's error grows with the distance travelled; so does the offset.
-    s.epsilon = scene_epsilon_ + 1e-6f * hit.t * dir_length;
-    // Adaptive sampling also tells checker cells apart along the path, such as those seen
-    // through glass; interpolation's signatures stay as they were.
-    if (Adaptive() && m.pigment.checker_other) {
-      uint64_t cell;
-      s.pigment = m.pigment.CellAt(s.p, &cell) == 0 ? m.pigment.color : *m.pigment.checker_other;
-      signatures[k] = Mix64(signatures[k] ^ cell);
-    } else {
-      s.pigment = m.pigment.ColorAt(s.p);
-    }
-    colors[k] = m.ambient * scene_.ambient * s.pigment;
-  }
-}
-
-void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
-                              RayStats* stats) const {
-  // The batch's shadow rays to each light, packed into packets.
-  for (const PointLight& light : scene_.lights) {
-    BatchArray<Ray, kShadeBatch> shadow;
-    int lane[kShadeBatch];
-    float n_dot_l[kShadeBatch];
-    int n = 0;
-    for (int k = 0; k < count; ++k) {
-      if (!hits[k].valid()) continue;
-      const Surface& s = surf[k];
-      Vec3f to_light = light.position - s.p;
-      const float dist = Length(to_light);
-      to_light = to_light * (1.0f / dist);
-      const float ndl = Dot(s.n, to_light);
-      // No shadow ray where the surface faces away from the light (the SPD protocol).
-      if (ndl <= 0 || Dot(s.ng, to_light) <= 0) continue;
-      shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};
-      n_dot_l[n] = ndl;
-      lane[n++] = k;
-    }
-    if (n == 0) continue;
-    stats->shadow += static_cast<uint64_t>(n);
-    BatchArray<RGB, kShadeBatch> passed;
-    for (int i0 = 0; i0 < n; i0 += kPacketSize) {
-      const int m = std::min(kPacketSize, n - i0);
-      accel_.TransmittancePacket(shadow + i0, m, passed + i0);
-#ifdef ROWTRACE_RAY_LOG
-      if (log_) log_->Add(RayLog::kShadow, shadow + i0, m);
-#endif
-    }
-    for (int i = 0; i < n; ++i) {
-      if (passed[i].IsBlack()) continue;
-      const int k = lane[i];
-      const Material& m = scene_.materials[hits[k].material];
-      RGB local = (m.diffuse * n_dot_l[i]) * surf[k].pigment;
-      if (m.specular > 0) {
-        const float r_dot_v = -Dot(Reflect(-shadow[i].dir, surf[k].n), surf[k].dir);
-        if (r_dot_v > 0) local += RGB(m.specular * std::pow(r_dot_v, m.shininess));
-      }
-      colors[k] += light.color * passed[i] * local;
-    }
-  }
-}
-
-void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
-                              const Surface* surf, uint64_t* signatures, RGB* colors,
-                              RayStats* stats) const {
-  // Reflected and refracted rays, each kind packed into packets and shaded one level deeper.
-  // A ray whose weight (the largest channel of the product of the factors along its path)
-  // falls below min_weight is not cast: it could change the pixel by less than that.
-  BatchArray<Ray, kShadeBatch> reflected, refracted;
-  BatchArray<RGB, kShadeBatch> kr_of, kt_of;
-  float refl_weight[kShadeBatch], refr_weight[kShadeBatch];
-  int refl_lane[kShadeBatch], refr_lane[kShadeBatch];
-  int nrefl = 0, nrefr = 0;
-  const float min_weight = settings_.min_weight;
-  for (int k = 0; k < count; ++k) {
-    if (!hits[k].valid()) continue;
-    const Surface& s = surf[k];
-    const Material::SpecularWeights w =
-        scene_.materials[hits[k].material].SpecularAt(s.dir, s.n, s.entering);
-    const float weight = weights ? weights[k] : 1.0f;
-    const float wr = weight * w.reflect.MaxComponent(), wt = weight * w.transmit.MaxComponent();
-    if (!w.reflect.IsBlack() && wr >= min_weight) {
-      Vec3f rdir = Reflect(s.dir, s.n);
-      if (Dot(rdir, s.ng) <= 0) rdir = Reflect(s.dir, s.ng);  // smooth normals can point it inside
-      reflected[nrefl] = Ray{s.p + s.ng * s.epsilon, rdir, 0.0f, INFINITY};
-      kr_of[nrefl] = w.reflect;
-      refl_weight[nrefl] = wr;
-      refl_lane[nrefl++] = k;
-    }
-    if (!w.transmit.IsBlack() && wt >= min_weight) {
-      refracted[nrefr] = Ray{s.p - s.ng * s.epsilon, w.refracted_dir, 0.0f, INFINITY};
-      kt_of[nrefr] = w.transmit;
-      refr_weight[nrefr] = wt;
-      refr_lane[nrefr++] = k;
-    }
-  }
-  // Reflection before refraction for every lane, as a recursive tracer would add them.
-  ShadeSecondary({reflected, kr_of, refl_weight, refl_lane, nrefl}, 0x5245464cu, depth, signatures,
-                 colors,
-                 stats);  // "REFL"
-  ShadeSecondary({refracted, kt_of, refr_weight, refr_lane, nrefr}, 0x52465241u, depth, signatures,
-                 colors,
-                 stats);  // "RFRA"
-}
-
-void Renderer::ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth,
-                              uint64_t* signatures, RGB* colors, RayStats* stats) const {
-  const int n = rays.count;
-  const int* lanes = rays.lanes;
-  const RGB* weight = rays.factor;
-  const Ray* sub = rays.rays;
-  if (n == 0) return;
-  stats->secondary += static_cast<uint64_t>(n);
-  BatchArray<Hit, kShadeBatch> sub_hits;
-  IntersectBatch(sub, n, sub_hits);
-  uint64_t sub_sig[kShadeBatch];
-  BatchArray<RGB, kShadeBatch> sub_color;
-  for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
-  ShadeBatch(sub, sub_hits, n, depth + 1, rays.weight, sub_sig, sub_color, stats);
-  for (int i = 0; i < n; ++i) {
-    colors[lanes[i]] += weight[i] * sub_color[i];
-    signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
-  }
-}
-
 void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
                            FirstSample* first) const {
   if (Adaptive()) {
     TracePixelsAdaptive(y, xs, count, out, stats, first);
     return;
   }
-  const int spp = settings_.samples_per_pixel;
-  const float inv_spp = 1.0f / static_cast<float>(spp);
-  // Samples go to the intersector in packets, in (pixel, sample) order; each pixel's sum is
-  // taken in sample order, so grouping never changes a result.
-  BatchArray<Ray, kShadeBatch> rays;
-  BatchArray<Hit, kShadeBatch> hits;
-  int owner[kShadeBatch];
-  for (int i = 0; i < count; ++i) out[i] = PixelResult{};
-
-  const long total = static_cast<long>(count) * spp;
-  long next = 0;
-  // Cursor over (pixel, sample) pairs, carried from one packet to the next.
-  int pixel = 0, sample = 0;
-  int cell_x = 0, cell_y = 0;  // the sample's stratum: (sample % grid_, sample / grid_)
-  uint64_t pixel_hash =
-      count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed)
-                : 0;
-  int sample_of[kShadeBatch];
-  while (next < total) {
-    const int n = static_cast<int>(std::min<long>(kShadeBatch, total - next));
-    for (int k = 0; k < n; ++k) {
-      const int x = xs[pixel];
-      const SampleOffset o = StratifiedSampleInCell(
-          pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(cell_x),
-          static_cast<uint32_t>(cell_y), static_cast<uint32_t>(grid_));
-      rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
-      owner[k] = pixel;
-      sample_of[k] = sample;
-      if (++cell_x == grid_) {
-        cell_x = 0;
-        ++cell_y;
-      }
-      if (++sample == spp && pixel + 1 < count) {
-        sample = 0;
-        cell_x = cell_y = 0;
-        ++pixel;
-        pixel_hash =
-            PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
-      }
-    }
-    uint64_t sigs[kShadeBatch];
-    BatchArray<RGB, kShadeBatch> colors;
-    TracePrimaryBatch(rays, n, hits, sigs, colors, stats);
-    for (int k = 0; k < n; ++k) {
-      PixelResult& px = out[owner[k]];
-      const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);
-      if (sample_of[k] == 0) {
-        if (first) first[owner[k]] = FirstSample{rays[k], hits[k]};
-        px.color = c;
-        px.signature = sigs[k];
-        px.object = hits[k].object;
-        px.material = hits[k].material;
-        if (hits[k].valid()) {
-          Vec3f ng = Normalize(hits[k].geometric_normal);
-          if (Dot(ng, rays[k].dir) > 0) ng = -ng;
-          px.normal = ng;
-        }
-      } else {
-        px.color += c;
-        if (sigs[k] != px.signature) px.signature = kMixedSignature;
-      }
-    }
-    next += n;
+  switch (accel_.isa()) {
+    case Isa::kSse42:
+      return TracePixelsUniform<Isa::kSse42>(y, xs, count, out, stats, first);
+    case Isa::kAvx2:
+      return TracePixelsUniform<Isa::kAvx2>(y, xs, count, out, stats, first);
+    case Isa::kAvx512:
+      return TracePixelsUniform<Isa::kAvx512>(y, xs, count, out, stats, first);
   }
-  if (spp > 1)
-    for (int i = 0; i < count; ++i) out[i].color *= inv_spp;
 }
 
 // ---- adaptive sampling ----
@@ -382,10 +116,15 @@ SampleOffset Renderer::AdaptiveOffset(uint64_t pixel_hash, int sample) const {
 Ray Renderer::FirstSampleRay(int x, int y) const {
   // Adaptive sampling starts from the pixel's top-left corner.
   if (Adaptive()) return camera_.GenerateRay(static_cast<float>(x), static_cast<float>(y));
-  const uint64_t hash =
-      PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed);
-  const SampleOffset o = StratifiedSampleInCell(hash, 0, 0, 0, static_cast<uint32_t>(grid_));
-  return camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
+  switch (accel_.isa()) {
+    case Isa::kSse42:
+      return FirstSampleRayUniform<Isa::kSse42>(x, y);
+    case Isa::kAvx2:
+      return FirstSampleRayUniform<Isa::kAvx2>(x, y);
+    case Isa::kAvx512:
+      return FirstSampleRayUniform<Isa::kAvx512>(x, y);
+  }
+  return FirstSampleRayUniform<Isa::kSse42>(x, y);
 }
 
 // What one sample saw, as adaptive sampling compares samples.
@@ -448,12 +187,16 @@ struct Renderer::AdaptivePixel {
   }
 };
 
-void Renderer::TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
-                                 RGB* colors, RayStats* stats) const {
-  IntersectBatch(rays, count, hits);
-  stats->primary += static_cast<uint64_t>(count);
-  std::fill(signatures, signatures + count, uint64_t{0});
-  ShadeBatch(rays, hits, count, 1, nullptr, signatures, colors, stats);
+void Renderer::TracePrimaryBatchInIsa(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
+                                      RGB* colors, RayStats* stats) const {
+  switch (accel_.isa()) {
+    case Isa::kSse42:
+      return TracePrimaryBatch<Isa::kSse42>(rays, count, hits, signatures, colors, stats);
+    case Isa::kAvx2:
+      return TracePrimaryBatch<Isa::kAvx2>(rays, count, hits, signatures, colors, stats);
+    case Isa::kAvx512:
+      return TracePrimaryBatch<Isa::kAvx512>(rays, count, hits, signatures, colors, stats);
+  }
 }
 
 void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views,
@@ -461,7 +204,7 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, Sam
   BatchArray<Hit, kShadeBatch> hits;
   uint64_t sigs[kShadeBatch];
   BatchArray<RGB, kShadeBatch> colors;
-  TracePrimaryBatch(rays, n, hits, sigs, colors, stats);
+  TracePrimaryBatchInIsa(rays, n, hits, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
     const RGB c = SanitizeSample(colors[k], xs_of[k], y);
     views[k] = SampleView::Of(c, sigs[k], rays[k], hits[k]);

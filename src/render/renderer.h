@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "accel/accel.h"
+#include "accel/isa.h"
 #include "core/color.h"
 #include "core/hash_rng.h"
 #include "render/camera.h"
@@ -123,23 +124,29 @@ class Renderer {
   // (shadow rays to one light, reflected, refracted) are packed densely into Embree packets,
   // so that few packets travel with idle lanes.
   static constexpr int kShadeBatch = 64;
+  template <Isa I>
   void IntersectBatch(const Ray* rays, int count, Hit* hits) const;
   // Primary rays, `count` <= kShadeBatch: their hits, colours and path signatures.
+  template <Isa I>
   void TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures, RGB* colors,
                          RayStats* stats) const;
   // Shades `count` (<= kShadeBatch) hits of rays at `depth`: direct light through packets of
   // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
   // colour and signature depend on that lane alone.
   // `weights` (null: all 1) are the rays' weights, for the min_weight cut-off.
+  template <Isa I>
   void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
                   uint64_t* signatures, RGB* colors, RayStats* stats) const;
   struct Surface;
   // ShadeBatch's stages: each hit's point, normals, pigment and ambient term (the
   // background for a miss); the lights' share; the mirror and refracted rays' share.
+  template <Isa I>
   void SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth, uint64_t* signatures,
                      Surface* surf, RGB* colors) const;
+  template <Isa I>
   void AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
                       RayStats* stats) const;
+  template <Isa I>
   void FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
                       const Surface* surf, uint64_t* signatures, RGB* colors,
                       RayStats* stats) const;
@@ -152,9 +159,21 @@ class Renderer {
     const int* lanes;
     int count;
   };
+  template <Isa I>
   void ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures,
                       RGB* colors, RayStats* stats) const;
-  RGB SanitizeSample(RGB c, int x, int y) const;
+  // `c`, or black (counted, and said once) when it is not finite.
+  RGB SanitizeSample(RGB c, int x, int y) const { return c.IsFinite() ? c : NonFiniteSample(x, y); }
+  RGB NonFiniteSample(int x, int y) const;
+  // The shading templates run in the Accel's ISA: each is built once per ISA
+  // (renderer_isa_body.h), and these pick the build.
+  template <Isa I>
+  void TracePixelsUniform(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
+                          FirstSample* first) const;
+  template <Isa I>
+  Ray FirstSampleRayUniform(int x, int y) const;
+  void TracePrimaryBatchInIsa(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
+                              RGB* colors, RayStats* stats) const;
   static constexpr int kAdaptiveChunk = 64;  // pixels sampled together
   struct AdaptivePixel;
   void TracePixelsAdaptive(int y, const int* xs, int count, PixelResult* out, RayStats* stats,

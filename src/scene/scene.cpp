@@ -3,39 +3,14 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "scene/checker.h"
 
 namespace rowtrace {
 
-namespace {
-struct CellIndex {
-  long long x, y, z;
-};
-CellIndex CheckerCell(const Vec3f& pos, float cell) {
-  // A small bias keeps surfaces lying exactly on a cell boundary (a floor at y = 0) on one
-  // side of it despite rounding in the hit point.
-  constexpr float kBias = 1e-4f;
-  const float inv = 1.0f / cell;
-  return {static_cast<long long>(std::floor(pos.x * inv + kBias)),
-          static_cast<long long>(std::floor(pos.y * inv + kBias)),
-          static_cast<long long>(std::floor(pos.z * inv + kBias))};
-}
-}  // namespace
-
-int Pigment::CellAt(const Vec3f& pos) const {
-  if (!checker_other) return 0;
-  const CellIndex c = CheckerCell(pos, cell);
-  return static_cast<int>((c.x + c.y + c.z) & 1);
-}
+int Pigment::CellAt(const Vec3f& pos) const { return CheckerCellAt(*this, pos, nullptr); }
 
 int Pigment::CellAt(const Vec3f& pos, uint64_t* key) const {
-  if (!checker_other) {
-    *key = 0;
-    return 0;
-  }
-  const CellIndex c = CheckerCell(pos, cell);
-  const auto h = [](long long v) { return static_cast<uint64_t>(v) * 0x9e3779b97f4a7c15ULL; };
-  *key = h(c.x) ^ (h(c.y) << 21 | h(c.y) >> 43) ^ (h(c.z) << 42 | h(c.z) >> 22);
-  return static_cast<int>((c.x + c.y + c.z) & 1);
+  return CheckerCellAt(*this, pos, key);
 }
 
 size_t Scene::TriangleCount() const {
