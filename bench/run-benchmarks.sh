@@ -17,6 +17,7 @@ run() {
 }
 run bench/core.sh "$build" "${quick[@]}"
 run bench/embree.sh "$build" "${quick[@]}"
+run bench/isa.sh "$build" "${quick[@]}"
 run bench/interp-sweep.sh "$build" "${quick[@]}"
 run bench/scaling.sh "$build" "${quick[@]}"
 run bench/paper.sh "$build" "${quick[@]}"
