@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "accel/flat_intersector.h"
 #include "accel/shapes.h"
@@ -27,6 +28,36 @@ static_assert(kLanes == 8, "the lane vectors below hold eight floats");
 // ROWTRACE_NATIVE=OFF build) they would take an ABI GCC warns about.
 typedef float Floats __attribute__((vector_size(32)));
 typedef int32_t Mask __attribute__((vector_size(32)));
+
+// Lane comparisons, -1 where true. Without AVX, GCC compares eight-lane vectors one lane
+// at a time (scalar compares and branches: most of the SSE4.2 kernels' time); two four-lane
+// halves keep them on whole registers, to the same bits.
+#ifdef __AVX__
+#define ROWTRACE_LANE_COMPARE(name, op) \
+  inline Mask name(const Floats& a, const Floats& b) { return a op b; }
+#else
+// These return eight lanes by value, which GCC warns has another ABI without AVX; they are
+// inlined, in this file's unnamed namespace, so no call between files takes that ABI.
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef float HalfFloats __attribute__((vector_size(16)));
+typedef int32_t HalfMask __attribute__((vector_size(16)));
+#define ROWTRACE_LANE_COMPARE(name, op)                    \
+  inline Mask name(const Floats& a, const Floats& b) {     \
+    HalfFloats a0, a1, b0, b1;                             \
+    std::memcpy(&a0, &a, 16), std::memcpy(&a1, &a[4], 16); \
+    std::memcpy(&b0, &b, 16), std::memcpy(&b1, &b[4], 16); \
+    const HalfMask m0 = a0 op b0, m1 = a1 op b1;           \
+    Mask m;                                                \
+    std::memcpy(&m, &m0, 16), std::memcpy(&m[4], &m1, 16); \
+    return m;                                              \
+  }
+#endif
+ROWTRACE_LANE_COMPARE(Less, <)
+ROWTRACE_LANE_COMPARE(Greater, >)
+ROWTRACE_LANE_COMPARE(LessEqual, <=)
+ROWTRACE_LANE_COMPARE(GreaterEqual, >=)
+ROWTRACE_LANE_COMPARE(NotEqual, !=)
+#undef ROWTRACE_LANE_COMPARE
 
 bool Any(const Mask& m) {
   int32_t any = 0;
@@ -70,7 +101,7 @@ inline SphereRoots SolveSphere(const Lanes& l, float cx, float cy, float cz, flo
   const Floats t_mid = -(ocx * l.dx + ocy * l.dy + ocz * l.dz) * l.inv_dd;
   const Floats px = ocx + t_mid * l.dx, py = ocy + t_mid * l.dy, pz = ocz + t_mid * l.dz;
   const Floats h = radius_sq - (px * px + py * py + pz * pz);
-  const Mask hits = h >= 0;
+  const Mask hits = GreaterEqual(h, Floats{});
   Floats half = (hits ? h : Floats{}) * l.inv_dd;
   SqrtInPlace(&half);
   return SphereRoots{t_mid - half, t_mid + half, hits};
@@ -97,13 +128,16 @@ inline TriangleCrossing CrossTriangle(const Lanes& l, const FlatTriangle& tri) {
            (l.dx * (py * qz - pz * qy) + l.dy * (pz * qx - px * qz) + l.dz * (px * qy - py * qx));
   }
   const Floats w0 = w[0], w1 = w[1], w2 = w[2];
-  const Mask same_side = ((w0 >= 0) & (w1 >= 0) & (w2 >= 0)) | ((w0 <= 0) & (w1 <= 0) & (w2 <= 0));
+  const Floats zero{};
+  const Mask same_side =
+      (GreaterEqual(w0, zero) & GreaterEqual(w1, zero) & GreaterEqual(w2, zero)) |
+      (LessEqual(w0, zero) & LessEqual(w1, zero) & LessEqual(w2, zero));
   const Floats det = w0 + w1 + w2;
   const Floats inv = 1.0f / det;
   const Floats t =
       ((tri.v0.x - l.ox) * tri.ng.x + (tri.v0.y - l.oy) * tri.ng.y + (tri.v0.z - l.oz) * tri.ng.z) *
       inv;
-  const Mask ok = same_side & (det != 0) & (t > l.tnear) & (t < l.tfar);
+  const Mask ok = same_side & NotEqual(det, zero) & Greater(t, l.tnear) & Less(t, l.tfar);
   return TriangleCrossing{t, w1 * inv, w2 * inv, ok};
 }
 
@@ -156,8 +190,8 @@ void IntersectPacket(const FlatScene& f, const Ray* rays, int count, Hit* hits) 
     const SphereRoots r = SolveSphere(l, f.cx[s], f.cy[s], f.cz[s], f.radius_sq[s]);
     // An inside-only sphere is seen only from within: its far root.
     const Mask near_counts = f.sphere_inside_only[s] ? Mask{} : Mask{} - 1;
-    const Floats t = (near_counts & (r.t1 > l.tnear)) ? r.t1 : r.t2;
-    const Mask ok = r.hits & (t > l.tnear) & (t < l.tfar);
+    const Floats t = (near_counts & Greater(r.t1, l.tnear)) ? r.t1 : r.t2;
+    const Mask ok = r.hits & Greater(t, l.tnear) & Less(t, l.tfar);
     l.tfar = ok ? t : l.tfar;
     code = ok ? static_cast<int32_t>(s) : code;
   }
@@ -214,8 +248,8 @@ void TransmittancePacket(const FlatScene& f, const Ray* rays, int count, RGB* ou
   for (size_t s = 0; s < f.cx.size() && !shadow.AllBlocked(); ++s) {
     const SphereRoots r = SolveSphere(l, f.cx[s], f.cy[s], f.cz[s], f.radius_sq[s]);
     const Mask near_counts = f.sphere_inside_only[s] ? Mask{} : Mask{} - 1;
-    const Mask near_in = near_counts & (r.t1 > l.tnear) & (r.t1 < l.tfar);
-    const Mask far_in = (r.t2 > l.tnear) & (r.t2 < l.tfar);
+    const Mask near_in = near_counts & Greater(r.t1, l.tnear) & Less(r.t1, l.tfar);
+    const Mask far_in = Greater(r.t2, l.tnear) & Less(r.t2, l.tfar);
     const Mask crossed = r.hits & (near_in | far_in);
     if (!Any(crossed)) continue;
     const Floats times = (near_in ? Floats{} + 1 : Floats{}) + (far_in ? Floats{} + 1 : Floats{});

@@ -101,12 +101,12 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     // through glass; interpolation's signatures stay as they were.
     if (Adaptive() && m.pigment.checker_other) {
       uint64_t cell;
-      s.pigment = CheckerCellAt(m.pigment, s.p, &cell) == 0 ? m.pigment.color
-                                                               : *m.pigment.checker_other;
+      s.pigment =
+          CheckerCellAt(m.pigment, s.p, &cell) == 0 ? m.pigment.color : *m.pigment.checker_other;
       signatures[k] = Mix64(signatures[k] ^ cell);
     } else {
-      s.pigment = CheckerCellAt(m.pigment, s.p, nullptr) == 0 ? m.pigment.color
-                                                              : *m.pigment.checker_other;
+      s.pigment =
+          CheckerCellAt(m.pigment, s.p, nullptr) == 0 ? m.pigment.color : *m.pigment.checker_other;
     }
     colors[k] = m.ambient * scene_.ambient * s.pigment;
   }
@@ -194,12 +194,12 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
     }
   }
   // Reflection before refraction for every lane, as a recursive tracer would add them.
-  ShadeSecondary<I>({reflected, kr_of, refl_weight, refl_lane, nrefl}, 0x5245464cu, depth, signatures,
-                 colors,
-                 stats);  // "REFL"
-  ShadeSecondary<I>({refracted, kt_of, refr_weight, refr_lane, nrefr}, 0x52465241u, depth, signatures,
-                 colors,
-                 stats);  // "RFRA"
+  ShadeSecondary<I>({reflected, kr_of, refl_weight, refl_lane, nrefl}, 0x5245464cu, depth,
+                    signatures, colors,
+                    stats);  // "REFL"
+  ShadeSecondary<I>({refracted, kt_of, refr_weight, refr_lane, nrefr}, 0x52465241u, depth,
+                    signatures, colors,
+                    stats);  // "RFRA"
 }
 
 template <Isa I>
@@ -311,11 +311,10 @@ Ray Renderer::FirstSampleRayUniform(int x, int y) const {
   return camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
 }
 
-template void Renderer::TracePixelsUniform<ROWTRACE_RENDER_ISA>(int, const int*, int,
-                                                              PixelResult*, RayStats*,
-                                                              FirstSample*) const;
+template void Renderer::TracePixelsUniform<ROWTRACE_RENDER_ISA>(int, const int*, int, PixelResult*,
+                                                                RayStats*, FirstSample*) const;
 template void Renderer::TracePrimaryBatch<ROWTRACE_RENDER_ISA>(const Ray*, int, Hit*, uint64_t*,
-                                                             RGB*, RayStats*) const;
+                                                               RGB*, RayStats*) const;
 template Ray Renderer::FirstSampleRayUniform<ROWTRACE_RENDER_ISA>(int, int) const;
 
 }  // namespace rowtrace
