@@ -11,6 +11,7 @@
 #include "render/render_internal.h"
 #include "render/renderer.h"
 #include "scene/checker.h"
+#include "scene/specular.h"
 
 #ifndef ROWTRACE_RENDER_ISA
 #error "define ROWTRACE_RENDER_ISA before including renderer_isa_body.h"
@@ -175,7 +176,7 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
     if (!hits[k].valid()) continue;
     const Surface& s = surf[k];
     const Material::SpecularWeights w =
-        scene_.materials[hits[k].material].SpecularAt(s.dir, s.n, s.entering);
+        SpecularWeightsOf(scene_.materials[hits[k].material], s.dir, s.n, s.entering);
     const float weight = weights ? weights[k] : 1.0f;
     const float wr = weight * w.reflect.MaxComponent(), wt = weight * w.transmit.MaxComponent();
     if (!w.reflect.IsBlack() && wr >= min_weight) {

@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "scene/checker.h"
+#include "scene/specular.h"
 
 namespace rowtrace {
 
@@ -11,6 +12,11 @@ int Pigment::CellAt(const Vec3f& pos) const { return CheckerCellAt(*this, pos, n
 
 int Pigment::CellAt(const Vec3f& pos, uint64_t* key) const {
   return CheckerCellAt(*this, pos, key);
+}
+
+Material::SpecularWeights Material::SpecularAt(const Vec3f& dir, const Vec3f& n,
+                                               bool entering) const {
+  return SpecularWeightsOf(*this, dir, n, entering);
 }
 
 size_t Scene::TriangleCount() const {

@@ -74,25 +74,6 @@ struct Material {
   SpecularWeights SpecularAt(const Vec3f& dir, const Vec3f& n, bool entering) const;
 };
 
-// Inline: shading calls it per hit, and its arithmetic is the renderer's own.
-inline Material::SpecularWeights Material::SpecularAt(const Vec3f& dir, const Vec3f& n,
-                                                      bool entering) const {
-  SpecularWeights w{reflection, transmission, Vec3f()};
-  if (!Transmissive()) return w;
-  const float eta_i = entering ? 1.0f : ior;
-  const float eta_t = entering ? ior : 1.0f;
-  const bool has_refraction = Refract(dir, n, eta_i / eta_t, &w.refracted_dir);
-  if (fresnel) {
-    const float f = has_refraction ? FresnelDielectric(-Dot(dir, n), eta_i, eta_t) : 1.0f;
-    w.reflect = RGB(std::max(w.reflect.r, f), std::max(w.reflect.g, f), std::max(w.reflect.b, f));
-    w.transmit = w.transmit * (RGB(1) - w.reflect);
-  } else if (!has_refraction) {
-    w.reflect += w.transmit;  // what would have been transmitted is reflected
-  }
-  if (!has_refraction) w.transmit = RGB(0);
-  return w;
-}
-
 struct Sphere {
   Vec3f center;
   float radius = 1;
