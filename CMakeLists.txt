@@ -9,7 +9,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-option(ROWTRACE_NATIVE "Tune for the build machine's CPU (-march=native)" ON)
+# Off by default: the binary runs on any x86-64 node, its vector kernels chosen at start-up
+# (src/accel/isa.h). On, everything else is built for this machine's CPU too.
+option(ROWTRACE_NATIVE "Build the code outside the ISA kernels for this CPU (-march=native)" OFF)
 option(ROWTRACE_WERROR "Treat compiler warnings as errors (CI builds so)" OFF)
 # Records every ray packet a render sends to the intersector, for bench/embree.sh's replay
 # through Embree alone; off in builds that render, so that the hot path has no branch for it.
@@ -68,7 +70,22 @@ rowtrace_layer(scene PUBLIC rowtrace_core PRIVATE nlohmann_json::nlohmann_json t
 # Its numbers must round as tinyobjloader's (built without fused multiply-add) do.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/scene/obj_plain_parser.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 rowtrace_layer(accel PUBLIC rowtrace_scene PRIVATE embree TBB::tbb)
+
 rowtrace_layer(render PUBLIC rowtrace_accel)
+# The code built once per ISA: the flat intersector's kernels and the renderer's shading,
+# for the x86-64 levels that match Embree's sse4.2, avx2 and avx512, each -march overriding
+# -march=native. Without contraction into fused multiply-adds, which SSE4.2 lacks, every
+# ISA gives the same bits.
+foreach(level sse42:x86-64-v2:generic avx2:x86-64-v3:haswell avx512:x86-64-v4:icelake-server)
+  string(REPLACE ":" ";" level ${level})
+  list(GET level 0 isa)
+  list(GET level 1 march)
+  list(GET level 2 mtune)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/accel/flat_kernels_${isa}.cpp
+    ${CMAKE_SOURCE_DIR}/src/accel/embree_packets_${isa}.cpp
+    ${CMAKE_SOURCE_DIR}/src/render/renderer_isa_${isa}.cpp
+    PROPERTIES COMPILE_OPTIONS "-march=${march};-mtune=${mtune};-ffp-contract=off")
+endforeach()
 if(ROWTRACE_RAY_LOG)
   target_compile_definitions(rowtrace_render PUBLIC ROWTRACE_RAY_LOG)
 endif()
