@@ -11,6 +11,7 @@
 #include "cluster/frame.h"
 #include "interp/interpolator.h"
 #include "interp/lost_objects.h"
+#include "interp/render_all_test.h"
 #include "interp/similarity.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
@@ -39,24 +40,6 @@ class ImageSource : public PixelSource {
   int width_;
   std::vector<PixelResult> pixels_;
 };
-
-struct Rendered {
-  std::vector<RGB> pixels;
-  std::vector<PixelOrigin> origins;
-  BandStats stats;
-};
-
-Rendered RenderAll(const Interpolator& bands) {
-  Rendered r;
-  const size_t n = static_cast<size_t>(bands.width()) * bands.height();
-  r.pixels.resize(n);
-  r.origins.resize(n);
-  for (int b = 0; b < bands.BandCount(); ++b) {
-    const size_t off = static_cast<size_t>(bands.FirstRow(b)) * bands.width();
-    bands.RenderBand(b, r.pixels.data() + off, r.origins.data() + off, &r.stats);
-  }
-  return r;
-}
 
 InterpSettings Settings(int step, InterpMode mode, Similarity similar, int koef = 3) {
   InterpSettings s;

@@ -9,6 +9,7 @@
 #include "accel/accel.h"
 #include "accel/parallel.h"
 #include "interp/interpolator.h"
+#include "interp/render_all_test.h"
 #include "render/renderer.h"
 #include "scene/builtin_scenes.h"
 
@@ -91,24 +92,6 @@ class Unmapped : public PixelSource {
   const RendererSource& s_;
 };
 
-struct Image {
-  std::vector<RGB> pixels;
-  std::vector<PixelOrigin> origins;
-  BandStats stats;
-};
-
-Image RenderAll(const Interpolator& bands) {
-  Image r;
-  const size_t n = static_cast<size_t>(bands.width()) * bands.height();
-  r.pixels.resize(n);
-  r.origins.resize(n);
-  for (int b = 0; b < bands.BandCount(); ++b) {
-    const size_t off = static_cast<size_t>(bands.FirstRow(b)) * bands.width();
-    bands.RenderBand(b, r.pixels.data() + off, r.origins.data() + off, &r.stats);
-  }
-  return r;
-}
-
 // On these scenes the probes the map spares would have decided nothing differently: the
 // guarded image, and which pixels were traced, are those of a probe per filled pixel.
 TEST(ProbeMap, SparedProbesChangeNoPixel) {
@@ -124,8 +107,8 @@ TEST(ProbeMap, SparedProbesChangeNoPixel) {
       is.similar = Similarity::kObject;
       is.thin_guard = true;
       auto mapped = std::make_shared<RendererSource>(renderer);
-      const Image a = RenderAll(Interpolator(mapped, w, h, is));
-      const Image b = RenderAll(Interpolator(std::make_shared<Unmapped>(*mapped), w, h, is));
+      const Rendered a = RenderAll(Interpolator(mapped, w, h, is));
+      const Rendered b = RenderAll(Interpolator(std::make_shared<Unmapped>(*mapped), w, h, is));
       ASSERT_EQ(a.pixels, b.pixels) << s.name << " " << ToString(mode);
       ASSERT_EQ(a.origins, b.origins) << s.name << " " << ToString(mode);
       EXPECT_LT(a.stats.probe_rays, b.stats.probe_rays / 2) << s.name << " " << ToString(mode);

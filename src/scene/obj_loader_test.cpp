@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-#include <stb_image_write.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -11,6 +10,7 @@
 #include "core/error.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
+#include "scene/png_bytes_test.h"
 
 namespace rowtrace {
 namespace {
@@ -291,17 +291,6 @@ TEST(ObjLoader, VertexColoursFromBothReaders) {
   EXPECT_TRUE(some.meshes[0].colors.empty());
   EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0 1 1 1\nv 1 0 0 1e30 0 0\nv 0 1 0 1 1 1\nf 1 2 3\n"}}),
             "m.obj:2: vertex has a non-finite or too large colour");
-}
-
-std::string Png(int w, int h, int channels, const std::vector<uint8_t>& texels) {
-  std::string out;
-  stbi_write_png_to_func(
-      [](void* context, void* data, int size) {
-        static_cast<std::string*>(context)->append(static_cast<const char*>(data),
-                                                   static_cast<size_t>(size));
-      },
-      &out, w, h, channels, texels.data(), w * channels);
-  return out;
 }
 
 // map_Kd and map_d beside the MTL file, named with Windows separators and a space; both

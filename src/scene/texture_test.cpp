@@ -1,26 +1,15 @@
 #include "scene/texture.h"
 
 #include <gtest/gtest.h>
-#include <stb_image_write.h>
 
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "scene/png_bytes_test.h"
 
 namespace rowtrace {
 namespace {
-
-std::string Png(int w, int h, int channels, const std::vector<uint8_t>& texels) {
-  std::string out;
-  stbi_write_png_to_func(
-      [](void* context, void* data, int size) {
-        static_cast<std::string*>(context)->append(static_cast<const char*>(data),
-                                                   static_cast<size_t>(size));
-      },
-      &out, w, h, channels, texels.data(), w * channels);
-  return out;
-}
 
 std::string ErrorOf(const std::string& bytes) {
   try {
