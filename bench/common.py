@@ -21,12 +21,15 @@ MPIRUN = ["mpirun", "--oversubscribe", "--bind-to", "none", "--mca", "pml", "ob1
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
 
 
-def arguments(description, default_out):
-    """BUILD [--quick] [--out DIR]; fails with exit 2 when BUILD holds no rowtrace."""
+def arguments(description, default_out, quick_help="the short version", add_options=None):
+    """BUILD [--quick] [--out DIR], plus what `add_options(parser)` adds; fails with exit 2
+    when BUILD holds no rowtrace."""
     p = argparse.ArgumentParser(description=description)
     p.add_argument("build", help="the build folder, which holds rowtrace")
-    p.add_argument("--quick", action="store_true", help="the short version")
+    p.add_argument("--quick", action="store_true", help=quick_help)
     p.add_argument("--out", default=default_out, help="where results go (default: %(default)s)")
+    if add_options:
+        add_options(p)
     a = p.parse_args()
     a.rowtrace = os.path.abspath(os.path.join(a.build, "rowtrace"))
     if not os.access(a.rowtrace, os.X_OK):

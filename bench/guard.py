@@ -8,7 +8,6 @@ machine), medians and minima, the object/colour ratios, probe rays and traced pi
   /usr/bin/python3 bench/guard.py BUILD [--quick] [--out DIR] [--runs N] [--threads T]
                                   [--baseline OLD/rowtrace]
 """
-import argparse
 import os
 import resource
 import statistics
@@ -19,18 +18,15 @@ import common  # noqa: E402
 
 TARGET = 1.1  # issue 14: the object test with its guard at most 1.1x the colour test
 
-p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-p.add_argument("build")
-p.add_argument("--quick", action="store_true", help="600x400 and 3 runs")
-p.add_argument("--out", default="docs/bench")
-p.add_argument("--runs", type=int, default=9)
-p.add_argument("--threads", type=int, default=1)
-p.add_argument("--baseline", help="another rowtrace binary, alternating with BUILD's")
-a = p.parse_args()
-new = os.path.abspath(os.path.join(a.build, "rowtrace"))
-if not os.access(new, os.X_OK):
-    p.error(f"no {new}: build first (make build)")
-os.makedirs(a.out, exist_ok=True)
+
+def guard_options(p):
+    p.add_argument("--runs", type=int, default=9)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--baseline", help="another rowtrace binary, alternating with BUILD's")
+
+
+a = common.arguments(__doc__.splitlines()[0], "docs/bench", "600x400 and 3 runs", guard_options)
+new = a.rowtrace
 runs = 3 if a.quick else a.runs
 size = "600x400" if a.quick else "1800x1200"
 binaries = [("baseline", os.path.abspath(a.baseline))] if a.baseline else []

@@ -12,7 +12,6 @@ seconds beside them. Writes OUT/peers-quality.md.
 
   /usr/bin/python3 bench/peers-quality.py BUILD [--quick] [--out DIR] [--runs N] [--size WxH]
 """
-import argparse
 import os
 import re
 import statistics
@@ -118,20 +117,15 @@ def compare(rowtrace, ref, image):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("build")
-    ap.add_argument("--quick", action="store_true", help="300x200 and 2 runs")
-    ap.add_argument("--out", default="docs/bench")
-    ap.add_argument("--cache", default="out/quality")
-    ap.add_argument("--runs", type=int, default=3)
-    ap.add_argument("--size", default="600x400")
-    a = ap.parse_args()
-    rowtrace = os.path.abspath(os.path.join(a.build, "rowtrace"))
-    if not os.access(rowtrace, os.X_OK):
-        ap.error(f"no {rowtrace}: build first (make build)")
+    def options(p):
+        p.add_argument("--cache", default="out/quality")
+        p.add_argument("--runs", type=int, default=3)
+        p.add_argument("--size", default="600x400")
+
+    a = common.arguments(__doc__.splitlines()[0], "docs/bench", "300x200 and 2 runs", options)
+    rowtrace = a.rowtrace
     runs, size = (2, "300x200") if a.quick else (a.runs, a.size)
     w, h = (int(v) for v in size.split("x"))
-    os.makedirs(a.out, exist_ok=True)
     os.makedirs(a.cache, exist_ok=True)
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
