@@ -4,6 +4,8 @@
 // left out of line must not be shared, by name, with code built for another ISA.
 #pragma once
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -59,11 +61,29 @@ ROWTRACE_LANE_COMPARE(GreaterEqual, >=)
 ROWTRACE_LANE_COMPARE(NotEqual, !=)
 #undef ROWTRACE_LANE_COMPARE
 
-bool Any(const Mask& m) {
-  int32_t any = 0;
-  for (int i = 0; i < kLanes; ++i) any |= m[i];
-  return any != 0;
+// Whether any lane of `m` is set, and whether all are: one test of the whole vector (GCC
+// reduces a lane loop one lane at a time).
+#ifdef __AVX__
+inline bool Any(const Mask& m) {
+  const auto v = reinterpret_cast<__m256i>(m);
+  return !_mm256_testz_si256(v, v);
 }
+inline bool All(const Mask& m) {
+  return _mm256_movemask_ps(_mm256_castsi256_ps(reinterpret_cast<__m256i>(m))) == 0xff;
+}
+#else
+inline bool Any(const Mask& m) {
+  __m128i lo, hi;
+  std::memcpy(&lo, &m, 16), std::memcpy(&hi, &m[4], 16);
+  const __m128i v = _mm_or_si128(lo, hi);
+  return !_mm_testz_si128(v, v);
+}
+inline bool All(const Mask& m) {
+  __m128i lo, hi;
+  std::memcpy(&lo, &m, 16), std::memcpy(&hi, &m[4], 16);
+  return (_mm_movemask_ps(_mm_castsi128_ps(lo)) & _mm_movemask_ps(_mm_castsi128_ps(hi))) == 0xf;
+}
+#endif
 
 void SqrtInPlace(Floats* x) {
   for (int i = 0; i < kLanes; ++i) (*x)[i] = std::sqrt((*x)[i]);
@@ -76,16 +96,54 @@ struct Lanes {
   Floats inv_dd;  // 1 / |dir|^2
 
   Lanes(const Ray* rays, int count) {
-    for (int i = 0; i < kLanes; ++i) {
-      const Ray& r = rays[i < count ? i : 0];
-      ox[i] = r.org.x, oy[i] = r.org.y, oz[i] = r.org.z;
-      dx[i] = r.dir.x, dy[i] = r.dir.y, dz[i] = r.dir.z;
-      tnear[i] = r.tnear, tfar[i] = r.tfar;
+    Ray padded[kLanes];
+    if (count < kLanes) {
+      for (int i = 0; i < kLanes; ++i) padded[i] = rays[i < count ? i : 0];
+      rays = padded;
     }
+    Transpose(rays);
     inv_dd = 1.0f / (dx * dx + dy * dy + dz * dz);
   }
   Vec3f Org(int i) const { return Vec3f(ox[i], oy[i], oz[i]); }
   Vec3f Dir(int i) const { return Vec3f(dx[i], dy[i], dz[i]); }
+
+ private:
+  // Eight rays of eight floats each, in Ray's field order, turned into the eight fields'
+  // lane vectors by shuffles (a lane loop compiles to gathers).
+  static_assert(sizeof(Ray) == kLanes * sizeof(float), "a ray is eight floats");
+  void Transpose(const Ray* rays) {
+    Floats* field[kLanes] = {&ox, &oy, &oz, &dx, &dy, &dz, &tnear, &tfar};
+    const auto* f = reinterpret_cast<const float*>(rays);
+#ifdef __AVX__
+    __m256 r[kLanes], t[kLanes];
+    for (int i = 0; i < kLanes; ++i) r[i] = _mm256_loadu_ps(f + kLanes * i);
+    for (int i = 0; i < kLanes; i += 2) {
+      t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]);
+      t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+    }
+    for (int g = 0; g < kLanes; g += 4) {  // fields k and k + 4 of rays g to g + 3
+      r[g] = _mm256_shuffle_ps(t[g], t[g + 2], _MM_SHUFFLE(1, 0, 1, 0));
+      r[g + 1] = _mm256_shuffle_ps(t[g], t[g + 2], _MM_SHUFFLE(3, 2, 3, 2));
+      r[g + 2] = _mm256_shuffle_ps(t[g + 1], t[g + 3], _MM_SHUFFLE(1, 0, 1, 0));
+      r[g + 3] = _mm256_shuffle_ps(t[g + 1], t[g + 3], _MM_SHUFFLE(3, 2, 3, 2));
+    }
+    for (int k = 0; k < 4; ++k) {
+      *field[k] = reinterpret_cast<Floats>(_mm256_permute2f128_ps(r[k], r[k + 4], 0x20));
+      *field[k + 4] = reinterpret_cast<Floats>(_mm256_permute2f128_ps(r[k], r[k + 4], 0x31));
+    }
+#else
+    for (int g = 0; g < kLanes; g += 4) {    // rays g to g + 3
+      for (int h = 0; h < kLanes; h += 4) {  // fields h to h + 3
+        __m128 r0 = _mm_loadu_ps(f + kLanes * g + h), r1 = _mm_loadu_ps(f + kLanes * (g + 1) + h);
+        __m128 r2 = _mm_loadu_ps(f + kLanes * (g + 2) + h);
+        __m128 r3 = _mm_loadu_ps(f + kLanes * (g + 3) + h);
+        _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+        std::memcpy(&(*field[h])[g], &r0, 16), std::memcpy(&(*field[h + 1])[g], &r1, 16);
+        std::memcpy(&(*field[h + 2])[g], &r2, 16), std::memcpy(&(*field[h + 3])[g], &r3, 16);
+      }
+    }
+#endif
+  }
 };
 
 // The two roots of each lane's ray with a sphere, from the distance between the centre and
@@ -96,15 +154,19 @@ struct SphereRoots {
   Mask hits;
 };
 
-inline SphereRoots SolveSphere(const Lanes& l, float cx, float cy, float cz, float radius_sq) {
+// False, and `roots` left as it was, where no lane's line meets the sphere.
+inline bool SolveSphere(const Lanes& l, float cx, float cy, float cz, float radius_sq,
+                        SphereRoots* roots) {
   const Floats ocx = l.ox - cx, ocy = l.oy - cy, ocz = l.oz - cz;
   const Floats t_mid = -(ocx * l.dx + ocy * l.dy + ocz * l.dz) * l.inv_dd;
   const Floats px = ocx + t_mid * l.dx, py = ocy + t_mid * l.dy, pz = ocz + t_mid * l.dz;
   const Floats h = radius_sq - (px * px + py * py + pz * pz);
   const Mask hits = GreaterEqual(h, Floats{});
+  if (!Any(hits)) return false;
   Floats half = (hits ? h : Floats{}) * l.inv_dd;
   SqrtInPlace(&half);
-  return SphereRoots{t_mid - half, t_mid + half, hits};
+  *roots = SphereRoots{t_mid - half, t_mid + half, hits};
+  return true;
 }
 
 // The edge test of a ray against one triangle, relative to the ray's origin: the signed
@@ -132,6 +194,7 @@ inline TriangleCrossing CrossTriangle(const Lanes& l, const FlatTriangle& tri) {
   const Mask same_side =
       (GreaterEqual(w0, zero) & GreaterEqual(w1, zero) & GreaterEqual(w2, zero)) |
       (LessEqual(w0, zero) & LessEqual(w1, zero) & LessEqual(w2, zero));
+  if (!Any(same_side)) return TriangleCrossing{zero, zero, zero, Mask{}};
   const Floats det = w0 + w1 + w2;
   const Floats inv = 1.0f / det;
   const Floats t =
@@ -153,11 +216,7 @@ struct Shadow {
       blocked[i] = i >= count ? -1 : 0;
     }
   }
-  bool AllBlocked() const {
-    int32_t all = -1;
-    for (int i = 0; i < kLanes; ++i) all &= blocked[i];
-    return all != 0;
-  }
+  bool AllBlocked() const { return All(blocked); }
   // Lanes in `crossed` meet the surface `times` times (1 or 2 per lane).
   void Cross(const Mask& crossed, const Floats* times, const Material& m) {
     if (!m.Transmissive()) {
@@ -199,7 +258,8 @@ void IntersectPacket(const FlatScene& f, const Ray* rays, int count, Hit* hits) 
   Vec3f cone_normal[kLanes];
 
   for (size_t s = 0; s < f.cx.size(); ++s) {
-    const SphereRoots r = SolveSphere(l, f.cx[s], f.cy[s], f.cz[s], f.radius_sq[s]);
+    SphereRoots r;
+    if (!SolveSphere(l, f.cx[s], f.cy[s], f.cz[s], f.radius_sq[s], &r)) continue;
     // An inside-only sphere is seen only from within: its far root.
     const Mask near_counts = f.sphere_inside_only[s] ? Mask{} : Mask{} - 1;
     const Floats t = (near_counts & Greater(r.t1, l.tnear)) ? r.t1 : r.t2;
@@ -259,7 +319,8 @@ void TransmittancePacket(const FlatScene& f, const Ray* rays, int count, RGB* ou
   const Lanes l(rays, count);
   Shadow shadow(count);
   for (size_t s = 0; s < f.cx.size() && !shadow.AllBlocked(); ++s) {
-    const SphereRoots r = SolveSphere(l, f.cx[s], f.cy[s], f.cz[s], f.radius_sq[s]);
+    SphereRoots r;
+    if (!SolveSphere(l, f.cx[s], f.cy[s], f.cz[s], f.radius_sq[s], &r)) continue;
     const Mask near_counts = f.sphere_inside_only[s] ? Mask{} : Mask{} - 1;
     const Mask near_in = near_counts & Greater(r.t1, l.tnear) & Less(r.t1, l.tfar);
     const Mask far_in = Greater(r.t2, l.tnear) & Less(r.t2, l.tfar);
