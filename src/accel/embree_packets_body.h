@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "accel/embree_packets.h"
+#include "accel/ray_lanes_body.h"
 
 #ifndef ROWTRACE_EMBREE_PACKETS
 #error "define ROWTRACE_EMBREE_PACKETS before including embree_packets_body.h"
@@ -16,7 +17,6 @@ namespace {
 
 // Each field is gathered in a register and stored whole: Embree's vector reads of it then
 // take the store forwarded.
-typedef float Floats __attribute__((vector_size(32)));
 typedef uint32_t Uints __attribute__((vector_size(32)));
 
 template <typename T>
@@ -27,14 +27,9 @@ void Store(const T& v, void* to) {
 template <typename Packet>
 void WriteRays(const Ray* rays, int count, int* valid, Packet* p) {
   Floats ox, oy, oz, dx, dy, dz, tnear, tfar;
-  Uints on;
-  for (int i = 0; i < 8; ++i) {
-    on[i] = i < count ? ~0u : 0u;
-    const Ray& r = rays[i < count ? i : 0];
-    ox[i] = r.org.x, oy[i] = r.org.y, oz[i] = r.org.z;
-    dx[i] = r.dir.x, dy[i] = r.dir.y, dz[i] = r.dir.z;
-    tnear[i] = r.tnear, tfar[i] = r.tfar;
-  }
+  Floats* const field[8] = {&ox, &oy, &oz, &dx, &dy, &dz, &tnear, &tfar};
+  RayFields(rays, count, field);
+  const Uints on = Uints{0, 1, 2, 3, 4, 5, 6, 7} < static_cast<uint32_t>(count);
   Store(on, valid);
   Store(ox, p->org_x), Store(oy, p->org_y), Store(oz, p->org_z);
   Store(dx, p->dir_x), Store(dy, p->dir_y), Store(dz, p->dir_z);

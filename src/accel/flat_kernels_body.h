@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "accel/flat_intersector.h"
+#include "accel/ray_lanes_body.h"
 #include "accel/shapes.h"
 
 #ifndef ROWTRACE_FLAT_KERNELS
@@ -24,11 +25,10 @@ namespace {
 constexpr int kLanes = kPacketSize;
 static_assert(kLanes == 8, "the lane vectors below hold eight floats");
 
-// Eight lanes as one value (GCC's vector extension): the compiler emits one AVX instruction
+// Floats (ray_lanes_body.h) and Mask hold eight lanes: the compiler emits one AVX instruction
 // per operation, or two SSE ones on older CPUs. Comparisons give -1 (true) or 0 per lane.
 // They go in and out of functions by reference: passed by value without AVX (a
 // ROWTRACE_NATIVE=OFF build) they would take an ABI GCC warns about.
-typedef float Floats __attribute__((vector_size(32)));
 typedef int32_t Mask __attribute__((vector_size(32)));
 
 // Lane comparisons, -1 where true. Without AVX, GCC compares eight-lane vectors one lane
@@ -96,54 +96,12 @@ struct Lanes {
   Floats inv_dd;  // 1 / |dir|^2
 
   Lanes(const Ray* rays, int count) {
-    Ray padded[kLanes];
-    if (count < kLanes) {
-      for (int i = 0; i < kLanes; ++i) padded[i] = rays[i < count ? i : 0];
-      rays = padded;
-    }
-    Transpose(rays);
+    Floats* const field[kLanes] = {&ox, &oy, &oz, &dx, &dy, &dz, &tnear, &tfar};
+    RayFields(rays, count, field);
     inv_dd = 1.0f / (dx * dx + dy * dy + dz * dz);
   }
   Vec3f Org(int i) const { return Vec3f(ox[i], oy[i], oz[i]); }
   Vec3f Dir(int i) const { return Vec3f(dx[i], dy[i], dz[i]); }
-
- private:
-  // Eight rays of eight floats each, in Ray's field order, turned into the eight fields'
-  // lane vectors by shuffles (a lane loop compiles to gathers).
-  static_assert(sizeof(Ray) == kLanes * sizeof(float), "a ray is eight floats");
-  void Transpose(const Ray* rays) {
-    Floats* field[kLanes] = {&ox, &oy, &oz, &dx, &dy, &dz, &tnear, &tfar};
-    const auto* f = reinterpret_cast<const float*>(rays);
-#ifdef __AVX__
-    __m256 r[kLanes], t[kLanes];
-    for (int i = 0; i < kLanes; ++i) r[i] = _mm256_loadu_ps(f + kLanes * i);
-    for (int i = 0; i < kLanes; i += 2) {
-      t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]);
-      t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
-    }
-    for (int g = 0; g < kLanes; g += 4) {  // fields k and k + 4 of rays g to g + 3
-      r[g] = _mm256_shuffle_ps(t[g], t[g + 2], _MM_SHUFFLE(1, 0, 1, 0));
-      r[g + 1] = _mm256_shuffle_ps(t[g], t[g + 2], _MM_SHUFFLE(3, 2, 3, 2));
-      r[g + 2] = _mm256_shuffle_ps(t[g + 1], t[g + 3], _MM_SHUFFLE(1, 0, 1, 0));
-      r[g + 3] = _mm256_shuffle_ps(t[g + 1], t[g + 3], _MM_SHUFFLE(3, 2, 3, 2));
-    }
-    for (int k = 0; k < 4; ++k) {
-      *field[k] = reinterpret_cast<Floats>(_mm256_permute2f128_ps(r[k], r[k + 4], 0x20));
-      *field[k + 4] = reinterpret_cast<Floats>(_mm256_permute2f128_ps(r[k], r[k + 4], 0x31));
-    }
-#else
-    for (int g = 0; g < kLanes; g += 4) {    // rays g to g + 3
-      for (int h = 0; h < kLanes; h += 4) {  // fields h to h + 3
-        __m128 r0 = _mm_loadu_ps(f + kLanes * g + h), r1 = _mm_loadu_ps(f + kLanes * (g + 1) + h);
-        __m128 r2 = _mm_loadu_ps(f + kLanes * (g + 2) + h);
-        __m128 r3 = _mm_loadu_ps(f + kLanes * (g + 3) + h);
-        _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
-        std::memcpy(&(*field[h])[g], &r0, 16), std::memcpy(&(*field[h + 1])[g], &r1, 16);
-        std::memcpy(&(*field[h + 2])[g], &r2, 16), std::memcpy(&(*field[h + 3])[g], &r3, 16);
-      }
-    }
-#endif
-  }
 };
 
 // The two roots of each lane's ray with a sphere, from the distance between the centre and
