@@ -169,6 +169,44 @@ TEST_P(AccelPacket, MatchesSingleRays) {
   }
 }
 
+// Rays that differ in every field (origin, direction and its length, tnear, tfar), as a
+// full packet and a part of one, under each ISA the CPU runs: each lane must answer for its
+// own ray, which a lane or a field mixed up where the packet is transposed would not.
+TEST_P(AccelPacket, EachLaneAnswersForItsOwnRay) {
+  const Scene s = OneSphere();
+  Ray rays[kPacketSize];
+  float expected[kPacketSize];  // the hit's t, or -1 for none
+  for (int i = 0; i < kPacketSize; ++i) {
+    const float x = -0.6f + 0.15f * static_cast<float>(i), y = 0.1f;
+    const float oz = -static_cast<float>(i), speed = 1 + 0.5f * static_cast<float>(i);
+    const float half_chord = std::sqrt(1 - x * x - y * y);
+    const float front = (5 - half_chord - oz) / speed, back = (5 + half_chord - oz) / speed;
+    // Odd lanes start inside the sphere and see its far side; lane 6 stops short of it.
+    rays[i] = Ray{{x, y, oz}, {0, 0, speed}, i % 2 ? (front + back) / 2 : 0.0f, INFINITY};
+    expected[i] = i % 2 ? back : front;
+    if (i == 6) rays[i].tfar = front / 2, expected[i] = -1;
+  }
+  const CpuFeatures cpu = DetectCpuFeatures();
+  for (Isa isa : kAllIsas) {
+    if (!cpu.Has(isa)) continue;
+    const Accel accel(s, GetParam(), 0, isa);
+    for (int count : {kPacketSize, 5}) {
+      Hit hits[kPacketSize];
+      RGB passed[kPacketSize];
+      accel.IntersectPacket(rays, count, hits);
+      accel.TransmittancePacket(rays, count, passed);
+      for (int i = 0; i < count; ++i) {
+        const bool hit = expected[i] >= 0;
+        ASSERT_EQ(hits[i].valid(), hit) << IsaName(isa) << ", " << count << " rays, lane " << i;
+        if (hit) {
+          EXPECT_NEAR(hits[i].t, expected[i], 1e-4f) << IsaName(isa) << ", lane " << i;
+        }
+        EXPECT_EQ(passed[i].IsBlack(), hit) << IsaName(isa) << ", lane " << i;
+      }
+    }
+  }
+}
+
 TEST_P(AccelShadow, OpaqueBlocksTransparentFilters) {
   Scene s;
   Material opaque;
