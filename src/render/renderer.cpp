@@ -308,13 +308,13 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
         row_of[n] = row;
         x_of[n++] = cx;
       }
+  // The corners' hits are kept only for the caller that asks for each pixel's first sample.
   for (int k0 = 0; k0 < n; k0 += kShadeBatch)
     ShadeSamples(y, rays + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0, stats,
-                 hits + k0);
-  for (int k = 0; k < n; ++k) {
-    rows[row_of[k]].views[x_of[k]] = views[k];
-    rows[row_of[k]].hits[x_of[k]] = hits[k];
-  }
+                 first ? hits + k0 : nullptr);
+  for (int k = 0; k < n; ++k) rows[row_of[k]].views[x_of[k]] = views[k];
+  if (first)
+    for (int k = 0; k < n; ++k) rows[row_of[k]].hits[x_of[k]] = hits[k];
   const double span = 2 * static_cast<double>(settings_.adaptive_threshold);
   int ntodo = 0;
   for (int i = 0; i < count; ++i) {
@@ -329,24 +329,28 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
     r.signature = c[0]->signature;
     r.round = 0;
     if (first) first[i] = FirstSample{FirstSampleRay(x, y), rows[0].hits[x]};
-    // Scratch memory: each pixel's sums start here.
-    px[i] = AdaptivePixel{};
-    px[i].first = *c[0];
     uint8_t lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
+    bool hits_differ = false;
     for (const SampleView* v : c) {
-      px[i].Add(*v);
       const uint8_t d[3] = {v->display.r, v->display.g, v->display.b};
       for (int ch = 0; ch < 3; ++ch)
         lo[ch] = std::min(lo[ch], d[ch]), hi[ch] = std::max(hi[ch], d[ch]);
-      if (c[0]->HitsDiffer(*v)) px[i].hits_differ = true;
+      hits_differ = hits_differ || c[0]->HitsDiffer(*v);
     }
-    if (px[i].hits_differ) r.signature = kMixedSignature;
-    bool calm = !px[i].hits_differ;
+    if (hits_differ) r.signature = kMixedSignature;
+    bool calm = !hits_differ;
     for (int ch = 0; ch < 3; ++ch) calm = calm && hi[ch] - lo[ch] <= span;
     if (calm) continue;
-    px[i].hits_differ = true;  // the corners differ: a refined pixel takes at least 4 x the minimum
-    px[i].hash = PixelHash(static_cast<uint32_t>(xs[i]), static_cast<uint32_t>(y), settings_.seed);
-    px[i].target = std::min(settings_.adaptive_min, settings_.adaptive_max);
+    // Only a refined pixel needs its sums: most pixels are calm, and clearing this scratch
+    // for each of them cost more than their corner tests.
+    AdaptivePixel& p = px[i];
+    p.taken = 0;
+    p.first = *c[0];
+    for (int ch = 0; ch < 3; ++ch) p.sum[ch] = p.sum_sq[ch] = 0;
+    for (const SampleView* v : c) p.Add(*v);
+    p.hits_differ = true;  // the corners differ: a refined pixel takes at least 4 x the minimum
+    p.hash = PixelHash(static_cast<uint32_t>(xs[i]), static_cast<uint32_t>(y), settings_.seed);
+    p.target = std::min(settings_.adaptive_min, settings_.adaptive_max);
     todo[ntodo++] = i;
   }
   return ntodo;
