@@ -49,6 +49,22 @@ for isa in sse4.2 avx2 avx512; do
   [[ " ${ISAS[*]} " == *" $isa "* ]] || refused $isa "this CPU lacks it"
 done
 
+# glibc picks some libm functions' variant by the CPU (FMA or SSE2), whatever ROWTRACE_ISA
+# says, and powf's two round apart in rare last bits. With glibc's FMA variants switched off,
+# as on a CPU without FMA, the render path gives the same bytes.
+if grep -qw fma /proc/cpuinfo; then
+  before=$fail
+  for scene in whitted teapot-3 orbit; do
+    args=(render "$scene" --size 160x120 --aa 4 -q)
+    [ "$scene" = orbit ] && args+=(--frames 61)
+    "$BIN" "${args[@]}" -o "$WORK/libm-fma.pfm" || fail=1
+    GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2 "$BIN" "${args[@]}" -o "$WORK/libm-sse2.pfm" || fail=1
+    cmp -s "$WORK/libm-fma.pfm" "$WORK/libm-sse2.pfm" ||
+      { echo "FAIL: $scene: libm's SSE2 variants give other bytes than its FMA ones"; fail=1; }
+  done
+  [ $fail = "$before" ] && echo "ok: whitted, teapot-3, orbit: the same bytes with libm's FMA and SSE2 variants"
+fi
+
 # Two ranks forced to different ISAs, the higher one on the root: the job pins the lower.
 if [ "${#ISAS[@]}" -ge 2 ] && command -v mpirun >/dev/null; then
   low=${ISAS[0]} high=${ISAS[-1]}

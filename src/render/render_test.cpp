@@ -9,6 +9,7 @@
 #include "interp/interpolator.h"
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "render/specular_power.h"
 #include "scene/builtin_scenes.h"
 
 namespace rowtrace {
@@ -372,6 +373,33 @@ TEST(Render, MinWeightDropsOnlyFaintRays) {
   const Image again = render(0, &none);
   EXPECT_EQ(full.pixels(), again.pixels());
   EXPECT_EQ(none.secondary, all.secondary);
+}
+
+// The Phong power against double pow, over bases across (0, 1] (and a little above, where a
+// dot product of unit vectors may round) and whole and fractional exponents: within two
+// float steps of the true value, 0 where that is below the smallest float.
+TEST(SpecularPower, WithinTwoFloatStepsOfPow) {
+  int checked = 0;
+  for (float e :
+       {1.0f, 2.0f, 3.0f, 10.0f, 30.0f, 200.0f, 4096.0f, 0.5f, 2.5f, 33.3f, 200.75f, 5000.0f}) {
+    for (float x = 1e-6f; x <= 1.0001f; x = x < 1e-3f ? x * 1.37f : x + 0.000731f) {
+      const double truth = std::pow(static_cast<double>(x), static_cast<double>(e));
+      const float got = SpecularPower(x, e);
+      if (truth < 1.2e-38) {  // below the normal floats: only its size matters
+        EXPECT_LE(got, 2e-38f) << x << "^" << e;
+        continue;
+      }
+      const float t = static_cast<float>(truth);
+      const float step = std::nextafter(t, INFINITY) - t;
+      EXPECT_LE(std::fabs(static_cast<double>(got) - truth), 2.0 * step) << x << "^" << e;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 10000);
+  EXPECT_EQ(SpecularPower(0.0f, 200.0f), 0.0f);
+  EXPECT_EQ(SpecularPower(-0.5f, 2.0f), 0.0f);
+  EXPECT_EQ(SpecularPower(0.3f, 0.0f), 1.0f);
+  EXPECT_EQ(SpecularPower(1.0f, 200.0f), 1.0f);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "core/hash_rng.h"
 #include "render/render_internal.h"
 #include "render/renderer.h"
+#include "render/specular_power.h"
 #include "scene/checker.h"
 #include "scene/specular.h"
 
@@ -157,7 +158,7 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
       RGB local = (m.diffuse * n_dot_l[i]) * surf[k].pigment;
       if (m.specular > 0) {
         const float r_dot_v = -Dot(Reflect(-shadow[i].dir, surf[k].n), surf[k].dir);
-        if (r_dot_v > 0) local += RGB(m.specular * std::pow(r_dot_v, m.shininess));
+        if (r_dot_v > 0) local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
       }
       colors[k] += light.color * passed[i] * local;
     }
