@@ -1,50 +1,89 @@
-// The Phong term's x^e, made of IEEE basic operations only, so that it gives the same bits on
-// every node. glibc's powf picks its FMA or SSE2 variant by the CPU, and the two differ in
-// rare last bits (at e = 200, one base in 8.4 million of (0.5, 1]): a job across nodes of two
-// CPU generations would then assemble a frame that one node alone does not give. Like
-// specular.h, an unnamed namespace gives each per-ISA renderer file its own copy.
+// The Phong term's x^e, with the same bits on every node. glibc's powf picks its FMA or SSE2
+// variant by the CPU, and the two differ in rare last bits (at e = 200, one base in 8.4
+// million of (0.5, 1]): a job across nodes of two CPU generations would then assemble a frame
+// that one node alone does not give. This one is made of operations that IEEE rounds exactly
+// one way, fused multiply-adds included (hardware ones where the ISA has them, libm's exact
+// software ones under SSE4.2). Like specular.h, an unnamed namespace gives each per-ISA
+// renderer file its own copy.
 #pragma once
 
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace rowtrace {
 namespace {
 
-// x^e for x > 0 and e >= 0 (0 for x <= 0), within a float's rounding of the true value.
+namespace specular_power {
+
+constexpr int kLogCells = 64;  // table cells in an octave of the logarithm's argument
+constexpr int kExpCells = 32;  // and of the exponential's
+constexpr double kLn2 = 0.69314718055994530942;
+
+// Series for the tables, which the compiler evaluates: ln(c) for c in [1, 2) by atanh's,
+// exp(r) for |r| < 1 by Taylor's, each to below a double's rounding.
+constexpr double SeriesLn(double c) {
+  const double s = (c - 1) / (c + 1), s2 = s * s;
+  double sum = 0, power = s;
+  for (int k = 1; k < 40; k += 2, power *= s2) sum += power / k;
+  return 2 * sum;
+}
+constexpr double SeriesExp(double r) {
+  double sum = 1, term = 1;
+  for (int k = 1; k < 30; ++k) sum += (term *= r / k);
+  return sum;
+}
+
+struct Tables {
+  std::array<double, kLogCells> inv_center{}, log2_center{};
+  // 2^(j / 32)'s bits less j << 47, so that adding n << 47 (n = 32 q + j) makes 2^(n / 32).
+  std::array<uint64_t, kExpCells> exp2_bits{};
+  constexpr Tables() {
+    for (int i = 0; i < kLogCells; ++i) {
+      const double center = 1 + (i + 0.5) / kLogCells;  // of cell i of the mantissa's [1, 2)
+      inv_center[i] = 1 / center;
+      log2_center[i] = SeriesLn(center) / kLn2;
+    }
+    for (int j = 0; j < kExpCells; ++j)
+      exp2_bits[j] = std::bit_cast<uint64_t>(SeriesExp(j * kLn2 / kExpCells)) -
+                     (static_cast<uint64_t>(j) << 47);
+  }
+};
+constexpr Tables kTables;
+
+}  // namespace specular_power
+
+// x^e for x > 0 and e >= 0 (0 for x <= 0), within a float's rounding of the true value:
+// 2^(e log2 x), log2 from a table of 64 cells an octave and a series in the cell, 2^y from a
+// table of 32 and a series, in double. The series err below 1e-11 relative for e up to 1000.
 inline float SpecularPower(float x, float e) {
+  using namespace specular_power;
   if (!(x > 0)) return 0;
   if (!(e > 0)) return 1;
-  const double base = x;
-  // Whole exponents, the usual case: squaring and multiplying, in double.
-  if (e <= 4096 && e == static_cast<float>(static_cast<int>(e))) {
-    double result = 1, square = base;
-    for (unsigned n = static_cast<unsigned>(e); n != 0; n >>= 1) {
-      if (n & 1) result *= square;
-      square *= square;
-    }
-    return static_cast<float>(result);
-  }
-  // exp(e ln x): ln of the mantissa in [sqrt(1/2), sqrt(2)) by the atanh series, exp by
-  // Taylor's after taking out the power of two; both err below 1e-12 relative.
-  int k = 0;
-  double m = std::frexp(base, &k);
-  if (m < 0.70710678118654752440) m *= 2, --k;
-  const double s = (m - 1) / (m + 1), s2 = s * s;
-  const double ln_m =
-      2 * s *
-      (1 + s2 * (1. / 3 + s2 * (1. / 5 + s2 * (1. / 7 + s2 * (1. / 9 + s2 * (1. / 11 + s2 / 13))))));
-  constexpr double kLn2Hi = 6.93147180369123816490e-01;  // ln 2's high bits: n * it is exact
-  constexpr double kLn2Lo = 1.90821492927058770002e-10;
-  const double t = static_cast<double>(e) * ((k * kLn2Hi + k * kLn2Lo) + ln_m);
-  if (t < -110) return 0;  // below the smallest float
-  if (t > 90) return INFINITY;
-  const double n = std::floor(t * 1.44269504088896340736 + 0.5);
-  const double r = (t - n * kLn2Hi) - n * kLn2Lo;  // |r| <= ln 2 / 2
-  double p = 1. / 479001600;                        // 1 / 12!
-  for (double c : {1. / 39916800, 1. / 3628800, 1. / 362880, 1. / 40320, 1. / 5040, 1. / 720,
-                   1. / 120, 1. / 24, 1. / 6, 1. / 2, 1., 1.})
-    p = p * r + c;
-  return static_cast<float>(std::ldexp(p, static_cast<int>(n)));
+  // x = 2^k m with m in [1, 2); a float is normal as a double, so its bits give both.
+  const uint64_t bits = std::bit_cast<uint64_t>(static_cast<double>(x));
+  const int k = static_cast<int>(bits >> 52) - 1023;
+  const int cell = static_cast<int>(bits >> (52 - 6)) & (kLogCells - 1);
+  const double m =
+      std::bit_cast<double>((bits & ((uint64_t{1} << 52) - 1)) | (uint64_t{1023} << 52));
+  const double z = std::fma(m, kTables.inv_center[cell], -1);  // |z| < 1 / 128
+  constexpr double l1 = 1 / kLn2, l2 = -l1 / 2, l3 = l1 / 3, l4 = -l1 / 4, l5 = l1 / 5;
+  const double log2_1pz =
+      z * std::fma(z, std::fma(z, std::fma(z, std::fma(z, l5, l4), l3), l2), l1);
+  const double y = static_cast<double>(e) * ((k + kTables.log2_center[cell]) + log2_1pz);
+  if (y < -160) return 0;                         // below the smallest float
+  if (y > 130) return static_cast<float>(1e300);  // infinite as a float
+  // y = n / 32 + r: adding 1.5 * 2^47 rounds y to 32nds and leaves n in the low bits.
+  constexpr double kShift = 0x1.8p52 / kExpCells;
+  const double shifted = y + kShift;
+  const uint64_t n_bits = std::bit_cast<uint64_t>(shifted);
+  const double r = y - (shifted - kShift);  // |r| <= 1 / 64
+  constexpr double e1 = kLn2, e2 = e1 * kLn2 / 2, e3 = e2 * kLn2 / 3, e4 = e3 * kLn2 / 4;
+  const double two_r = std::fma(r, std::fma(r, std::fma(r, std::fma(r, e4, e3), e2), e1), 1);
+  const double scale =
+      std::bit_cast<double>(kTables.exp2_bits[n_bits % kExpCells] + (n_bits << 47));
+  return static_cast<float>(scale * two_r);
 }
 
 }  // namespace
