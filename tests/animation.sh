@@ -109,6 +109,61 @@ else
   echo "skip: mpirun not installed (sequences under MPI)"
 fi
 
+# A mesh of 20k triangles that turns, grows and travels, beside a bouncing sphere: traced
+# through Embree instances built once (the report says so), every frame the same alone as
+# inside a sequence, on any ranks.
+MESH_TOOL=$(dirname "$BIN")/displaced_sphere
+if [ -x "$MESH_TOOL" ]; then
+  "$MESH_TOOL" 20000 ball.obj >/dev/null
+  cat >moving.json <<'JSON'
+{
+  "name": "moving-mesh", "frames": 4, "fps": 24,
+  "camera": {"eye": [0, 2, -6], "look_at": [0, 1, 0], "fov": 45},
+  "lights": [{"position": {"keys": [{"frame": 1, "value": [-4, 6, -5]}, {"frame": 4, "value": [4, 6, -5]}]}}],
+  "materials": [{"name": "floor", "color": [0.8, 0.8, 0.7]},
+                {"name": "clay", "color": [0.9, 0.5, 0.3], "specular": 0.4, "shininess": 20},
+                {"name": "glass", "color": [1, 1, 1], "transmission": 0.8, "ior": 1.5}],
+  "objects": [
+    {"type": "polygon", "material": "floor", "vertices": [[-9, 0, -9], [9, 0, -9], [9, 0, 9], [-9, 0, 9]]},
+    {"type": "include", "file": "ball.obj", "transform": {"translate": [0, 1.2, 0]},
+     "animate": {"rotate": {"axis": [0.3, 1, 0], "keys": [{"frame": 1, "value": 0}, {"frame": 4, "value": 70}]},
+                 "scale": {"keys": [{"frame": 1, "value": 1}, {"frame": 4, "value": 1.3}]},
+                 "translate": {"interpolation": "catmull-rom", "keys": [{"frame": 1, "value": [0, 0, 0]},
+                               {"frame": 2, "value": [0.5, 0.2, 0.5]}, {"frame": 4, "value": [1, 0, 1]}]}}},
+    {"type": "sphere", "center": [-2, 0.6, -1], "radius": 0.6, "material": "glass",
+     "animate": {"translate": {"keys": [{"frame": 1, "value": [0, 0, 0]}, {"frame": 4, "value": [0, 1, 0]}]}}}
+  ]
+}
+JSON
+  mkdir mref
+  for f in 1 2 3 4; do
+    "$BIN" render moving.json "${SIZE[@]}" --frames $f -q -o mref/$f.pfm || { echo "FAIL: moving mesh frame $f alone"; fail=1; }
+  done
+  if cmp -s mref/1.pfm mref/4.pfm; then echo "FAIL: the moving mesh's frames 1 and 4 are the same image"; fail=1; fi
+  mesh_run() {  # label, launcher words, extra rowtrace arguments
+    local label=$1 launcher=$2 extra=$3 dir f
+    dir=$(mktemp -d -p .)
+    # shellcheck disable=SC2086
+    if ! timeout 120 $launcher "$BIN" render moving.json "${SIZE[@]}" --frames 1-4 $extra -q -o "$dir/f-%d.pfm" --report "$dir/r.json" >"$dir.log" 2>&1; then
+      echo "FAIL: $label: exit non-zero"; sed 's/^/  | /' "$dir.log" | tail; fail=1; return
+    fi
+    if ! python3 -c 'import json,sys; sys.exit(json.load(open(sys.argv[1]))["accel"]!="instances")' "$dir/r.json"; then
+      echo "FAIL: $label: not traced through instances: $(head -c 300 "$dir/r.json")"; fail=1; return
+    fi
+    for f in 1 2 3 4; do
+      if ! cmp -s "$dir/f-$f.pfm" mref/$f.pfm; then echo "FAIL: $label: frame $f differs from it alone"; fail=1; return; fi
+    done
+    echo "ok: $label"
+  }
+  mesh_run "moving mesh, one process" "" ""
+  if command -v mpirun >/dev/null; then
+    mesh_run "moving mesh, -np 2 dynamic" "${MPIRUN[*]} -np 2" "--threads 1"
+    mesh_run "moving mesh, -np 3 interleaved --threads 2" "${MPIRUN[*]} -np 3" "--schedule interleaved --threads 2"
+  fi
+else
+  echo "skip: no $MESH_TOOL (the moving mesh)"
+fi
+
 # The report: one entry a frame, with times, and totals.
 "$BIN" render orbit "${SIZE[@]}" --frames 2-4 -q -o rep-%d.png --report rep.json
 if python3 -c 'import json,sys; r=json.load(open("rep.json")); f=r["frames"]

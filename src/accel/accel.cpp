@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -202,31 +203,92 @@ void ErrorCallback(void*, RTCError code, const char* message) {
 
 }  // namespace
 
-struct Accel::Impl {
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
-  std::vector<std::unique_ptr<GeomInfo>> geoms;  // indexed by Embree geometry id
-  std::unique_ptr<FlatIntersector> flat;         // instead of Embree, for tiny scenes
-  const EmbreePackets* packets = nullptr;
+namespace {
 
-  ~Impl() {
-    if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
+// Some of a scene's primitives, by index into its arrays.
+struct Selection {
+  std::vector<uint32_t> spheres, cones, meshes;
+
+  static Selection All(const Scene& scene) {
+    Selection all;
+    for (uint32_t i = 0; i < scene.spheres.size(); ++i) all.spheres.push_back(i);
+    for (uint32_t i = 0; i < scene.cones.size(); ++i) all.cones.push_back(i);
+    for (uint32_t i = 0; i < scene.meshes.size(); ++i) all.meshes.push_back(i);
+    return all;
+  }
+  size_t Primitives(const Scene& scene) const {
+    size_t n = spheres.size() + cones.size();
+    for (uint32_t mi : meshes) n += scene.meshes[mi].TriangleCount();
+    return n;
+  }
+};
+
+RTCBuildQuality QualityFor(size_t primitives) {
+  return primitives <= kHighQualityBuildLimit  ? RTC_BUILD_QUALITY_HIGH
+         : primitives <= kLowQualityBuildLimit ? RTC_BUILD_QUALITY_MEDIUM
+                                               : RTC_BUILD_QUALITY_LOW;
+}
+
+RTCDevice NewDevice(Isa isa) {
+  RTCDevice device = rtcNewDevice((std::string("verbose=0,isa=") + IsaName(isa)).c_str());
+  if (!device) throw RuntimeFailure("embree: cannot create a device");
+  rtcSetDeviceErrorFunction(device, ErrorCallback, nullptr);
+  return device;
+}
+
+void CheckDevice(RTCDevice device) {
+  if (rtcGetDeviceError(device) != RTC_ERROR_NONE)
+    throw RuntimeFailure("embree: building the acceleration structure failed");
+}
+
+// One Embree scene of some of a scene's primitives, and what each of its geometries stands
+// for. Immutable once built.
+class GeometrySet {
+ public:
+  GeometrySet() = default;
+  GeometrySet(const GeometrySet&) = delete;
+  GeometrySet& operator=(const GeometrySet&) = delete;
+  ~GeometrySet() { Clear(); }
+
+  void Build(RTCDevice device, const Scene& scene, const Selection& selection, int build_threads) {
+    device_ = device;
+    scene_ = rtcNewScene(device);
+    const RTCBuildQuality quality = QualityFor(selection.Primitives(scene));
+    rtcSetSceneBuildQuality(scene_, quality);
+    // Big scenes are laid out compactly (triangles by index, not copied into the leaves):
+    // less memory and fewer pages to fault in, to the same pixels (docs/bench/decisions.md).
+    if (quality == RTC_BUILD_QUALITY_LOW) rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_COMPACT);
+    AttachSpheres(scene, selection.spheres);
+    if (!selection.cones.empty()) AttachCones(scene, selection.cones);
+    for (uint32_t mi : selection.meshes) AttachMesh(scene, mi, quality);
+    // Embree's builders run on the pool's threads, as many as the committing thread's arena
+    // has.
+    RunWithThreads(build_threads, [&] { rtcCommitScene(scene_); });
+    CheckDevice(device);
+  }
+  void Clear() {
+    if (scene_) rtcReleaseScene(scene_);
+    scene_ = nullptr;
+    geoms_.clear();
   }
 
-  GeomInfo* Attach(RTCGeometry g, std::unique_ptr<GeomInfo> info) {
+  RTCScene scene() const { return scene_; }
+  bool empty() const { return geoms_.empty(); }
+  const GeomInfo& info(unsigned geom_id) const { return *geoms_[geom_id]; }
+
+ private:
+  void Attach(RTCGeometry g, std::unique_ptr<GeomInfo> info) {
     rtcSetGeometryUserData(g, info.get());
     rtcCommitGeometry(g);
-    const unsigned id = rtcAttachGeometry(scene, g);
+    const unsigned id = rtcAttachGeometry(scene_, g);
     rtcReleaseGeometry(g);
-    if (id >= geoms.size()) geoms.resize(id + 1);
-    geoms[id] = std::move(info);
-    return geoms[id].get();
+    if (id >= geoms_.size()) geoms_.resize(id + 1);
+    geoms_[id] = std::move(info);
   }
 
   // Spheres: Embree's native sphere points, in up to four geometries by visibility rule
   // and by whether they let light through: only those need callbacks on shadow rays.
-  void AttachSpheres(const Scene& scene) {
+  void AttachSpheres(const Scene& scene, const std::vector<uint32_t>& which) {
     for (int group = 0; group < 4; ++group) {
       const bool inside = group & 1, transmissive = group & 2;
       auto info = std::make_unique<GeomInfo>();
@@ -234,13 +296,13 @@ struct Accel::Impl {
       info->scene = &scene;
       info->object_base = 0;
       info->inside_only = inside;
-      for (uint32_t i = 0; i < scene.spheres.size(); ++i) {
+      for (uint32_t i : which) {
         const Sphere& sp = scene.spheres[i];
         if (sp.inside_only == inside && scene.materials[sp.material].Transmissive() == transmissive)
           info->scene_index.push_back(i);
       }
       if (info->scene_index.empty()) continue;
-      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+      RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_SPHERE_POINT);
       auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
                                                             RTC_FORMAT_FLOAT4, 4 * sizeof(float),
                                                             info->scene_index.size()));
@@ -258,14 +320,14 @@ struct Accel::Impl {
   }
 
   // Open cones and cylinders: one user geometry.
-  void AttachCones(const Scene& scene) {
+  void AttachCones(const Scene& scene, const std::vector<uint32_t>& which) {
     auto info = std::make_unique<GeomInfo>();
     info->kind = GeomKind::kCones;
     info->scene = &scene;
     info->object_base = scene.FirstConeObject();
-    for (uint32_t i = 0; i < scene.cones.size(); ++i) info->scene_index.push_back(i);
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(scene.cones.size()));
+    info->scene_index = which;
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(which.size()));
     rtcSetGeometryBoundsFunction(g, ConeBounds, info.get());
     rtcSetGeometryIntersectFunction(g, ConeIntersect);
     rtcSetGeometryOccludedFunction(g, ConeOccluded);
@@ -280,7 +342,7 @@ struct Accel::Impl {
     info->scene = &scene;
     info->object_base = scene.FirstMeshObject() + mi;
     info->mesh = mi;
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     // A low-quality scene is two-level: each mesh's own BVH is what the Morton build makes.
     if (quality == RTC_BUILD_QUALITY_LOW) rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_LOW);
     // Embree reads vertices with 16-byte loads: its own buffer carries the padding.
@@ -309,6 +371,87 @@ struct Accel::Impl {
     if (transmissive || cutout) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
     Attach(g, std::move(info));
   }
+
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  std::vector<std::unique_ptr<GeomInfo>> geoms_;  // indexed by Embree geometry id
+};
+
+}  // namespace
+
+// What the frames of a sequence share in kInstances mode: sets[0] holds what no track
+// moves, sets[k] for k > 0 the primitives of animated object object_of[k], in the
+// coordinates the base scene gives them. Built once, then only read.
+struct AccelParts {
+  RTCDevice device = nullptr;
+  std::vector<std::unique_ptr<GeometrySet>> sets;
+  std::vector<int> object_of;  // -1 for sets[0]
+
+  AccelParts() = default;
+  AccelParts(const AccelParts&) = delete;
+  AccelParts& operator=(const AccelParts&) = delete;
+  ~AccelParts() {
+    sets.clear();
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+struct Accel::Impl {
+  RTCDevice device = nullptr;  // owned by a plain build
+  GeometrySet own;             // a plain build's geometries
+  // A frame's top level of instances, and for each instance (by its geometry id) the set
+  // it places and the linear part of its transform, row-major.
+  std::shared_ptr<const AccelParts> parts;
+  RTCScene top = nullptr;
+  std::vector<const GeometrySet*> instance_set;
+  std::vector<std::array<float, 9>> instance_linear;
+  std::unique_ptr<FlatIntersector> flat;  // instead of Embree, for tiny scenes
+  const EmbreePackets* packets = nullptr;
+
+  ~Impl() {
+    if (top) rtcReleaseScene(top);
+    own.Clear();
+    if (device) rtcReleaseDevice(device);
+  }
+
+  RTCScene root() const { return top ? top : own.scene(); }
+
+  const GeomInfo& InfoOf(unsigned inst_id, unsigned geom_id) const {
+    return inst_id == RTC_INVALID_GEOMETRY_ID ? own.info(geom_id)
+                                              : instance_set[inst_id]->info(geom_id);
+  }
+
+  // Embree reports an instanced hit's normal in the object's coordinates. The transforms
+  // are a uniform scale times a rotation, so the linear part itself carries normals to the
+  // world, up to length.
+  Vec3f WorldNormal(unsigned inst_id, const Vec3f& n) const {
+    if (inst_id == RTC_INVALID_GEOMETRY_ID) return n;
+    const std::array<float, 9>& m = instance_linear[inst_id];
+    return Vec3f(m[0] * n.x + m[1] * n.y + m[2] * n.z, m[3] * n.x + m[4] * n.y + m[5] * n.z,
+                 m[6] * n.x + m[7] * n.y + m[8] * n.z);
+  }
+
+  void AddInstance(const GeometrySet& set, const Transform& t) {
+    float xfm[12];
+    std::array<float, 9> linear;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) {
+        xfm[4 * r + c] = static_cast<float>(t.m[r][c]);
+        if (c < 3) linear[3 * r + c] = xfm[4 * r + c];
+      }
+    RTCGeometry g = rtcNewGeometry(parts->device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, set.scene());
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, xfm);
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(top, g);
+    rtcReleaseGeometry(g);
+    if (id >= instance_set.size()) {
+      instance_set.resize(id + 1, nullptr);
+      instance_linear.resize(id + 1);
+    }
+    instance_set[id] = &set;
+    instance_linear[id] = linear;
+  }
 };
 
 const EmbreePackets& EmbreePacketsFor(Isa isa) {
@@ -333,25 +476,26 @@ Accel::Accel(const Scene& scene, Intersector intersector, int build_threads, Isa
   // Embree's ISA changes its hits (docs/bench/decisions.md, "ISA"): every rank of a job
   // must run the same one.
   impl_->packets = &EmbreePacketsFor(isa);
-  impl_->device = rtcNewDevice((std::string("verbose=0,isa=") + IsaName(isa)).c_str());
-  if (!impl_->device) throw RuntimeFailure("embree: cannot create a device");
-  rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
-  impl_->scene = rtcNewScene(impl_->device);
-  const size_t primitives = scene.spheres.size() + scene.cones.size() + scene.TriangleCount();
-  const RTCBuildQuality quality = primitives <= kHighQualityBuildLimit  ? RTC_BUILD_QUALITY_HIGH
-                                  : primitives <= kLowQualityBuildLimit ? RTC_BUILD_QUALITY_MEDIUM
-                                                                        : RTC_BUILD_QUALITY_LOW;
-  rtcSetSceneBuildQuality(impl_->scene, quality);
-  // Big scenes are laid out compactly (triangles by index, not copied into the leaves):
-  // less memory and fewer pages to fault in, to the same pixels (docs/bench/decisions.md).
-  if (quality == RTC_BUILD_QUALITY_LOW) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_COMPACT);
-  impl_->AttachSpheres(scene);
-  if (!scene.cones.empty()) impl_->AttachCones(scene);
-  for (uint32_t mi = 0; mi < scene.meshes.size(); ++mi) impl_->AttachMesh(scene, mi, quality);
-  // Embree's builders run on the pool's threads, as many as the committing thread's arena has.
-  RunWithThreads(build_threads, [&] { rtcCommitScene(impl_->scene); });
-  if (rtcGetDeviceError(impl_->device) != RTC_ERROR_NONE)
-    throw RuntimeFailure("embree: building the acceleration structure failed");
+  impl_->device = NewDevice(isa);
+  impl_->own.Build(impl_->device, scene, Selection::All(scene), build_threads);
+}
+
+Accel::Accel(const Scene& scene, std::shared_ptr<const AccelParts> parts,
+             const std::vector<Transform>& object_transforms, Isa isa)
+    : scene_(scene), isa_(isa), impl_(std::make_unique<Impl>()) {
+  impl_->packets = &EmbreePacketsFor(isa);
+  impl_->parts = std::move(parts);
+  const AccelParts& p = *impl_->parts;
+  impl_->top = rtcNewScene(p.device);
+  for (size_t k = 0; k < p.sets.size(); ++k) {
+    if (p.sets[k]->empty()) continue;
+    const int object = p.object_of[k];
+    impl_->AddInstance(*p.sets[k], object < 0 ? Transform::Identity()
+                                              : object_transforms[static_cast<size_t>(object)]);
+  }
+  // A few instances: Embree builds their hierarchy on this thread.
+  rtcCommitScene(impl_->top);
+  CheckDevice(p.device);
 }
 
 Accel::~Accel() = default;
@@ -376,21 +520,23 @@ void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
   alignas(32) int valid[8];
   alignas(32) RTCRayHit8 rh;
   impl_->packets->ray_hit8(rays, count, valid, &rh);
-  rtcIntersect8(valid, impl_->scene, &ctx, &rh);
+  rtcIntersect8(valid, impl_->root(), &ctx, &rh);
   for (int i = 0; i < count; ++i) {
     Hit& hit = hits[i];
     if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
       hit = Hit{};
       continue;
     }
-    const GeomInfo& info = *impl_->geoms[rh.hit.geomID[i]];
+    const unsigned inst = rh.hit.instID[0][i];
+    const GeomInfo& info = impl_->InfoOf(inst, rh.hit.geomID[i]);
     hit.t = rh.ray.tfar[i];
     hit.object = info.ObjectOf(rh.hit.primID[i]);
     hit.primitive = info.kind == GeomKind::kMesh ? rh.hit.primID[i] : 0;
     hit.material = info.MaterialOf(rh.hit.primID[i]);
     hit.u = rh.hit.u[i];
     hit.v = rh.hit.v[i];
-    hit.geometric_normal = Vec3f(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+    hit.geometric_normal =
+        impl_->WorldNormal(inst, Vec3f(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
     if (info.kind == GeomKind::kSpheres) RefineSphereHit(scene_.spheres[hit.object], rays[i], &hit);
   }
 }
@@ -412,7 +558,7 @@ void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
   alignas(32) int valid[8];
   alignas(32) RTCRay8 r;
   impl_->packets->ray8(rays, count, valid, &r);
-  rtcOccluded8(valid, impl_->scene, &ctx.base, &r);
+  rtcOccluded8(valid, impl_->root(), &ctx.base, &r);
   for (int i = 0; i < count; ++i) {
     if (r.tfar[i] == -INFINITY) {
       out[i] = RGB(0);
@@ -426,5 +572,112 @@ void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
 std::string Accel::IntersectorName() const { return impl_->flat ? "flat" : "embree"; }
 
 std::string Accel::EmbreeVersion() { return RTC_VERSION_STRING; }
+
+namespace {
+
+// Which animated objects some track moves.
+std::vector<bool> MovingObjects(const Animation& animation) {
+  std::vector<bool> moving(animation.objects.size(), false);
+  for (const Track& t : animation.tracks)
+    if (t.target >= TrackTarget::kTranslate && t.index >= 0 &&
+        static_cast<size_t>(t.index) < moving.size())
+      moving[static_cast<size_t>(t.index)] = true;
+  return moving;
+}
+
+// The base scene's primitives split by what moves them: [0] the still ones, then one
+// selection per moving object, whose index `objects` receives. Empty when the objects'
+// spans overlap (a primitive moved by two transforms cannot sit in one instance) or lie
+// outside the scene.
+std::vector<Selection> SplitByMotion(const Scene& base, const Animation& animation,
+                                     std::vector<int>* objects) {
+  const std::vector<bool> moving = MovingObjects(animation);
+  std::vector<int> sphere_of(base.spheres.size(), -1), cone_of(base.cones.size(), -1),
+      mesh_of(base.meshes.size(), -1);
+  auto claim = [](std::vector<int>* owner, uint32_t begin, uint32_t end, int o) {
+    if (begin > end || end > owner->size()) return false;  // SceneAtFrame refuses it
+    for (uint32_t i = begin; i < end; ++i) {
+      if ((*owner)[i] >= 0) return false;
+      (*owner)[i] = o;
+    }
+    return true;
+  };
+  std::vector<Selection> out(1);
+  objects->assign(1, -1);
+  for (size_t o = 0; o < animation.objects.size(); ++o) {
+    if (!moving[o]) continue;
+    const ObjectSpan& span = animation.objects[o];
+    const int part = static_cast<int>(out.size());
+    if (!claim(&sphere_of, span.sphere_begin, span.sphere_end, part) ||
+        !claim(&cone_of, span.cone_begin, span.cone_end, part) ||
+        !claim(&mesh_of, span.mesh_begin, span.mesh_end, part))
+      return {};
+    out.emplace_back();
+    objects->push_back(static_cast<int>(o));
+  }
+  auto sort = [](const std::vector<int>& owner, std::vector<Selection>* parts,
+                 std::vector<uint32_t> Selection::*field) {
+    for (uint32_t i = 0; i < owner.size(); ++i)
+      ((*parts)[static_cast<size_t>(std::max(owner[i], 0))].*field).push_back(i);
+  };
+  sort(sphere_of, &out, &Selection::spheres);
+  sort(cone_of, &out, &Selection::cones);
+  sort(mesh_of, &out, &Selection::meshes);
+  return out;
+}
+
+}  // namespace
+
+FrameAccels::FrameAccels(const Scene& base, const Animation& animation, Intersector intersector,
+                         int build_threads, Isa isa)
+    : animation_(animation), intersector_(intersector), build_threads_(build_threads), isa_(isa) {
+  if (intersector == Intersector::kFlat ||
+      (intersector == Intersector::kAuto && FlatIntersector::Suits(base)))
+    return;  // kRebuild: the flat intersector's set-up is a copy of a few primitives
+  if (!MovesObjects(animation)) {
+    mode_ = Mode::kShared;
+    shared_ = std::make_shared<const Accel>(base, intersector, build_threads, isa);
+    return;
+  }
+  std::vector<int> objects;
+  const std::vector<Selection> split = SplitByMotion(base, animation, &objects);
+  if (split.empty()) return;  // kRebuild
+  auto parts = std::make_shared<AccelParts>();
+  parts->device = NewDevice(isa);
+  parts->object_of = objects;
+  for (const Selection& selection : split) {
+    parts->sets.push_back(std::make_unique<GeometrySet>());
+    parts->sets.back()->Build(parts->device, base, selection, build_threads);
+  }
+  parts_ = std::move(parts);
+  mode_ = Mode::kInstances;
+}
+
+FrameAccels::~FrameAccels() = default;
+
+std::shared_ptr<const Accel> FrameAccels::ForFrame(const Scene& scene, int frame) const {
+  switch (mode_) {
+    case Mode::kShared:
+      return shared_;
+    case Mode::kInstances:
+      return std::shared_ptr<const Accel>(
+          new Accel(scene, parts_, ObjectTransformsAtFrame(animation_, frame), isa_));
+    case Mode::kRebuild:
+      break;
+  }
+  return std::make_shared<const Accel>(scene, intersector_, build_threads_, isa_);
+}
+
+const char* FrameAccels::ModeName(Mode mode) {
+  switch (mode) {
+    case Mode::kShared:
+      return "shared";
+    case Mode::kInstances:
+      return "instances";
+    case Mode::kRebuild:
+      break;
+  }
+  return "rebuild";
+}
 
 }  // namespace rowtrace

@@ -302,7 +302,8 @@ int BuildThreads(const Cluster& cluster) {
 
 std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
                                const std::vector<FrameTiming>& frames, int ranks, double total,
-                               double loaded, double write_busy) {
+                               double loaded, double write_busy, double shared_build,
+                               const char* accel_mode) {
   nlohmann::ordered_json j;
   j["scene"] = o.scene;
   j["width"] = job.settings.render.width;
@@ -311,7 +312,8 @@ std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
   j["ranks"] = ranks;
   j["fps"] = job.animation->fps;
   j["output"] = job.plan.output;
-  double render = 0, build = 0, wall = 0;
+  j["accel"] = accel_mode;  // FrameAccels' mode: rebuild, shared or instances
+  double render = 0, build = shared_build, wall = 0;
   uint64_t rays = 0;
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const FrameTiming& f : frames) {
@@ -327,10 +329,15 @@ std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
     wall += f.wall;
     rays += f.rays;
   }
-  j["totals"] = {{"frames", frames.size()},          {"seconds", total},
-                 {"load_seconds", loaded},           {"frames_wall_seconds", wall},
-                 {"render_seconds", render},         {"build_seconds", build},
-                 {"write_busy_seconds", write_busy}, {"rays", rays}};
+  j["totals"] = {{"frames", frames.size()},
+                 {"seconds", total},
+                 {"load_seconds", loaded},
+                 {"frames_wall_seconds", wall},
+                 {"render_seconds", render},
+                 {"build_seconds", build},
+                 {"write_busy_seconds", write_busy},
+                 {"shared_build_seconds", shared_build},
+                 {"rays", rays}};
   j["frames"] = std::move(list);
   return j.dump(2) + "\n";
 }
@@ -358,6 +365,12 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   const std::string journal_held = root && o.resume ? JournalSettings(o.checkpoint) : "";
   std::vector<FrameTiming> timings;
   FloatModeGuard float_mode;
+  // What the frames' acceleration structures share is built once (for a moving mesh, its
+  // BVH); the report counts it in the totals' build_seconds.
+  const double t_shared = WallSeconds();
+  const FrameAccels frame_accels(*job.base, *job.animation, job.settings.intersector,
+                                 BuildThreads(cluster));
+  const double shared_build = WallSeconds() - t_shared;
   for (size_t i = 0; i < todo.size(); ++i) {
     progress.SetTitle("frame " + std::to_string(i + 1) + "/" + std::to_string(todo.size()));
     FrameTiming timing;
@@ -370,9 +383,9 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
     run.progress = false;
     run.resume = !journal_held.empty() && journal_held == run.settings;
     const double t_build = WallSeconds();
-    const Accel accel(scene, job.settings.intersector, BuildThreads(cluster));
+    const std::shared_ptr<const Accel> accel = frame_accels.ForFrame(scene, todo[i]);
     timing.build = WallSeconds() - t_build;
-    const Renderer renderer(scene, accel, job.settings.render);
+    const Renderer renderer(scene, *accel, job.settings.render);
     const Interpolator bands(renderer, job.settings.interp);
     // The first rank ready for the frame's set-up sleeps until the others are, rather
     // than spin in its collectives on CPUs the others (and the writer) need.
@@ -404,9 +417,10 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   if (!failure.empty()) throw RuntimeFailure(failure);
   const double t_end = WallSeconds();
   if (!o.report.empty())
-    WriteFileAtomically(o.report,
-                        SequenceReportJson(o, job, timings, cluster.size(), t_end - job.t_start,
-                                           t_loaded - job.t_start, writer->busy_seconds()));
+    WriteFileAtomically(
+        o.report, SequenceReportJson(o, job, timings, cluster.size(), t_end - job.t_start,
+                                     t_loaded - job.t_start, writer->busy_seconds(), shared_build,
+                                     FrameAccels::ModeName(frame_accels.mode())));
   if (!o.quiet) {
     double render = 0;
     for (const FrameTiming& f : timings) render += f.render;

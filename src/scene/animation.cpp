@@ -67,6 +67,29 @@ void CheckIndexes(const Scene& s, const Animation& a) {
   }
 }
 
+// Each object's transform at `frame`, and in `scales` its uniform scale (radii scale by it).
+std::vector<Transform> ObjectPoses(const Animation& animation, int frame,
+                                   std::vector<double>* scales) {
+  const size_t n = animation.objects.size();
+  std::vector<Transform> translate(n), rotate(n);
+  scales->assign(n, 1.0);
+  for (const Track& track : animation.tracks) {
+    if (track.target < TrackTarget::kTranslate) continue;
+    const Vec3f v = track.ValueAt(frame);
+    if (track.target == TrackTarget::kTranslate) translate[track.index] = Transform::Translate(v);
+    if (track.target == TrackTarget::kRotate)
+      rotate[track.index] = Transform::Rotate(track.axis, v.x);
+    if (track.target == TrackTarget::kScale) (*scales)[track.index] = v.x;
+  }
+  std::vector<Transform> out(n);
+  for (size_t o = 0; o < n; ++o) {
+    if (!((*scales)[o] > 0))
+      throw InputError("frame " + std::to_string(frame) + ": scale is not positive");
+    out[o] = translate[o] * rotate[o] * Transform::Scale(static_cast<float>((*scales)[o]));
+  }
+  return out;
+}
+
 }  // namespace
 
 Vec3f Track::ValueAt(int frame) const {
@@ -103,41 +126,30 @@ Camera CameraAtFrame(const Camera& base, const Animation& animation, int frame) 
   return c;
 }
 
+std::vector<Transform> ObjectTransformsAtFrame(const Animation& animation, int frame) {
+  std::vector<double> scales;
+  return ObjectPoses(animation, frame, &scales);
+}
+
+bool MovesObjects(const Animation& animation) {
+  for (const Track& track : animation.tracks)
+    if (track.target >= TrackTarget::kTranslate) return true;
+  return false;
+}
+
 Scene SceneAtFrame(const Scene& base, const Animation& animation, int frame) {
   Scene s = base;
   if (!animation.animated()) return s;
   CheckIndexes(s, animation);
-  std::vector<Transform> translate(animation.objects.size()), rotate(animation.objects.size());
-  std::vector<double> scale(animation.objects.size(), 1.0);
   s.camera = CameraAtFrame(base.camera, animation, frame);
-  for (const Track& track : animation.tracks) {
-    const Vec3f v = track.ValueAt(frame);
-    switch (track.target) {
-      case TrackTarget::kEye:
-      case TrackTarget::kLookAt:
-      case TrackTarget::kUp:
-      case TrackTarget::kFov:
-        break;
-      case TrackTarget::kLightPosition:
-        s.lights[track.index].position = v;
-        break;
-      case TrackTarget::kTranslate:
-        translate[track.index] = Transform::Translate(v);
-        break;
-      case TrackTarget::kRotate:
-        rotate[track.index] = Transform::Rotate(track.axis, v.x);
-        break;
-      case TrackTarget::kScale:
-        scale[track.index] = v.x;
-        break;
-    }
-  }
-  for (size_t o = 0; o < animation.objects.size(); ++o) {
-    if (!(scale[o] > 0))
-      throw InputError("frame " + std::to_string(frame) + ": scale is not positive");
-    const Transform t = translate[o] * rotate[o] * Transform::Scale(static_cast<float>(scale[o]));
-    if (!t.IsIdentity()) ApplyToObject(animation.objects[o], t, scale[o], &s);
-  }
+  for (const Track& track : animation.tracks)
+    if (track.target == TrackTarget::kLightPosition)
+      s.lights[track.index].position = track.ValueAt(frame);
+  std::vector<double> scales;
+  const std::vector<Transform> transforms = ObjectPoses(animation, frame, &scales);
+  for (size_t o = 0; o < animation.objects.size(); ++o)
+    if (!transforms[o].IsIdentity())
+      ApplyToObject(animation.objects[o], transforms[o], scales[o], &s);
   return s;
 }
 

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/transform.h"
 #include "scene/scene.h"
 
 namespace rowtrace {
@@ -65,6 +66,13 @@ struct AnimatedScene {
 
 // The camera at `frame`; throws InputError ("frame N: ...") when it is degenerate.
 Camera CameraAtFrame(const Camera& base, const Animation& animation, int frame);
+
+// Each animated object's transform at `frame`: scale, then rotation, then translation, as
+// SceneAtFrame applies them. Throws InputError for a scale that is not positive.
+std::vector<Transform> ObjectTransformsAtFrame(const Animation& animation, int frame);
+
+// Whether any track moves an object (rather than only the camera or lights).
+bool MovesObjects(const Animation& animation);
 
 // The scene at `frame` (1..frames; the base itself for a still scene). Objects' tracks
 // apply scale, then rotation, then translation to their coordinates as loaded. Throws
