@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "accel/accel.h"
@@ -21,14 +22,17 @@ TriangleMesh BallMesh(const Vec3f& centre, float radius, MaterialId material) {
     const double theta = M_PI * i / rings;
     for (int j = 0; j < segments; ++j) {
       const double phi = 2 * M_PI * j / segments;
-      m.positions.push_back(centre + Vec3f(static_cast<float>(radius * std::sin(theta) * std::cos(phi)),
-                                           static_cast<float>(radius * std::cos(theta)),
-                                           static_cast<float>(radius * std::sin(theta) * std::sin(phi))));
+      m.positions.push_back(centre +
+                            Vec3f(static_cast<float>(radius * std::sin(theta) * std::cos(phi)),
+                                  static_cast<float>(radius * std::cos(theta)),
+                                  static_cast<float>(radius * std::sin(theta) * std::sin(phi))));
     }
   }
   m.positions.push_back(centre - Vec3f(0, radius, 0));
   const uint32_t bottom = static_cast<uint32_t>(m.positions.size() - 1);
-  auto at = [](int ring, int seg) { return static_cast<uint32_t>(1 + (ring - 1) * segments + seg % segments); };
+  auto at = [](int ring, int seg) {
+    return static_cast<uint32_t>(1 + (ring - 1) * segments + seg % segments);
+  };
   for (int j = 0; j < segments; ++j) {
     m.indices.insert(m.indices.end(), {0, at(1, j + 1), at(1, j)});
     m.indices.insert(m.indices.end(), {bottom, at(rings - 1, j), at(rings - 1, j + 1)});
@@ -59,7 +63,7 @@ AnimatedScene MovingScene() {
   Material glass;
   glass.transmission = RGB(0.8f, 0.9f, 0.7f);
   const MaterialId clear = s.AddMaterial(glass);
-  s.spheres = {{{-2, 1, 2}, 0.8f, plain, false},   // moved with the cone
+  s.spheres = {{{-2, 1, 2}, 0.8f, plain, false},    // moved with the cone
                {{2.5f, 1, 1}, 0.6f, clear, false},  // an animated object no track moves
                {{0, 3, 6}, 1.0f, plain, false}};    // still
   s.cones = {{{-2, 0, 2}, 0.3f, {-2, 2, 2}, 0.1f, plain, false}};
@@ -76,9 +80,10 @@ AnimatedScene MovingScene() {
   Track turn = Keys(TrackTarget::kRotate, 0, Vec3f(0, 0, 0), Vec3f(300, 0, 0), kFrames);
   turn.axis = Vec3f(0.2f, 1, 0.3f);
   turn.curve = TrackCurve::kCatmullRom;
-  a.animation.tracks = {turn, Keys(TrackTarget::kScale, 0, Vec3f(1, 0, 0), Vec3f(1.7f, 0, 0), kFrames),
-                        Keys(TrackTarget::kTranslate, 0, Vec3f(0, 0, 0), Vec3f(0.7f, 0.2f, 1.5f), kFrames),
-                        Keys(TrackTarget::kTranslate, 1, Vec3f(0, 0, 0), Vec3f(1.5f, 0.5f, -1), kFrames)};
+  a.animation.tracks = {
+      turn, Keys(TrackTarget::kScale, 0, Vec3f(1, 0, 0), Vec3f(1.7f, 0, 0), kFrames),
+      Keys(TrackTarget::kTranslate, 0, Vec3f(0, 0, 0), Vec3f(0.7f, 0.2f, 1.5f), kFrames),
+      Keys(TrackTarget::kTranslate, 1, Vec3f(0, 0, 0), Vec3f(1.5f, 0.5f, -1), kFrames)};
   return a;
 }
 
@@ -97,8 +102,8 @@ std::vector<Ray> ViewRays() {
 std::vector<Hit> HitsOf(const Accel& accel, const std::vector<Ray>& rays) {
   std::vector<Hit> hits(rays.size());
   for (size_t i = 0; i < rays.size(); i += kPacketSize)
-    accel.IntersectPacket(&rays[i], static_cast<int>(std::min<size_t>(kPacketSize, rays.size() - i)),
-                          &hits[i]);
+    accel.IntersectPacket(
+        &rays[i], static_cast<int>(std::min<size_t>(kPacketSize, rays.size() - i)), &hits[i]);
   return hits;
 }
 
@@ -117,9 +122,8 @@ std::vector<Ray> ShadowRays(const std::vector<Ray>& rays, const std::vector<Hit>
 std::vector<RGB> Transmittances(const Accel& accel, const std::vector<Ray>& rays) {
   std::vector<RGB> out(rays.size());
   for (size_t i = 0; i < rays.size(); i += kPacketSize)
-    accel.TransmittancePacket(&rays[i],
-                              static_cast<int>(std::min<size_t>(kPacketSize, rays.size() - i)),
-                              &out[i]);
+    accel.TransmittancePacket(
+        &rays[i], static_cast<int>(std::min<size_t>(kPacketSize, rays.size() - i)), &out[i]);
   return out;
 }
 
@@ -239,6 +243,83 @@ TEST(FrameAccels, AFrameIsTheSameAfterOtherFramesAsAlone) {
   const std::vector<RGB> tb = Transmittances(*alone_accel, shadow);
   ASSERT_EQ(ta.size(), tb.size());
   EXPECT_EQ(std::memcmp(ta.data(), tb.data(), ta.size() * sizeof(RGB)), 0);
+}
+
+// Frames in flight at once share the built part: their structures, made and traced on
+// several threads together, give the bits each gives made alone.
+TEST(FrameAccels, FramesMadeOnSeveralThreadsAtOnceAreTheFramesAlone) {
+  const AnimatedScene a = MovingScene();
+  const FrameAccels accels(a.base, a.animation);
+  const std::vector<Ray> rays = ViewRays();
+  std::vector<Scene> scenes;
+  for (int f = 1; f <= kFrames; ++f) scenes.push_back(SceneAtFrame(a.base, a.animation, f));
+  std::vector<std::vector<Hit>> together(kFrames);
+  std::vector<std::thread> threads;
+  for (int f = 1; f <= kFrames; ++f)
+    threads.emplace_back([&, f] {
+      const std::shared_ptr<const Accel> accel = accels.ForFrame(scenes[f - 1], f);
+      together[f - 1] = HitsOf(*accel, rays);
+    });
+  for (std::thread& t : threads) t.join();
+  for (int f = 1; f <= kFrames; ++f) {
+    const FrameAccels alone(a.base, a.animation);
+    const std::vector<Hit> want = HitsOf(*alone.ForFrame(scenes[f - 1], f), rays);
+    size_t differ = 0;
+    for (size_t i = 0; i < rays.size(); ++i) differ += !SameBits(together[f - 1][i], want[i]);
+    EXPECT_EQ(differ, 0u) << "frame " << f;
+  }
+}
+
+// A cut-out quad that turns a quarter about z and moves back: rays pass through its
+// transparent texels where they would through the frame's transformed quad, for closest
+// hits and shadows alike (the filter sees the ray and the triangle in the same space).
+TEST(FrameAccels, CutOutsFollowTheInstance) {
+  AnimatedScene a;
+  Scene& s = a.base;
+  Texture t;
+  t.name = "cut";
+  t.width = t.height = 2;
+  t.rgba = {0, 0, 0, 255, 0, 0, 0, 0, 0, 0, 0, 255, 0, 0, 0, 0};  // the right column cut away
+  s.textures.push_back(t);
+  Material cut;
+  cut.cutout = 0;
+  s.AddMaterial(cut);
+  s.AddMaterial(Material{});
+  TriangleMesh quad;
+  quad.positions = {{-1, -1, 3}, {1, -1, 3}, {1, 1, 3}, {-1, 1, 3}};
+  quad.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  quad.indices = {0, 1, 2, 0, 2, 3};
+  TriangleMesh wall = quad;
+  for (Vec3f& p : wall.positions) p = Vec3f(p.x * 3, p.y * 3, 6);
+  wall.texcoords.clear();
+  wall.material = 1;
+  s.meshes = {quad, wall};
+  a.animation.frames = 2;
+  a.animation.objects = {ObjectSpan{0, 0, 0, 0, 0, 1}};
+  Track turn = Keys(TrackTarget::kRotate, 0, Vec3f(0, 0, 0), Vec3f(90, 0, 0), 2);
+  turn.axis = Vec3f(0, 0, 1);
+  a.animation.tracks = {turn, Keys(TrackTarget::kTranslate, 0, Vec3f(0, 0, 0), Vec3f(0, 0, 1), 2)};
+  const FrameAccels accels(a.base, a.animation, Intersector::kEmbree);
+  ASSERT_EQ(accels.mode(), FrameAccels::Mode::kInstances);
+  const Scene scene = SceneAtFrame(a.base, a.animation, 2);
+  const Accel plain(scene, Intersector::kEmbree);
+  const std::shared_ptr<const Accel> inst = accels.ForFrame(scene, 2);
+  int through = 0, stopped = 0;
+  for (float x : {-0.5f, 0.5f})
+    for (float y : {-0.5f, 0.5f}) {
+      const Ray ray{{x, y, 0}, {0, 0, 1}};
+      Hit want, got;
+      ASSERT_TRUE(plain.Intersect(ray, &want));
+      ASSERT_TRUE(inst->Intersect(ray, &got));
+      EXPECT_EQ(got.object, want.object) << x << " " << y;
+      EXPECT_NEAR(got.t, want.t, 1e-5f);
+      through += want.t > 5;
+      stopped += want.t < 5;
+      const Ray shadow{{x, y, 0}, {0, 0, 1}, 0, 5};
+      EXPECT_EQ(inst->Transmittance(shadow), plain.Transmittance(shadow)) << x << " " << y;
+    }
+  EXPECT_EQ(through, 2);  // the cut-away half, turned to the top
+  EXPECT_EQ(stopped, 2);
 }
 
 }  // namespace
