@@ -26,6 +26,9 @@ run bench/wire.sh "$build" "${quick[@]}"
 run bench/shaped-link.sh "$build" "${quick[@]}"
 run bench/quality.sh "$build" "${quick[@]}"
 run bench/animation.sh "$build" "${quick[@]}"
+# ANIMATION_BASELINE=PATH/rowtrace: a binary that rebuilds a moving mesh's BVH every frame
+# (before FrameAccels), alternating with this one.
+run bench/animation-mesh.sh "$build" "${quick[@]}" ${ANIMATION_BASELINE:+--baseline "$ANIMATION_BASELINE"}
 run bench/guard.sh "$build" "${quick[@]}"
 # LOAD_BASELINE=PATH/rowtrace adds another binary's loads, alternating with these.
 run bench/load.sh "$build" "${quick[@]}" ${LOAD_BASELINE:+--baseline "$LOAD_BASELINE"}
