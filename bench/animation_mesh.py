@@ -90,6 +90,7 @@ for name, _ in binaries:
     how = "instances, built once" if accel == "instances" else "rebuilt every frame"
     lines.append(f"| {name} | {how} | {fb:.3f} / {fbm:.3f} | {tb:.2f} / {tbm:.2f} | {w:.2f} / {wm:.2f} | {rs:.2f} / {rsm:.2f} |")
 if a.baseline:
+    lines += ["", f"The rebuild is `{os.path.abspath(a.baseline)}`."]
     pairs = [next(r for r in rows if r["binary"] == "rebuild" and r["run"] == run)["wall"] /
              next(r for r in rows if r["binary"] == "update" and r["run"] == run)["wall"] for run in range(1, runs + 1)]
     lines += ["", f"Sequence wall, rebuild / update: {statistics.median(pairs):.2f}x on the median of "
