@@ -152,14 +152,21 @@ struct Renderer::SampleView {
   Vec3f normal;  // geometric, facing the viewer; zero for a miss
   bool valid;
 
-  static SampleView Of(const RGB& color, uint64_t signature, const Ray& ray, const Hit& hit) {
-    SampleView v{color,        ToDisplay8(color), signature,  hit.object,
-                 hit.material, Vec3f(),           hit.valid()};
-    if (v.valid) {
-      v.normal = Normalize(hit.geometric_normal);
-      if (Dot(v.normal, ray.dir) > 0) v.normal = -v.normal;
+  // Fills in place: a view made on the stack and copied here was read back before its
+  // pieces had landed, a stall that took most of ShadeSamples' time.
+  void Set(const RGB& c, uint64_t sig, const Ray& ray, const Hit& hit) {
+    color = c;
+    display = ToDisplay8(c);
+    signature = sig;
+    object = hit.object;
+    material = hit.material;
+    valid = hit.valid();
+    Vec3f n;  // zero for a miss
+    if (valid) {
+      n = Normalize(hit.geometric_normal);
+      if (Dot(n, ray.dir) > 0) n = -n;
     }
-    return v;
+    normal = n;
   }
   // Whether two samples hit different things: object, material, path signature (with the
   // checker cells along the path) or a normal turned by more than about 25 degrees.
@@ -222,7 +229,7 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, Sam
   TracePrimaryBatchInIsa(rays, n, hits, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
     const RGB c = SanitizeSample(colors[k], xs_of[k], y);
-    views[k] = SampleView::Of(c, sigs[k], rays[k], hits[k]);
+    views[k].Set(c, sigs[k], rays[k], hits[k]);
     if (hits_out) hits_out[k] = hits[k];
   }
 }
