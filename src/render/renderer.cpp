@@ -315,13 +315,14 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
         row_of[n] = row;
         x_of[n++] = cx;
       }
-  // The corners' hits are kept only for the caller that asks for each pixel's first sample.
+  // Every corner keeps its hit: a later call for the same rows may ask for first samples.
   for (int k0 = 0; k0 < n; k0 += kShadeBatch)
     ShadeSamples(y, rays + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0, stats,
-                 first ? hits + k0 : nullptr);
-  for (int k = 0; k < n; ++k) rows[row_of[k]].views[x_of[k]] = views[k];
-  if (first)
-    for (int k = 0; k < n; ++k) rows[row_of[k]].hits[x_of[k]] = hits[k];
+                 hits + k0);
+  for (int k = 0; k < n; ++k) {
+    rows[row_of[k]].views[x_of[k]] = views[k];
+    rows[row_of[k]].hits[x_of[k]] = hits[k];
+  }
   const double span = 2 * static_cast<double>(settings_.adaptive_threshold);
   int ntodo = 0;
   for (int i = 0; i < count; ++i) {
