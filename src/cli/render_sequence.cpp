@@ -22,6 +22,7 @@
 #include "accel/accel.h"
 #include "accel/parallel.h"
 #include "cluster/cluster.h"
+#include "cluster/frame.h"
 #include "cluster/journal.h"
 #include "cluster/scene_hash.h"
 #include "core/error.h"
@@ -300,6 +301,63 @@ int BuildThreads(const Cluster& cluster) {
   return cpus > 0 ? std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus())) : 0;
 }
 
+// A frame's scene, acceleration structure, renderer and bands, built in place (each
+// refers to the ones before it).
+struct BuiltFrame {
+  BuiltFrame(const SequenceJob& job, int frame, int threads)
+      : scene(SceneAtFrame(*job.base, *job.animation, frame)),
+        accel(scene, job.settings.intersector, threads),
+        accel_built(WallSeconds()),
+        renderer(scene, accel, job.settings.render),
+        bands(renderer, job.settings.interp) {}
+  const Scene scene;
+  const double accel_begun = WallSeconds();  // initialised before accel, as declared
+  const Accel accel;
+  const double accel_built;
+  const Renderer renderer;
+  const Interpolator bands;
+};
+
+// Frame `frame` of the job, with its own settings line; resumed when the journal holds
+// its rows.
+SequenceFrame BuildFrame(const SequenceJob& job, int frame, const std::string& journal_held,
+                         int threads) {
+  SequenceFrame f;
+  f.built_at = WallSeconds();
+  auto built = std::make_shared<BuiltFrame>(job, frame, threads);
+  f.build_seconds = built->accel_built - built->accel_begun;
+  f.bands = &built->bands;
+  f.run = job.settings.run;
+  f.run.scene_hash = HashScene(built->scene);
+  f.run.settings = SettingsLine(job.settings, f.run.scene_hash);
+  f.run.progress = false;
+  f.run.resume = !journal_held.empty() && journal_held == f.run.settings;
+  f.owner = std::move(built);
+  return f;
+}
+
+// The sequence as one still render a frame, for the schedules and options that do not
+// carry ranks across frames. Returns the exit code of a rank that stopped.
+int RenderFrameByFrame(int count, const FrameProvider& frame_at, const FrameSink& frame_done,
+                       std::optional<FrameWriter>& writer, Cluster& cluster) {
+  for (int i = 0; i < count; ++i) {
+    const SequenceFrame built = frame_at(i);
+    // The first rank ready for the frame's set-up sleeps until the others are, rather
+    // than spin in its collectives on CPUs the others (and the writer) need.
+    if (i > 0) cluster.WaitQuietly(kBetweenFramesSleepUs);
+    FrameResult frame = RenderFrame(*built.bands, built.run, cluster);
+    if (!frame.is_root) {
+      if (frame.exit_code) return frame.exit_code;
+      continue;
+    }
+    if (i > 0) frame.startup_seconds -= cluster.startup_seconds();
+    frame.rays = frame.stats.rays.Total();
+    frame_done(i, built, std::move(frame));
+    if (!writer->failure().empty()) break;
+  }
+  return 0;
+}
+
 std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
                                const std::vector<FrameTiming>& frames, int ranks, double total,
                                double loaded, double write_busy) {
@@ -358,46 +416,41 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   const std::string journal_held = root && o.resume ? JournalSettings(o.checkpoint) : "";
   std::vector<FrameTiming> timings;
   FloatModeGuard float_mode;
-  for (size_t i = 0; i < todo.size(); ++i) {
-    progress.SetTitle("frame " + std::to_string(i + 1) + "/" + std::to_string(todo.size()));
+  const FrameProvider frame_at = [&](int i) {
+    return BuildFrame(job, todo[i], journal_held, BuildThreads(cluster));
+  };
+  const FrameSink frame_done = [&](int i, const SequenceFrame& built, FrameResult&& frame) {
     FrameTiming timing;
     timing.frame = todo[i];
-    const double t0 = WallSeconds();
-    const Scene scene = SceneAtFrame(*job.base, *job.animation, todo[i]);
-    RunOptions run = job.settings.run;
-    run.scene_hash = HashScene(scene);
-    run.settings = SettingsLine(job.settings, run.scene_hash);
-    run.progress = false;
-    run.resume = !journal_held.empty() && journal_held == run.settings;
-    const double t_build = WallSeconds();
-    const Accel accel(scene, job.settings.intersector, BuildThreads(cluster));
-    timing.build = WallSeconds() - t_build;
-    const Renderer renderer(scene, accel, job.settings.render);
-    const Interpolator bands(renderer, job.settings.interp);
-    // The first rank ready for the frame's set-up sleeps until the others are, rather
-    // than spin in its collectives on CPUs the others (and the writer) need.
-    if (i > 0) cluster.WaitQuietly(kBetweenFramesSleepUs);
-    FrameResult frame = RenderFrame(bands, run, cluster);
-    if (!frame.is_root) {
-      if (frame.exit_code) return frame.exit_code;
-      continue;
-    }
+    timing.build = built.build_seconds;
     timing.render = frame.render_seconds;
-    timing.startup = frame.startup_seconds - (i == 0 ? 0 : cluster.startup_seconds());
-    timing.rays = frame.stats.rays.Total();
+    timing.startup = frame.startup_seconds;
+    timing.rays = frame.rays;
     timing.resumed_rows = frame.resumed_rows;
-    timing.wall = WallSeconds() - t0;
+    timing.wall = WallSeconds() - built.built_at;
     timings.push_back(timing);
     progress.Add(height, timing.rays);
+    progress.SetTitle("frame " + std::to_string(std::min(todo.size(), i + size_t{2})) + "/" +
+                      std::to_string(todo.size()));
     if (!o.profile.empty())
-      WriteFileAtomically(FramePath(o.profile, todo[i]), ProfileCsv(bands, frame, run.wire));
+      WriteFileAtomically(FramePath(o.profile, todo[i]),
+                          ProfileCsv(*built.bands, frame, built.run.wire));
     writer->Push(todo[i], std::move(frame.pixels));
     // A frame that could not be written ends the job now rather than after every frame.
-    if (const std::string failure = writer->failure(); !failure.empty()) {
-      if (cluster.distributed()) cluster.Abort(failure, 1);
-      break;
-    }
-  }
+    if (const std::string failure = writer->failure(); !failure.empty() && cluster.distributed())
+      cluster.Abort(failure, 1);
+  };
+  progress.SetTitle("frame 1/" + std::to_string(todo.size()));
+  RunOptions job_run = job.settings.run;
+  job_run.scene_hash = HashScene(*job.base);
+  job_run.settings = SettingsLine(job.settings, job_run.scene_hash);
+  job_run.progress = root && !o.quiet;
+  const int code =
+      CarriesFrames(job_run, cluster)
+          ? RenderSequence(static_cast<int>(todo.size()), frame_at, frame_done, job_run, cluster)
+          : RenderFrameByFrame(static_cast<int>(todo.size()), frame_at, frame_done, writer,
+                               cluster);
+  if (code) return code;
   if (!root) return 0;
   const std::string failure = writer->Finish();
   progress.Finish();

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -62,6 +64,7 @@ struct FrameResult {
   std::vector<RankStats> per_rank;
   double startup_seconds = 0;  // MPI_Init and the set-up exchanges, before the render
   int resumed_rows = 0;        // rows taken from the journal by --resume
+  uint64_t rays = 0;           // in a sequence: every ray of the frame's bands
   // On a rank other than the root: the exit code when the job stopped before rendering
   // (the root has thrown the error and prints it).
   int exit_code = 0;
@@ -77,5 +80,34 @@ FrameResult RenderFrameLocal(const Interpolator& bands, const RunOptions& option
 // Renders the frame across the ranks of `cluster` under options.schedule; in this process
 // alone when the cluster is not distributed. Collective: every rank calls it.
 FrameResult RenderFrame(const Interpolator& bands, const RunOptions& options, Cluster& cluster);
+
+// One frame of a sequence as a rank builds it: its bands, and what they point into.
+struct SequenceFrame {
+  std::shared_ptr<const void> owner;  // keeps the frame's scene and renderer alive
+  const Interpolator* bands = nullptr;
+  RunOptions run;            // the frame's own settings line, scene hash and resume
+  double built_at = 0;       // WallSeconds when its building began
+  double build_seconds = 0;  // its acceleration structure
+};
+// Builds the frame at `index` in the sequence (0 for the first frame rendered).
+using FrameProvider = std::function<SequenceFrame(int index)>;
+// Takes a finished frame on the root, in the sequence's order.
+using FrameSink = std::function<void(int index, const SequenceFrame& frame, FrameResult&& result)>;
+
+// Whether RenderSequence carries ranks from frame to frame under these options; if not,
+// the caller renders frame by frame with RenderFrame.
+bool CarriesFrames(const RunOptions& options, const Cluster& cluster);
+
+// Renders frames 0 .. count-1 across the ranks of `cluster` as one stream of (frame,
+// band) units under the dynamic schedule, with no barrier between frames: a rank goes on
+// to the next frame's bands while the last ones of a frame are in flight. Each rank keeps
+// a few frames live, building each (`frame_at`) when it first gets one of its bands; the
+// root hands `sink` each frame as soon as its last row arrives. A frame's render_seconds
+// run from the hand-out of its first band to the arrival of its last row, so the frames'
+// times overlap. `options` carries the job's settings (the first frame's), which every rank
+// must share. Collective. Returns 0, or on a rank other than the root the exit code when
+// the job stopped before rendering. Needs CarriesFrames.
+int RenderSequence(int count, const FrameProvider& frame_at, const FrameSink& sink,
+                   const RunOptions& options, Cluster& cluster);
 
 }  // namespace rowtrace

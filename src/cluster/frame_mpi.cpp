@@ -130,6 +130,39 @@ FrameResult RenderFrameMpi(const Interpolator& bands, const RunOptions& options,
 
 }  // namespace
 
+bool CarriesFrames(const RunOptions& options, const Cluster& cluster) {
+  // A journal holds one frame's rows, so a checkpointed sequence goes frame by frame.
+  return cluster.distributed() && options.schedule == Schedule::kDynamic &&
+         options.checkpoint.empty() && !options.keep_origins;
+}
+
+int RenderSequence(int count, const FrameProvider& frame_at, const FrameSink& sink,
+                   const RunOptions& options, Cluster& cluster) {
+  const double t_setup = WallSeconds();
+  const RankInfo mine = MyRankInfo(options, cluster);
+  std::vector<RankInfo> info(cluster.is_root() ? cluster.size() : 0);
+  MPI_Gather(&mine, sizeof mine, MPI_BYTE, info.data(), sizeof mine, MPI_BYTE, 0, MPI_COMM_WORLD);
+  std::string message;
+  if (cluster.is_root()) {
+    message = Disagreement(info, cluster);
+    if (options.progress) WarnAboutBoundRanks(info, cluster);
+  }
+  if (const int failed = cluster.Agree(message.empty() ? 0 : 1, message)) return failed;
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double startup = cluster.startup_seconds() + (WallSeconds() - t_setup);
+  try {
+    if (cluster.is_root())
+      RunSequenceRoot(count, frame_at, sink, options, cluster, info, startup);
+    else
+      RunSequenceWorker(frame_at, options, cluster, mine.threads);
+  } catch (const Error& e) {
+    cluster.Abort(cluster.RankName(cluster.rank()) + ": " + e.what(), e.exit_code());
+  } catch (const std::exception& e) {
+    cluster.Abort(cluster.RankName(cluster.rank()) + ": " + e.what(), 1);
+  }
+  return 0;
+}
+
 FrameResult RenderFrame(const Interpolator& bands, const RunOptions& options, Cluster& cluster) {
   if (!cluster.distributed()) {
     FrameResult result = RenderFrameLocal(bands, options, options.threads);

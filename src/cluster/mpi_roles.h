@@ -19,4 +19,12 @@ void RunRoot(const Interpolator& bands, const RunOptions& options, Cluster& clus
 void RunWorker(const Interpolator& bands, const RunOptions& options, Cluster& cluster, int threads,
                const std::vector<int>& todo, FrameResult* result);
 
+// The same for a sequence (RenderSequence): `options` are the job's, `startup` the seconds
+// before its render began (the first frame's set-up).
+void RunSequenceRoot(int count, const FrameProvider& frame_at, const FrameSink& sink,
+                     const RunOptions& options, Cluster& cluster, const std::vector<RankInfo>& info,
+                     double startup);
+void RunSequenceWorker(const FrameProvider& frame_at, const RunOptions& options, Cluster& cluster,
+                       int threads);
+
 }  // namespace rowtrace

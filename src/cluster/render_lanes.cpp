@@ -7,42 +7,48 @@ namespace rowtrace {
 
 void RenderLanes::RunLane(int lane) {
   FloatModeGuard float_mode;  // this thread may be new to the renderer's float mode
-  const int width = bands_.width();
   std::vector<RGB> pixels;
   std::vector<PixelOrigin> origins;
   std::vector<uint8_t> scratch;
-  int band;
+  BandUnit unit;
   try {
-    while (queue_.Pop(&band)) {
+    while (queue_.Pop(&unit)) {
+      // Nothing of the frame may be touched once its band is handed back: the main
+      // thread may then drop it.
+      const LaneFrame& where = unit.frame ? *unit.frame : own_;
+      const Interpolator& bands = *where.bands;
+      const LaneOutput& output = where.output;
+      const int band = unit.band, width = bands.width();
       const double t0 = WallSeconds();
-      const int y0 = bands_.FirstRow(band);
-      const int rows = bands_.RowsIn(band);
+      const int y0 = bands.FirstRow(band);
+      const int rows = bands.RowsIn(band);
       const uint64_t rays_before = stats_[lane].rays.Total();
       RGB* px;
-      if (!output_.encode && (output_.keep & kBandLinear)) {
-        px = output_.frame->LinearRow(y0);
+      if (!output.encode && (output.keep & kBandLinear)) {
+        px = output.frame->LinearRow(y0);
       } else {
         pixels.resize(static_cast<size_t>(rows) * width);
         px = pixels.data();
       }
       PixelOrigin* org = nullptr;
       if (need_origins_) {
-        if (output_.encode) {
+        if (output.encode) {
           origins.resize(static_cast<size_t>(rows) * width);
           org = origins.data();
         } else {
-          org = output_.origins->data() + static_cast<size_t>(y0) * width;
+          org = output.origins->data() + static_cast<size_t>(y0) * width;
         }
       }
-      bands_.RenderBand(band, px, org, &stats_[lane]);
+      bands.RenderBand(band, px, org, &stats_[lane]);
       FinishedBand f;
       f.band = band;
+      f.frame = unit.frame;
       f.rays = stats_[lane].rays.Total() - rays_before;
-      if (output_.encode)
-        AppendBand(&f.message, output_.wire, BandFacts{band, f.rays, WallSeconds() - t0, 0}, px,
-                   org, width, rows);
+      if (output.encode)
+        AppendBand(&f.message, output.wire, BandFacts{band, f.rays, WallSeconds() - t0, 0}, px, org,
+                   width, rows);
       else
-        StoreBand(band, output_.keep, px, output_.frame, &scratch);
+        StoreBand(band, output.keep, px, output.frame, &scratch);
       f.seconds = WallSeconds() - t0;
       busy_[lane] += f.seconds;
       {

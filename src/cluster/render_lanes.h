@@ -20,13 +20,37 @@
 
 namespace rowtrace {
 
+// Where render lanes put a finished band: a worker encodes it for the wire, the root
+// keeps it in its frame.
+struct LaneOutput {
+  bool encode = false;  // worker
+  Wire wire = Wire::kFloat;
+  uint8_t keep = 0;                             // root: BandForm bits
+  FramePixels* frame = nullptr;                 // root
+  std::vector<PixelOrigin>* origins = nullptr;  // root, when the map is gathered
+};
+
+// A frame the lanes render bands of, and where its finished bands go. A queue may hold
+// bands of several frames (a sequence); each band names its frame.
+struct LaneFrame {
+  const Interpolator* bands = nullptr;
+  LaneOutput output;
+  int index = 0;  // the frame's place in its sequence
+};
+
+// A band to render; `frame` null means the lanes' own frame.
+struct BandUnit {
+  int band = 0;
+  const LaneFrame* frame = nullptr;
+};
+
 // Bands this rank may start, fed by the main thread and drained by the render threads.
 class BandQueue {
  public:
-  void Add(int band) {
+  void Add(int band, const LaneFrame* frame = nullptr) {
     {
       std::lock_guard<std::mutex> l(m_);
-      bands_.push_back(band);
+      bands_.push_back(BandUnit{band, frame});
     }
     cv_.notify_one();
   }
@@ -53,7 +77,7 @@ class BandQueue {
     return closed_;
   }
   // Blocks until there is a band, or none will come.
-  bool Pop(int* band) {
+  bool Pop(BandUnit* band) {
     std::unique_lock<std::mutex> l(m_);
     cv_.wait(l, [&] { return stopped_ || closed_ || !bands_.empty(); });
     if (stopped_ || bands_.empty()) return false;
@@ -65,7 +89,7 @@ class BandQueue {
  private:
   std::mutex m_;
   std::condition_variable cv_;
-  std::deque<int> bands_;
+  std::deque<BandUnit> bands_;
   bool closed_ = false;
   bool stopped_ = false;
 };
@@ -73,19 +97,10 @@ class BandQueue {
 // A band finished by a render thread, handed to the main thread.
 struct FinishedBand {
   int band = 0;
+  const LaneFrame* frame = nullptr;  // as queued
   uint64_t rays = 0;
   double seconds = 0;
   std::string message;  // the band encoded for the root (workers only)
-};
-
-// Where render lanes put a finished band: a worker encodes it for the wire, the root
-// keeps it in its frame.
-struct LaneOutput {
-  bool encode = false;  // worker
-  Wire wire = Wire::kFloat;
-  uint8_t keep = 0;                             // root: BandForm bits
-  FramePixels* frame = nullptr;                 // root
-  std::vector<PixelOrigin>* origins = nullptr;  // root, when the map is gathered
 };
 
 // Runs `threads` render lanes over the queue on the thread pool, off the main thread.
@@ -93,11 +108,17 @@ class RenderLanes {
  public:
   RenderLanes(const Interpolator& bands, BandQueue& queue, int threads, LaneOutput output,
               bool need_origins)
-      : bands_(bands),
+      : own_{&bands, output, 0},
         queue_(queue),
         threads_(threads),
-        output_(output),
         need_origins_(need_origins),
+        stats_(threads),
+        busy_(threads, 0.0) {}
+  // Lanes with no frame of their own: every band queued names its frame.
+  RenderLanes(BandQueue& queue, int threads)
+      : queue_(queue),
+        threads_(threads),
+        need_origins_(false),
         stats_(threads),
         busy_(threads, 0.0) {}
   ~RenderLanes() { Join(); }
@@ -162,10 +183,9 @@ class RenderLanes {
     finished_cv_.notify_all();
   }
 
-  const Interpolator& bands_;
+  const LaneFrame own_;
   BandQueue& queue_;
   const int threads_;
-  const LaneOutput output_;
   const bool need_origins_;
   std::vector<BandStats> stats_;
   std::vector<double> busy_;

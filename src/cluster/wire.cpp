@@ -56,6 +56,38 @@ void DecodeSpan(const std::string& bytes, int* begin, int* end) {
   if (*end < *begin) throw RuntimeFailure("malformed chunk message (end before begin)");
 }
 
+std::string EncodeFrameSpan(int frame, int begin, int end) {
+  WireWriter w;
+  w.Put(static_cast<int32_t>(frame));
+  w.Put(static_cast<int32_t>(begin));
+  w.Put(static_cast<int32_t>(end));
+  return w.Take();
+}
+
+void DecodeFrameSpan(const std::string& bytes, int* frame, int* begin, int* end) {
+  WireReader r(bytes, "frame chunk");
+  *frame = r.Get<int32_t>();
+  *begin = r.Get<int32_t>();
+  *end = r.Get<int32_t>();
+  r.End();
+  if (*end < *begin || *frame < 0 || *begin < 0)
+    throw RuntimeFailure("malformed frame chunk message");
+}
+
+std::string FrameBandsHeader(int frame) {
+  WireWriter w;
+  w.Put(static_cast<int32_t>(frame));
+  return w.Take();
+}
+
+std::string SplitFrameBands(const std::string& bytes, int* frame) {
+  int32_t f = 0;
+  if (bytes.size() < sizeof f) throw RuntimeFailure("malformed band message (no frame index)");
+  std::memcpy(&f, bytes.data(), sizeof f);
+  *frame = f;
+  return bytes.substr(sizeof f);
+}
+
 namespace {
 
 // The report's fields in wire order, written once for both directions.

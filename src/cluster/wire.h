@@ -20,6 +20,9 @@ enum WireTag : int {
   kTagDone = 5,       // worker -> root: RankReport, after its last row
   kTagFailed = 6,     // worker -> root: why it cannot go on, as text
   kTagHeartbeat = 7,  // worker -> root: alive; no payload
+  // A sequence (frame_sequence.cpp):
+  kTagFrameChunk = 8,  // root -> worker: FrameSpan; an empty span means no more work
+  kTagFrameBands = 9,  // worker -> root: a frame's index, then its finished bands
 };
 
 // The paper's SendingBlock: the positions a worker renders, and what the pixels depend
@@ -37,6 +40,16 @@ JobBlock DecodeJobBlock(const std::string& bytes);  // throws RuntimeFailure whe
 
 std::string EncodeSpan(int begin, int end);
 void DecodeSpan(const std::string& bytes, int* begin, int* end);
+
+// Bands [begin, end) of the sequence's frame `frame` (its index in the sequence).
+std::string EncodeFrameSpan(int frame, int begin, int end);
+void DecodeFrameSpan(const std::string& bytes, int* frame, int* begin, int* end);
+
+// A band message of a sequence: the frame's index before the bands (band_wire.h).
+std::string FrameBandsHeader(int frame);
+// Splits a kTagFrameBands message into its frame index and its bands; throws
+// RuntimeFailure when it is too short.
+std::string SplitFrameBands(const std::string& bytes, int* frame);
 
 // What a worker tells the root when it is done.
 struct RankReport {
