@@ -72,13 +72,24 @@ for rep_i in range(2):
     print("separate jobs, pass %d: %.2f s for %d frames (scaled from every %d-th)" % (
         rep_i + 1, separate[-1], FRAMES, STRIDE), flush=True)
 
-# The simulator, from the 1-rank run's per-frame profiles, for 2 single-threaded ranks.
-predicted = 0.0
-for f in range(1, FRAMES + 1):
-    res = subprocess.run([rowtrace, "simulate", "--profile", os.path.join(out, "profiles", "p-%04d.csv" % f),
-                          "--network", "local", "--cores-per-node", "2", "--threads", "1", "--workers", "2",
-                          "--schedule", "dynamic", "--json"], check=True, capture_output=True, text=True)
-    predicted += json.loads(res.stdout)[0]["seconds"]
+# The simulator, for 2 single-threaded ranks: the 1-rank run's per-frame profiles joined
+# into one stream of bands, as the dynamic schedule hands a sequence out with no barrier
+# between frames.
+joined = os.path.join(out, "profiles", "sequence.csv")
+with open(joined, "w") as j:
+    band = row = 0
+    for f in range(1, FRAMES + 1):
+        lines = open(os.path.join(out, "profiles", "p-%04d.csv" % f)).read().splitlines()
+        if f == 1:
+            j.write(lines[0] + "\n" + lines[1] + "\n")  # "# width=...", the column names
+        for line in lines[2:]:
+            _, _, rows, seconds, nbytes = line.split(",")
+            j.write("%d,%d,%s,%s,%s\n" % (band, row, rows, seconds, nbytes))
+            band, row = band + 1, row + int(rows)
+res = subprocess.run([rowtrace, "simulate", "--profile", joined, "--network", "local", "--cores-per-node", "2",
+                      "--threads", "1", "--workers", "2", "--schedule", "dynamic", "--json"],
+                     check=True, capture_output=True, text=True)
+predicted = json.loads(res.stdout)[0]["seconds"]
 
 # POV-Ray: the same orbit at twice the size without antialiasing (4 rays a pixel on a
 # 2x2 grid, as bench/peers.sh), 2 threads, frames 1..POV_FRAMES of +KFI1 +KFF240.
@@ -93,10 +104,13 @@ if shutil.which("povray"):
 
 med = statistics.median
 walls = {r: [w for w, _ in seq[r]] for r in seq}
-renders2 = [rep["totals"]["render_seconds"] for _, rep in seq[2]]
+# The render span: from the first frame's render to the last frame's last row (a build
+# without it has frames that do not overlap: their sum).
+span = lambda rep: rep["totals"].get("render_span_seconds", rep["totals"]["render_seconds"])  # noqa: E731
+renders2 = [span(rep) for _, rep in seq[2]]
 frames_wall2 = [rep["totals"]["frames_wall_seconds"] for _, rep in seq[2]]
 one_startup = med(startup)
-ratio_seq = [w / (rep["totals"]["render_seconds"] + one_startup) for w, rep in seq[2]]
+ratio_seq = [w / (span(rep) + one_startup) for w, rep in seq[2]]
 min_sim_err = 100 * (predicted - min(renders2)) / min(renders2)
 vs_separate = med(separate) / med(walls[2])
 scaling = [w1 / w2 for w1, w2 in zip(walls[1], walls[2])]
@@ -105,13 +119,13 @@ per_frame_rt = med(walls[2]) / FRAMES
 per_frame_pov = med(pov) / POV_FRAMES if pov else 0
 
 checks = [
-    ("sequence wall / (sum of frame renders + one start-up), 2 ranks (best run %.3f)" % min(ratio_seq),
+    ("sequence wall / (render span + one start-up), 2 ranks (best run %.3f)" % min(ratio_seq),
      "%.3f" % med(ratio_seq), "<= 1.1", med(ratio_seq) <= 1.1),
     ("%d separate 2-rank jobs / the sequence on 2 ranks (wall)" % FRAMES, "%.2fx" % vs_separate, ">= 3x",
      vs_separate >= 3),
     ("1 rank / 2 ranks x 1 thread, whole sequence (wall; minima %.2fx)" % (min(walls[1]) / min(walls[2])),
      "%.2fx" % med(scaling), ">= 1.85x", med(scaling) >= 1.85),
-    ("simulator's 2-rank prediction from per-frame profiles vs summed frame renders (vs the fastest run: "
+    ("simulator's 2-rank prediction from the joined per-frame profiles vs the render span (vs the fastest run: "
      "%+.1f %%)" % min_sim_err, "%+.1f %%" % sim_err, "within 15 %", abs(sim_err) <= 15),
 ]
 if pov:
@@ -135,14 +149,16 @@ lines = [
     "| sequence, 1 rank: wall s | %.2f | %s |" % (med(walls[1]), fmt(walls[1])),
     "| sequence, 2 ranks: wall s | %.2f | %s |" % (med(walls[2]), fmt(walls[2])),
     "| 1 rank / 2 ranks, run by run (alternating pairs) | %.2fx | %s |" % (med(scaling), fmt(scaling)),
-    "| sequence, 2 ranks: summed frame render s | %.2f | %s |" % (med(renders2), fmt(renders2)),
+    "| sequence, 2 ranks: render span s (first frame's render to last frame's last row) | %.2f | %s |" % (
+        med(renders2), fmt(renders2)),
     "| sequence, 2 ranks: summed frame wall s (set-up, render, hand-off) | %.2f | %s |" % (
         med(frames_wall2), fmt(frames_wall2)),
     "| one start-up (a 1-frame 2-rank job's wall minus its render), s | %.3f | min %.3f, max %.3f, %d jobs |" % (
         one_startup, min(startup), max(startup), len(startup)),
     "| %d separate 2-rank jobs, s (every %d-th frame timed, x%d) | %.2f | %s |" % (
         FRAMES, STRIDE, STRIDE, med(separate), fmt(separate)),
-    "| simulator, 2 ranks, summed over %d frame profiles, s | %.2f | one prediction |" % (FRAMES, predicted),
+    "| simulator, 2 ranks, %d frame profiles joined into one stream, s | %.2f | one prediction |" % (
+        FRAMES, predicted),
 ]
 if pov:
     lines.append("| POV-Ray 3.7, frames 1-%d of +KFI1 +KFF240 at %dx%d -A, +WT2, s | %.2f | %s |" % (
@@ -153,8 +169,9 @@ lines += [
     "",
     "Separate jobs pay MPI's start-up, the scene's load and the image's write for every frame; the",
     "sequence pays start-up and load once and writes each frame on a thread of rank 0 while the",
-    "next renders. Between frames the ranks still meet at the frame's set-up and finish",
-    "(docs/animation.md), which the first check's ratio includes.",
+    "next renders. Under the dynamic schedule the ranks go from one frame's bands to the next's",
+    "with no set-up or barrier between frames, so frames overlap: the render span, not the sum",
+    "of frame times, is what the sequence spends rendering (docs/animation.md).",
 ]
 os.makedirs("docs/bench", exist_ok=True)
 open("docs/bench/animation.md", "w").write("\n".join(lines) + "\n")

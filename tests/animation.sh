@@ -3,7 +3,8 @@
 # existing frames refused before any rendering, every frame of a sequence byte-identical
 # to the frame rendered alone for any ranks, threads and schedule, --checkpoint/--resume
 # by the frame log (a half-done frame finished from its rows), the report's per-frame
-# times, and videos through ffmpeg when it is installed.
+# times, a frame that cannot be written or a worker that falls silent ending the job, and
+# videos through ffmpeg when it is installed.
 set -u
 BIN=$(realpath "$1")
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
@@ -72,7 +73,7 @@ fi
 
 # Each frame alone is the reference.
 mkdir ref
-for f in 1 2 3 4 5; do
+for f in 1 2 3 4 5 6 7 8 9 10 11 12; do
   "$BIN" render orbit "${SIZE[@]}" --frames $f -q -o ref/$f.pfm || { echo "FAIL: frame $f alone"; exit 1; }
 done
 if cmp -s ref/1.pfm ref/2.pfm; then echo "FAIL: frames 1 and 2 are the same image"; fail=1; fi
@@ -80,22 +81,22 @@ if cmp -s ref/1.pfm ref/2.pfm; then echo "FAIL: frames 1 and 2 are the same imag
 "$BIN" render whitted "${SIZE[@]}" -q -o whitted.pfm
 if cmp -s ref/1.pfm whitted.pfm; then echo "ok: orbit's frame 1 is whitted"; else echo "FAIL: orbit's frame 1 is not whitted"; fail=1; fi
 
-same_frames() {  # label, folder of f-N.pfm for frames 1..5
+same_frames() {  # label, folder of f-N.pfm for frames 1..5 (or 1..$3)
   local f
-  for f in 1 2 3 4 5; do
+  for f in $(seq 1 "${3:-5}"); do
     if ! cmp -s "$2/f-$f.pfm" ref/$f.pfm; then echo "FAIL: $1: frame $f differs from it alone"; fail=1; return; fi
   done
   echo "ok: $1"
 }
 
-seq_run() {  # label, launcher words, extra rowtrace arguments
-  local label=$1 launcher=$2 extra=$3 dir
+seq_run() {  # label, launcher words, extra rowtrace arguments[, last frame (5)]
+  local label=$1 launcher=$2 extra=$3 last=${4:-5} dir
   dir=$(mktemp -d -p .)
   # shellcheck disable=SC2086
-  if ! timeout 120 $launcher "$BIN" render orbit "${SIZE[@]}" --frames 1-5 $extra -q -o "$dir/f-%d.pfm" >"$dir.log" 2>&1; then
+  if ! timeout 120 $launcher "$BIN" render orbit "${SIZE[@]}" --frames 1-$last $extra -q -o "$dir/f-%d.pfm" >"$dir.log" 2>&1; then
     echo "FAIL: $label: exit non-zero"; sed 's/^/  | /' "$dir.log" | tail; fail=1; return
   fi
-  same_frames "$label" "$dir"
+  same_frames "$label" "$dir" "$last"
 }
 seq_run "one process" "" ""
 seq_run "one process, 1 thread" "" "--threads 1"
@@ -105,6 +106,53 @@ if command -v mpirun >/dev/null; then
   done
   seq_run "-np 3 paper --threads 2" "${MPIRUN[*]} -np 3" "--schedule paper --threads 2"
   seq_run "-np 3 dynamic" "${MPIRUN[*]} -np 3" "--threads 1"
+  # More frames than the ranks keep live at once (three), so frames are dropped and built
+  # while others are in flight; and the raw wire, whose bands carry no compression.
+  seq_run "-np 2 dynamic, 12 frames" "${MPIRUN[*]} -np 2" "--threads 2 --wire raw" 12
+  # Frames of at most two bands on four ranks: every frame has ranks that render none of it.
+  mkdir thin
+  for f in 1 2 3 4 5 6; do "$BIN" render orbit --size 40x2 --aa 4 --frames $f -q -o thin/$f.pfm; done
+  timeout 120 "${MPIRUN[@]}" -np 4 "$BIN" render orbit --size 40x2 --aa 4 --frames 1-6 --threads 1 \
+    -q -o thin/s-%d.pfm >thin.log 2>&1
+  bad=$(for f in 1 2 3 4 5 6; do cmp -s thin/s-$f.pfm thin/$f.pfm || echo $f; done)
+  if [ -z "$bad" ]; then echo "ok: -np 4 dynamic, ranks with no band of a frame"; else
+    echo "FAIL: -np 4 on 2-row frames: frames $bad differ"; sed 's/^/  | /' thin.log | tail -3; fail=1; fi
+  # A frame that cannot be written stops the job: the frames after it are not written.
+  mkdir -p badout/f-3.pfm
+  timeout 120 "${MPIRUN[@]}" -np 2 "$BIN" render orbit "${SIZE[@]}" --frames 1-12 --threads 1 \
+    --overwrite -q -o badout/f-%d.pfm >badout.log 2>&1
+  rc=$?
+  if [ $rc -ne 0 ] && [ $rc -ne 124 ] && grep -q "badout/f-3.pfm" badout.log &&
+    [ ! -e badout/f-12.pfm ] && cmp -s badout/f-2.pfm ref/2.pfm; then
+    echo "ok: a frame that cannot be written stops the sequence"
+  else
+    echo "FAIL: unwritable frame: exit $rc, $(ls badout | tr '\n' ' ')"; sed 's/^/  | /' badout.log | tail -3; fail=1
+  fi
+  # A worker that stops answering mid-sequence is caught by rank 0's timeout (2 s here).
+  mkdir stop
+  ROWTRACE_RANK_TIMEOUT=2 "${MPIRUN[@]}" -x ROWTRACE_RANK_TIMEOUT -np 2 "$BIN" render orbit \
+    --size 120x120 --aa 64 --threads 1 --frames 1-60 -q -o stop/f-%d.pfm >stop.log 2>&1 &
+  BG=$!
+  waited=0
+  until [ -e stop/f-2.pfm ] || [ $waited -gt 3000 ]; do sleep 0.02; waited=$((waited + 1)); done
+  victim=
+  for c in $(pgrep -P $BG); do
+    tr '\0' '\n' </proc/"$c"/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1" && victim=$c
+  done
+  [ -n "$victim" ] && kill -STOP "$victim"
+  n=0
+  while kill -0 $BG 2>/dev/null && [ $n -lt 300 ]; do sleep 0.1; n=$((n + 1)); done
+  kill -0 $BG 2>/dev/null && kill -9 $BG
+  wait $BG
+  rc=$?
+  BG=
+  [ -n "$victim" ] && kill -9 "$victim" 2>/dev/null
+  if [ -n "$victim" ] && [ $rc -ne 0 ] && [ $n -lt 300 ] && [ ! -e stop/f-60.pfm ] &&
+    grep -q "rank 1 on .* stopped answering" stop.log; then
+    echo "ok: a silent worker ends the sequence (exit $rc after $((n / 10)) s)"
+  else
+    echo "FAIL: silent worker: victim '$victim', exit $rc after $n tenths"; sed 's/^/  | /' stop.log | tail -3; fail=1
+  fi
 else
   echo "skip: mpirun not installed (sequences under MPI)"
 fi

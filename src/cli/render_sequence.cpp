@@ -165,6 +165,16 @@ class FrameWriter {
     }
     wake_.notify_all();
     if (thread_.joinable()) thread_.join();
+    if (!unsynced_.empty() && error_.empty()) {
+      const double t = WallSeconds();
+      try {
+        SyncFolder(unsynced_);
+      } catch (const Error& e) {
+        error_ = e.what();
+      }
+      unsynced_.clear();
+      busy_ += WallSeconds() - t;
+    }
     if (video_) {
       const int status = pclose(video_);
       video_ = nullptr;
@@ -215,7 +225,12 @@ class FrameWriter {
     if (plan_.video) {
       WriteVideoFrame(pixels);
     } else if (!plan_.output.empty()) {
-      WriteImage(FramePath(plan_.output, frame), pixels);
+      // A frame the frame log will record must be on the disk first; without a log the
+      // frames are made durable together at the end, as one sync rather than one a frame.
+      const std::string path = FramePath(plan_.output, frame);
+      const bool durable = !log_path_.empty();
+      WriteImage(path, pixels, durable);
+      if (!durable) unsynced_ = path;
     }
     if (!log_path_.empty()) {
       std::ofstream log(log_path_, std::ios::app);
@@ -256,6 +271,7 @@ class FrameWriter {
   bool stop_ = false;
   std::string error_;
   FILE* video_ = nullptr;
+  std::string unsynced_;  // a frame written without its sync, or empty
   double busy_ = 0;
   std::thread thread_;
 };
@@ -360,7 +376,7 @@ int RenderFrameByFrame(int count, const FrameProvider& frame_at, const FrameSink
 
 std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
                                const std::vector<FrameTiming>& frames, int ranks, double total,
-                               double loaded, double write_busy) {
+                               double loaded, double render_span, double write_busy) {
   nlohmann::ordered_json j;
   j["scene"] = o.scene;
   j["width"] = job.settings.render.width;
@@ -385,12 +401,29 @@ std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
     wall += f.wall;
     rays += f.rays;
   }
-  j["totals"] = {{"frames", frames.size()},          {"seconds", total},
-                 {"load_seconds", loaded},           {"frames_wall_seconds", wall},
-                 {"render_seconds", render},         {"build_seconds", build},
-                 {"write_busy_seconds", write_busy}, {"rays", rays}};
+  j["totals"] = {{"frames", frames.size()},
+                 {"seconds", total},
+                 {"load_seconds", loaded},
+                 {"frames_wall_seconds", wall},
+                 {"render_seconds", render},
+                 {"render_span_seconds", render_span},
+                 {"build_seconds", build},
+                 {"write_busy_seconds", write_busy},
+                 {"rays", rays}};
   j["frames"] = std::move(list);
   return j.dump(2) + "\n";
+}
+
+// The one line a sequence ends with: frames, wall seconds from the loaded scene, and the
+// render span (from the first frame's render to the last frame's last row).
+void PrintSummary(const RenderOptions& o, const SequenceJob& job, size_t frames, double seconds,
+                  double render_span) {
+  std::fprintf(stderr,
+               "rendered %zu frame%s of %s (%dx%d) in %.2f s (%.1f ms a frame, %.2f s "
+               "rendering)%s%s\n",
+               frames, frames == 1 ? "" : "s", o.scene.c_str(), job.settings.render.width,
+               job.settings.render.height, seconds, frames == 0 ? 0.0 : 1000 * seconds / frames,
+               render_span, job.plan.output.empty() ? "" : " -> ", job.plan.output.c_str());
 }
 
 }  // namespace
@@ -419,7 +452,10 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   const FrameProvider frame_at = [&](int i) {
     return BuildFrame(job, todo[i], journal_held, BuildThreads(cluster));
   };
+  double first_render = 0, last_row = 0;  // the sequence's render span, on rank 0
   const FrameSink frame_done = [&](int i, const SequenceFrame& built, FrameResult&& frame) {
+    last_row = WallSeconds();
+    if (timings.empty()) first_render = last_row - frame.render_seconds;
     FrameTiming timing;
     timing.frame = todo[i];
     timing.build = built.build_seconds;
@@ -459,18 +495,9 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   if (!o.report.empty())
     WriteFileAtomically(o.report,
                         SequenceReportJson(o, job, timings, cluster.size(), t_end - job.t_start,
-                                           t_loaded - job.t_start, writer->busy_seconds()));
-  if (!o.quiet) {
-    double render = 0;
-    for (const FrameTiming& f : timings) render += f.render;
-    std::fprintf(stderr,
-                 "rendered %zu frame%s of %s (%dx%d) in %.2f s (%.1f ms a frame, %.2f s "
-                 "rendering)%s%s\n",
-                 timings.size(), timings.size() == 1 ? "" : "s", o.scene.c_str(),
-                 job.settings.render.width, height, t_end - t_loaded,
-                 timings.empty() ? 0.0 : 1000 * (t_end - t_loaded) / timings.size(), render,
-                 job.plan.output.empty() ? "" : " -> ", job.plan.output.c_str());
-  }
+                                           t_loaded - job.t_start, last_row - first_render,
+                                           writer->busy_seconds()));
+  if (!o.quiet) PrintSummary(o, job, timings.size(), t_end - t_loaded, last_row - first_render);
   return 0;
 }
 

@@ -282,7 +282,7 @@ class SequenceRoot {
   std::map<int, std::unique_ptr<RootFrame>> frames_;  // live frames by index
   int hand_ = 0;                                      // the frame being handed out
   int sunk_ = 0;                                      // frames handed to the sink
-  std::deque<int> waiting_;  // workers whose request waits for the window
+  std::deque<int> waiting_;                           // workers whose request waits for the window
   std::vector<bool> done_;
   int workers_left_ = 0;
   std::vector<double> last_heard_;
@@ -332,8 +332,8 @@ class SequenceWorker {
     if (slot) return *slot;
     slot = std::make_unique<WorkerFrame>();
     slot->source = frame_at_(index);
-    slot->lane = LaneFrame{slot->source.bands, LaneOutput{true, options_.wire, 0, nullptr, nullptr},
-                           index};
+    slot->lane =
+        LaneFrame{slot->source.bands, LaneOutput{true, options_.wire, 0, nullptr, nullptr}, index};
     return *slot;
   }
 
@@ -438,8 +438,8 @@ class SequenceWorker {
 }  // namespace
 
 void RunSequenceRoot(int count, const FrameProvider& frame_at, const FrameSink& sink,
-                     const RunOptions& options, Cluster& cluster,
-                     const std::vector<RankInfo>& info, double startup) {
+                     const RunOptions& options, Cluster& cluster, const std::vector<RankInfo>& info,
+                     double startup) {
   SequenceRoot(count, frame_at, sink, options, cluster, info, startup).Run();
 }
 

@@ -7,6 +7,7 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfThreading.h>
+#include <fcntl.h>
 #include <png.h>
 #include <unistd.h>
 
@@ -74,11 +75,11 @@ FilePtr OpenForWrite(const std::string& tmp, const std::string& path) {
   return f;
 }
 
-// The data reach the disk before the rename makes them the file: a crash leaves the old
-// file or the new one, never an empty one.
-void CloseChecked(FilePtr f, const std::string& path) {
-  if (std::fflush(f.get()) != 0 || std::ferror(f.get()) || ::fsync(::fileno(f.get())) != 0 ||
-      std::fclose(f.release()) != 0)
+// When `durable`, the data reach the disk before the rename makes them the file: a crash
+// leaves the old file or the new one, never an empty one.
+void CloseChecked(FilePtr f, const std::string& path, bool durable = true) {
+  if (std::fflush(f.get()) != 0 || std::ferror(f.get()) ||
+      (durable && ::fsync(::fileno(f.get())) != 0) || std::fclose(f.release()) != 0)
     throw RuntimeFailure(path + ": cannot write: " + std::strerror(errno));
 }
 
@@ -89,6 +90,7 @@ void Put(FILE* f, const void* bytes, size_t size) { std::fwrite(bytes, 1, size, 
 struct Pixels {
   const FramePixels& frame;
   const Image& linear;
+  bool durable = true;  // see CloseChecked
 
   // Band `band` as 8-bit rows, from the form it has.
   const uint8_t* Display(int band, std::vector<uint8_t>* scratch) const {
@@ -213,7 +215,7 @@ void WritePng(const std::string& tmp, const std::string& path, const Pixels& pix
     Put(f.get(), crc_bytes.data(), 4);
   }
   PutChunk(f.get(), "IEND", std::string());
-  CloseChecked(std::move(f), path);
+  CloseChecked(std::move(f), path, pixels.durable);
 }
 
 void WritePpm(const std::string& tmp, const std::string& path, const Pixels& pixels) {
@@ -224,16 +226,16 @@ void WritePpm(const std::string& tmp, const std::string& path, const Pixels& pix
   for (int b = 0; b < frame.bands(); ++b)
     Put(f.get(), pixels.Display(b, &scratch),
         static_cast<size_t>(frame.RowsIn(b)) * frame.width * 3);
-  CloseChecked(std::move(f), path);
+  CloseChecked(std::move(f), path, pixels.durable);
 }
 
-void WritePfm(const std::string& tmp, const std::string& path, const Image& image) {
+void WritePfm(const std::string& tmp, const std::string& path, const Image& image, bool durable) {
   FilePtr f = OpenForWrite(tmp, path);
   // Negative scale: little-endian floats. PFM stores the bottom row first.
   std::fprintf(f.get(), "PF\n%d %d\n-1.0\n", image.width(), image.height());
   for (int y = image.height() - 1; y >= 0; --y)
     std::fwrite(image.row(y), sizeof(RGB), static_cast<size_t>(image.width()), f.get());
-  CloseChecked(std::move(f), path);
+  CloseChecked(std::move(f), path, durable);
 }
 
 void WriteExr(const std::string& tmp, const std::string& path, const Image& image) {
@@ -457,7 +459,7 @@ void WritePixels(const std::string& path, const Pixels& pixels) {
         WritePpm(tmp, path, pixels);
         break;
       case ImageFormat::kPfm:
-        WritePfm(tmp, path, pixels.linear);
+        WritePfm(tmp, path, pixels.linear, pixels.durable);
         break;
       case ImageFormat::kExr:
         WriteExr(tmp, path, pixels.linear);
@@ -474,8 +476,18 @@ void WriteImage(const std::string& path, const Image& image) {
   WritePixels(path, Pixels{frame, image});
 }
 
-void WriteImage(const std::string& path, const FramePixels& frame) {
-  WritePixels(path, Pixels{frame, frame.linear});
+void WriteImage(const std::string& path, const FramePixels& frame, bool durable) {
+  WritePixels(path, Pixels{frame, frame.linear, durable});
+}
+
+void SyncFolder(const std::string& path) {
+  const fs::path p(path);
+  const std::string dir = p.has_parent_path() ? p.parent_path().string() : ".";
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  const bool ok = fd >= 0 && ::syncfs(fd) == 0;
+  const int error = errno;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw RuntimeFailure(path + ": cannot write: " + std::strerror(error));
 }
 
 BandForm NativeForm(ImageFormat format) {

@@ -19,8 +19,12 @@ ImageFormat FormatFromPath(const std::string& path);
 void WriteImage(const std::string& path, const Image& image);
 // The same for a gathered frame: each band is taken in the form it holds (a PNG file from
 // its segments, a PPM from its 8-bit rows) and converted only where it lacks the form the
-// file needs. PFM and EXR need every band linear.
-void WriteImage(const std::string& path, const FramePixels& frame);
+// file needs. PFM and EXR need every band linear. Unless `durable`, the file may reach the
+// disk after its rename (a crash can leave it empty) until SyncFolder; EXR is durable always.
+void WriteImage(const std::string& path, const FramePixels& frame, bool durable = true);
+// Makes every file written on the file system that holds `path`'s folder durable (syncfs).
+// Throws RuntimeFailure when it cannot.
+void SyncFolder(const std::string& path);
 // Which BandForm a file of `format` is made from without conversion.
 BandForm NativeForm(ImageFormat format);
 
