@@ -22,6 +22,7 @@ STRIDE = 4 if a.quick else 8        # separate jobs: every STRIDE-th frame, scal
 POV_FRAMES = 6 if a.quick else 24   # POV-Ray: frames 1..POV_FRAMES of the 240
 RENDER = ["render", "orbit", "--size", SIZE, "--aa", "4", "--threads", "1", "--quiet"]
 tmp = os.path.join(out, "tmp")
+load_start = os.getloadavg()[0]  # the machine is shared: how busy it was goes in the record
 
 
 def run(cmd, **kw):
@@ -137,8 +138,10 @@ lines = [
     "## Animation (`bench/animation.sh`)",
     "",
     "`orbit`, frames 1-%d at %s, `--aa 4`, one thread a rank, PNG frames written; %d runs of each "
-    "sequence alternating 1 rank, 2 ranks (medians, runs in brackets). Machine: %s. Produced by "
-    "`bench/animation.sh`%s." % (FRAMES, SIZE, RUNS, common.machine(rowtrace), " --quick" if a.quick else ""),
+    "sequence alternating 1 rank, 2 ranks (medians, runs in brackets). Machine: %s; load average %.1f "
+    "at the start, %.1f at the end. Produced by `bench/animation.sh`%s." % (
+        FRAMES, SIZE, RUNS, common.machine(rowtrace), load_start, os.getloadavg()[0],
+        " --quick" if a.quick else ""),
     "",
     "| check | figure | target | met |",
     "| --- | ---: | --- | --- |",
