@@ -256,6 +256,18 @@ TEST(ClusterWire, JobBlockSpanAndReportRoundTrip) {
   EXPECT_EQ(e, 19);
   EXPECT_THROW(DecodeSpan(EncodeSpan(9, 2), &b, &e), RuntimeFailure);
 
+  // A sequence's chunk names its frame, and its band messages carry the frame first.
+  int f = -1;
+  DecodeFrameSpan(EncodeFrameSpan(41, 5, 12), &f, &b, &e);
+  EXPECT_EQ(f, 41);
+  EXPECT_EQ(b, 5);
+  EXPECT_EQ(e, 12);
+  EXPECT_THROW(DecodeFrameSpan(EncodeFrameSpan(-1, 0, 1), &f, &b, &e), RuntimeFailure);
+  EXPECT_THROW(DecodeFrameSpan(EncodeSpan(0, 1), &f, &b, &e), RuntimeFailure);
+  EXPECT_EQ(SplitFrameBands(FrameBandsHeader(239) + "bands", &f), "bands");
+  EXPECT_EQ(f, 239);
+  EXPECT_THROW(SplitFrameBands("ab", &f), RuntimeFailure);
+
   // Distinct values in every field, so that a dropped or swapped field shows.
   RankReport r;
   r.rows = 600;
