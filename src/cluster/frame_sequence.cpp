@@ -105,7 +105,11 @@ class SequenceRoot {
       RootFrame& f = Open(hand_);
       const int bands = f.source.bands->BandCount();
       if (f.next >= bands) continue;
-      const int n = DynamicChunk(bands - f.next, threads, total_threads_);
+      // Sized on the bands left in the live window, not in this frame alone: carried, a
+      // frame's end needs no small chunks to even out the finish; the sequence's end does.
+      const int later = std::min(count_ - hand_ - 1, kLiveFrames - 1) * bands;
+      const int left = bands - f.next;
+      const int n = std::min(left, DynamicChunk(left + later, threads, total_threads_));
       if (f.next == 0) f.started = MPI_Wtime();
       *frame = hand_;
       *span = Span{f.next, f.next + n};
