@@ -24,6 +24,11 @@ namespace {
 // the next two. It bounds the frames every rank holds and the root's unfinished pixels.
 constexpr int kLiveFrames = 3;
 
+// A worker sends its finished bands once this many have gathered (or its lanes would
+// otherwise wait), and asks for its next chunk with this many a thread still unstarted.
+// Carried, no rank waits on a frame's last band, so bands may wait to travel together.
+constexpr size_t kBandsPerMessage = 8;
+
 // A frame the root is handing out or assembling.
 struct RootFrame {
   SequenceFrame source;
@@ -324,7 +329,12 @@ class SequenceWorker {
       if (lanes_done && out_.empty()) break;
       if (WallSeconds() - out_.last_send > kHeartbeatSeconds)
         out_.Send(std::string(), 0, kTagHeartbeat);
-      if (!active) lanes_.WaitForBand(Poll(asked_ ? kWorkerWaitingPollUs : kWorkerIdlePollUs));
+      // While its queue holds bands, a worker lets finished ones gather into one message
+      // and looks for its next chunk less often; it hurries only when its lanes may run dry.
+      const bool starving = asked_ && queue_.Unstarted() == 0;
+      if (!active)
+        lanes_.WaitForBands(starving ? 1 : kBandsPerMessage,
+                            Poll(starving ? kWorkerWaitingPollUs : kWorkerIdlePollUs));
     }
     lanes_.Join();
     SendReport();
@@ -379,7 +389,8 @@ class SequenceWorker {
 
   void AskAhead() {
     if (no_more_ || asked_ ||
-        queue_.Unstarted() > static_cast<size_t>(RequestAheadThreshold(threads_)))
+        queue_.Unstarted() >
+            static_cast<size_t>(kBandsPerMessage * RequestAheadThreshold(threads_)))
       return;
     out_.Send(std::string(), 0, kTagRequest);
     asked_ = true;

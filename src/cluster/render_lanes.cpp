@@ -51,11 +51,13 @@ void RenderLanes::RunLane(int lane) {
         StoreBand(band, output.keep, px, output.frame, &scratch);
       f.seconds = WallSeconds() - t0;
       busy_[lane] += f.seconds;
+      bool wake;
       {
         std::lock_guard<std::mutex> l(m_);
         finished_.push_back(std::move(f));
+        wake = finished_.size() >= wanted_;
       }
-      finished_cv_.notify_one();
+      if (wake) finished_cv_.notify_one();
     }
   } catch (const Error& e) {
     Fail(e.what(), e.exit_code());

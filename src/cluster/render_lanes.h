@@ -139,10 +139,15 @@ class RenderLanes {
   }
   bool done() const { return done_; }
   // Returns once a band has finished (or the lanes have), or after `timeout`.
-  void WaitForBand(std::chrono::microseconds timeout) {
+  void WaitForBand(std::chrono::microseconds timeout) { WaitForBands(1, timeout); }
+  // The same once `bands` finished bands wait to be taken; the lanes wake the waiter only
+  // then, so a main loop that can let bands gather is not woken by each.
+  void WaitForBands(size_t bands, std::chrono::microseconds timeout) {
     std::unique_lock<std::mutex> l(m_);
+    wanted_ = bands;
     finished_cv_.wait_for(l, timeout,
-                          [&] { return !finished_.empty() || !failure_.empty() || done_; });
+                          [&] { return finished_.size() >= bands || !failure_.empty() || done_; });
+    wanted_ = 1;
   }
   std::deque<FinishedBand> Take() {
     std::lock_guard<std::mutex> l(m_);
@@ -195,6 +200,7 @@ class RenderLanes {
   std::mutex m_;
   std::condition_variable finished_cv_;
   std::deque<FinishedBand> finished_;
+  size_t wanted_ = 1;  // finished bands the waiting main loop wants before it wakes
   std::string failure_;
   int failure_code_ = 1;
 };
