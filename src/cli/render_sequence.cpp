@@ -22,6 +22,7 @@
 #include "accel/accel.h"
 #include "accel/parallel.h"
 #include "cluster/cluster.h"
+#include "cluster/frame.h"
 #include "cluster/journal.h"
 #include "cluster/scene_hash.h"
 #include "core/error.h"
@@ -164,6 +165,16 @@ class FrameWriter {
     }
     wake_.notify_all();
     if (thread_.joinable()) thread_.join();
+    if (!unsynced_.empty() && error_.empty()) {
+      const double t = WallSeconds();
+      try {
+        SyncFolder(unsynced_);
+      } catch (const Error& e) {
+        error_ = e.what();
+      }
+      unsynced_.clear();
+      busy_ += WallSeconds() - t;
+    }
     if (video_) {
       const int status = pclose(video_);
       video_ = nullptr;
@@ -214,7 +225,12 @@ class FrameWriter {
     if (plan_.video) {
       WriteVideoFrame(pixels);
     } else if (!plan_.output.empty()) {
-      WriteImage(FramePath(plan_.output, frame), pixels);
+      // A frame the frame log will record must be on the disk first; without a log the
+      // frames are made durable together at the end, as one sync rather than one a frame.
+      const std::string path = FramePath(plan_.output, frame);
+      const bool durable = !log_path_.empty();
+      WriteImage(path, pixels, durable);
+      if (!durable) unsynced_ = path;
     }
     if (!log_path_.empty()) {
       std::ofstream log(log_path_, std::ios::app);
@@ -255,6 +271,7 @@ class FrameWriter {
   bool stop_ = false;
   std::string error_;
   FILE* video_ = nullptr;
+  std::string unsynced_;  // a frame written without its sync, or empty
   double busy_ = 0;
   std::thread thread_;
 };
@@ -300,10 +317,67 @@ int BuildThreads(const Cluster& cluster) {
   return cpus > 0 ? std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus())) : 0;
 }
 
+// A frame's scene, acceleration structure, renderer and bands, built in place (each
+// refers to the ones before it).
+struct BuiltFrame {
+  BuiltFrame(const SequenceJob& job, int frame, const FrameAccels& accels)
+      : scene(SceneAtFrame(*job.base, *job.animation, frame)),
+        accel(accels.ForFrame(scene, frame)),
+        accel_built(WallSeconds()),
+        renderer(scene, *accel, job.settings.render),
+        bands(renderer, job.settings.interp) {}
+  const Scene scene;
+  const double accel_begun = WallSeconds();  // initialised before accel, as declared
+  const std::shared_ptr<const Accel> accel;
+  const double accel_built;
+  const Renderer renderer;
+  const Interpolator bands;
+};
+
+// Frame `frame` of the job, with its own settings line; resumed when the journal holds
+// its rows.
+SequenceFrame BuildFrame(const SequenceJob& job, int frame, const std::string& journal_held,
+                         const FrameAccels& accels) {
+  SequenceFrame f;
+  f.built_at = WallSeconds();
+  auto built = std::make_shared<BuiltFrame>(job, frame, accels);
+  f.build_seconds = built->accel_built - built->accel_begun;
+  f.bands = &built->bands;
+  f.run = job.settings.run;
+  f.run.scene_hash = HashScene(built->scene);
+  f.run.settings = SettingsLine(job.settings, f.run.scene_hash);
+  f.run.progress = false;
+  f.run.resume = !journal_held.empty() && journal_held == f.run.settings;
+  f.owner = std::move(built);
+  return f;
+}
+
+// The sequence as one still render a frame, for the schedules and options that do not
+// carry ranks across frames. Returns the exit code of a rank that stopped.
+int RenderFrameByFrame(int count, const FrameProvider& frame_at, const FrameSink& frame_done,
+                       std::optional<FrameWriter>& writer, Cluster& cluster) {
+  for (int i = 0; i < count; ++i) {
+    const SequenceFrame built = frame_at(i);
+    // The first rank ready for the frame's set-up sleeps until the others are, rather
+    // than spin in its collectives on CPUs the others (and the writer) need.
+    if (i > 0) cluster.WaitQuietly(kBetweenFramesSleepUs);
+    FrameResult frame = RenderFrame(*built.bands, built.run, cluster);
+    if (!frame.is_root) {
+      if (frame.exit_code) return frame.exit_code;
+      continue;
+    }
+    if (i > 0) frame.startup_seconds -= cluster.startup_seconds();
+    frame.rays = frame.stats.rays.Total();
+    frame_done(i, built, std::move(frame));
+    if (!writer->failure().empty()) break;
+  }
+  return 0;
+}
+
 std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
                                const std::vector<FrameTiming>& frames, int ranks, double total,
-                               double loaded, double write_busy, double shared_build,
-                               const char* accel_mode) {
+                               double loaded, double render_span, double write_busy,
+                               double shared_build, const char* accel_mode) {
   nlohmann::ordered_json j;
   j["scene"] = o.scene;
   j["width"] = job.settings.render.width;
@@ -334,12 +408,25 @@ std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
                  {"load_seconds", loaded},
                  {"frames_wall_seconds", wall},
                  {"render_seconds", render},
+                 {"render_span_seconds", render_span},
                  {"build_seconds", build},
                  {"write_busy_seconds", write_busy},
                  {"shared_build_seconds", shared_build},
                  {"rays", rays}};
   j["frames"] = std::move(list);
   return j.dump(2) + "\n";
+}
+
+// The one line a sequence ends with: frames, wall seconds from the loaded scene, and the
+// render span (from the first frame's render to the last frame's last row).
+void PrintSummary(const RenderOptions& o, const SequenceJob& job, size_t frames, double seconds,
+                  double render_span) {
+  std::fprintf(stderr,
+               "rendered %zu frame%s of %s (%dx%d) in %.2f s (%.1f ms a frame, %.2f s "
+               "rendering)%s%s\n",
+               frames, frames == 1 ? "" : "s", o.scene.c_str(), job.settings.render.width,
+               job.settings.render.height, seconds, frames == 0 ? 0.0 : 1000 * seconds / frames,
+               render_span, job.plan.output.empty() ? "" : " -> ", job.plan.output.c_str());
 }
 
 }  // namespace
@@ -371,46 +458,44 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   const FrameAccels frame_accels(*job.base, *job.animation, job.settings.intersector,
                                  BuildThreads(cluster));
   const double shared_build = WallSeconds() - t_shared;
-  for (size_t i = 0; i < todo.size(); ++i) {
-    progress.SetTitle("frame " + std::to_string(i + 1) + "/" + std::to_string(todo.size()));
+  const FrameProvider frame_at = [&](int i) {
+    return BuildFrame(job, todo[i], journal_held, frame_accels);
+  };
+  double first_render = 0, last_row = 0;  // the sequence's render span, on rank 0
+  const FrameSink frame_done = [&](int i, const SequenceFrame& built, FrameResult&& frame) {
+    last_row = WallSeconds();
+    if (timings.empty()) first_render = last_row - frame.render_seconds;
     FrameTiming timing;
     timing.frame = todo[i];
-    const double t0 = WallSeconds();
-    const Scene scene = SceneAtFrame(*job.base, *job.animation, todo[i]);
-    RunOptions run = job.settings.run;
-    run.scene_hash = HashScene(scene);
-    run.settings = SettingsLine(job.settings, run.scene_hash);
-    run.progress = false;
-    run.resume = !journal_held.empty() && journal_held == run.settings;
-    const double t_build = WallSeconds();
-    const std::shared_ptr<const Accel> accel = frame_accels.ForFrame(scene, todo[i]);
-    timing.build = WallSeconds() - t_build;
-    const Renderer renderer(scene, *accel, job.settings.render);
-    const Interpolator bands(renderer, job.settings.interp);
-    // The first rank ready for the frame's set-up sleeps until the others are, rather
-    // than spin in its collectives on CPUs the others (and the writer) need.
-    if (i > 0) cluster.WaitQuietly(kBetweenFramesSleepUs);
-    FrameResult frame = RenderFrame(bands, run, cluster);
-    if (!frame.is_root) {
-      if (frame.exit_code) return frame.exit_code;
-      continue;
-    }
+    timing.build = built.build_seconds;
     timing.render = frame.render_seconds;
-    timing.startup = frame.startup_seconds - (i == 0 ? 0 : cluster.startup_seconds());
-    timing.rays = frame.stats.rays.Total();
+    timing.startup = frame.startup_seconds;
+    timing.rays = frame.rays;
     timing.resumed_rows = frame.resumed_rows;
-    timing.wall = WallSeconds() - t0;
+    timing.wall = WallSeconds() - built.built_at;
     timings.push_back(timing);
     progress.Add(height, timing.rays);
+    progress.SetTitle("frame " + std::to_string(std::min(todo.size(), i + size_t{2})) + "/" +
+                      std::to_string(todo.size()));
     if (!o.profile.empty())
-      WriteFileAtomically(FramePath(o.profile, todo[i]), ProfileCsv(bands, frame, run.wire));
+      WriteFileAtomically(FramePath(o.profile, todo[i]),
+                          ProfileCsv(*built.bands, frame, built.run.wire));
     writer->Push(todo[i], std::move(frame.pixels));
     // A frame that could not be written ends the job now rather than after every frame.
-    if (const std::string failure = writer->failure(); !failure.empty()) {
-      if (cluster.distributed()) cluster.Abort(failure, 1);
-      break;
-    }
-  }
+    if (const std::string failure = writer->failure(); !failure.empty() && cluster.distributed())
+      cluster.Abort(failure, 1);
+  };
+  progress.SetTitle("frame 1/" + std::to_string(todo.size()));
+  RunOptions job_run = job.settings.run;
+  job_run.scene_hash = HashScene(*job.base);
+  job_run.settings = SettingsLine(job.settings, job_run.scene_hash);
+  job_run.progress = root && !o.quiet;
+  const int code =
+      CarriesFrames(job_run, cluster)
+          ? RenderSequence(static_cast<int>(todo.size()), frame_at, frame_done, job_run, cluster)
+          : RenderFrameByFrame(static_cast<int>(todo.size()), frame_at, frame_done, writer,
+                               cluster);
+  if (code) return code;
   if (!root) return 0;
   const std::string failure = writer->Finish();
   progress.Finish();
@@ -418,20 +503,11 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   const double t_end = WallSeconds();
   if (!o.report.empty())
     WriteFileAtomically(
-        o.report, SequenceReportJson(o, job, timings, cluster.size(), t_end - job.t_start,
-                                     t_loaded - job.t_start, writer->busy_seconds(), shared_build,
-                                     FrameAccels::ModeName(frame_accels.mode())));
-  if (!o.quiet) {
-    double render = 0;
-    for (const FrameTiming& f : timings) render += f.render;
-    std::fprintf(stderr,
-                 "rendered %zu frame%s of %s (%dx%d) in %.2f s (%.1f ms a frame, %.2f s "
-                 "rendering)%s%s\n",
-                 timings.size(), timings.size() == 1 ? "" : "s", o.scene.c_str(),
-                 job.settings.render.width, height, t_end - t_loaded,
-                 timings.empty() ? 0.0 : 1000 * (t_end - t_loaded) / timings.size(), render,
-                 job.plan.output.empty() ? "" : " -> ", job.plan.output.c_str());
-  }
+        o.report,
+        SequenceReportJson(o, job, timings, cluster.size(), t_end - job.t_start,
+                           t_loaded - job.t_start, last_row - first_render, writer->busy_seconds(),
+                           shared_build, FrameAccels::ModeName(frame_accels.mode())));
+  if (!o.quiet) PrintSummary(o, job, timings.size(), t_end - t_loaded, last_row - first_render);
   return 0;
 }
 
