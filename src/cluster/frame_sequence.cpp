@@ -75,7 +75,7 @@ class SequenceRoot {
       SinkFinishedFrames();
       active |= AnswerWaiting();
       out_.Poll();
-      GiveUpOnSilentRanks();
+      AbortOnSilentRanks(cluster_, done_, last_heard_, timeout_);
       if (sunk_ == count_ && workers_left_ == 0 && lanes_done && out_.empty()) break;
       if (!active) lanes_.WaitForBand(Poll(RootPollUs(ranks_ - 1)));
     }
@@ -221,7 +221,7 @@ class SequenceRoot {
           done_[src] = true;
           break;
         case kTagFailed:
-          OnFailed(src);
+          AbortWithWorkerFailure(cluster_, src, bytes_);
           break;
         case kTagHeartbeat:
           break;
@@ -255,24 +255,6 @@ class SequenceRoot {
       }
       RowsArrived(index, f.band, f.rays);
     }
-  }
-
-  [[noreturn]] void OnFailed(int src) {
-    int code = 0;
-    std::string message;
-    ParseFailure(bytes_, &code, &message);
-    cluster_.Abort(cluster_.RankName(src) + ": " + message, code);
-  }
-
-  void GiveUpOnSilentRanks() {
-    const double now = WallSeconds();
-    for (int r = 1; r < ranks_; ++r)
-      if (!done_[r] && now - last_heard_[r] > timeout_) {
-        char line[128];
-        std::snprintf(line, sizeof line, " stopped answering: nothing heard from it for %.0f s",
-                      now - last_heard_[r]);
-        cluster_.Abort(cluster_.RankName(r) + line, 1);
-      }
   }
 
   const int count_;
@@ -323,7 +305,7 @@ class SequenceWorker {
           lanes_.done();  // read first: every band finished before it is taken below
       bool active = SendFinishedBands();
       out_.Poll();
-      StopOnFailure();
+      StopOnLaneFailure(cluster_, lanes_, &failure_, &failure_code_);
       AskAhead();
       active |= ReceiveChunks();
       if (lanes_done && out_.empty()) break;
@@ -337,7 +319,7 @@ class SequenceWorker {
                             Poll(starving ? kWorkerWaitingPollUs : kWorkerIdlePollUs));
     }
     lanes_.Join();
-    SendReport();
+    SendFinalReport(lanes_, out_, rows_sent_);
   }
 
  private:
@@ -377,16 +359,6 @@ class SequenceWorker {
     return !messages.empty();
   }
 
-  void StopOnFailure() {
-    if (failure_.empty()) lanes_.failed(&failure_, &failure_code_);
-    if (failure_.empty()) return;
-    // The root prints the line and ends the job; if it cannot, this rank does.
-    const std::string text = FailureText(failure_code_, failure_);
-    MPI_Send(text.data(), static_cast<int>(text.size()), MPI_BYTE, 0, kTagFailed, MPI_COMM_WORLD);
-    std::this_thread::sleep_for(std::chrono::seconds(10));
-    cluster_.Abort(cluster_.RankName(cluster_.rank()) + ": " + failure_, failure_code_);
-  }
-
   void AskAhead() {
     if (no_more_ || asked_ ||
         queue_.Unstarted() >
@@ -419,19 +391,6 @@ class SequenceWorker {
     }
     if (any) DropFinishedFrames();
     return any;
-  }
-
-  void SendReport() {
-    RankReport report;
-    report.rows = rows_sent_;
-    report.stats = lanes_.stats();
-    report.busy_seconds = lanes_.busy_per_thread();
-    report.messages = out_.messages + 1;
-    report.bytes_sent = out_.bytes_sent + EncodeReport(report).size();
-    const std::string final_report = EncodeReport(report);
-    MPI_Send(final_report.data(), static_cast<int>(final_report.size()), MPI_BYTE, 0, kTagDone,
-             MPI_COMM_WORLD);
-    MPI_Barrier(MPI_COMM_WORLD);
   }
 
   const FrameProvider& frame_at_;

@@ -8,6 +8,7 @@
 #include "cluster/frame.h"
 #include "cluster/journal.h"
 #include "cluster/mpi_link.h"
+#include "cluster/render_lanes.h"
 
 namespace rowtrace {
 
@@ -26,5 +27,18 @@ void RunSequenceRoot(int count, const FrameProvider& frame_at, const FrameSink& 
                      double startup);
 void RunSequenceWorker(const FrameProvider& frame_at, const RunOptions& options, Cluster& cluster,
                        int threads);
+
+// What the frame's and the sequence's roles share.
+// The root ends the job with the line a worker's kTagFailed message `bytes` carries.
+[[noreturn]] void AbortWithWorkerFailure(Cluster& cluster, int src, const std::string& bytes);
+// The root ends the job when a worker not yet `done` has been silent for over `timeout`
+// seconds since `last_heard` (WallSeconds).
+void AbortOnSilentRanks(Cluster& cluster, const std::vector<bool>& done,
+                        const std::vector<double>& last_heard, double timeout);
+// A worker whose lanes failed tells the root, which prints the line and ends the job; if
+// the root cannot, the worker ends it after 10 s. `failure` keeps the first failure.
+void StopOnLaneFailure(Cluster& cluster, RenderLanes& lanes, std::string* failure, int* code);
+// A worker's last message, its RankReport of `rows` sent, then the job's final barrier.
+void SendFinalReport(const RenderLanes& lanes, const Outgoing& out, int64_t rows);
 
 }  // namespace rowtrace

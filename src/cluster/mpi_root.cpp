@@ -64,7 +64,7 @@ class Root {
         root_lanes_done = true;
         root_finish_ = MPI_Wtime() - t0_;
       }
-      GiveUpOnSilentRanks();
+      AbortOnSilentRanks(cluster_, done_, last_heard_, timeout_);
       if (rows_got_ >= rows_expected_ && workers_left_ == 0 && root_lanes_done && out_.empty())
         break;
       if (!active)
@@ -172,7 +172,7 @@ class Root {
           OnDone(src);
           break;
         case kTagFailed:
-          OnFailed(src);
+          AbortWithWorkerFailure(cluster_, src, bytes_);
           break;
         case kTagHeartbeat:
           break;
@@ -207,24 +207,6 @@ class Root {
     finish_[src] = MPI_Wtime() - t0_;
     if (!done_[src]) --workers_left_;
     done_[src] = true;
-  }
-
-  [[noreturn]] void OnFailed(int src) {
-    int code = 0;
-    std::string message;
-    ParseFailure(bytes_, &code, &message);
-    cluster_.Abort(cluster_.RankName(src) + ": " + message, code);
-  }
-
-  void GiveUpOnSilentRanks() {
-    const double now = WallSeconds();
-    for (int r = 1; r < ranks_; ++r)
-      if (!done_[r] && now - last_heard_[r] > timeout_) {
-        char line[128];
-        std::snprintf(line, sizeof line, " stopped answering: nothing heard from it for %.0f s",
-                      now - last_heard_[r]);
-        cluster_.Abort(cluster_.RankName(r) + line, 1);
-      }
   }
 
   // Every rank's share into the result, and the paper's lines: when each rank finished,

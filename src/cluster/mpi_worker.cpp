@@ -35,7 +35,7 @@ class Worker {
           lanes_.done();  // read first: every band finished before it is taken below
       bool active = SendFinishedBands();
       out_.Poll();
-      StopOnFailure();
+      StopOnLaneFailure(cluster_, lanes_, &failure_, &failure_code_);
       AskAhead();
       active |= ReceiveChunks();
       if (lanes_done && out_.empty()) break;
@@ -44,7 +44,7 @@ class Worker {
       if (!active) lanes_.WaitForBand(Poll(asked_ ? kWorkerWaitingPollUs : kWorkerIdlePollUs));
     }
     lanes_.Join();
-    SendReport();
+    SendFinalReport(lanes_, out_, rows_sent_);
   }
 
  private:
@@ -89,16 +89,6 @@ class Worker {
     return true;
   }
 
-  void StopOnFailure() {
-    if (failure_.empty()) lanes_.failed(&failure_, &failure_code_);
-    if (failure_.empty()) return;
-    // The root prints the line and ends the job; if it cannot, this rank does.
-    const std::string text = FailureText(failure_code_, failure_);
-    MPI_Send(text.data(), static_cast<int>(text.size()), MPI_BYTE, 0, kTagFailed, MPI_COMM_WORLD);
-    std::this_thread::sleep_for(std::chrono::seconds(10));
-    cluster_.Abort(cluster_.RankName(cluster_.rank()) + ": " + failure_, failure_code_);
-  }
-
   void AskAhead() {
     if (no_more_ || asked_ ||
         queue_.Unstarted() > static_cast<size_t>(RequestAheadThreshold(threads_)))
@@ -123,20 +113,6 @@ class Worker {
       for (int i = begin; i < end && i < static_cast<int>(todo_.size()); ++i) queue_.Add(todo_[i]);
     }
     return any;
-  }
-
-  void SendReport() {
-    RankReport report;
-    report.rows = rows_sent_;
-    report.stats = lanes_.stats();
-    report.busy_seconds = lanes_.busy_per_thread();
-    report.messages = out_.messages + 1;
-    // The report counts its own bytes: encoded once to learn its size.
-    report.bytes_sent = out_.bytes_sent + EncodeReport(report).size();
-    const std::string final_report = EncodeReport(report);
-    MPI_Send(final_report.data(), static_cast<int>(final_report.size()), MPI_BYTE, 0, kTagDone,
-             MPI_COMM_WORLD);
-    MPI_Barrier(MPI_COMM_WORLD);
   }
 
   const Interpolator& bands_;
