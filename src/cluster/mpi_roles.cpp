@@ -33,8 +33,7 @@ void AbortOnSilentRanks(Cluster& cluster, const std::vector<bool>& done,
     }
 }
 
-void StopOnLaneFailure(Cluster& cluster, RenderLanes& lanes, std::string* failure,
-                       int* code) {
+void StopOnLaneFailure(Cluster& cluster, RenderLanes& lanes, std::string* failure, int* code) {
   if (failure->empty()) lanes.failed(failure, code);
   if (failure->empty()) return;
   const std::string text = FailureText(*code, *failure);
