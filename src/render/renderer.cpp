@@ -355,8 +355,8 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
     p.taken = 0;
     p.first = *c[0];
     for (int ch = 0; ch < 3; ++ch) p.sum[ch] = p.sum_sq[ch] = 0;
-    for (const SampleView* v : c) p.Add(*v);
     p.hits_differ = true;  // the corners differ: a refined pixel takes at least 4 x the minimum
+    for (const SampleView* v : c) p.Add(*v);
     p.hash = PixelHash(static_cast<uint32_t>(xs[i]), static_cast<uint32_t>(y), settings_.seed);
     p.target = std::min(settings_.adaptive_min, settings_.adaptive_max);
     todo[ntodo++] = i;
