@@ -98,8 +98,9 @@ if command -v nm >/dev/null && [ -e "$lib/rowtrace_accel.dir/src/accel/flat_kern
   before=$fail
   check_symbols() {  # object, pattern every external symbol must match
     local extra
-    # (AddressSanitizer's __odr_asan markers are data, and carry no code.)
-    extra=$(nm -C --defined-only --extern-only "$1" | grep -v -E "$2| __odr_asan")
+    # (AddressSanitizer's __odr_asan markers and the exception personality's weak pointer,
+    # DW.ref.__gxx_personality_v0, are data, and carry no code.)
+    extra=$(nm -C --defined-only --extern-only "$1" | grep -v -E "$2| __odr_asan| DW\.ref\.__gxx_personality_v0$")
     if [ -n "$extra" ]; then
       echo "FAIL: $(basename "$1") defines more than it should:"; printf '%s\n' "$extra" | sed 's/^/  | /'
       fail=1
