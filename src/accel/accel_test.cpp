@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include "accel/cutout_quad_test.h"
+
 namespace rowtrace {
 namespace {
 
@@ -232,19 +234,7 @@ TEST_P(AccelShadow, OpaqueBlocksTransparentFilters) {
 // the right. Closest-hit and shadow rays alike pass through the transparent half.
 TEST_P(AccelMesh, CutOutLetsRaysThroughTransparentTexels) {
   Scene s;
-  Texture t;
-  t.name = "cut";
-  t.width = t.height = 2;
-  t.rgba = {0, 0, 0, 255, 0, 0, 0, 0, 0, 0, 0, 255, 0, 0, 0, 0};
-  s.textures.push_back(t);
-  Material cut;
-  cut.cutout = 0;
-  s.AddMaterial(cut);
-  s.AddMaterial(Material{});
-  TriangleMesh quad;
-  quad.positions = {{-1, -1, 3}, {1, -1, 3}, {1, 1, 3}, {-1, 1, 3}};
-  quad.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  quad.indices = {0, 1, 2, 0, 2, 3};
+  TriangleMesh quad = AddCutOutQuadMaterials(&s);
   s.meshes.push_back(quad);
   TriangleMesh wall = quad;  // behind, opaque, without a cut-out
   for (Vec3f& p : wall.positions) p.z = 6;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "accel/accel.h"
+#include "accel/cutout_quad_test.h"
 #include "scene/animation.h"
 
 namespace rowtrace {
@@ -276,19 +277,7 @@ TEST(FrameAccels, FramesMadeOnSeveralThreadsAtOnceAreTheFramesAlone) {
 TEST(FrameAccels, CutOutsFollowTheInstance) {
   AnimatedScene a;
   Scene& s = a.base;
-  Texture t;
-  t.name = "cut";
-  t.width = t.height = 2;
-  t.rgba = {0, 0, 0, 255, 0, 0, 0, 0, 0, 0, 0, 255, 0, 0, 0, 0};  // the right column cut away
-  s.textures.push_back(t);
-  Material cut;
-  cut.cutout = 0;
-  s.AddMaterial(cut);
-  s.AddMaterial(Material{});
-  TriangleMesh quad;
-  quad.positions = {{-1, -1, 3}, {1, -1, 3}, {1, 1, 3}, {-1, 1, 3}};
-  quad.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  quad.indices = {0, 1, 2, 0, 2, 3};
+  TriangleMesh quad = AddCutOutQuadMaterials(&s);
   TriangleMesh wall = quad;
   for (Vec3f& p : wall.positions) p = Vec3f(p.x * 3, p.y * 3, 6);
   wall.texcoords.clear();
