@@ -296,15 +296,26 @@ void ShareFrames(Cluster& cluster, std::vector<int>* todo) {
   if (!todo->empty()) std::memcpy(todo->data(), bytes.data(), todo->size() * sizeof(int));
 }
 
+// The base scene and the animation, what HashFrame starts from.
+uint64_t SequenceHash(const SequenceJob& job, uint64_t base_hash) {
+  const std::string animation = EncodeAnimation(*job.animation);
+  return Fnv1a(animation.data(), animation.size(), base_hash);
+}
+uint64_t FrameSceneHash(const SequenceJob& job, uint64_t sequence_hash, const Scene& scene,
+                        int frame) {
+  return HashFrame(sequence_hash, frame, scene, ObjectTransformsAtFrame(*job.animation, frame));
+}
+
 // The frame whose rows the journal holds goes first, so that no other frame's journal
 // replaces them.
-void ResumableFrameFirst(const RenderOptions& o, const SequenceJob& job, std::vector<int>* todo) {
+void ResumableFrameFirst(const RenderOptions& o, const SequenceJob& job, uint64_t sequence_hash,
+                         std::vector<int>* todo) {
   if (!o.resume || todo->empty()) return;
   const std::string held = JournalSettings(o.checkpoint);
   if (held.empty()) return;
   for (size_t i = 0; i < todo->size(); ++i) {
     const Scene scene = SceneAtFrame(*job.base, *job.animation, (*todo)[i]);
-    if (SettingsLine(job.settings, HashScene(scene)) == held) {
+    if (SettingsLine(job.settings, FrameSceneHash(job, sequence_hash, scene, (*todo)[i])) == held) {
       std::rotate(todo->begin(), todo->begin() + static_cast<long>(i),
                   todo->begin() + static_cast<long>(i) + 1);
       return;
@@ -336,15 +347,15 @@ struct BuiltFrame {
 
 // Frame `frame` of the job, with its own settings line; resumed when the journal holds
 // its rows.
-SequenceFrame BuildFrame(const SequenceJob& job, int frame, const std::string& journal_held,
-                         const FrameAccels& accels) {
+SequenceFrame BuildFrame(const SequenceJob& job, int frame, uint64_t sequence_hash,
+                         const std::string& journal_held, const FrameAccels& accels) {
   SequenceFrame f;
   f.built_at = WallSeconds();
   auto built = std::make_shared<BuiltFrame>(job, frame, accels);
   f.build_seconds = built->accel_built - built->accel_begun;
   f.bands = &built->bands;
   f.run = job.settings.run;
-  f.run.scene_hash = HashScene(built->scene);
+  f.run.scene_hash = FrameSceneHash(job, sequence_hash, built->scene, frame);
   f.run.settings = SettingsLine(job.settings, f.run.scene_hash);
   f.run.progress = false;
   f.run.resume = !journal_held.empty() && journal_held == f.run.settings;
@@ -433,7 +444,9 @@ void PrintSummary(const RenderOptions& o, const SequenceJob& job, size_t frames,
 
 int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job,
                 std::vector<int> todo) {
-  if (cluster.is_root()) ResumableFrameFirst(o, job, &todo);
+  const uint64_t base_hash = HashScene(*job.base);
+  const uint64_t sequence_hash = SequenceHash(job, base_hash);
+  if (cluster.is_root()) ResumableFrameFirst(o, job, sequence_hash, &todo);
   ShareFrames(cluster, &todo);
   const bool root = cluster.is_root();
   const double t_loaded = WallSeconds();
@@ -459,7 +472,7 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
                                  BuildThreads(cluster));
   const double shared_build = WallSeconds() - t_shared;
   const FrameProvider frame_at = [&](int i) {
-    return BuildFrame(job, todo[i], journal_held, frame_accels);
+    return BuildFrame(job, todo[i], sequence_hash, journal_held, frame_accels);
   };
   double first_render = 0, last_row = 0;  // the sequence's render span, on rank 0
   const FrameSink frame_done = [&](int i, const SequenceFrame& built, FrameResult&& frame) {
@@ -487,7 +500,7 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   };
   progress.SetTitle("frame 1/" + std::to_string(todo.size()));
   RunOptions job_run = job.settings.run;
-  job_run.scene_hash = HashScene(*job.base);
+  job_run.scene_hash = base_hash;
   job_run.settings = SettingsLine(job.settings, job_run.scene_hash);
   job_run.progress = root && !o.quiet;
   const int code =

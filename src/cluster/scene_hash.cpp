@@ -15,6 +15,7 @@ namespace {
 
 class Hasher {
  public:
+  explicit Hasher(uint64_t start = kFnv1aStart) : h_(start) {}
   void Bytes(const void* data, size_t n) { h_ = Fnv1a(data, n, h_); }
   void F(float v) { Bytes(&v, sizeof v); }
   void I(uint64_t v) { Bytes(&v, sizeof v); }
@@ -41,7 +42,7 @@ class Hasher {
   uint64_t value() const { return h_; }
 
  private:
-  uint64_t h_ = kFnv1aStart;
+  uint64_t h_;
 };
 
 }  // namespace
@@ -126,6 +127,20 @@ uint64_t HashScene(const Scene& s) {
       h.Bytes(t.rgba.data(), t.rgba.size());
     });
   }
+  return h.value();
+}
+
+uint64_t HashFrame(uint64_t sequence, int frame, const Scene& frame_scene,
+                   const std::vector<Transform>& object_transforms) {
+  Hasher h(sequence);
+  h.I(static_cast<uint64_t>(frame));
+  const Camera& c = frame_scene.camera;
+  h.V(c.eye);
+  h.V(c.look_at);
+  h.V(c.up);
+  h.F(c.fov_degrees);
+  h.List(frame_scene.lights, [&](const PointLight& l) { h.V(l.position); });
+  h.List(object_transforms, [&](const Transform& t) { h.Bytes(t.m, sizeof t.m); });
   return h.value();
 }
 

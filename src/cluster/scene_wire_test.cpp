@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "core/error.h"
 #include "interp/interpolator.h"
 #include "render/renderer.h"
+#include "scene/animation.h"
 #include "scene/builtin_scenes.h"
 #include "scene/load_scene.h"
 
@@ -117,6 +119,33 @@ TEST(SceneWire, RefusesMalformedBytes) {
   const uint64_t count = ~uint64_t{0} / 2;
   std::memcpy(huge.data() + 8 + 8, &count, sizeof count);  // the scene name's length
   EXPECT_NE(ErrorOf(huge).find("malformed scene message"), std::string::npos);
+}
+
+// A frame's hash covers what the animation sets at that frame, without the scene's vertices.
+TEST(SceneHash, FrameHashTellsApartWhatTheAnimationSets) {
+  const Scene base = MakeOrbitScene();
+  const Animation animation = MakeOrbitAnimation();
+  const uint64_t sequence = HashScene(base);
+  auto hash_of = [&](int frame) {
+    return HashFrame(sequence, frame, SceneAtFrame(base, animation, frame),
+                     ObjectTransformsAtFrame(animation, frame));
+  };
+  EXPECT_EQ(hash_of(7), hash_of(7));
+  EXPECT_NE(hash_of(7), hash_of(8));
+  const Scene frame = SceneAtFrame(base, animation, 7);
+  const std::vector<Transform> moves = ObjectTransformsAtFrame(animation, 7);
+  ASSERT_FALSE(moves.empty());
+  const uint64_t h = HashFrame(sequence, 7, frame, moves);
+  EXPECT_NE(HashFrame(sequence ^ 1, 7, frame, moves), h);  // another scene or animation
+  Scene moved_camera = frame;
+  moved_camera.camera.eye.x = std::nextafter(moved_camera.camera.eye.x, 1e9f);
+  EXPECT_NE(HashFrame(sequence, 7, moved_camera, moves), h);
+  Scene moved_light = frame;
+  moved_light.lights.at(0).position.y += 0.5f;
+  EXPECT_NE(HashFrame(sequence, 7, moved_light, moves), h);
+  std::vector<Transform> nudged = moves;
+  nudged[0].m[1][3] = std::nextafter(nudged[0].m[1][3], 1e9);
+  EXPECT_NE(HashFrame(sequence, 7, frame, nudged), h);
 }
 
 }  // namespace
