@@ -17,10 +17,7 @@ std::string ToString(Similarity s) { return s == Similarity::kColor ? "color" : 
 
 // ---- the renderer as a pixel source ----
 
-RendererSource::RendererSource(const Renderer& renderer)
-    : renderer_(renderer),
-      map_(renderer.scene(), renderer.camera(), renderer.settings().width,
-           renderer.settings().height) {}
+RendererSource::RendererSource(const Renderer& renderer) : renderer_(renderer) {}
 
 void RendererSource::Trace(int y, const int* xs, int count, PixelResult* out,
                            RayStats* stats) const {
@@ -62,7 +59,11 @@ void RendererSource::Probe(int y, const int* xs, int count, ProbeHit* out) const
 
 Footprint RendererSource::ProbeFootprint(int x0, int y0, int x1, int y1, uint32_t* keys,
                                          int* count) const {
-  return map_.Probes(x0, y0, x1, y1, keys, count);
+  std::call_once(map_made_, [&] {
+    map_ = std::make_unique<ProbeMap>(renderer_.scene(), renderer_.camera(),
+                                      renderer_.settings().width, renderer_.settings().height);
+  });
+  return map_->Probes(x0, y0, x1, y1, keys, count);
 }
 
 void RendererSource::TraceAndProbe(int y, const int* xs, int count, PixelResult* out,

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "core/color.h"
@@ -111,7 +112,10 @@ class RendererSource : public PixelSource {
 
  private:
   const Renderer& renderer_;
-  ProbeMap map_;
+  // Made on the first footprint asked for: it reads every object's bounds, which for a big
+  // mesh is a pass over its vertices that a render without the guard would pay each frame.
+  mutable std::once_flag map_made_;
+  mutable std::unique_ptr<ProbeMap> map_;
 };
 
 class Interpolator {
