@@ -12,12 +12,13 @@ sys.path.insert(0, os.path.dirname(__file__))
 import common  # noqa: E402
 
 a = common.arguments("orbit as one job, as separate jobs, on 1 and 2 ranks, and in POV-Ray",
-                     "out/animation")
+                     "out/animation", add_options=lambda p: p.add_argument(
+                         "--runs", type=int, help="sequences of each rank count (default 3; 2 with --quick)"))
 rowtrace, out = a.rowtrace, os.path.abspath(a.out)
 FRAMES = 24 if a.quick else 240
 SIZE = "320x180" if a.quick else "640x360"
 W, H = (int(v) for v in SIZE.split("x"))
-RUNS = 2 if a.quick else 3
+RUNS = a.runs or (2 if a.quick else 3)
 STRIDE = 4 if a.quick else 8        # separate jobs: every STRIDE-th frame, scaled by STRIDE
 POV_FRAMES = 6 if a.quick else 24   # POV-Ray: frames 1..POV_FRAMES of the 240
 RENDER = ["render", "orbit", "--size", SIZE, "--aa", "4", "--threads", "1", "--quiet"]
