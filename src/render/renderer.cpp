@@ -184,6 +184,7 @@ struct Renderer::AdaptivePixel {
   SampleView first;  // the top-left corner's
   double sum[3] = {}, sum_sq[3] = {};
   bool hits_differ = false;
+  RGB corners;  // the mean of the pixel's corners
 
   void Add(const SampleView& v) {
     const double d[3] = {static_cast<double>(v.display.r), static_cast<double>(v.display.g),
@@ -352,6 +353,7 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
     // Only a refined pixel needs its sums: most pixels are calm, and clearing this scratch
     // for each of them cost more than their corner tests.
     AdaptivePixel& p = px[i];
+    p.corners = r.color;
     p.taken = 0;
     p.first = *c[0];
     for (int ch = 0; ch < 3; ++ch) p.sum[ch] = p.sum_sq[ch] = 0;
@@ -384,7 +386,12 @@ void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult*
         AdaptivePixel& p = px[todo[t]];
         out[i0 + todo[t]].round = static_cast<uint8_t>(round);
         if (p.taken >= hi || p.Converged(lo, hi, threshold)) {
-          out[i0 + todo[t]].color *= 1.0f / static_cast<float>(p.taken);
+          // The corners count too, as one sample between them: on the pixel's edge they see
+          // the pixel's mean for any bilinear image, but they are shared with neighbours and
+          // straddle what crosses the boundary. Against the 256-spp references this weight
+          // beat none, a half and two samples (docs/interpolation.md).
+          RGB& c = out[i0 + todo[t]].color;
+          c = (c + p.corners) * (1.0f / (static_cast<float>(p.taken) + 1.0f));
           continue;
         }
         p.target = std::min(hi, 2 * p.taken);
