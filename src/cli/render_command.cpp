@@ -50,7 +50,7 @@ constexpr int kMaxThreads = 4096;
 constexpr int kMaxStep = 16;
 // Adaptive sampling defaults, chosen by bench/quality.sh (docs/interpolation.md).
 constexpr int kDefaultAaMin = 2;
-constexpr double kDefaultAaThreshold = 5.0;
+constexpr double kDefaultAaThreshold = 7.0;
 constexpr double kDefaultMinWeight = 1.0 / 255;
 
 std::string FormatDefault(double v) {
