@@ -41,7 +41,8 @@ POV_SETTINGS = [("-A", ["-A"])] + [
     for a, r in (("0.03", 4), ("0.1", 5), ("0.03", 5), ("0.01", 5), ("0.1", 6), ("0.03", 6), ("0.0", 6))]
 ROWTRACE_SETTINGS = [(label, args) for label, _, args in quality.SETTINGS] + [
     (" ".join(args), args) for args in (
-        ["--aa", "25"], ["--aa-max", "25"], ["--aa-max", "25", "--aa-threshold", "8"], ["--aa-max", "36"],
+        ["--aa", "25"], ["--aa-max", "25"], ["--aa-max", "25", "--aa-threshold", "8"],
+        ["--aa-max", "25", "--aa-threshold", "10"], ["--aa-max", "36"],
         ["--aa-max", "36", "--aa-threshold", "8"], ["--aa-max", "25", "--step", "3"],
         ["--aa-max", "36", "--step", "3"])]
 
