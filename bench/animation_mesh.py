@@ -100,7 +100,7 @@ else:
 lines += ["", "The update's all-builds figure includes its one build of what the frames share "
           "(`shared_build_seconds` in the report). What the update's frames still spend beyond "
           "their render and build is mostly the frame's scene: a transformed copy of the base "
-          "scene and its hash, a pass over every vertex (docs/animation.md)."]
+          "scene, a pass over every vertex of the moving mesh (docs/animation.md)."]
 os.makedirs("docs/bench", exist_ok=True)
 open("docs/bench/animation-mesh.md", "w").write("\n".join(lines) + "\n")
 json.dump(rows, open(os.path.join(out, "animation-mesh.json"), "w"), indent=2)
