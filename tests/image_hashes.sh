@@ -3,8 +3,10 @@
 # single bit. Each render's float image (PFM) is hashed and compared with
 # tests/data/image-hashes.txt; MPI runs on 3 ranks under each schedule must give the same
 # hash as one process. Floats depend on the CPU's vector width and on the compiler, so the
-# list records the machine it was taken on and the test skips on another one.
-#   tests/image_hashes.sh BIN SRC [--update]   (--update rewrites the list; say why in the commit)
+# list holds one section per machine ("# machine: ..." and its hashes) and the test skips
+# on a machine it has no section for.
+#   tests/image_hashes.sh BIN SRC [--update]   (--update rewrites this machine's section and
+#   keeps the others; say why in the commit, and where images change, update every machine's)
 set -u
 BIN=$1
 SRC=$2
@@ -39,18 +41,29 @@ for scene in "${SCENES[@]}"; do
   done
 done
 
+# This machine's section of the list: the lines after its "# machine:" line, up to the next.
+section() {
+  awk -v m="# machine: $machine" '/^# machine: / { mine = ($0 == m); next } mine' "$LIST"
+}
+
 if [ "$UPDATE" = --update ]; then
-  { echo "# machine: $machine"; cat "$WORK/now"; } >"$LIST"
-  echo "wrote $LIST ($(wc -l <"$WORK/now") images)"
+  {
+    [ -f "$LIST" ] && awk -v m="# machine: $machine" '/^# machine: / { other = ($0 != m) } other' "$LIST"
+    echo "# machine: $machine"
+    cat "$WORK/now"
+  } >"$WORK/list"
+  mv "$WORK/list" "$LIST"
+  echo "wrote this machine's $(wc -l <"$WORK/now") images to $LIST ($(grep -c '^# machine: ' "$LIST") machines)"
   exit $fail
 fi
 
-recorded=$(sed -n 's/^# machine: //p' "$LIST")
-if [ "$recorded" != "$machine" ]; then
-  echo "skip: hashes were taken on '$recorded', this is '$machine'"
+if ! grep -qxF "# machine: $machine" "$LIST"; then
+  echo "skip: no hashes for '$machine'; the list has:"
+  sed -n 's/^# machine: /  /p' "$LIST"
   exit 77
 fi
-if ! diff <(grep -v '^#' "$LIST") "$WORK/now" >"$WORK/diff"; then
+section >"$WORK/recorded"
+if ! diff "$WORK/recorded" "$WORK/now" >"$WORK/diff"; then
   echo "FAIL: images differ from tests/data/image-hashes.txt (< recorded, > now):"
   sed 's/^/  | /' "$WORK/diff"
   fail=1
@@ -65,7 +78,7 @@ if command -v mpirun >/dev/null; then
       # shellcheck disable=SC2086
       got=$(render_hash "$label" timeout 120 "${MPIRUN[@]}" -np 3 "$BIN" render "$scene" ${MODES[$m]} \
         --schedule "${SCHEDULES[$s]}" --threads 1) || { fail=1; continue; }
-      if ! grep -qxF "$got" "$LIST"; then
+      if ! grep -qxF "$got" "$WORK/recorded"; then
         echo "FAIL: $label on 3 ranks, ${SCHEDULES[$s]} schedule: $got"
         fail=1
       fi
