@@ -388,8 +388,8 @@ void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult*
         if (p.taken >= hi || p.Converged(lo, hi, threshold)) {
           // The corners count too, as one sample between them: on the pixel's edge they see
           // the pixel's mean for any bilinear image, but they are shared with neighbours and
-          // straddle what crosses the boundary. Against the 256-spp references this weight
-          // beat none, a half and two samples (docs/interpolation.md).
+          // straddle what crosses the boundary. Of no weight, a half, one and two samples,
+          // one did best over the three scenes' 256-spp references (docs/interpolation.md).
           RGB& c = out[i0 + todo[t]].color;
           c = (c + p.corners) * (1.0f / (static_cast<float>(p.taken) + 1.0f));
           continue;
