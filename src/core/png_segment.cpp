@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 
 #include "core/error.h"
 
@@ -53,6 +54,32 @@ uint64_t FilterRow(Filter filter, const uint8_t* row, const uint8_t* above, size
   return sum;
 }
 
+// A thread's deflate state, started once and reset for each segment. deflateReset leaves it
+// as deflateInit2 would, so the bytes are the same; a fresh start per segment allocated a
+// quarter megabyte that the thread's heap handed back on deflateEnd and took page faults
+// for again, a third of a worker's system time on sequences.
+class ThreadDeflater {
+ public:
+  explicit ThreadDeflater(int level) : level_(level) {
+    if (deflateInit2(&z_, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+      throw RuntimeFailure("cannot start zlib's deflate");
+  }
+  ~ThreadDeflater() { deflateEnd(&z_); }
+  ThreadDeflater(const ThreadDeflater&) = delete;
+  ThreadDeflater& operator=(const ThreadDeflater&) = delete;
+
+  static z_stream& Reset(int level) {
+    thread_local std::unique_ptr<ThreadDeflater> deflater;
+    if (!deflater || deflater->level_ != level) deflater = std::make_unique<ThreadDeflater>(level);
+    if (deflateReset(&deflater->z_) != Z_OK) throw RuntimeFailure("cannot reset zlib's deflate");
+    return deflater->z_;
+  }
+
+ private:
+  z_stream z_{};
+  const int level_;
+};
+
 }  // namespace
 
 void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display) {
@@ -65,8 +92,10 @@ void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display) {
 
 PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int level) {
   const size_t row_bytes = static_cast<size_t>(width) * kBytesPerPixel;
-  std::string filtered(static_cast<size_t>(rows) * (row_bytes + 1), '\0');
-  std::string trial(row_bytes + 1, '\0');
+  // Scratch kept by the thread, for the same reason as its deflate state.
+  thread_local std::string filtered, trial;
+  filtered.resize(static_cast<size_t>(rows) * (row_bytes + 1));
+  trial.resize(row_bytes + 1);
   for (int y = 0; y < rows; ++y) {
     const uint8_t* row = display + static_cast<size_t>(y) * row_bytes;
     const uint8_t* above = y > 0 ? row - row_bytes : nullptr;
@@ -88,9 +117,7 @@ PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int lev
   segment.filtered_bytes = filtered.size();
   segment.adler = static_cast<uint32_t>(adler32(1, reinterpret_cast<const Bytef*>(filtered.data()),
                                                 static_cast<uInt>(filtered.size())));
-  z_stream z{};
-  if (deflateInit2(&z, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
-    throw RuntimeFailure("cannot start zlib's deflate");
+  z_stream& z = ThreadDeflater::Reset(level);
   segment.deflated.resize(deflateBound(&z, static_cast<uLong>(filtered.size())) + 16);
   z.next_in = reinterpret_cast<Bytef*>(filtered.data());
   z.avail_in = static_cast<uInt>(filtered.size());
@@ -99,7 +126,6 @@ PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int lev
   // A sync flush ends on a byte boundary with a non-final block, so segments join.
   const int rc = deflate(&z, Z_SYNC_FLUSH);
   segment.deflated.resize(segment.deflated.size() - z.avail_out);
-  deflateEnd(&z);
   if (rc != Z_OK || z.avail_in != 0) throw RuntimeFailure("zlib's deflate failed on a PNG segment");
   segment.crc = Crc32(segment.deflated.data(), segment.deflated.size());
   return segment;

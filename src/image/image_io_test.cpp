@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <thread>
 
 #include "core/error.h"
 
@@ -96,9 +97,9 @@ TEST_F(ImageIo, ReadingGarbageIsAnInputError) {
 }
 
 // An image with structure in both directions, so that every PNG filter gets chosen.
-Image Noisy(int width, int height) {
+Image Noisy(int width, int height, uint32_t seed = 12345) {
   Image img(width, height);
-  uint32_t h = 12345;
+  uint32_t h = seed;
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       h = h * 1664525u + 1013904223u;
@@ -164,6 +165,30 @@ TEST_F(ImageIo, PngBytesDoNotDependOnTheFormEachBandArrivedIn) {
   // A float file needs every band linear.
   EXPECT_THROW(WriteImage(Path("mixed.exr"), mixed), RuntimeFailure);
   EXPECT_FALSE(fs::exists(Path("mixed.exr")));
+}
+
+TEST_F(ImageIo, APngSegmentIsTheSameWhateverItsThreadEncodedBefore) {
+  // A thread keeps its deflate state between segments; what one segment leaves in it (its
+  // window, its level) must not reach the next.
+  const Image a_img = Noisy(40, 6), b_img = Noisy(40, 6, 99);
+  std::vector<uint8_t> a(40 * 6 * 3), b(40 * 6 * 3);
+  EncodeDisplayRows(a_img.row(0), 40 * 6, a.data());
+  EncodeDisplayRows(b_img.row(0), 40 * 6, b.data());
+  PngSegment fresh;  // from a thread that encodes nothing else
+  std::thread([&] { fresh = EncodePngSegment(a.data(), 40, 6); }).join();
+  EncodePngSegment(b.data(), 40, 6);
+  const PngSegment after_b = EncodePngSegment(a.data(), 40, 6);
+  EncodePngSegment(b.data(), 40, 6, 1);
+  const PngSegment after_level1 = EncodePngSegment(a.data(), 40, 6);
+  EXPECT_EQ(after_b.deflated, fresh.deflated);
+  EXPECT_EQ(after_level1.deflated, fresh.deflated);
+  EXPECT_EQ(after_b.crc, fresh.crc);
+  EXPECT_EQ(after_b.adler, fresh.adler);
+  // Level 1 makes other bytes, so the level is not stuck at the first one either.
+  std::string level1;
+  std::thread([&] { level1 = EncodePngSegment(a.data(), 40, 6, 1).deflated; }).join();
+  EXPECT_EQ(EncodePngSegment(a.data(), 40, 6, 1).deflated, level1);
+  EXPECT_NE(level1, fresh.deflated);
 }
 
 TEST_F(ImageIo, PngSegmentsJoinIntoOneValidZlibStream) {
