@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -14,44 +15,89 @@ namespace {
 enum Filter : uint8_t { kNone = 0, kSub = 1, kUp = 2, kAverage = 3, kPaeth = 4 };
 constexpr int kBytesPerPixel = 3;
 
-inline uint8_t PaethPredictor(int a, int b, int c) {
+inline int PaethPredictor(int a, int b, int c) {
   const int p = a + b - c;
   const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  if (pa <= pb && pa <= pc) return static_cast<uint8_t>(a);
-  return static_cast<uint8_t>(pb <= pc ? b : c);
+  if (pa <= pb && pa <= pc) return a;
+  return pb <= pc ? b : c;
 }
 
-// Writes filter byte and filtered row to `out`; returns the sum of |signed byte| that
-// the heuristic ranks filters by.
-uint64_t FilterRow(Filter filter, const uint8_t* row, const uint8_t* above, size_t n,
-                   uint8_t* out) {
-  out[0] = filter;
+// Byte i of the row filtered by F, i >= kBytesPerPixel. Up, Average and Paeth read the
+// row above; None and Sub never do, and get a null `above` on a segment's first row.
+template <Filter F>
+inline uint8_t Residual(const uint8_t* row, const uint8_t* above, size_t i) {
+  int predicted = 0;
+  if constexpr (F == kSub) predicted = row[i - kBytesPerPixel];
+  if constexpr (F == kUp) predicted = above[i];
+  if constexpr (F == kAverage) predicted = (row[i - kBytesPerPixel] + above[i]) / 2;
+  if constexpr (F == kPaeth)
+    predicted = PaethPredictor(row[i - kBytesPerPixel], above[i], above[i - kBytesPerPixel]);
+  return static_cast<uint8_t>(row[i] - predicted);
+}
+
+// The same for the first pixel's bytes, whose left and above-left neighbours count as 0.
+template <Filter F>
+inline uint8_t FirstResidual(const uint8_t* row, const uint8_t* above, size_t i) {
+  int predicted = 0;
+  if constexpr (F == kUp) predicted = above[i];
+  if constexpr (F == kAverage) predicted = above[i] / 2;
+  if constexpr (F == kPaeth) predicted = PaethPredictor(0, above[i], 0);
+  return static_cast<uint8_t>(row[i] - predicted);
+}
+
+// How the heuristic ranks a filter: the sum of the filtered bytes read as signed.
+inline uint32_t SignedMagnitude(uint8_t v) { return v < 128 ? v : 256u - v; }
+
+// One straight loop per filter, which the compiler can vectorise.
+template <Filter F>
+uint64_t FilteredSum(const uint8_t* row, const uint8_t* above, size_t n) {
   uint64_t sum = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const int a = i >= kBytesPerPixel ? row[i - kBytesPerPixel] : 0;
-    int predicted = 0;
-    switch (filter) {
-      case kNone:
-        break;
-      case kSub:
-        predicted = a;
-        break;
-      case kUp:
-        predicted = above[i];
-        break;
-      case kAverage:
-        predicted = (a + above[i]) / 2;
-        break;
-      case kPaeth:
-        predicted =
-            PaethPredictor(a, above[i], i >= kBytesPerPixel ? above[i - kBytesPerPixel] : 0);
-        break;
-    }
-    const uint8_t v = static_cast<uint8_t>(row[i] - predicted);
-    out[i + 1] = v;
-    sum += v < 128 ? v : 256 - v;
+  for (size_t i = 0; i < kBytesPerPixel && i < n; ++i)
+    sum += SignedMagnitude(FirstResidual<F>(row, above, i));
+  // 32-bit partial sums vectorise better; each term is at most 128, so 2^24 of them fit.
+  constexpr size_t kChunk = size_t{1} << 24;
+  for (size_t start = kBytesPerPixel; start < n; start += kChunk) {
+    const size_t end = std::min(n, start + kChunk);
+    uint32_t part = 0;
+    for (size_t i = start; i < end; ++i) part += SignedMagnitude(Residual<F>(row, above, i));
+    sum += part;
   }
   return sum;
+}
+
+template <Filter F>
+void WriteFiltered(const uint8_t* row, const uint8_t* above, size_t n, uint8_t* out) {
+  out[0] = F;
+  for (size_t i = 0; i < kBytesPerPixel && i < n; ++i) out[i + 1] = FirstResidual<F>(row, above, i);
+  for (size_t i = kBytesPerPixel; i < n; ++i) out[i + 1] = Residual<F>(row, above, i);
+}
+
+// Writes the filter byte and filtered row with the smallest sum, the first such in filter
+// order; `above` null allows None and Sub only.
+void FilterRow(const uint8_t* row, const uint8_t* above, size_t n, uint8_t* out) {
+  Filter best = kNone;
+  uint64_t best_sum = FilteredSum<kNone>(row, above, n);
+  const auto consider = [&](Filter f, uint64_t sum) {
+    if (sum < best_sum) best_sum = sum, best = f;
+  };
+  consider(kSub, FilteredSum<kSub>(row, above, n));
+  if (above) {
+    consider(kUp, FilteredSum<kUp>(row, above, n));
+    consider(kAverage, FilteredSum<kAverage>(row, above, n));
+    consider(kPaeth, FilteredSum<kPaeth>(row, above, n));
+  }
+  switch (best) {
+    case kNone:
+      return WriteFiltered<kNone>(row, above, n, out);
+    case kSub:
+      return WriteFiltered<kSub>(row, above, n, out);
+    case kUp:
+      return WriteFiltered<kUp>(row, above, n, out);
+    case kAverage:
+      return WriteFiltered<kAverage>(row, above, n, out);
+    case kPaeth:
+      return WriteFiltered<kPaeth>(row, above, n, out);
+  }
 }
 
 // A thread's deflate state, started once and reset for each segment. deflateReset leaves it
@@ -93,24 +139,13 @@ void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display) {
 PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int level) {
   const size_t row_bytes = static_cast<size_t>(width) * kBytesPerPixel;
   // Scratch kept by the thread, for the same reason as its deflate state.
-  thread_local std::string filtered, trial;
+  thread_local std::string filtered;
   filtered.resize(static_cast<size_t>(rows) * (row_bytes + 1));
-  trial.resize(row_bytes + 1);
   for (int y = 0; y < rows; ++y) {
     const uint8_t* row = display + static_cast<size_t>(y) * row_bytes;
-    const uint8_t* above = y > 0 ? row - row_bytes : nullptr;
-    auto* best =
-        reinterpret_cast<uint8_t*>(filtered.data() + static_cast<size_t>(y) * (row_bytes + 1));
-    uint64_t best_sum = FilterRow(kNone, row, above, row_bytes, best);
-    const Filter last = above ? kPaeth : kSub;
-    for (int f = kSub; f <= last; ++f) {
-      const uint64_t sum = FilterRow(static_cast<Filter>(f), row, above, row_bytes,
-                                     reinterpret_cast<uint8_t*>(trial.data()));
-      if (sum < best_sum) {
-        best_sum = sum;
-        std::memcpy(best, trial.data(), trial.size());
-      }
-    }
+    FilterRow(
+        row, y > 0 ? row - row_bytes : nullptr, row_bytes,
+        reinterpret_cast<uint8_t*>(filtered.data() + static_cast<size_t>(y) * (row_bytes + 1)));
   }
 
   PngSegment segment;
