@@ -52,16 +52,31 @@ const EncodeTable& Table() {
   return table;
 }
 
-}  // namespace
-
-uint8_t EncodeDisplay8(float linear) {
-  const EncodeTable& table = Table();
+inline uint8_t Encode(const EncodeTable& table, float linear) {
   if (!(linear >= table.thresholds[0])) return 0;  // also catches NaN
   if (linear >= 1.0f) return 255;
   // The number of thresholds <= linear.
   int code = table.start[static_cast<int>(linear * kBuckets)];
   while (linear >= table.thresholds[code]) ++code;
   return static_cast<uint8_t>(code);
+}
+
+}  // namespace
+
+uint8_t EncodeDisplay8(float linear) { return Encode(Table(), linear); }
+
+Display8 ToDisplay8(const RGB& c) {
+  const EncodeTable& table = Table();
+  return {Encode(table, c.r), Encode(table, c.g), Encode(table, c.b)};
+}
+
+void EncodeDisplay8(const RGB* linear, size_t pixels, uint8_t* display) {
+  const EncodeTable& table = Table();
+  for (size_t i = 0; i < pixels; ++i) {
+    display[3 * i] = Encode(table, linear[i].r);
+    display[3 * i + 1] = Encode(table, linear[i].g);
+    display[3 * i + 2] = Encode(table, linear[i].b);
+  }
 }
 
 float DecodeDisplay8(uint8_t value) { return Table().decoded[value]; }

@@ -74,8 +74,9 @@ struct Display8 {
   uint8_t r = 0, g = 0, b = 0;
   constexpr bool operator==(const Display8&) const = default;
 };
-inline Display8 ToDisplay8(const RGB& c) {
-  return {EncodeDisplay8(c.r), EncodeDisplay8(c.g), EncodeDisplay8(c.b)};
-}
+// The same for each channel, and for `pixels` colours into 3 bytes each: one call and one
+// look-up of the table for many channels.
+Display8 ToDisplay8(const RGB& c);
+void EncodeDisplay8(const RGB* linear, size_t pixels, uint8_t* display);
 
 }  // namespace rowtrace

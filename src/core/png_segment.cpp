@@ -129,11 +129,7 @@ class ThreadDeflater {
 }  // namespace
 
 void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display) {
-  for (size_t i = 0; i < pixels; ++i) {
-    display[3 * i] = EncodeDisplay8(linear[i].r);
-    display[3 * i + 1] = EncodeDisplay8(linear[i].g);
-    display[3 * i + 2] = EncodeDisplay8(linear[i].b);
-  }
+  EncodeDisplay8(linear, pixels, display);
 }
 
 PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int level) {
