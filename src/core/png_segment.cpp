@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 
 #include "core/error.h"
@@ -78,7 +77,10 @@ void FilterRow(const uint8_t* row, const uint8_t* above, size_t n, uint8_t* out)
   Filter best = kNone;
   uint64_t best_sum = FilteredSum<kNone>(row, above, n);
   const auto consider = [&](Filter f, uint64_t sum) {
-    if (sum < best_sum) best_sum = sum, best = f;
+    if (sum < best_sum) {
+      best_sum = sum;
+      best = f;
+    }
   };
   consider(kSub, FilteredSum<kSub>(row, above, n));
   if (above) {
@@ -101,9 +103,9 @@ void FilterRow(const uint8_t* row, const uint8_t* above, size_t n, uint8_t* out)
 }
 
 // A thread's deflate state, started once and reset for each segment. deflateReset leaves it
-// as deflateInit2 would, so the bytes are the same; a fresh start per segment allocated a
+// as deflateInit2 would, so the bytes are the same. A fresh start per segment allocated a
 // quarter megabyte that the thread's heap handed back on deflateEnd and took page faults
-// for again, a third of a worker's system time on sequences.
+// for again: most of a 2-rank worker's system time on sequences (docs/bench/decisions.md).
 class ThreadDeflater {
  public:
   explicit ThreadDeflater(int level) : level_(level) {
