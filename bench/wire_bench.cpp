@@ -57,7 +57,7 @@ void SegmentLevel(benchmark::State& state) {
   uint64_t bytes = 0, rows = 0;
   for (auto _ : state) {
     for (int y = 0; y < img.height(); ++y) {
-      EncodeDisplayRows(img.row(y), img.width(), display.data());
+      EncodeDisplay8(img.row(y), img.width(), display.data());
       bytes += EncodePngSegment(display.data(), img.width(), 1, static_cast<int>(state.range(0)))
                    .deflated.size();
       ++rows;
@@ -94,7 +94,7 @@ void LibpngAlone(benchmark::State& state) {
   const std::string path = TempPng();
   std::vector<uint8_t> rgb(static_cast<size_t>(img.width()) * img.height() * 3);
   for (auto _ : state) {
-    EncodeDisplayRows(img.row(0), img.pixels().size(), rgb.data());
+    EncodeDisplay8(img.row(0), img.pixels().size(), rgb.data());
     FILE* f = std::fopen(path.c_str(), "wb");
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
     png_infop info = png_create_info_struct(png);

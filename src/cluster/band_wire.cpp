@@ -126,14 +126,14 @@ size_t AppendBand(std::string* message, Wire wire, const BandFacts& band, const 
   switch (wire) {
     case Wire::kPng: {
       std::vector<uint8_t> display(pixel_count * 3);
-      EncodeDisplayRows(pixels, pixel_count, display.data());
+      EncodeDisplay8(pixels, pixel_count, display.data());
       segment = EncodePngSegment(display.data(), width, rows);
       payload = std::move(segment.deflated);
       break;
     }
     case Wire::kRgb8: {
       std::vector<uint8_t> display(pixel_count * 3);
-      EncodeDisplayRows(pixels, pixel_count, display.data());
+      EncodeDisplay8(pixels, pixel_count, display.data());
       const std::vector<uint8_t> delta = DeltaRows(display.data(), width, rows);
       payload = Compress(delta.data(), delta.size());
       break;
@@ -266,7 +266,7 @@ void StoreBand(int band, uint8_t form, const RGB* pixels, FramePixels* frame,
       scratch->resize(pixel_count * 3);
       display = scratch->data();
     }
-    EncodeDisplayRows(pixels, pixel_count, display);
+    EncodeDisplay8(pixels, pixel_count, display);
     if (form & kBandPng) frame->segments[band] = EncodePngSegment(display, frame->width, rows);
   }
   frame->forms[band] |= form;

@@ -130,10 +130,6 @@ class ThreadDeflater {
 
 }  // namespace
 
-void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display) {
-  EncodeDisplay8(linear, pixels, display);
-}
-
 PngSegment EncodePngSegment(const uint8_t* display, int width, int rows, int level) {
   const size_t row_bytes = static_cast<size_t>(width) * kBytesPerPixel;
   // Scratch kept by the thread, for the same reason as its deflate state.

@@ -26,9 +26,6 @@ struct PngSegment {
   bool empty() const { return filtered_bytes == 0; }
 };
 
-// Linear rows to 8-bit sRGB, 3 bytes a pixel.
-void EncodeDisplayRows(const RGB* linear, size_t pixels, uint8_t* display);
-
 // Encodes `rows` rows of 8-bit RGB, `width` pixels each, stored one after another. Each row
 // gets the PNG filter whose output has the smallest sum of absolute values; the first row
 // of a segment can only use None or Sub, as the row above belongs to another segment.

@@ -99,7 +99,7 @@ struct Pixels {
     if (!frame.Has(band, kBandLinear))
       throw RuntimeFailure("band " + std::to_string(band) + " has no pixels");
     scratch->resize(static_cast<size_t>(rows) * frame.width * 3);
-    EncodeDisplayRows(linear.row(y0), static_cast<size_t>(rows) * frame.width, scratch->data());
+    EncodeDisplay8(linear.row(y0), static_cast<size_t>(rows) * frame.width, scratch->data());
     return scratch->data();
   }
 };

@@ -146,7 +146,7 @@ TEST_F(ImageIo, PngBytesDoNotDependOnTheFormEachBandArrivedIn) {
       std::memcpy(mixed.LinearRow(y0), img.row(y0), n * sizeof(RGB));
       mixed.forms[band] = kBandLinear;
     } else {
-      EncodeDisplayRows(img.row(y0), n, mixed.DisplayRow(y0));
+      EncodeDisplay8(img.row(y0), n, mixed.DisplayRow(y0));
       mixed.forms[band] = kBandDisplay;
       if (band % 3 == 2) {
         mixed.segments[band] = EncodePngSegment(mixed.DisplayRow(y0), img.width(), rows);
@@ -172,8 +172,8 @@ TEST_F(ImageIo, APngSegmentIsTheSameWhateverItsThreadEncodedBefore) {
   // window, its level) must not reach the next.
   const Image a_img = Noisy(40, 6), b_img = Noisy(40, 6, 99);
   std::vector<uint8_t> a(40 * 6 * 3), b(40 * 6 * 3);
-  EncodeDisplayRows(a_img.row(0), 40 * 6, a.data());
-  EncodeDisplayRows(b_img.row(0), 40 * 6, b.data());
+  EncodeDisplay8(a_img.row(0), 40 * 6, a.data());
+  EncodeDisplay8(b_img.row(0), 40 * 6, b.data());
   PngSegment fresh;  // from a thread that encodes nothing else
   std::thread([&] { fresh = EncodePngSegment(a.data(), 40, 6); }).join();
   EncodePngSegment(b.data(), 40, 6);
@@ -198,7 +198,7 @@ TEST_F(ImageIo, PngSegmentsJoinIntoOneValidZlibStream) {
   std::vector<const PngSegment*> order;
   std::vector<uint8_t> display(static_cast<size_t>(33) * 3);
   for (int y = 0; y < 9; ++y) {
-    EncodeDisplayRows(img.row(y), 33, display.data());
+    EncodeDisplay8(img.row(y), 33, display.data());
     segments.push_back(EncodePngSegment(display.data(), 33, 1));
   }
   std::string stream;
