@@ -377,7 +377,7 @@ TEST(Render, MinWeightDropsOnlyFaintRays) {
 
 // The Phong power against double pow, over bases across (0, 1] (and a little above, where a
 // dot product of unit vectors may round) and whole and fractional exponents: within two
-// float steps of the true value, 0 where that is below the smallest float.
+// float steps of the true value, 0 where that is below the smallest normal float.
 TEST(SpecularPower, WithinTwoFloatStepsOfPow) {
   int checked = 0;
   for (float e :
@@ -385,12 +385,13 @@ TEST(SpecularPower, WithinTwoFloatStepsOfPow) {
     for (float x = 1e-6f; x <= 1.0001f; x = x < 1e-3f ? x * 1.37f : x + 0.000731f) {
       const double truth = std::pow(static_cast<double>(x), static_cast<double>(e));
       const float got = SpecularPower(x, e);
-      if (truth < 1.2e-38) {  // below the normal floats: only its size matters
-        EXPECT_LE(got, 2e-38f) << x << "^" << e;
+      if (truth < 0x1p-126) {  // below the normal floats: 0, whether the thread flushes or not
+        EXPECT_EQ(got, 0.0f) << x << "^" << e;
         continue;
       }
-      const float t = static_cast<float>(truth);
-      const float step = std::nextafter(t, INFINITY) - t;
+      // One float step at truth, in double: a thread that flushes denormals would make the
+      // float difference near the smallest normal 0.
+      const double step = std::ldexp(1.0, std::ilogb(static_cast<float>(truth)) - 23);
       EXPECT_LE(std::fabs(static_cast<double>(got) - truth), 2.0 * step) << x << "^" << e;
       ++checked;
     }

@@ -83,7 +83,10 @@ inline float SpecularPower(float x, float e) {
   const double two_r = std::fma(r, std::fma(r, std::fma(r, std::fma(r, e4, e3), e2), e1), 1);
   const double scale =
       std::bit_cast<double>(kTables.exp2_bits[n_bits % kExpCells] + (n_bits << 47));
-  return static_cast<float>(scale * two_r);
+  // Below the normal floats, 0: a thread that flushes denormals (Embree and TBB set that on
+  // theirs) would make it 0 anyway, and a pixel may not depend on the thread that shades it.
+  const double power = scale * two_r;
+  return power < 0x1p-126 ? 0.0f : static_cast<float>(power);
 }
 
 }  // namespace
