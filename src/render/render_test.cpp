@@ -103,6 +103,50 @@ TEST(Render, AnalyticDiffuseSphere) {
   EXPECT_EQ(stats.shadow, static_cast<uint64_t>(n));
 }
 
+// A shadow ray is cast only where the light could add something: never for a surface
+// with neither diffuse nor specular light, and for a shiny one only near its highlight.
+TEST(Render, ShadowRaysOnlyWhereTheLightCanAddLight) {
+  Scene s;
+  s.camera = Camera{{0, 0, -1000}, {0, 0, 0}, {0, 1, 0}, 0.1f, false, true};
+  s.background = RGB(0);
+  s.ambient = RGB(1);
+  s.lights = {{{0, 0, -1000}, RGB(1)}};
+  Material m;
+  m.ambient = 0.25f;
+  m.diffuse = 0;
+  s.AddMaterial(m);
+  s.spheres.push_back(Sphere{{0, 0, 0}, 0.5f, 0, false});
+  auto render = [&](RayStats* stats, int* on_sphere, RGB* centre) {
+    const Accel accel(s);
+    RenderSettings rs;
+    rs.width = rs.height = 64;
+    const Renderer renderer(s, accel, rs);
+    *on_sphere = 0;
+    for (int y = 0; y < rs.height; ++y)
+      for (int x = 0; x < rs.width; ++x) {
+        const PixelResult p = renderer.TracePixel(x, y, stats);
+        *on_sphere += p.object == 0;
+        if (x == rs.width / 2 && y == rs.height / 2) *centre = p.color;
+      }
+  };
+  RayStats matte;
+  int hits = 0;
+  RGB centre;
+  render(&matte, &hits, &centre);
+  ASSERT_GT(hits, 1000);
+  EXPECT_EQ(matte.shadow, 0u);
+  EXPECT_EQ(centre, RGB(0.25f));
+  // Phong 200 and the light at the eye: the term is 0 in float once cos(2 theta)^200 is
+  // below the smallest float, about 55 degrees off the centre, so the rim gets no shadow ray.
+  s.materials[0].specular = 1;
+  s.materials[0].shininess = 200;
+  RayStats shiny;
+  render(&shiny, &hits, &centre);
+  EXPECT_GT(shiny.shadow, 0u);
+  EXPECT_LT(shiny.shadow, static_cast<uint64_t>(hits) * 3 / 4);
+  EXPECT_GT(centre.r, 0.5f);  // the highlight, on the ambient 0.25
+}
+
 // Vertex colours linear in position: interpolated across the triangles, each pixel shows
 // the colour of the point it sees, whichever triangle that lies in.
 TEST(Render, VertexColoursAreInterpolatedAcrossFaces) {

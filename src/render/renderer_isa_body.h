@@ -122,11 +122,13 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
 template <Isa I>
 void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
                               RayStats* stats) const {
-  // The batch's shadow rays to each light, packed into packets.
+  // The batch's shadow rays to each light, packed into packets. A surface's light is worked
+  // out first: where it is black (a glass face away from its highlight) no shadow ray could
+  // add anything, and none is cast.
   for (const PointLight& light : scene_.lights) {
     BatchArray<Ray, kShadeBatch> shadow;
+    BatchArray<RGB, kShadeBatch> local_of;
     int lane[kShadeBatch];
-    float n_dot_l[kShadeBatch];
     int n = 0;
     for (int k = 0; k < count; ++k) {
       if (!hits[k].valid()) continue;
@@ -137,8 +139,15 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
       const float ndl = Dot(s.n, to_light);
       // No shadow ray where the surface faces away from the light (the SPD protocol).
       if (ndl <= 0 || Dot(s.ng, to_light) <= 0) continue;
+      const Material& m = scene_.materials[hits[k].material];
+      RGB local = (m.diffuse * ndl) * s.pigment;
+      if (m.specular > 0) {
+        const float r_dot_v = -Dot(Reflect(-to_light, s.n), s.dir);
+        if (r_dot_v > 0) local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
+      }
+      if (local.IsBlack()) continue;
       shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};
-      n_dot_l[n] = ndl;
+      local_of[n] = local;
       lane[n++] = k;
     }
     if (n == 0) continue;
@@ -151,17 +160,8 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
       if (log_) log_->Add(RayLog::kShadow, shadow + i0, m);
 #endif
     }
-    for (int i = 0; i < n; ++i) {
-      if (passed[i].IsBlack()) continue;
-      const int k = lane[i];
-      const Material& m = scene_.materials[hits[k].material];
-      RGB local = (m.diffuse * n_dot_l[i]) * surf[k].pigment;
-      if (m.specular > 0) {
-        const float r_dot_v = -Dot(Reflect(-shadow[i].dir, surf[k].n), surf[k].dir);
-        if (r_dot_v > 0) local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
-      }
-      colors[k] += light.color * passed[i] * local;
-    }
+    for (int i = 0; i < n; ++i)
+      if (!passed[i].IsBlack()) colors[lane[i]] += light.color * passed[i] * local_of[i];
   }
 }
 
