@@ -203,6 +203,47 @@ TEST(Render, MirrorReflectsBackgroundScaled) {
   }
 }
 
+// The path signature tells apart what a mirror shows: one mirror, seen everywhere, reflects
+// a ball on the left, the sky between, and a ball on the right.
+TEST(Render, SignatureFollowsTheReflectedRay) {
+  Scene s;
+  s.camera = Camera{{0, 0, -5}, {0, 0, 0}, {0, 1, 0}, 30, false, true};
+  s.background = RGB(0.2f);
+  s.ambient = RGB(1);
+  Material mirror;
+  mirror.ambient = 0;
+  mirror.diffuse = 0;
+  mirror.reflection = RGB(0.8f);
+  s.AddMaterial(mirror);
+  Material matte;
+  matte.ambient = 0.5f;
+  s.AddMaterial(matte);
+  TriangleMesh quad;
+  quad.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+  quad.indices = {0, 1, 2, 0, 2, 3};
+  s.meshes.push_back(quad);
+  // A ray from the eye that meets the mirror at x comes back to z = -10 at x = 3 x; the
+  // view is 32 by 8 pixels, 5.36 by 1.34 units each way on the mirror.
+  s.spheres = {{{-6, 0, -10}, 5, 1, false}, {{6, 0, -10}, 5, 1, false}};
+  const Accel accel(s);
+  RenderSettings rs;
+  rs.width = 32;
+  rs.height = 8;
+  rs.samples_per_pixel = 1;
+  rs.max_depth = 2;
+  const Renderer renderer(s, accel, rs);
+  RayStats stats;
+  auto at = [&](int x) { return renderer.TracePixel(x, 4, &stats); };
+  const PixelResult left = at(8), left2 = at(10), middle = at(16), right = at(23);
+  for (const PixelResult* p : {&left, &left2, &middle, &right}) EXPECT_EQ(p->object, 2u);
+  EXPECT_NEAR(left.color.r, 0.4f, 1e-5f);
+  EXPECT_NEAR(middle.color.r, 0.16f, 1e-5f);
+  EXPECT_EQ(left.signature, left2.signature);
+  EXPECT_NE(left.signature, middle.signature);
+  EXPECT_NE(left.signature, right.signature);
+  EXPECT_NE(middle.signature, right.signature);
+}
+
 TEST(Render, GlassSlabConservesEnergyWithFresnel) {
   // A glass sphere in front of a uniform background, no lights: what is not reflected is
   // transmitted, so no pixel may exceed the background, and the sphere barely dims it.

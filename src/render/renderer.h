@@ -132,8 +132,9 @@ class Renderer {
   void TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures, RGB* colors,
                          RayStats* stats) const;
   // Shades `count` (<= kShadeBatch) hits of rays at `depth`: direct light through packets of
-  // shadow rays, then reflected and refracted rays as packets one level deeper. Each lane's
-  // colour and signature depend on that lane alone.
+  // shadow rays, then reflected and refracted rays as packets one level deeper. `signatures`
+  // receives each ray's path signature, a hash of what it and every ray below it hit, built
+  // from the bottom up. Each lane's colour and signature depend on that lane alone.
   // `weights` (null: all 1) are the rays' weights, for the min_weight cut-off.
   template <Isa I>
   void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
@@ -153,18 +154,6 @@ class Renderer {
   void FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
                       const Surface* surf, uint64_t* signatures, RGB* colors,
                       RayStats* stats) const;
-  // Secondary rays of one kind: ray i leaves lane lanes[i], brings back factor[i] times its
-  // colour, and carries weight[i].
-  struct SecondaryRays {
-    const Ray* rays;
-    const RGB* factor;
-    const float* weight;
-    const int* lanes;
-    int count;
-  };
-  template <Isa I>
-  void ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth, uint64_t* signatures,
-                      RGB* colors, RayStats* stats) const;
   // `c`, or black (counted, and said once) when it is not finite.
   RGB SanitizeSample(RGB c, int x, int y) const { return c.IsFinite() ? c : NonFiniteSample(x, y); }
   RGB NonFiniteSample(int x, int y) const;

@@ -64,7 +64,7 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
   const uint32_t mesh_base = scene_.FirstMeshObject();
   for (int k = 0; k < count; ++k) {
     const Hit& hit = hits[k];
-    signatures[k] = MixSignature(signatures[k], hit.object, static_cast<uint32_t>(depth));
+    signatures[k] = MixSignature(0, hit.object, static_cast<uint32_t>(depth));
     if (!hit.valid()) {
       colors[k] = scene_.background;
       continue;
@@ -169,14 +169,18 @@ template <Isa I>
 void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
                               const Surface* surf, uint64_t* signatures, RGB* colors,
                               RayStats* stats) const {
-  // Reflected and refracted rays, each kind packed into packets and shaded one level deeper.
+  // The batch's reflected rays, then its refracted ones, go one level deeper as one list, so
+  // that rays below a batch share packets whatever path led to them. Chains in glass and
+  // between mirrors thin out level by level, and as separate lists of each kind they would
+  // reach the intersector one ray at a time.
   // A ray whose weight (the largest channel of the product of the factors along its path)
   // falls below min_weight is not cast: it could change the pixel by less than that.
-  BatchArray<Ray, kShadeBatch> reflected, refracted;
-  BatchArray<RGB, kShadeBatch> kr_of, kt_of;
-  float refl_weight[kShadeBatch], refr_weight[kShadeBatch];
-  int refl_lane[kShadeBatch], refr_lane[kShadeBatch];
-  int nrefl = 0, nrefr = 0;
+  constexpr int kMax = 2 * kShadeBatch;
+  BatchArray<Ray, kMax> sub;
+  BatchArray<RGB, kMax> factor;
+  float sub_weight[kMax];
+  int lane[kMax];
+  int nrefl = 0, nrefr = 0;  // refracted rays wait at kShadeBatch onwards
   const float min_weight = settings_.min_weight;
   for (int k = 0; k < count; ++k) {
     if (!hits[k].valid()) continue;
@@ -188,45 +192,42 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
     if (!w.reflect.IsBlack() && wr >= min_weight) {
       Vec3f rdir = Reflect(s.dir, s.n);
       if (Dot(rdir, s.ng) <= 0) rdir = Reflect(s.dir, s.ng);  // smooth normals can point it inside
-      reflected[nrefl] = Ray{s.p + s.ng * s.epsilon, rdir, 0.0f, INFINITY};
-      kr_of[nrefl] = w.reflect;
-      refl_weight[nrefl] = wr;
-      refl_lane[nrefl++] = k;
+      sub[nrefl] = Ray{s.p + s.ng * s.epsilon, rdir, 0.0f, INFINITY};
+      factor[nrefl] = w.reflect;
+      sub_weight[nrefl] = wr;
+      lane[nrefl++] = k;
     }
     if (!w.transmit.IsBlack() && wt >= min_weight) {
-      refracted[nrefr] = Ray{s.p - s.ng * s.epsilon, w.refracted_dir, 0.0f, INFINITY};
-      kt_of[nrefr] = w.transmit;
-      refr_weight[nrefr] = wt;
-      refr_lane[nrefr++] = k;
+      const int i = kShadeBatch + nrefr++;
+      sub[i] = Ray{s.p - s.ng * s.epsilon, w.refracted_dir, 0.0f, INFINITY};
+      factor[i] = w.transmit;
+      sub_weight[i] = wt;
+      lane[i] = k;
     }
   }
-  // Reflection before refraction for every lane, as a recursive tracer would add them.
-  ShadeSecondary<I>({reflected, kr_of, refl_weight, refl_lane, nrefl}, 0x5245464cu, depth,
-                    signatures, colors,
-                    stats);  // "REFL"
-  ShadeSecondary<I>({refracted, kt_of, refr_weight, refr_lane, nrefr}, 0x52465241u, depth,
-                    signatures, colors,
-                    stats);  // "RFRA"
-}
-
-template <Isa I>
-void Renderer::ShadeSecondary(const SecondaryRays& rays, uint32_t tag, int depth,
-                              uint64_t* signatures, RGB* colors, RayStats* stats) const {
-  const int n = rays.count;
-  const int* lanes = rays.lanes;
-  const RGB* weight = rays.factor;
-  const Ray* sub = rays.rays;
+  const int n = nrefl + nrefr;
   if (n == 0) return;
+  std::copy_n(&sub[kShadeBatch], nrefr, &sub[nrefl]);
+  std::copy_n(&factor[kShadeBatch], nrefr, &factor[nrefl]);
+  std::copy_n(&sub_weight[kShadeBatch], nrefr, &sub_weight[nrefl]);
+  std::copy_n(&lane[kShadeBatch], nrefr, &lane[nrefl]);
   stats->secondary += static_cast<uint64_t>(n);
-  BatchArray<Hit, kShadeBatch> sub_hits;
-  IntersectBatch<I>(sub, n, sub_hits);
-  uint64_t sub_sig[kShadeBatch];
-  BatchArray<RGB, kShadeBatch> sub_color;
-  for (int i = 0; i < n; ++i) sub_sig[i] = signatures[lanes[i]];
-  ShadeBatch<I>(sub, sub_hits, n, depth + 1, rays.weight, sub_sig, sub_color, stats);
+  BatchArray<RGB, kMax> sub_color;
+  uint64_t sub_sig[kMax];
+  for (int i0 = 0; i0 < n; i0 += kShadeBatch) {
+    const int m = std::min(kShadeBatch, n - i0);
+    BatchArray<Hit, kShadeBatch> sub_hits;
+    IntersectBatch<I>(&sub[i0], m, sub_hits);
+    ShadeBatch<I>(&sub[i0], sub_hits, m, depth + 1, &sub_weight[i0], &sub_sig[i0], &sub_color[i0],
+                  stats);
+  }
+  // Each lane adds its reflection before its refraction, as a recursive tracer would.
   for (int i = 0; i < n; ++i) {
-    colors[lanes[i]] += weight[i] * sub_color[i];
-    signatures[lanes[i]] = MixSignature(sub_sig[i], tag, static_cast<uint32_t>(depth));
+    const int k = lane[i];
+    colors[k] += factor[i] * sub_color[i];
+    const uint32_t tag = i < nrefl ? 0x5245464cu : 0x52465241u;  // "REFL", "RFRA"
+    signatures[k] =
+        MixSignature(Mix64(signatures[k]) ^ sub_sig[i], tag, static_cast<uint32_t>(depth));
   }
 }
 
@@ -235,7 +236,6 @@ void Renderer::TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t
                                  RGB* colors, RayStats* stats) const {
   IntersectBatch<I>(rays, count, hits);
   stats->primary += static_cast<uint64_t>(count);
-  std::fill(signatures, signatures + count, uint64_t{0});
   ShadeBatch<I>(rays, hits, count, 1, nullptr, signatures, colors, stats);
 }
 
