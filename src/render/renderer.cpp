@@ -122,6 +122,21 @@ int Renderer::RoundSamples(int round) const {
   return std::min(settings_.adaptive_max, settings_.adaptive_min << (round - 1));
 }
 
+// A refined pixel cannot stop before 4 x the minimum (AdaptivePixel::Converged), so it
+// takes those samples at once: the rounds below them would only cast them in smaller
+// groups. Its samples then share packets with each other rather than with samples of
+// pixels further along the row, which on balls-4 cost Embree half as much again a ray.
+int Renderer::FirstRoundSamples() const {
+  return std::min(settings_.adaptive_max,
+                  4 * std::min(settings_.adaptive_min, settings_.adaptive_max));
+}
+
+int Renderer::FirstRound() const {
+  int round = 1;
+  while (RoundSamples(round) < FirstRoundSamples()) ++round;
+  return round;
+}
+
 SampleOffset Renderer::AdaptiveOffset(uint64_t pixel_hash, int sample) const {
   const uint32_t cell = cell_order_[static_cast<size_t>(sample)];
   const auto n = static_cast<uint32_t>(grid_);
@@ -360,7 +375,7 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
     p.hits_differ = true;  // the corners differ: a refined pixel takes at least 4 x the minimum
     for (const SampleView* v : c) p.Add(*v);
     p.hash = PixelHash(static_cast<uint32_t>(xs[i]), static_cast<uint32_t>(y), settings_.seed);
-    p.target = std::min(settings_.adaptive_min, settings_.adaptive_max);
+    p.target = FirstRoundSamples();
     todo[ntodo++] = i;
   }
   return ntodo;
@@ -379,7 +394,7 @@ void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult*
     const int n = std::min(kAdaptiveChunk, count - i0);
     int ntodo =
         SampleCorners(y, xs + i0, n, px, out + i0, todo, stats, first ? first + i0 : nullptr);
-    for (int round = 1; ntodo > 0; ++round) {
+    for (int round = FirstRound(); ntodo > 0; ++round) {
       CastSamples(y, xs + i0, todo, ntodo, px, out + i0, stats);
       int still = 0;
       for (int t = 0; t < ntodo; ++t) {

@@ -179,6 +179,9 @@ class Renderer {
   void ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views,
                     RayStats* stats, Hit* hits_out) const;
   SampleOffset AdaptiveOffset(uint64_t pixel_hash, int sample) const;
+  // The samples a refined pixel takes in its first round, and that round's number.
+  int FirstRoundSamples() const;
+  int FirstRound() const;
 
   const Scene& scene_;
   const Accel& accel_;
