@@ -488,5 +488,19 @@ TEST(SpecularPower, WithinTwoFloatStepsOfPow) {
   EXPECT_EQ(SpecularPower(1.0f, 200.0f), 1.0f);
 }
 
+// The shading skips the power at or below its floor: there it must be 0, and a little above
+// it not, so that the floor spares work.
+TEST(SpecularPower, ZeroAtOrBelowItsFloor) {
+  for (float e : {2.0f, 7.0f, 60.0f, 200.0f, 200.75f, 5000.0f, 1e6f}) {
+    const float floor = SpecularPowerFloor(e);
+    ASSERT_GT(floor, 0.0f) << e;
+    EXPECT_EQ(SpecularPower(floor, e), 0.0f) << e;
+    EXPECT_EQ(SpecularPower(floor * 0.999f, e), 0.0f) << e;
+    EXPECT_GT(SpecularPower(floor * (1 + 1e-5f), e), 0.0f) << e;
+  }
+  EXPECT_EQ(SpecularPowerFloor(0.0f), 0.0f);
+  EXPECT_EQ(SpecularPowerFloor(0.5f), 0.0f);  // 2^-252: no float lies below it
+}
+
 }  // namespace
 }  // namespace rowtrace

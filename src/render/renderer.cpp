@@ -11,6 +11,7 @@
 #include "core/hash_rng.h"
 #include "core/instance_id.h"
 #include "render/render_internal.h"
+#include "render/specular_power.h"
 
 namespace rowtrace {
 
@@ -70,6 +71,7 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
   }
   // Secondary rays start this far off the surface, to clear rounding in the hit point.
   scene_epsilon_ = 2e-5f * extent;
+  for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));
 }
 
 RGB Renderer::NonFiniteSample(int x, int y) const {

@@ -191,6 +191,7 @@ class Renderer {
   int grid_;                          // sqrt(samples_per_pixel), or sqrt(adaptive_max)
   std::vector<uint16_t> cell_order_;  // adaptive sampling: sample i lies in cell cell_order_[i]
   float scene_epsilon_;
+  std::vector<float> phong_floor_;  // by material: SpecularPowerFloor of its shininess
   mutable std::atomic<uint64_t> non_finite_{0};
 #ifdef ROWTRACE_RAY_LOG
   RayLog* log_ = nullptr;

@@ -143,7 +143,9 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
       RGB local = (m.diffuse * ndl) * s.pigment;
       if (m.specular > 0) {
         const float r_dot_v = -Dot(Reflect(-to_light, s.n), s.dir);
-        if (r_dot_v > 0) local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
+        // At or below the floor the power is 0, and adding it would change nothing.
+        if (r_dot_v > phong_floor_[hits[k].material])
+          local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
       }
       if (local.IsBlack()) continue;
       shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};

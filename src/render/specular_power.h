@@ -54,6 +54,14 @@ constexpr Tables kTables;
 
 }  // namespace specular_power
 
+// A base at or below which SpecularPower(x, e) is 0, the power lying below the normal
+// floats: 2^(-126 / e), less a millionth, far more than the error of the power's logarithm
+// (below 1e-11 of it). 0 for e <= 0, whose power is 1.
+inline float SpecularPowerFloor(float e) {
+  if (!(e > 0)) return 0;
+  return static_cast<float>(std::exp2(-126.0 / static_cast<double>(e)) * (1 - 1e-6));
+}
+
 // x^e for x > 0 and e >= 0 (0 for x <= 0), within a float's rounding of the true value:
 // 2^(e log2 x), log2 from a table of 64 cells an octave and a series in the cell, 2^y from a
 // table of 32 and a series, in double. The series err below 1e-11 relative for e up to 1000.
