@@ -121,9 +121,9 @@ class Renderer {
   uint64_t NonFiniteSamples() const { return non_finite_.load(); }
 
  private:
-  // Rays are shaded in batches of up to this many. The rays of one kind that a batch spawns
-  // (shadow rays to one light, reflected, refracted) are packed densely into Embree packets,
-  // so that few packets travel with idle lanes.
+  // Rays are shaded in batches of up to this many. A batch's shadow rays to each light, and
+  // its reflected and refracted rays together, are packed densely into Embree packets, so
+  // that few packets travel with idle lanes.
   static constexpr int kShadeBatch = 64;
   template <Isa I>
   void IntersectBatch(const Ray* rays, int count, Hit* hits) const;
