@@ -61,20 +61,26 @@ TEST(Camera, VerticalFieldOfViewAndHandedness) {
   EXPECT_NEAR(Normalize(nff.GenerateRay(50, 0.5f).dir).y, std::sin(kPi / 4), 1e-6f);
 }
 
-// A white Lambertian sphere lit from the eye: radiance N.L, whose mean over the disc seen
-// from far away is the mean of cos(theta) over the projected disc, 2/3.
-TEST(Render, AnalyticDiffuseSphere) {
+// A sphere of material `m` far from the eye, lit from the eye, on black; the ambient
+// light is `ambient`. It fills 0.5 / (1000 tan 0.05 deg) of the height.
+Scene FarSphereLitFromTheEye(const Material& m, RGB ambient) {
   Scene s;
   s.camera = Camera{{0, 0, -1000}, {0, 0, 0}, {0, 1, 0}, 0.1f, false, true};
   s.background = RGB(0);
-  s.ambient = RGB(0);
+  s.ambient = ambient;
   s.lights = {{{0, 0, -1000}, RGB(1)}};
+  s.AddMaterial(m);
+  s.spheres.push_back(Sphere{{0, 0, 0}, 0.5f, 0, false});
+  return s;
+}
+
+// A white Lambertian sphere lit from the eye: radiance N.L, whose mean over the disc seen
+// from far away is the mean of cos(theta) over the projected disc, 2/3.
+TEST(Render, AnalyticDiffuseSphere) {
   Material m;
   m.ambient = 0;
   m.diffuse = 1;
-  s.AddMaterial(m);
-  s.spheres.push_back(
-      Sphere{{0, 0, 0}, 0.5f, 0, false});  // fills 0.5 / (1000 tan 0.05 deg) of the height
+  const Scene s = FarSphereLitFromTheEye(m, RGB(0));
   const Accel accel(s);
   RenderSettings rs;
   rs.width = rs.height = 200;
@@ -106,16 +112,10 @@ TEST(Render, AnalyticDiffuseSphere) {
 // A shadow ray is cast only where the light could add something: never for a surface
 // with neither diffuse nor specular light, and for a shiny one only near its highlight.
 TEST(Render, ShadowRaysOnlyWhereTheLightCanAddLight) {
-  Scene s;
-  s.camera = Camera{{0, 0, -1000}, {0, 0, 0}, {0, 1, 0}, 0.1f, false, true};
-  s.background = RGB(0);
-  s.ambient = RGB(1);
-  s.lights = {{{0, 0, -1000}, RGB(1)}};
   Material m;
   m.ambient = 0.25f;
   m.diffuse = 0;
-  s.AddMaterial(m);
-  s.spheres.push_back(Sphere{{0, 0, 0}, 0.5f, 0, false});
+  Scene s = FarSphereLitFromTheEye(m, RGB(1));
   auto render = [&](RayStats* stats, int* on_sphere, RGB* centre) {
     const Accel accel(s);
     RenderSettings rs;
@@ -179,22 +179,29 @@ TEST(Render, VertexColoursAreInterpolatedAcrossFaces) {
   EXPECT_NEAR(left.g, right.g, 1e-5f);
 }
 
-TEST(Render, MirrorReflectsBackgroundScaled) {
-  // Camera looking at a mirror plane (reflection 0.5, no diffuse): every pixel shows half
-  // the background colour.
+// A mirror (material 0: no ambient, no diffuse) filling the view from 5 units away, the
+// plane z = 0 seen head on by a vertical field of 30 degrees.
+Scene FacingMirror(RGB reflection, RGB background, RGB ambient) {
   Scene s;
   s.camera = Camera{{0, 0, -5}, {0, 0, 0}, {0, 1, 0}, 30, false, true};
-  s.background = RGB(0.2f, 0.4f, 0.6f);
-  s.ambient = RGB(0);
+  s.background = background;
+  s.ambient = ambient;
   Material m;
   m.ambient = 0;
   m.diffuse = 0;
-  m.reflection = RGB(0.5f);
+  m.reflection = reflection;
   s.AddMaterial(m);
   TriangleMesh quad;
   quad.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
   quad.indices = {0, 1, 2, 0, 2, 3};
   s.meshes.push_back(quad);
+  return s;
+}
+
+TEST(Render, MirrorReflectsBackgroundScaled) {
+  // Camera looking at a mirror plane (reflection 0.5, no diffuse): every pixel shows half
+  // the background colour.
+  const Scene s = FacingMirror(RGB(0.5f), RGB(0.2f, 0.4f, 0.6f), RGB(0));
   const Image img = RenderScene(s, 16, 16, 1, 1);
   for (const RGB& c : img.pixels()) {
     EXPECT_NEAR(c.r, 0.1f, 1e-6f);
@@ -206,22 +213,10 @@ TEST(Render, MirrorReflectsBackgroundScaled) {
 // The path signature tells apart what a mirror shows: one mirror, seen everywhere, reflects
 // a ball on the left, the sky between, and a ball on the right.
 TEST(Render, SignatureFollowsTheReflectedRay) {
-  Scene s;
-  s.camera = Camera{{0, 0, -5}, {0, 0, 0}, {0, 1, 0}, 30, false, true};
-  s.background = RGB(0.2f);
-  s.ambient = RGB(1);
-  Material mirror;
-  mirror.ambient = 0;
-  mirror.diffuse = 0;
-  mirror.reflection = RGB(0.8f);
-  s.AddMaterial(mirror);
+  Scene s = FacingMirror(RGB(0.8f), RGB(0.2f), RGB(1));
   Material matte;
   matte.ambient = 0.5f;
   s.AddMaterial(matte);
-  TriangleMesh quad;
-  quad.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
-  quad.indices = {0, 1, 2, 0, 2, 3};
-  s.meshes.push_back(quad);
   // A ray from the eye that meets the mirror at x comes back to z = -10 at x = 3 x; the
   // view is 32 by 8 pixels, 5.36 by 1.34 units each way on the mirror.
   s.spheres = {{{-6, 0, -10}, 5, 1, false}, {{6, 0, -10}, 5, 1, false}};
