@@ -217,7 +217,9 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
   BatchArray<RGB, kMax> sub_color;
   uint64_t sub_sig[kMax];
   for (int i0 = 0; i0 < n; i0 += kShadeBatch) {
-    const int m = std::min(kShadeBatch, n - i0);
+    // A copy, not the member: std::min's reference would make these per-ISA objects define
+    // it (tests/isa.sh).
+    const int m = std::min(int{kShadeBatch}, n - i0);
     BatchArray<Hit, kShadeBatch> sub_hits;
     IntersectBatch<I>(&sub[i0], m, sub_hits);
     ShadeBatch<I>(&sub[i0], sub_hits, m, depth + 1, &sub_weight[i0], &sub_sig[i0], &sub_color[i0],
