@@ -209,10 +209,12 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
   }
   const int n = nrefl + nrefr;
   if (n == 0) return;
-  std::copy_n(&sub[kShadeBatch], nrefr, &sub[nrefl]);
-  std::copy_n(&factor[kShadeBatch], nrefr, &factor[nrefl]);
-  std::copy_n(&sub_weight[kShadeBatch], nrefr, &sub_weight[nrefl]);
-  std::copy_n(&lane[kShadeBatch], nrefr, &lane[nrefl]);
+  if (nrefl < kShadeBatch) {  // else the refracted rays already follow the reflected ones
+    std::copy_n(&sub[kShadeBatch], nrefr, &sub[nrefl]);
+    std::copy_n(&factor[kShadeBatch], nrefr, &factor[nrefl]);
+    std::copy_n(&sub_weight[kShadeBatch], nrefr, &sub_weight[nrefl]);
+    std::copy_n(&lane[kShadeBatch], nrefr, &lane[nrefl]);
+  }
   stats->secondary += static_cast<uint64_t>(n);
   BatchArray<RGB, kMax> sub_color;
   uint64_t sub_sig[kMax];
