@@ -136,8 +136,8 @@ TEST(Render, ShadowRaysOnlyWhereTheLightCanAddLight) {
   ASSERT_GT(hits, 1000);
   EXPECT_EQ(matte.shadow, 0u);
   EXPECT_EQ(centre, RGB(0.25f));
-  // Phong 200 and the light at the eye: the term is 0 in float once cos(2 theta)^200 is
-  // below the smallest float, about 55 degrees off the centre, so the rim gets no shadow ray.
+  // Phong 200 and the light at the eye: the term is 0 once cos(2 theta)^200 is below the
+  // smallest normal float, 2 theta about 50 degrees, so the rim gets no shadow ray.
   s.materials[0].specular = 1;
   s.materials[0].shininess = 200;
   RayStats shiny;
