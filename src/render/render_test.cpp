@@ -494,7 +494,7 @@ TEST(SpecularPower, ZeroAtOrBelowItsFloor) {
     EXPECT_GT(SpecularPower(floor * (1 + 1e-5f), e), 0.0f) << e;
   }
   EXPECT_EQ(SpecularPowerFloor(0.0f), 0.0f);
-  EXPECT_EQ(SpecularPowerFloor(0.5f), 0.0f);  // 2^-252: no float lies below it
+  EXPECT_EQ(SpecularPowerFloor(0.5f), 0.0f);  // 2^-252, below every float: no floor
 }
 
 }  // namespace
