@@ -124,10 +124,10 @@ int Renderer::RoundSamples(int round) const {
   return std::min(settings_.adaptive_max, settings_.adaptive_min << (round - 1));
 }
 
-// A refined pixel cannot stop before 4 x the minimum (AdaptivePixel::Converged), so it
-// takes those samples at once: the rounds below them would only cast them in smaller
-// groups. Its samples then share packets with each other rather than with samples of
-// pixels further along the row, which on balls-4 cost Embree half as much again a ray.
+// A refined pixel's corners hit different things or disagree in colour, so it takes at
+// least 4 x the minimum, and takes those at once: in rounds of the minimum and its doubles
+// they would share packets with samples of pixels further along the row, which on balls-4
+// cost Embree half as much again a ray.
 int Renderer::FirstRoundSamples() const {
   return std::min(settings_.adaptive_max,
                   4 * std::min(settings_.adaptive_min, settings_.adaptive_max));
@@ -198,9 +198,7 @@ struct Renderer::SampleView {
 struct Renderer::AdaptivePixel {
   int taken = 0, target = 0;
   uint64_t hash = 0;
-  SampleView first;  // the top-left corner's
   double sum[3] = {}, sum_sq[3] = {};
-  bool hits_differ = false;
   RGB corners;  // the mean of the pixel's corners
 
   void Add(const SampleView& v) {
@@ -210,15 +208,13 @@ struct Renderer::AdaptivePixel {
       sum[ch] += d[ch];
       sum_sq[ch] += d[ch] * d[ch];
     }
-    hits_differ = hits_differ || first.HitsDiffer(v);
   }
 
-  // Whether the pixel may stop: samples that hit different things get at least four times
-  // the minimum, and the standard error of the mean (the samples' spread over the root of
-  // their count) must be at most `threshold` in every channel.
-  // The spread is taken over the corners too: they saw why the pixel was refined.
-  bool Converged(int min_samples, int max_samples, double threshold) const {
-    if (hits_differ && taken < std::min(max_samples, 4 * min_samples)) return false;
+  // Whether the pixel may stop, past its first round (FirstRoundSamples): the standard
+  // error of the mean (the samples' spread over the root of their count) must be at most
+  // `threshold` in every channel. The spread is taken over the corners too: they saw why
+  // the pixel was refined.
+  bool Converged(double threshold) const {
     const double n = static_cast<double>(taken + 4);
     double worst = 0;
     for (int ch = 0; ch < 3; ++ch)
@@ -372,9 +368,7 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
     AdaptivePixel& p = px[i];
     p.corners = r.color;
     p.taken = 0;
-    p.first = *c[0];
     for (int ch = 0; ch < 3; ++ch) p.sum[ch] = p.sum_sq[ch] = 0;
-    p.hits_differ = true;  // the corners differ: a refined pixel takes at least 4 x the minimum
     for (const SampleView* v : c) p.Add(*v);
     p.hash = PixelHash(static_cast<uint32_t>(xs[i]), static_cast<uint32_t>(y), settings_.seed);
     p.target = FirstRoundSamples();
@@ -390,7 +384,7 @@ void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult*
   // its result. Inner samples are summed in sample order.
   BatchArray<AdaptivePixel, kAdaptiveChunk> px;
   int todo[kAdaptiveChunk];
-  const int lo = settings_.adaptive_min, hi = settings_.adaptive_max;
+  const int hi = settings_.adaptive_max;
   const double threshold = settings_.adaptive_threshold;
   for (int i0 = 0; i0 < count; i0 += kAdaptiveChunk) {
     const int n = std::min(kAdaptiveChunk, count - i0);
@@ -402,7 +396,7 @@ void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult*
       for (int t = 0; t < ntodo; ++t) {
         AdaptivePixel& p = px[todo[t]];
         out[i0 + todo[t]].round = static_cast<uint8_t>(round);
-        if (p.taken >= hi || p.Converged(lo, hi, threshold)) {
+        if (p.taken >= hi || p.Converged(threshold)) {
           // The corners count too, as one sample between them: on the pixel's edge they see
           // the pixel's mean for any bilinear image, but they are shared with neighbours and
           // straddle what crosses the boundary. Of no weight, a half, one and two samples,
