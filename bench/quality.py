@@ -5,6 +5,7 @@ adaptive-depth and thin-object checks. Run by bench/quality.sh; see its header."
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -40,6 +41,8 @@ SETTINGS = [
      ["--aa-max", "16", "--step", "4", "--interp", "block"]),
 ]
 DEFAULT_ADAPTIVE = "--aa-max 16"
+BASELINE = "--aa 4"
+EQUAL_QUALITY = 0.3  # the most time, against --aa 4's, for --aa 4's PSNR
 
 
 def run(cmd):
@@ -58,11 +61,16 @@ class Bench:
         self.tmp = tmp
 
     def render(self, scene, size, args, image=None):
+        """The render's report, with "cpu": the process's user and system seconds."""
         report = os.path.join(self.tmp, "report.json")
         out = ["-o", image] if image else ["--no-image"]
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         run([self.rowtrace, "render", scene, "--size", size, "-q", "--report", report] + out + args)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
         with open(report) as f:
-            return json.load(f)
+            rep = json.load(f)
+        rep["cpu"] = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+        return rep
 
     def compare(self, ref, image):
         j = json.loads(run([self.rowtrace, "compare", ref, image, "--json"]))
@@ -99,6 +107,37 @@ def measure_scene(bench, name, scene, size, ref, runs):
         r["min"] = min(r["times"])
         r["ratio"] = r["median"] / base
     return rows
+
+
+def equal_quality_setting(rows):
+    """The fastest setting of the sweep at or above --aa 4's PSNR."""
+    goal = rows[BASELINE]["psnr"]
+    return min((r["ratio"], label) for label, r in rows.items() if label != BASELINE and r["psnr"] >= goal)[1]
+
+
+def measure_targets(bench, scene, size, rows, runs):
+    """The settings the targets compare, again by themselves: --aa 4, the default adaptive
+    setting and the sweep's fastest at --aa 4's quality, alternating A B C A B C ... for
+    `runs` runs. In the long sweep other settings run between any two of them, while the
+    machine's speed drifts; here they run side by side, and often enough for a median."""
+    labels = [BASELINE, DEFAULT_ADAPTIVE, equal_quality_setting(rows)]
+    args = {label: a for label, _, a in SETTINGS}
+    times = {label: [] for label in labels}
+    cpus = {label: [] for label in labels}
+    for _ in range(runs):
+        for label in labels:
+            rep = bench.render(scene, size, args[label])
+            times[label].append(rep["seconds"]["render"])
+            cpus[label].append(rep["cpu"])
+    out = {}
+    for label in labels:
+        t, c, base = times[label], cpus[label], times[BASELINE]
+        out[label] = {"times": t, "cpus": c, "median": statistics.median(t), "min": min(t),
+                      "ratio": statistics.median(t) / statistics.median(base),
+                      "min_ratio": min(t) / min(base),
+                      "pair_ratio": statistics.median(x / y for x, y in zip(t, base)),
+                      "cpu_ratio": statistics.median(c) / statistics.median(cpus[BASELINE])}
+    return out
 
 
 def measure_depth(bench, runs):
@@ -151,21 +190,28 @@ def scene_table(name, size, rows, runs):
     return lines
 
 
-def targets(all_rows):
-    lines = ["| scene | equal time: `%s` time vs `--aa 4` | its PSNR | `--aa 16` PSNR - 0.5 | met |" % DEFAULT_ADAPTIVE,
-             "| --- | ---: | ---: | ---: | --- |"]
+def targets(all_rows, all_pairs, runs):
+    """The equal-time and equal-quality verdicts, on the medians of the target runs; their
+    minima, the median of each run's own ratio and the CPU seconds' ratio beside them."""
+    def ratios(p):
+        return "%.2f | %.2f | %.2f | %.2f" % (p["ratio"], p["min_ratio"], p["pair_ratio"], p["cpu_ratio"])
+    times = "time vs `--aa 4`: median | min/min | per run | CPU"
+    lines = ["Times from %d further runs of these settings alone, alternating with `--aa 4` (A B C A B C ...)." % runs,
+             "The verdict takes the medians' ratio.", "",
+             "| scene | equal time: `%s`, %s | its PSNR | `--aa 16` PSNR - 0.5 | met |" % (DEFAULT_ADAPTIVE, times),
+             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
     for name, rows in all_rows.items():
-        a, u16 = rows[DEFAULT_ADAPTIVE], rows["--aa 16"]
-        met = a["ratio"] <= 1.0 and a["psnr"] >= u16["psnr"] - 0.5
-        lines.append("| %s | %.2f | %s | %.2f dB | %s |" % (name, a["ratio"], fmt_psnr(a["psnr"]), u16["psnr"] - 0.5,
-                                                            "yes" if met else "no"))
-    lines += ["", "| scene | equal quality: fastest setting at or above `--aa 4`'s PSNR | its PSNR | time vs `--aa 4` | met (<= 0.3) |",
-              "| --- | --- | ---: | ---: | --- |"]
+        a, u16, p = rows[DEFAULT_ADAPTIVE], rows["--aa 16"], all_pairs[name][DEFAULT_ADAPTIVE]
+        met = p["ratio"] <= 1.0 and a["psnr"] >= u16["psnr"] - 0.5
+        lines.append("| %s | %s | %s | %.2f dB | %s |" % (name, ratios(p), fmt_psnr(a["psnr"]), u16["psnr"] - 0.5,
+                                                           "yes" if met else "no"))
+    lines += ["", "| scene | equal quality: fastest setting of the sweep at or above `--aa 4`'s PSNR | its PSNR | %s | met (<= %.1f) |"
+              % (times, EQUAL_QUALITY), "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- |"]
     for name, rows in all_rows.items():
-        goal = rows["--aa 4"]["psnr"]
-        best = min((r["ratio"], label) for label, r in rows.items() if label != "--aa 4" and r["psnr"] >= goal)
-        lines.append("| %s | `%s` | %s | %.2f | %s |" % (name, best[1], fmt_psnr(rows[best[1]]["psnr"]), best[0],
-                                                         "yes" if best[0] <= 0.3 else "no"))
+        label = equal_quality_setting(rows)
+        p = all_pairs[name][label]
+        lines.append("| %s | `%s` | %s | %s | %s |" % (name, label, fmt_psnr(rows[label]["psnr"]), ratios(p),
+                                                        "yes" if p["ratio"] <= EQUAL_QUALITY else "no"))
     return lines
 
 
@@ -199,6 +245,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default="build")
     ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--target-runs", type=int, default=7, help="runs of the settings the targets compare")
     ap.add_argument("--scale", type=float, default=1.0, help="image sides times this (the issue's sizes at 1)")
     ap.add_argument("--scenes", default=",".join(s[0] for s in SCENES))
     ap.add_argument("--out", default="docs/bench")
@@ -211,7 +258,7 @@ def main():
                              capture_output=True, text=True).stdout.strip()
     with tempfile.TemporaryDirectory() as tmp:
         bench = Bench(rowtrace, tmp)
-        all_rows, md = {}, []
+        all_rows, all_pairs, md = {}, {}, []
         for name, scene, w, h in SCENES:
             if name not in a.scenes.split(","):
                 continue
@@ -219,11 +266,12 @@ def main():
             ref = reference(bench, name, scene, size, a.cache)
             rows = measure_scene(bench, name, scene, size, ref, a.runs)
             all_rows[name] = rows
+            all_pairs[name] = measure_targets(bench, scene, size, rows, a.target_runs)
             md += scene_table(name, size, rows, a.runs)
             plot(name, size, rows, os.path.join(a.out, "quality-%s.png" % name))
             md.append("![%s](quality-%s.png)" % (name, name))
             md.append("")
-        depth = measure_depth(bench, a.runs)
+        depth = measure_depth(bench, a.target_runs)
         thin = measure_thin(bench)
     d5 = depth["--depth 5"]["median"]
     head = ["## Quality against ground truth (`bench/quality.sh`)", "",
@@ -231,9 +279,9 @@ def main():
             "cached under `out/quality/`), by `rowtrace compare`; render seconds are medians of %d runs, the settings"
             % a.runs,
             "taken in turn in each run (A B C ... A B C ...). Machine: %s." % machine, "",
-            "### Targets", ""] + targets(all_rows) + [
+            "### Targets", ""] + targets(all_rows, all_pairs, a.target_runs) + [
             "", "### Adaptive depth: imbalance 1800x1200 `--aa 4`", "",
-            "| setting | render s (median, min of %d) | vs `--depth 5` | rays | PSNR vs no cut-off |" % a.runs,
+            "| setting | render s (median, min of %d) | vs `--depth 5` | rays | PSNR vs no cut-off |" % a.target_runs,
             "| --- | ---: | ---: | ---: | ---: |"]
     for label, r in depth.items():
         head.append("| `%s` | %.3f, %.3f | %.2f | %d | %s |" % (label, r["median"], r["min"], r["median"] / d5, r["rays"],
@@ -245,7 +293,7 @@ def main():
     with open(os.path.join(a.out, "quality.md"), "w") as f:
         f.write("\n".join(head + md) + "\n")
     with open(os.path.join(a.out, "quality.json"), "w") as f:
-        json.dump({"scenes": all_rows, "depth": depth, "thin": thin}, f, indent=1)
+        json.dump({"scenes": all_rows, "targets": all_pairs, "depth": depth, "thin": thin}, f, indent=1)
     print("wrote %s/quality.md" % a.out, file=sys.stderr)
 
 

@@ -5,15 +5,17 @@
 # SSIM and render time, settings alternating within each run. Also adaptive depth on
 # imbalance and the thin-object check. Writes docs/bench/quality.md, quality.json and a
 # quality-against-time plot per scene, docs/bench/quality-SCENE.png.
-#   bench/quality.sh BUILD [--quick] [--out DIR] [--runs N] [--scale F] [--scenes a,b]
+#   bench/quality.sh BUILD [--quick] [--out DIR] [--runs N] [--target-runs N] [--scale F] [--scenes a,b]
 # --scale F renders every image (references included) at F times the sizes above, for a
-# machine too slow for the 256-spp references; --quick is --runs 2 --scale 0.5.
+# machine too slow for the 256-spp references; --quick is --runs 2 --target-runs 3 --scale 0.5.
+# --target-runs N (default 7) runs the settings the targets compare, and the depth cases,
+# again by themselves, alternating.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source bench/lib.sh
-bench_options=(--runs --scale --scenes)
+bench_options=(--runs --target-runs --scale --scenes)
 bench_args docs/bench "$@"
 args=(--build "$build" --out "$out")
-((quick)) && args+=(--runs 2 --scale 0.5)
+((quick)) && args+=(--runs 2 --target-runs 3 --scale 0.5)
 for o in "${bench_options[@]}"; do [[ -n ${bench_opt[$o]:-} ]] && args+=("$o" "${bench_opt[$o]}"); done
 exec "$PY" bench/quality.py "${args[@]}"
