@@ -13,8 +13,9 @@ trap 'rm -rf "$WORK"' EXIT
 fail=0
 SIZE=(--size 72x45 --aa 4)
 
-# Interpolation modes: plain tracing, the paper's row interpolation, block interpolation.
-MODES=("--step 1" "--step 3 --koef 3 --similar color" "--step 2 --interp block")
+# Interpolation modes: plain tracing, the paper's row interpolation, block interpolation,
+# rows split in halves.
+MODES=("--step 1" "--step 3 --koef 3 --similar color" "--step 2 --interp block" "--step 8 --interp bisect")
 for m in "${!MODES[@]}"; do
   mode=${MODES[$m]}
   # shellcheck disable=SC2086
@@ -125,7 +126,8 @@ done
 # before it and its rounds follow its own samples, so the split must not show in the
 # image, the samples map or the samples histogram.
 ASIZE=(--size 72x45 --threads 1 -q)
-AMODES=("--aa-max 16" "--aa-max 16 --step 3 --similar color" "--aa-max 36 --aa-min 4 --step 2 --interp block")
+AMODES=("--aa-max 16" "--aa-max 16 --step 3 --similar color" "--aa-max 36 --aa-min 4 --step 2 --interp block"
+  "--aa-max 4 --step 16 --interp bisect --similar color")
 for m in "${!AMODES[@]}"; do
   # shellcheck disable=SC2086
   "$BIN" render whitted "${ASIZE[@]}" ${AMODES[$m]} -o "$WORK/aref$m.pfm" --traced-map "$WORK/aref$m-map.png" \

@@ -105,7 +105,10 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   AddWholeOption(app, "--threshold", o.threshold, 0, 255,
                  "Largest per-channel difference (8-bit units) that allows interpolation");
   AddWholeOption(app, "--koef", o.threshold, 0, 255, "The paper's name for --threshold");
-  app.add_option("--interp", o.interp, "Interpolation along rows or over KxK blocks: row|block")
+  app.add_option("--interp", o.interp,
+                 "Interpolation along rows (row: a failed segment is traced whole, as the "
+                 "paper's; bisect: traced at its middle, its halves tested again) or over KxK "
+                 "blocks: row|bisect|block")
       ->capture_default_str();
   app.add_option("--similar", o.similar, "Similarity test: color (the paper's) or object")
       ->capture_default_str();
@@ -212,10 +215,12 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.interp.threshold = o.threshold;
   if (o.interp == "row")
     r.interp.mode = InterpMode::kRow;
+  else if (o.interp == "bisect")
+    r.interp.mode = InterpMode::kBisect;
   else if (o.interp == "block")
     r.interp.mode = InterpMode::kBlock;
   else
-    throw UsageError("--interp: expected row or block, not '" + o.interp + "'");
+    throw UsageError("--interp: expected row, bisect or block, not '" + o.interp + "'");
   if (o.similar == "color" || o.similar == "colour")
     r.interp.similar = Similarity::kColor;
   else if (o.similar == "object")

@@ -140,14 +140,38 @@ TEST(InterpRow, ColorTestGivesThePapersDecisions) {
   for (int x = 0; x < 11; ++x) EXPECT_NE(o.origins[x], PixelOrigin::kInterpolated) << x;
 }
 
+// One row of 17 pixels at step 16, an edge between pixels 10 and 11, worked out by hand.
+// The paper's row mode traces all 15 between the keys. Bisect traces 8, the middle; (0, 8)
+// agree and are filled; (8, 16) do not: it traces 12; (8, 12) do not: 10; (8, 10) agree,
+// (10, 12) has one pixel left and is traced; (12, 16) agree.
+TEST(InterpBisect, SplitsAFailedSegmentAtItsMiddle) {
+  ImageSource* src = new ImageSource(17, 1);
+  std::shared_ptr<const PixelSource> keep(src);
+  const RGB dark(DecodeDisplay8(40)), light(DecodeDisplay8(200));
+  for (int x = 0; x < 17; ++x) src->at(x, 0) = x <= 10 ? Surface(dark, 1) : Surface(light, 2);
+  auto decisions = [&](InterpMode mode, Similarity sim) {
+    const Rendered r = RenderAll(Interpolator(keep, 17, 1, Settings(16, mode, sim)));
+    std::string got;
+    for (PixelOrigin o : r.origins)
+      got += o == PixelOrigin::kTraced ? 'K' : (o == PixelOrigin::kInterpolated ? 'i' : 'T');
+    for (int x = 0; x < 17; ++x) EXPECT_EQ(r.pixels[x], src->at(x, 0).color) << got << " " << x;
+    EXPECT_EQ(r.stats.traced_pixels + r.stats.interpolated_pixels, 17u);
+    return got;
+  };
+  EXPECT_EQ(decisions(InterpMode::kRow, Similarity::kColor), "KTTTTTTTTTTTTTTTK");
+  EXPECT_EQ(decisions(InterpMode::kBisect, Similarity::kColor), "KiiiiiiiTiTTTiiiK");
+  // The object test and its guard decide alike here: each filled run lies on one object.
+  EXPECT_EQ(decisions(InterpMode::kBisect, Similarity::kObject), "KiiiiiiiTiTTTiiiK");
+}
+
 void ExpectExactFill(const std::function<RGB(int, int)>& color, float tolerance) {
   const int w = 23, h = 17;
   ImageSource* src = new ImageSource(w, h);
   std::shared_ptr<const PixelSource> keep(src);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) src->at(x, y) = Surface(color(x, y));
-  for (InterpMode mode : {InterpMode::kRow, InterpMode::kBlock})
-    for (int step : {2, 3, 4, 7}) {
+  for (InterpMode mode : {InterpMode::kRow, InterpMode::kBisect, InterpMode::kBlock})
+    for (int step : {2, 3, 4, 7, 16}) {
       const Interpolator bands(keep, w, h, Settings(step, mode, Similarity::kObject, 255));
       const Rendered r = RenderAll(bands);
       EXPECT_GT(r.stats.interpolated_pixels, 0u);
@@ -185,7 +209,7 @@ TEST(InterpBlock, ThinFeatureBetweenKeysIsCaughtByTheGuard) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       src->at(x, y) = x == 5 ? Surface(RGB(0.5f), 7) : Surface(RGB(0.5f), 1);
-  for (InterpMode mode : {InterpMode::kRow, InterpMode::kBlock}) {
+  for (InterpMode mode : {InterpMode::kRow, InterpMode::kBisect, InterpMode::kBlock}) {
     const Rendered guarded =
         RenderAll(Interpolator(keep, w, h, Settings(4, mode, Similarity::kObject)));
     const Rendered paper =
@@ -230,9 +254,10 @@ class InterpScene : public ::testing::Test {
 TEST_F(InterpScene, TracedPixelsAreIdenticalToStepOne) {
   const Scene s = MakeWhittedScene();
   const Rendered full = Render(s, 90, 60, 4, Settings(1, InterpMode::kRow, Similarity::kObject), 2);
-  for (InterpMode mode : {InterpMode::kRow, InterpMode::kBlock})
+  for (InterpMode mode : {InterpMode::kRow, InterpMode::kBisect, InterpMode::kBlock})
     for (Similarity sim : {Similarity::kColor, Similarity::kObject}) {
-      const Rendered r = Render(s, 90, 60, 4, Settings(3, mode, sim), 2);
+      const Rendered r =
+          Render(s, 90, 60, 4, Settings(mode == InterpMode::kBisect ? 8 : 3, mode, sim), 2);
       size_t traced = 0;
       for (size_t i = 0; i < r.pixels.size(); ++i) {
         if (r.origins[i] == PixelOrigin::kInterpolated) continue;
@@ -248,9 +273,10 @@ TEST_F(InterpScene, TracedPixelsAreIdenticalToStepOne) {
 
 TEST_F(InterpScene, SameImageForOneAndTwoThreads) {
   const Scene s = MakeWhittedScene();
-  for (InterpMode mode : {InterpMode::kRow, InterpMode::kBlock}) {
-    const Rendered one = Render(s, 97, 61, 4, Settings(3, mode, Similarity::kObject), 1);
-    const Rendered two = Render(s, 97, 61, 4, Settings(3, mode, Similarity::kObject), 2);
+  for (InterpMode mode : {InterpMode::kRow, InterpMode::kBisect, InterpMode::kBlock}) {
+    const int step = mode == InterpMode::kBisect ? 8 : 3;
+    const Rendered one = Render(s, 97, 61, 4, Settings(step, mode, Similarity::kObject), 1);
+    const Rendered two = Render(s, 97, 61, 4, Settings(step, mode, Similarity::kObject), 2);
     ASSERT_EQ(one.pixels, two.pixels) << ToString(mode);
     ASSERT_EQ(one.origins, two.origins) << ToString(mode);
   }

@@ -12,7 +12,17 @@
 
 namespace rowtrace {
 
-std::string ToString(InterpMode mode) { return mode == InterpMode::kRow ? "row" : "block"; }
+std::string ToString(InterpMode mode) {
+  switch (mode) {
+    case InterpMode::kRow:
+      return "row";
+    case InterpMode::kBisect:
+      return "bisect";
+    case InterpMode::kBlock:
+      return "block";
+  }
+  return "row";
+}
 std::string ToString(Similarity s) { return s == Similarity::kColor ? "color" : "object"; }
 
 // ---- the renderer as a pixel source ----
@@ -124,7 +134,7 @@ struct Interpolator::WorkingMemory {
   std::vector<uint8_t> display_known;
   std::vector<uint32_t> to_trace, to_probe;
   std::vector<uint32_t> sorted, row_starts;  // scratch of BandJob::SortCells
-  std::vector<Segment> segments, seg_candidates;
+  std::vector<Segment> segments, seg_candidates, seg_level, seg_next, seg_splits;
   std::vector<Rect> rects, next_rects, rect_candidates, splits;
   std::vector<int> keys;
 
@@ -293,37 +303,52 @@ class BandJob {
       }
   }
 
-  // Segments: interpolate those whose ends are similar (and pass the guard), trace the rest.
+  // Segments: interpolate those whose ends are similar (and pass the guard); fail the rest
+  // (FailSegment). Under bisect a failed segment's halves are the next level's segments.
   void ProcessSegments(const std::vector<Segment>& segments) {
-    s_.seg_candidates.clear();
-    for (const Segment& g : segments) {
-      if (g.inner <= 0) continue;
-      const uint32_t ends[2] = {g.a, g.b()};
-      if (!Similar(ends, 2)) {
-        TraceSegment(g);
-      } else if (guard_) {
-        RequestProbes(g);
-        s_.seg_candidates.push_back(g);
-      } else {
-        FillSegment(g);
-      }
-    }
-    if (guard_) {
-      FlushProbes();
-      for (const Segment& g : s_.seg_candidates) {
-        const uint32_t sa = s_.probe[g.a].surface, sb = s_.probe[g.b()].surface;
-        bool ok = true;
-        for (int i = 1; i <= g.inner && ok; ++i) {
-          const uint32_t o = s_.probe[g.a + g.stride * i].surface;
-          ok = o == sa || o == sb;
-        }
-        if (ok)
+    const std::vector<Segment>* level = &segments;
+    for (;;) {
+      s_.seg_candidates.clear();
+      s_.seg_splits.clear();
+      for (const Segment& g : *level) {
+        if (g.inner <= 0) continue;
+        const uint32_t ends[2] = {g.a, g.b()};
+        if (!Similar(ends, 2)) {
+          FailSegment(g);
+        } else if (guard_) {
+          RequestProbes(g);
+          s_.seg_candidates.push_back(g);
+        } else {
           FillSegment(g);
-        else
-          TraceSegment(g);
+        }
       }
+      if (guard_) {
+        FlushProbes();
+        for (const Segment& g : s_.seg_candidates) {
+          const uint32_t sa = s_.probe[g.a].surface, sb = s_.probe[g.b()].surface;
+          bool ok = true;
+          for (int i = 1; i <= g.inner && ok; ++i) {
+            const uint32_t o = s_.probe[g.a + g.stride * i].surface;
+            ok = o == sa || o == sb;
+          }
+          if (ok)
+            FillSegment(g);
+          else
+            FailSegment(g);
+        }
+      }
+      FlushTraces();  // whole failed segments, and the middles of split ones
+      if (s_.seg_splits.empty()) return;
+      s_.seg_next.clear();
+      for (const Segment& g : s_.seg_splits) {
+        const int mid = Middle(g);
+        s_.seg_next.push_back({g.a, g.stride, mid - 1});
+        s_.seg_next.push_back(
+            {g.a + static_cast<uint32_t>(g.stride * mid), g.stride, g.inner - mid});
+      }
+      std::swap(s_.seg_level, s_.seg_next);
+      level = &s_.seg_level;
     }
-    FlushTraces();
   }
 
   // Blocks: bilinear where the corners are similar (and pass the guard); otherwise traced
@@ -426,8 +451,18 @@ class BandJob {
     cells.clear();
   }
 
-  void TraceSegment(const Segment& g) {
-    for (int i = 1; i <= g.inner; ++i) RequestTrace(g.a + g.stride * i, kRetraced);
+  // The index (1..inner) of a segment's middle cell.
+  static int Middle(const Segment& g) { return (g.inner + 1) / 2; }
+
+  // A failed segment is traced whole, or under bisect, where it has three inner cells or
+  // more, at its middle cell, its halves to be tested at the next level.
+  void FailSegment(const Segment& g) {
+    if (settings_.mode != InterpMode::kBisect || g.inner < 3) {
+      for (int i = 1; i <= g.inner; ++i) RequestTrace(g.a + g.stride * i, kRetraced);
+      return;
+    }
+    RequestTrace(g.a + static_cast<uint32_t>(g.stride * Middle(g)), kRetraced);
+    s_.seg_splits.push_back(g);
   }
 
   // What an interpolated cell stands for when it is itself an end of a later test.

@@ -15,7 +15,10 @@
 
 namespace rowtrace {
 
-enum class InterpMode { kRow, kBlock };
+// kRow is the paper's: a row's segment whose ends fail the test is traced whole. kBisect
+// traces its middle pixel instead and tests the two halves again, level by level. kBlock
+// works over KxK blocks.
+enum class InterpMode { kRow, kBisect, kBlock };
 enum class Similarity { kColor, kObject };
 
 struct InterpSettings {
