@@ -169,7 +169,8 @@ def measure_depth(bench, runs):
 def measure_thin(bench):
     rows = []
     for args in (["--aa-max", "16"], ["--aa-max", "16", "--step", "3"],
-                 ["--aa-max", "16", "--step", "4", "--interp", "block"]):
+                 ["--aa-max", "16", "--step", "4", "--interp", "block"],
+                 ["--aa-max", "16", "--step", "16", "--interp", "bisect"]):
         rep = bench.render("thin", "600x600", args + ["--check-lost"])
         rows.append((" ".join(args), rep["lost_objects"], rep["objects_seen"]))
     return rows
