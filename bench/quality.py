@@ -123,7 +123,7 @@ def measure_targets(bench, scene, size, rows, runs):
     setting and the sweep's fastest at --aa 4's quality, alternating A B C A B C ... for
     `runs` runs. In the long sweep other settings run between any two of them, while the
     machine's speed drifts; here they run side by side, and often enough for a median."""
-    labels = [BASELINE, DEFAULT_ADAPTIVE, equal_quality_setting(rows)]
+    labels = list(dict.fromkeys([BASELINE, DEFAULT_ADAPTIVE, equal_quality_setting(rows)]))  # once each
     args = {label: a for label, _, a in SETTINGS}
     times = {label: [] for label in labels}
     cpus = {label: [] for label in labels}
