@@ -134,7 +134,7 @@ struct Interpolator::WorkingMemory {
   std::vector<uint8_t> display_known;
   std::vector<uint32_t> to_trace, to_probe;
   std::vector<uint32_t> sorted, row_starts;  // scratch of BandJob::SortCells
-  std::vector<Segment> segments, seg_candidates, seg_level, seg_next, seg_splits;
+  std::vector<Segment> segments, seg_candidates, seg_next, seg_splits;
   std::vector<Rect> rects, next_rects, rect_candidates, splits;
   std::vector<int> keys;
 
@@ -339,15 +339,14 @@ class BandJob {
       }
       FlushTraces();  // whole failed segments, and the middles of split ones
       if (s_.seg_splits.empty()) return;
-      s_.seg_next.clear();
+      s_.seg_next.clear();  // this level is decided: its list may be the next one's
       for (const Segment& g : s_.seg_splits) {
         const int mid = Middle(g);
         s_.seg_next.push_back({g.a, g.stride, mid - 1});
         s_.seg_next.push_back(
             {g.a + static_cast<uint32_t>(g.stride * mid), g.stride, g.inner - mid});
       }
-      std::swap(s_.seg_level, s_.seg_next);
-      level = &s_.seg_level;
+      level = &s_.seg_next;
     }
   }
 
