@@ -219,28 +219,86 @@ def targets(all_rows, all_pairs, runs):
     return lines
 
 
+def place_labels(fig, ax, points):
+    """Labels each (x, y, text, colour) point where its text overlaps no other label, no marker and
+    no edge of the axes: beside the point if it is free, else moved up or down (or to the
+    left) by steps, with a line back to its point."""
+    renderer = fig.canvas.get_renderer()
+    frame = ax.get_window_extent(renderer)
+    markers = []
+    for x, y, _, _ in points:
+        px, py = ax.transData.transform((x, y))
+        markers.append((px - 4, py - 4, px + 4, py + 4))
+    if ax.get_legend():
+        legend = ax.get_legend().get_window_extent(renderer)
+        markers.append((legend.x0, legend.y0, legend.x1, legend.y1))
+
+    def free(box, placed):
+        if box.x0 < frame.x0 or box.x1 > frame.x1 or box.y0 < frame.y0 or box.y1 > frame.y1:
+            return False
+        for x0, y0, x1, y1 in placed + markers:
+            if box.x0 < x1 and x0 < box.x1 and box.y0 < y1 and y0 < box.y1:
+                return False
+        return True
+
+    placed = []
+    candidates = [(3, 2), (-3, 2), (3, -2), (-3, -2)] + [
+        (dx, dy) for step in range(1, 12) for dy in (7 * step, -7 * step) for dx in (3, -3)]
+    for x, y, text, colour in sorted(points):
+        best = None
+        for dx, dy in candidates:
+            ann = ax.annotate(text, (x, y), fontsize=7, color=colour, xytext=(dx, dy), textcoords="offset points",
+                              ha="left" if dx > 0 else "right", va="bottom" if dy >= 0 else "top")
+            box = ann.get_window_extent(renderer)
+            if free(box, placed):
+                best = (ann, box, (dx, dy))
+                break
+            ann.remove()
+        if best is None:  # nowhere free: beside the point, overlapping
+            ann = ax.annotate(text, (x, y), fontsize=7, color=colour, xytext=(3, 2), textcoords="offset points")
+            best = (ann, ann.get_window_extent(renderer), (3, 2))
+        ann, box, offset = best
+        if abs(offset[1]) > 2:  # moved off its point: drawn again, with a line back to it
+            ann.remove()
+            ann = ax.annotate(text, (x, y), fontsize=7, color=colour, xytext=offset, textcoords="offset points",
+                              ha="left" if offset[0] > 0 else "right", va="bottom" if offset[1] >= 0 else "top",
+                              arrowprops=dict(arrowstyle="-", lw=0.4, color="0.5", shrinkA=0, shrinkB=3))
+        placed.append((box.x0 - 1, box.y0 - 1, box.x1 + 1, box.y1 + 1))
+
+
 def plot(name, size, rows, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    # Each point carries its setting's number; the key beside the axes names them. Whole
+    # labels at the points overlapped wherever settings cost and score alike.
+    fig, (ax, key) = plt.subplots(1, 2, figsize=(10, 5.2), gridspec_kw={"width_ratios": [2.3, 1]})
     styles = {"uniform": ("o-", "tab:blue"), "interpolated": ("s", "tab:orange"), "adaptive": ("^", "tab:green"),
               "adaptive+interpolated": ("D", "tab:red")}
+    number = {label: i + 1 for i, label in enumerate(rows)}
+    labelled = []
     for family, (marker, colour) in styles.items():
         pts = [(r["median"], r["psnr"], label) for label, r in rows.items() if r["family"] == family]
         if not pts:
             continue
         pts.sort()
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker, color=colour, label=family)
-        for t, q, label in pts:
-            ax.annotate(label.replace("--", ""), (t, q), fontsize=6, xytext=(3, 2), textcoords="offset points")
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker, color=colour, label=family, markersize=5)
+        labelled += [(t, q, str(number[label]), colour) for t, q, label in pts]
     ax.set_xscale("log")
     ax.set_xlabel("render seconds (median)")
     ax.set_ylabel("PSNR against 256 spp (dB)")
     ax.set_title("%s %s: quality against time" % (name, size))
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="lower right")
+    x0, x1 = ax.get_xlim()
+    ax.set_xlim(x0 / 1.3, x1 * 1.3)
+    key.axis("off")
+    colours = {family: colour for family, (_, colour) in styles.items()}
+    for i, (label, r) in enumerate(rows.items()):
+        key.text(0, 1 - i / max(len(rows), 24), "%2d  %s" % (number[label], label.replace("--", "")), fontsize=7,
+                 color=colours.get(r["family"], "black"), va="top", family="monospace", transform=key.transAxes)
     fig.tight_layout()
+    place_labels(fig, ax, labelled)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -254,7 +312,16 @@ def main():
     ap.add_argument("--scenes", default=",".join(s[0] for s in SCENES))
     ap.add_argument("--out", default="docs/bench")
     ap.add_argument("--cache", default="out/quality")
+    ap.add_argument("--replot", metavar="JSON", help="only redraw the plots from a quality.json this script wrote")
     a = ap.parse_args()
+    if a.replot:
+        with open(a.replot) as f:
+            saved = json.load(f)
+        for name, scene, w, h in SCENES:
+            if name in saved["scenes"]:
+                size = saved.get("sizes", {}).get(name, "%dx%d" % (round(w * a.scale), round(h * a.scale)))
+                plot(name, size, saved["scenes"][name], os.path.join(a.out, "quality-%s.png" % name))
+        return
     rowtrace = os.path.join(a.build, "rowtrace")
     os.makedirs(a.out, exist_ok=True)
     os.makedirs(a.cache, exist_ok=True)
@@ -262,7 +329,7 @@ def main():
                              capture_output=True, text=True).stdout.strip()
     with tempfile.TemporaryDirectory() as tmp:
         bench = Bench(rowtrace, tmp)
-        all_rows, all_pairs, md = {}, {}, []
+        all_rows, all_pairs, sizes, md = {}, {}, {}, []
         for name, scene, w, h in SCENES:
             if name not in a.scenes.split(","):
                 continue
@@ -270,6 +337,7 @@ def main():
             ref = reference(bench, name, scene, size, a.cache)
             rows = measure_scene(bench, name, scene, size, ref, a.runs)
             all_rows[name] = rows
+            sizes[name] = size
             all_pairs[name] = measure_targets(bench, scene, size, rows, a.target_runs)
             md += scene_table(name, size, rows, a.runs)
             plot(name, size, rows, os.path.join(a.out, "quality-%s.png" % name))
@@ -297,7 +365,7 @@ def main():
     with open(os.path.join(a.out, "quality.md"), "w") as f:
         f.write("\n".join(head + md) + "\n")
     with open(os.path.join(a.out, "quality.json"), "w") as f:
-        json.dump({"scenes": all_rows, "targets": all_pairs, "depth": depth, "thin": thin}, f, indent=1)
+        json.dump({"scenes": all_rows, "sizes": sizes, "targets": all_pairs, "depth": depth, "thin": thin}, f, indent=1)
     print("wrote %s/quality.md" % a.out, file=sys.stderr)
 
 

@@ -9,7 +9,8 @@
 # --scale F renders every image (references included) at F times the sizes above, for a
 # machine too slow for the 256-spp references; --quick is --runs 2 --target-runs 3 --scale 0.5.
 # --target-runs N (default 7) runs the settings the targets compare, and the depth cases,
-# again by themselves, alternating.
+# again by themselves, alternating. `python3 bench/quality.py --replot docs/bench/quality.json`
+# redraws the plots alone from the figures of the last run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source bench/lib.sh
