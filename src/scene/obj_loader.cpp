@@ -73,6 +73,20 @@ void ForEachLine(const std::string& text, F&& f) {
   }
 }
 
+// The statements of the OBJ specification (free-form geometry included, which is not
+// drawn), and skin weights.
+bool KnownStatement(std::string_view word) {
+  static const char* const kWords[] = {
+      "v",     "vt",    "vn",     "vp",     "f",      "l",        "p",          "o",
+      "g",     "s",     "mg",     "usemtl", "mtllib", "vw",       "cstype",     "deg",
+      "bmat",  "step",  "curv",   "curv2",  "surf",   "parm",     "trim",       "hole",
+      "scrv",  "sp",    "end",    "con",    "bevel",  "c_interp", "d_interp",   "lod",
+      "ctech", "stech", "maplib", "usemap", "call",   "csh",      "shadow_obj", "trace_obj"};
+  for (const char* w : kWords)
+    if (word == w) return true;
+  return false;
+}
+
 bool IsCommand(std::string_view s, std::string_view word) {
   return s.size() > word.size() && s.substr(0, word.size()) == word && IsBlank(s[word.size()]);
 }
@@ -210,8 +224,30 @@ class ObjScanner {
       else if (IsCommand(s, "vt"))
         ++nvt_;
     });
+    if (const size_t nul = text_.find('\0'); nul != std::string::npos)
+      Fail(LineAt(nul), "not OBJ text: a NUL byte");
     long v = 0, vn = 0, vt = 0;  // defined so far, for relative (negative) indices
+    int known = 0, first_unknown = 0;
+    std::string_view unknown_word;
     ForEachLine(text_, [&](std::string_view s, int line) {
+      if (s.empty() || s[0] == '#') return;
+      const std::string_view word = s.substr(0, std::min(s.find_first_of(" \t"), s.size()));
+      if (!KnownStatement(word)) {
+        // Exporters write statements of their own; bytes no OBJ statement has are garbage.
+        for (char c : word)
+          if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
+            Fail(line, "not OBJ text: " + Quoted(word));
+        if (!first_unknown) first_unknown = line, unknown_word = word;
+        problems_.Add("statement", FileLoc{path_, line, 0},
+                      "unknown statement " + Quoted(word) + "; skipped");
+        return;
+      }
+      ++known;
+      if (word == "v" || word == "vn" || word == "vt") {  // a bare one too
+        if (word == "v") Numbers(s.substr(1), line, "vertex", 3);
+        if (word == "vn") Numbers(s.substr(2), line, "normal", 3);
+        if (word == "vt") Numbers(s.substr(2), line, "texture coordinate", 1);
+      }
       if (IsCommand(s, "v")) {
         ++v;
       } else if (IsCommand(s, "vn")) {
@@ -227,6 +263,9 @@ class ObjScanner {
         usemtl_.emplace_back(std::string(RestOfLine(s.substr(6))), line);
       }
     });
+    if (known == 0 && first_unknown)
+      Fail(first_unknown,
+           "not an OBJ file: no statement it knows, and " + Quoted(unknown_word) + " is none");
   }
 
   // The line of the index-th (0-based) statement `word`, for reporting a bad value.
@@ -250,6 +289,46 @@ class ObjScanner {
  private:
   [[noreturn]] void Fail(int line, const std::string& message) const {
     throw InputError(FileLoc{path_, line, 0}, message);
+  }
+
+  // The line of byte `offset` of the text.
+  int LineAt(size_t offset) const {
+    int line = 1;
+    for (size_t i = 0; i < offset; ++i)
+      if (text_[i] == '\n' || (text_[i] == '\r' && (i + 1 >= text_.size() || text_[i + 1] != '\n')))
+        ++line;
+    return line;
+  }
+
+  // The numbers of a v, vn or vt statement, at least `need` of them. tinyobjloader takes
+  // the number at the start of each field (3.1+e2 is 3.1, as assimp reads it too) and 0
+  // for a field with none: that, and nan or inf, are errors here.
+  void Numbers(std::string_view rest, int line, const char* what, int need) const {
+    int count = 0;
+    size_t i = 0;
+    while (i < rest.size()) {
+      while (i < rest.size() && IsBlank(rest[i])) ++i;
+      if (i >= rest.size() || rest[i] == '#') break;
+      size_t end = i;
+      while (end < rest.size() && !IsBlank(rest[end])) ++end;
+      const std::string_view field = rest.substr(i, end - i);
+      size_t d = field[0] == '+' || field[0] == '-' ? 1 : 0;
+      if (d < field.size() && field[d] == '.') ++d;
+      if (d >= field.size() || !std::isdigit(static_cast<unsigned char>(field[d]))) {
+        std::string lower(field.substr(field[0] == '+' || field[0] == '-' ? 1 : 0));
+        for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        Fail(line, std::string(what) +
+                       (lower.rfind("nan", 0) == 0 || lower.rfind("inf", 0) == 0
+                            ? " has a non-finite coordinate "
+                            : " has a malformed number ") +
+                       Quoted(field));
+      }
+      ++count;
+      i = end;
+    }
+    if (count < need)
+      Fail(line, std::string(what) + " needs " + std::to_string(need) +
+                     (need == 1 ? " number" : " numbers") + ", and has " + std::to_string(count));
   }
 
   // One index of a face corner; `what` is "vertex", "texture coordinate" or "normal".

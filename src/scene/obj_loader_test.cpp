@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -403,6 +404,38 @@ TEST(ObjLoader, FacesOfAnySize) {
   }
 }
 
+// Numbers as tinyobjloader and assimp read them (the number at a field's start), but not
+// a field with none, nan or inf, or too few; an unknown statement is skipped with a
+// warning, and a file of nothing but unknown ones is not OBJ.
+TEST(ObjLoader, NumbersAndStatementsAreChecked) {
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  EXPECT_EQ(ImportFromMap({{"m.obj", "v 0 0 0\nv 1 0 0 # x\nv 0 1 3.1+e2\nf 1 2 3\n"}}, "m.obj")
+                .TriangleCount(),
+            1u);
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 NaN\nf 1 2 3\n"}}),
+            "m.obj:3: vertex has a non-finite coordinate 'NaN'");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 -inf\nf 1 2 3\n"}}),
+            "m.obj:3: vertex has a non-finite coordinate '-inf'");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 z\nf 1 2 3\n"}}),
+            "m.obj:3: vertex has a malformed number 'z'");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n"}}),
+            "m.obj:2: vertex needs 3 numbers, and has 2");
+  EXPECT_EQ(ErrorOf({{"m.obj", tri + "vn 0 x 1\n"}}), "m.obj:5: normal has a malformed number 'x'");
+  EXPECT_EQ(ErrorOf({{"m.obj", tri + "vt\n"}}),
+            "m.obj:5: texture coordinate needs 1 number, and has 0");
+  std::vector<std::string> warnings;
+  EXPECT_EQ(ImportFromMap({{"m.obj", tri + "xyzzy 1\nbevel off\nxyzzy 2\n"}}, "m.obj", &warnings)
+                .TriangleCount(),
+            1u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0], "m.obj:5: unknown statement 'xyzzy'; skipped (and 1 more like it)");
+  EXPECT_EQ(ErrorOf({{"m.obj", tri + "xyzzy 1\n"}}, "m.obj", true),
+            "m.obj:5: unknown statement 'xyzzy'; skipped (an error with --strict)");
+  EXPECT_EQ(ErrorOf({{"m.obj", "# notes\nhello world\n"}}),
+            "m.obj:2: not an OBJ file: no statement it knows, and 'hello' is none");
+  EXPECT_EQ(ErrorOf({{"m.obj", tri + "\x89PNG\n"}}), "m.obj:5: not OBJ text: '\\x89PNG'");
+}
+
 TEST(ObjLoader, BinaryGarbageDoesNotCrash) {
   std::string garbage;
   for (int i = 0; i < 4096; ++i) garbage += static_cast<char>((i * 7919 + 13) & 0xff);
@@ -421,7 +454,12 @@ TEST(ObjLoader, SkinWeightWithHugeJointIdIsIgnored) {
   static const char kCrash[] = "\no \x16\nvw 0 018888888888888888888\0\0\0\0\0\0\0\0\0\0\0l\nNu";
   const std::string crash(kCrash, sizeof kCrash - 1);
   ASSERT_EQ(crash.size(), 46u);
-  EXPECT_NO_THROW(ImportFromMap({{"m.obj", crash}}, "m.obj").Validate());
+  // Its NUL bytes have it refused before tinyobjloader reads it; as text it still reaches
+  // the joint id.
+  EXPECT_EQ(ErrorOf({{"m.obj", crash}}), "m.obj:3: not OBJ text: a NUL byte");
+  std::string text = crash;
+  std::replace(text.begin(), text.end(), '\0', ' ');
+  EXPECT_NO_THROW(ImportFromMap({{"m.obj", text}}, "m.obj").Validate());
   const Scene s =
       ImportFromMap({{"m.obj", "v 0 0 0\nv 1 0 0\nvw 0 1e30 1\nv 0 1 0\nf 1 2 3\n"}}, "m.obj");
   EXPECT_EQ(s.TriangleCount(), 1u);
