@@ -149,5 +149,91 @@ rc=$?
 [[ $rc == 2 && ! -e $tmp/strict.png ]] && grep -q "^error: $tmp/lax.obj:1: .*(an error with --strict)" "$tmp/stderr" ||
   { echo "FAIL --strict: exit $rc, $(cat "$tmp/stderr")"; fail=1; }
 
+# No file may be two of a run's files: one would silently take the other's place.
+expect_usage_error "-o is --traced-map" "--traced-map $tmp/out.png: the same file as -o" render whitted --size 8x8 \
+  -o "$tmp/out.png" --traced-map "$tmp/out.png"
+expect_usage_error "-o is --report" "--report $tmp/./out.png: the same file as -o $tmp/out.png" render whitted \
+  --size 8x8 -o "$tmp/out.png" --report "$tmp/./out.png"
+expect_usage_error "--report is --profile" "--profile $tmp/out.json: the same file as --report" render whitted \
+  --size 8x8 --no-image --report "$tmp/out.json" --profile "$tmp/out.json"
+expect_usage_error "-o is --checkpoint" "--checkpoint $tmp/out.png: the same file as -o" render whitted --size 8x8 \
+  -o "$tmp/out.png" --checkpoint "$tmp/out.png"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' >"$tmp/mine.obj"
+cp "$tmp/mine.obj" "$tmp/mine.bak"
+ln -s mine.obj "$tmp/link.obj"
+expect_usage_error "--report is the scene" "--report $tmp/link.obj: the same file as the scene" render \
+  "$tmp/mine.obj" --size 8x8 --no-image --report "$tmp/link.obj"
+cmp -s "$tmp/mine.obj" "$tmp/mine.bak" || { echo "FAIL the scene file was overwritten"; fail=1; }
+expect_usage_error "a frame is --report" "-o $tmp/out-1.png: the same file as --report" render orbit --size 8x8 \
+  --frames 1-2 -o "$tmp/out-%d.png" --report "$tmp/out-1.png"
+"$rowtrace" render whitted --size 8x8 -q -o "$tmp/a.png" || fail=1
+expect_usage_error "--diff is A" "--diff $tmp/a.png: the same file as the image" compare "$tmp/a.png" "$tmp/a.png" \
+  --diff "$tmp/a.png"
+[[ -s $tmp/a.png ]] || { echo "FAIL compare --diff overwrote its reference"; fail=1; }
+
+# A report to a device or a pipe is written into it; a link to a file stays a link. (Own
+# device nodes, so that no failure here could replace the system's.)
+ln -s /proc/self/fd/1 "$tmp/to-stdout"
+"$rowtrace" render whitted --size 8x8 -q --no-image --report "$tmp/to-stdout" | cat >"$tmp/report.json"
+python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$tmp/report.json" && [[ -L $tmp/to-stdout ]] ||
+  { echo "FAIL --report through a link to stdout"; fail=1; }
+if mknod "$tmp/null" c 1 3 2>/dev/null && mknod "$tmp/full" c 1 7 2>/dev/null; then
+  "$rowtrace" render whitted --size 8x8 -q --no-image --report "$tmp/null" --profile "$tmp/null" ||
+    { echo "FAIL --report and --profile to a null device"; fail=1; }
+  "$rowtrace" render whitted --size 8x8 -q --no-image --report "$tmp/full" 2>"$tmp/stderr"
+  rc=$?
+  [[ $rc == 1 && $(wc -l <"$tmp/stderr") == 1 ]] && grep -q "full: cannot write: No space" "$tmp/stderr" ||
+    { echo "FAIL --report to a full device: exit $rc, $(cat "$tmp/stderr")"; fail=1; }
+  [[ -c $tmp/null && -c $tmp/full ]] || { echo "FAIL a device was replaced by a file"; ls -l "$tmp"; fail=1; }
+  rm -f "$tmp/null" "$tmp/full"
+fi
+ln -s target.json "$tmp/report-link.json"
+"$rowtrace" render whitted --size 8x8 -q --no-image --report "$tmp/report-link.json" || fail=1
+[[ -L $tmp/report-link.json && -s $tmp/target.json ]] ||
+  { echo "FAIL a report through a link replaced the link"; ls -l "$tmp"; fail=1; }
+
+# A render ended by SIGTERM or SIGINT (scancel, a time limit, Ctrl-C) leaves no partial
+# file, and its status says which signal ended it.
+mkdir "$tmp/cut"
+for sig in TERM INT; do
+  # Not `&`: a script's background job starts with SIGINT ignored.
+  timeout --preserve-status -s $sig 1.5 "$rowtrace" render whitted --size 4000x4000 --aa 16 -q -o "$tmp/cut/big.exr"
+  rc=$?
+  want=$((128 + $(kill -l $sig)))
+  [[ $rc == "$want" ]] || { echo "FAIL SIG$sig: exit $rc, want $want"; fail=1; }
+  [[ -z $(ls -A "$tmp/cut") ]] || { echo "FAIL SIG$sig left files:"; ls -la "$tmp/cut"; fail=1; }
+done
+
+# simulate --plot: one line for a name matplotlib cannot draw or a folder that is not there.
+"$rowtrace" render whitted --size 32x24 -q --no-image --profile "$tmp/p.csv" || fail=1
+expect_usage_error "plot extension" "--plot $tmp/out.txt: expected a .png, .svg or .pdf" simulate \
+  --profile "$tmp/p.csv" --workers 2 --plot "$tmp/out.txt"
+expect_usage_error "plot folder" "does not exist" simulate --profile "$tmp/p.csv" --workers 2 \
+  --plot "$tmp/nowhere/out.png"
+printf '# width=64 wire=raw\nband,first_row,rows,seconds,bytes\n0,0,1,1e308,47\n1,1,1,1e308,47\n' >"$tmp/huge.csv"
+expect_usage_error "profile that overflows" "huge.csv: the bands' seconds add up" simulate --profile "$tmp/huge.csv" \
+  --workers 2
+
+# A file that is not a PNG: one line, libpng's reason in it.
+head -c 100 "$tmp/a.png" >"$tmp/cut.png"
+expect_usage_error "truncated png" "cut.png: not a valid PNG file (libpng:" compare "$tmp/a.png" "$tmp/cut.png"
+
+# OBJ garbage and bad numbers are errors at their line; an unknown statement is a warning.
+printf 'hello world\n' >"$tmp/text.obj"
+expect_usage_error "text as OBJ" "text.obj:1: not an OBJ file" render "$tmp/text.obj" --size 8x8 -o "$tmp/out.png"
+cp "$tmp/a.png" "$tmp/png.obj"
+expect_usage_error "PNG as OBJ" "png.obj:[0-9]*: not OBJ text" render "$tmp/png.obj" --size 8x8 -o "$tmp/out.png"
+printf 'v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n' >"$tmp/nan.obj"
+expect_usage_error "nan vertex" "nan.obj:3: vertex has a non-finite coordinate 'nan'" render "$tmp/nan.obj" --size 8x8 \
+  -o "$tmp/out.png"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 abc\nf 1 2 3\n' >"$tmp/abc.obj"
+expect_usage_error "malformed vertex" "abc.obj:3: vertex has a malformed number 'abc'" render "$tmp/abc.obj" --size 8x8 \
+  -o "$tmp/out.png"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nbevel off\nxyzzy 1\nf 1 2 3\n' >"$tmp/odd.obj"
+"$rowtrace" render "$tmp/odd.obj" --size 8x8 -q -o "$tmp/odd.png" 2>"$tmp/stderr" ||
+  { echo "FAIL an OBJ with an unknown statement was refused"; cat "$tmp/stderr"; fail=1; }
+grep -q "^warning: $tmp/odd.obj:5: unknown statement 'xyzzy'; skipped" "$tmp/stderr" ||
+  { echo "FAIL no warning at the unknown statement:"; cat "$tmp/stderr"; fail=1; }
+
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail

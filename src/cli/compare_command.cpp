@@ -24,7 +24,13 @@ void AddCompareOptions(CLI::App& app, CompareOptions& o) {
 }
 
 int RunCompare(const CompareOptions& o) {
-  if (!o.diff.empty()) CheckOutputPath(o.diff);
+  if (!o.diff.empty()) {
+    CheckOutputPath(o.diff);
+    for (const std::string& input : {o.reference, o.test})
+      if (SameFile(o.diff, input))
+        throw UsageError("--diff " + o.diff + ": the same file as the image " + input +
+                         " it compares");
+  }
   const Image a = ReadImage(o.reference);
   const Image b = ReadImage(o.test);
   const ImageComparison c = CompareImages(a, b);

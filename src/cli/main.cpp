@@ -12,11 +12,13 @@
 #include "cli/simulate_command.h"
 #include "cluster/launch.h"
 #include "core/error.h"
+#include "core/interrupt_cleanup.h"
 #include "scene/builtin_scenes.h"
 #include "scene/load_scene.h"
 
 int main(int argc, char** argv) {
   using namespace rowtrace;
+  InstallInterruptCleanup();
   CLI::App app{
       "rowtrace: renders one image across the ranks of an MPI job, tracing fewer pixels than it "
       "has"};

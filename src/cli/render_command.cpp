@@ -390,6 +390,7 @@ bool CheckOutputs(const RenderOptions& o) {
   }
   if (!o.report.empty()) CheckOutputPath(o.report);
   if (!o.profile.empty()) CheckOutputPath(o.profile);
+  CheckDistinctFiles(SingleOutputFiles(o));
   return replaces_file;
 }
 

@@ -27,6 +27,7 @@
 #include "cluster/scene_hash.h"
 #include "core/error.h"
 #include "core/fnv1a.h"
+#include "core/interrupt_cleanup.h"
 #include "core/progress.h"
 #include "image/image_io.h"
 #include "render/renderer.h"
@@ -133,6 +134,23 @@ std::string JournalSettings(const std::string& path) {
   }
 }
 
+// The first line ffmpeg wrote to `log` (the cause; later lines tell what it stopped),
+// without the "[libx264 @ 0x...] " of its source, fit for a one-line message; empty if none.
+std::string FfmpegComplaint(const std::string& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (last.empty() && std::getline(in, line))
+    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+  if (last.size() > 1 && last[0] == '[') {
+    const size_t at = last.find(" @ "), close = last.find("] ");
+    if (at != std::string::npos && close != std::string::npos && at < close)
+      last = last.substr(1, at - 1) + ": " + last.substr(close + 2);
+  }
+  while (!last.empty() && (last.back() == '\r' || last.back() == ' ')) last.pop_back();
+  const std::string quoted = Quoted(last);  // printable, at most 60 bytes
+  return last.empty() ? "" : quoted.substr(1, quoted.size() - 2);
+}
+
 std::string ShellQuoted(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -178,7 +196,14 @@ class FrameWriter {
     if (video_) {
       const int status = pclose(video_);
       video_ = nullptr;
-      if (status != 0 && error_.empty()) error_ = plan_.output + ": ffmpeg failed";
+      // ffmpeg's own words, when it fails, go into the one error line.
+      if (status != 0 || !error_.empty()) {
+        const std::string said = FfmpegComplaint(ffmpeg_log_);
+        if (!said.empty())
+          error_ = plan_.output + ": ffmpeg failed: " + said;
+        else if (error_.empty())
+          error_ = plan_.output + ": ffmpeg failed";
+      }
       std::error_code ec;
       if (error_.empty()) {
         std::filesystem::rename(plan_.output + ".part", plan_.output, ec);
@@ -186,6 +211,9 @@ class FrameWriter {
       } else {
         std::filesystem::remove(plan_.output + ".part", ec);
       }
+      std::filesystem::remove(ffmpeg_log_, ec);
+      part_guard_.reset();
+      log_guard_.reset();
     }
     return error_;
   }
@@ -252,8 +280,12 @@ class FrameWriter {
                     pixels.width, pixels.height, fps_);
       const std::string codec = webm ? "-c:v libvpx-vp9 -b:v 0 -crf 32 -f webm "
                                      : "-c:v libx264 -pix_fmt yuv420p -f mp4 ";
-      const std::string command =
-          ShellQuoted(FindFfmpeg()) + head + codec + ShellQuoted(plan_.output + ".part");
+      ffmpeg_log_ = plan_.output + ".part.log";
+      part_guard_ = std::make_unique<RemovedIfInterrupted>(plan_.output + ".part");
+      log_guard_ = std::make_unique<RemovedIfInterrupted>(ffmpeg_log_);
+      const std::string command = ShellQuoted(FindFfmpeg()) + head + codec +
+                                  ShellQuoted(plan_.output + ".part") + " 2>" +
+                                  ShellQuoted(ffmpeg_log_);
       video_ = popen(command.c_str(), "w");
       if (!video_) throw RuntimeFailure(plan_.output + ": cannot start ffmpeg");
     }
@@ -271,6 +303,8 @@ class FrameWriter {
   bool stop_ = false;
   std::string error_;
   FILE* video_ = nullptr;
+  std::string ffmpeg_log_;  // ffmpeg's stderr, beside the video
+  std::unique_ptr<RemovedIfInterrupted> part_guard_, log_guard_;
   std::string unsynced_;  // a frame written without its sync, or empty
   double busy_ = 0;
   std::thread thread_;
@@ -620,13 +654,21 @@ std::vector<int> FramesToRender(const RenderOptions& o, const SequenceJob& job) 
   for (int f : plan.frames)
     if (!done.count(f)) todo.push_back(f);
   if (!o.profile.empty() && !todo.empty()) CheckOutputPath(FramePath(o.profile, todo.front()));
+  // Each frame's files against the job's single files and against each other.
+  if (plan.pattern || NamesFrames(o.profile))
+    for (int f : todo) {
+      std::vector<std::pair<std::string, std::string>> files = SingleOutputFiles(o);
+      if (plan.pattern) files.push_back({"-o", FramePath(plan.output, f)});
+      if (NamesFrames(o.profile)) files.push_back({"--profile", FramePath(o.profile, f)});
+      CheckDistinctFiles(files);
+    }
   if (plan.output.empty()) return todo;
   if (plan.video) {
     if (FindFfmpeg().empty())
       throw UsageError("-o " + plan.output +
                        ": encoding a video needs the ffmpeg program, which is not on PATH "
                        "(scripts/install-deps.sh video installs it)");
-    CheckOutputPath(plan.output + ".png");  // its folder exists and is writable
+    CheckOutputPath(plan.output);  // its folder exists and is writable
     if (!o.overwrite && std::filesystem::exists(plan.output))
       throw UsageError(plan.output + " exists; --overwrite replaces it");
     return todo;
@@ -641,6 +683,27 @@ std::vector<int> FramesToRender(const RenderOptions& o, const SequenceJob& job) 
         throw UsageError(FramePath(plan.output, f) +
                          " exists; --overwrite replaces existing frames");
   return todo;
+}
+
+std::vector<std::pair<std::string, std::string>> SingleOutputFiles(const RenderOptions& o) {
+  std::vector<std::pair<std::string, std::string>> files;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(o.scene, ec)) files.push_back({"the scene", o.scene});
+  if (!o.output.empty() && !NamesFrames(o.output)) files.push_back({"-o", o.output});
+  if (!o.traced_map.empty()) files.push_back({"--traced-map", o.traced_map});
+  if (!o.report.empty()) files.push_back({"--report", o.report});
+  if (!o.profile.empty() && !NamesFrames(o.profile)) files.push_back({"--profile", o.profile});
+  if (!o.checkpoint.empty()) files.push_back({"--checkpoint", o.checkpoint});
+  return files;
+}
+
+void CheckDistinctFiles(const std::vector<std::pair<std::string, std::string>>& files) {
+  for (size_t j = 1; j < files.size(); ++j)
+    for (size_t i = 0; i < j; ++i)
+      if (SameFile(files[i].second, files[j].second))
+        throw UsageError(
+            files[j].first + " " + files[j].second + ": the same file as " + files[i].first +
+            (files[i].second == files[j].second ? std::string() : " " + files[i].second));
 }
 
 }  // namespace rowtrace

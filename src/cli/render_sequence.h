@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli/render_command.h"
@@ -22,6 +23,12 @@ bool IsFramePattern(const std::string& path);
 bool NamesFrames(const std::string& path);
 // The pattern with the frame number in it.
 std::string FramePath(const std::string& pattern, int frame);
+// The files a render names once, whatever its frames: the scene if it is a file, -o unless
+// a pattern, --traced-map, --report, --profile unless a pattern, --checkpoint.
+std::vector<std::pair<std::string, std::string>> SingleOutputFiles(const RenderOptions& o);
+// Refuses (UsageError) two of `files`, each an option's name and its path, that are one
+// file (SameFile): one would silently take the other's place.
+void CheckDistinctFiles(const std::vector<std::pair<std::string, std::string>>& files);
 // .mp4 or .webm: encoded by the ffmpeg binary.
 bool IsVideoPath(const std::string& path);
 // The ffmpeg binary on PATH, or empty.

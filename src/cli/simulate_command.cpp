@@ -1,16 +1,23 @@
 #include "cli/simulate_command.h"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 
 #include "cli/number_options.h"
 #include "core/error.h"
+#include "core/interrupt_cleanup.h"
+#include "image/image_io.h"
 #include "sim/report.h"
 #include "sim/sim.h"
 
@@ -18,33 +25,44 @@ namespace rowtrace {
 namespace {
 
 // Drawn by Debian's matplotlib: /usr/bin/python3 has it, a python3 earlier on PATH may not.
+// It exits 3 without matplotlib, 4 when drawing fails, each with one line on stderr.
 constexpr const char* kPlotScript = R"PY(
 import json, sys
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-data = json.load(open(sys.argv[1]))
-runs = data["runs"]
-fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
-top = 1
-for schedule in ["paper", "interleaved", "dynamic"]:
-    rs = [r for r in runs if r["schedule"] == schedule]
-    if not rs:
-        continue
-    ax.plot([r["workers"] for r in rs], [r["speedup"] for r in rs], label=schedule, marker="." if len(rs) < 40 else None)
-    top = max(top, max(r["workers"] * r["threads"] for r in rs))
-ws = sorted({r["workers"] for r in runs})
-threads = runs[0]["threads"]
-ax.plot(ws, [w * threads for w in ws], color="0.7", linestyle="--", linewidth=1, label="ideal (every thread busy)")
-ax.set_xlabel("MPI ranks (workers, rank 0 included)")
-ax.set_ylabel("speedup over one thread")
-ax.set_title(data["title"], fontsize=9)
-ax.set_xlim(left=0)
-ax.set_ylim(bottom=0, top=max(max(r["speedup"] for r in runs) * 1.15, 2))
-ax.grid(True, alpha=0.3)
-ax.legend(fontsize=8)
-fig.tight_layout()
-fig.savefig(sys.argv[2])
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError as e:
+    print(e, file=sys.stderr)
+    sys.exit(3)
+def draw():
+    data = json.load(open(sys.argv[1]))
+    runs = data["runs"]
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
+    top = 1
+    for schedule in ["paper", "interleaved", "dynamic"]:
+        rs = [r for r in runs if r["schedule"] == schedule]
+        if not rs:
+            continue
+        ax.plot([r["workers"] for r in rs], [r["speedup"] for r in rs], label=schedule, marker="." if len(rs) < 40 else None)
+        top = max(top, max(r["workers"] * r["threads"] for r in rs))
+    ws = sorted({r["workers"] for r in runs})
+    threads = runs[0]["threads"]
+    ax.plot(ws, [w * threads for w in ws], color="0.7", linestyle="--", linewidth=1, label="ideal (every thread busy)")
+    ax.set_xlabel("MPI ranks (workers, rank 0 included)")
+    ax.set_ylabel("speedup over one thread")
+    ax.set_title(data["title"], fontsize=9)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0, top=max(max(r["speedup"] for r in runs) * 1.15, 2))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(sys.argv[2], format=sys.argv[3])
+try:
+    draw()
+except Exception as e:
+    print(str(e).splitlines()[0] if str(e) else type(e).__name__, file=sys.stderr)
+    sys.exit(4)
 )PY";
 
 // A word for sh -c: in single quotes, each quote inside closed, escaped and reopened.
@@ -64,7 +82,16 @@ std::string TempFile(const char* suffix_hint, const std::string& contents) {
   return path;
 }
 
-void Plot(const std::string& png, const std::string& title, const nlohmann::ordered_json& runs) {
+// The plot's format, from its extension; empty if matplotlib is not asked for it here.
+std::string PlotFormat(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == "png" || ext == "svg" || ext == "pdf" ? ext : "";
+}
+
+// Drawn into a temporary file beside `path`, renamed over it once whole.
+void Plot(const std::string& path, const std::string& title, const nlohmann::ordered_json& runs) {
   const char* env = std::getenv("ROWTRACE_PYTHON");
   const std::string python = env && *env ? env : "/usr/bin/python3";
   nlohmann::ordered_json data;
@@ -72,15 +99,30 @@ void Plot(const std::string& png, const std::string& title, const nlohmann::orde
   data["runs"] = runs;
   const std::string script = TempFile("plot", kPlotScript);
   const std::string json = TempFile("data", data.dump());
+  const std::string said = TempFile("stderr", "");
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  RemovedIfInterrupted guard(tmp);
   const std::string cmd = ShellQuoted(python) + " " + ShellQuoted(script) + " " +
-                          ShellQuoted(json) + " " + ShellQuoted(png);
-  const int rc = std::system(cmd.c_str());
-  std::remove(script.c_str());
-  std::remove(json.c_str());
-  if (rc != 0)
-    throw RuntimeFailure(
-        "--plot: " + python + " could not draw " + png +
-        " (it needs matplotlib: Debian python3-matplotlib; ROWTRACE_PYTHON picks another python)");
+                          ShellQuoted(json) + " " + ShellQuoted(tmp) + " " + PlotFormat(path) +
+                          " 2>" + ShellQuoted(said);
+  const int status = std::system(cmd.c_str());
+  std::string line;
+  {
+    std::ifstream in(said);
+    std::getline(in, line);
+  }
+  for (const std::string& f : {script, json, said}) std::remove(f.c_str());
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (rc == 0 && std::rename(tmp.c_str(), path.c_str()) == 0) return;
+  std::remove(tmp.c_str());
+  if (rc == 0) throw RuntimeFailure("--plot " + path + ": cannot write: " + std::strerror(errno));
+  if (rc == 3)
+    throw RuntimeFailure("--plot: " + python +
+                         " has no matplotlib (Debian python3-matplotlib; ROWTRACE_PYTHON picks "
+                         "another python)");
+  const std::string quoted = Quoted(line);
+  throw RuntimeFailure("--plot " + path + ": " + python + " could not draw it" +
+                       (line.empty() ? "" : ": " + quoted.substr(1, quoted.size() - 2)));
 }
 
 }  // namespace
@@ -143,6 +185,8 @@ int RunSimulate(const SimulateOptions& o) {
     throw UsageError("--width: " + o.profile +
                      " does not say how wide the image is; pass the render's width");
   if (profile.Total() <= 0) throw InputError(o.profile + ": every band took 0 s");
+  if (!std::isfinite(profile.Total()))
+    throw InputError(o.profile + ": the bands' seconds add up to more than a number holds");
   base.cost_scale =
       o.serial_seconds ? *o.serial_seconds / profile.Total() : o.cost_scale.value_or(1);
   if (o.poll_us) base.poll = base.worker_poll = *o.poll_us * 1e-6;
@@ -155,7 +199,11 @@ int RunSimulate(const SimulateOptions& o) {
     schedules = {ParseOptionText("--schedule", [&] { return ParseSchedule(o.schedule); })};
   const std::vector<int> workers =
       ParseOptionText("--workers", [&] { return ParseWorkers(o.workers); });
-  if (!o.plot.empty() && o.plot.size() < 4) throw UsageError("--plot: expected a .png file name");
+  if (!o.plot.empty()) {
+    if (PlotFormat(o.plot).empty())
+      throw UsageError("--plot " + o.plot + ": expected a .png, .svg or .pdf file name");
+    CheckOutputPath(o.plot);
+  }
 
   std::map<Schedule, std::vector<SimRun>> runs;
   nlohmann::ordered_json records = nlohmann::ordered_json::array();

@@ -1,13 +1,19 @@
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "core/color.h"
 #include "core/error.h"
 #include "core/hash_rng.h"
+#include "core/interrupt_cleanup.h"
 #include "core/progress.h"
 #include "core/vec.h"
 
@@ -165,6 +171,35 @@ TEST(LoadProgress, LoadersFindTheOneInEffect) {
     ASSERT_TRUE(LoadProgress::Reporter());
   }
   EXPECT_EQ(LoadProgress::Active(), nullptr);
+}
+
+// A child process guards two files, lets one guard go, and is ended by SIGTERM: the
+// guarded file is gone, the released one stays, and the child died of the signal.
+TEST(InterruptCleanup, RemovesGuardedFilesAndEndsByTheSignal) {
+  const std::string dir = testing::TempDir();
+  const std::string guarded = dir + "/rowtrace-guarded-" + std::to_string(::getpid());
+  const std::string released = guarded + "-released";
+  for (const std::string& f : {guarded, released}) {
+    FILE* out = std::fopen(f.c_str(), "w");
+    ASSERT_NE(out, nullptr);
+    std::fclose(out);
+  }
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    InstallInterruptCleanup();
+    RemovedIfInterrupted keep(guarded);
+    { RemovedIfInterrupted let_go(released); }
+    std::raise(SIGTERM);
+    ::_exit(0);  // not reached: the signal ends the process
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "status " << status;
+  EXPECT_NE(::access(guarded.c_str(), F_OK), 0) << "the guarded file is still there";
+  EXPECT_EQ(::access(released.c_str(), F_OK), 0) << "the released file was removed";
+  std::remove(released.c_str());
+  std::remove(guarded.c_str());
 }
 
 }  // namespace

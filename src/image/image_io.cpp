@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/interrupt_cleanup.h"
 
 namespace rowtrace {
 
@@ -42,11 +43,38 @@ std::string TempPathFor(const std::string& path) {
   return path + ".tmp." + std::to_string(::getpid());
 }
 
+// Where a write to `path` goes: through a link to the file it names, so that the link
+// stays a link.
+std::string WriteTarget(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_symlink(path, ec)) return path;
+  const fs::path target = fs::canonical(path, ec);
+  if (!ec) return target.string();
+  fs::path named = fs::read_symlink(path, ec);  // a link to a file not there yet
+  if (ec) return path;
+  if (named.is_relative()) named = fs::path(path).parent_path() / named;
+  return named.string();
+}
+
+// Whether `path` is there and is not a plain file (a device such as /dev/null, a pipe):
+// such a target is written in place, never replaced.
+bool IsSpecialFile(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  return !ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st);
+}
+
 // Runs `write(temp_path)`, then renames the result over `path`; removes the temporary file
-// if anything fails.
+// if anything fails, or if a signal ends the run first. A special file is written in place.
 template <typename WriteFn>
 void Atomically(const std::string& path, WriteFn write) {
-  const std::string tmp = TempPathFor(path);
+  const std::string target = WriteTarget(path);
+  if (IsSpecialFile(target)) {
+    write(target);
+    return;
+  }
+  const std::string tmp = TempPathFor(target);
+  RemovedIfInterrupted guard(tmp);
   try {
     write(tmp);
   } catch (...) {
@@ -55,7 +83,7 @@ void Atomically(const std::string& path, WriteFn write) {
     throw;
   }
   std::error_code ec;
-  fs::rename(tmp, path, ec);
+  fs::rename(tmp, target, ec);
   if (ec) {
     fs::remove(tmp, ec);
     throw RuntimeFailure(path + ": cannot write: " + ec.message());
@@ -77,9 +105,11 @@ FilePtr OpenForWrite(const std::string& tmp, const std::string& path) {
 
 // When `durable`, the data reach the disk before the rename makes them the file: a crash
 // leaves the old file or the new one, never an empty one.
+// A special file that cannot sync (EINVAL: a pipe, /dev/null) has nothing to make durable.
 void CloseChecked(FilePtr f, const std::string& path, bool durable = true) {
   if (std::fflush(f.get()) != 0 || std::ferror(f.get()) ||
-      (durable && ::fsync(::fileno(f.get())) != 0) || std::fclose(f.release()) != 0)
+      (durable && ::fsync(::fileno(f.get())) != 0 && errno != EINVAL) ||
+      std::fclose(f.release()) != 0)
     throw RuntimeFailure(path + ": cannot write: " + std::strerror(errno));
 }
 
@@ -278,11 +308,21 @@ std::string ReadAll(const std::string& path) {
 
 constexpr long kMaxPixels = 32768L * 32768L;
 
+[[noreturn]] void PngFailed(png_structp png, png_const_charp message) {
+  char* said = static_cast<char*>(png_get_error_ptr(png));
+  std::snprintf(said, 200, "%s", message);
+  png_longjmp(png, 1);
+}
+
+void PngWarned(png_structp, png_const_charp) {}
+
 Image ReadPng(const std::string& path) {
   FILE* raw = std::fopen(path.c_str(), "rb");
   if (!raw) throw InputError(path + ": cannot open: " + std::strerror(errno));
   FilePtr f(raw);
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  // libpng's words go into the one error line, not to stderr on their own.
+  char said[200] = "";
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, said, PngFailed, PngWarned);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_read_struct(&png, &info, nullptr);
@@ -292,7 +332,8 @@ Image ReadPng(const std::string& path) {
   std::vector<uint8_t> row;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
-    throw InputError(path + ": not a valid PNG file");
+    throw InputError(path + ": not a valid PNG file" +
+                     (said[0] ? std::string(" (libpng: ") + said + ")" : std::string()));
   }
   png_init_io(png, f.get());
   png_read_info(png, info);
@@ -433,9 +474,19 @@ void CheckOutputPath(const std::string& path) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw UsageError(path + ": folder '" + dir.string() + "' does not exist");
-  if (::access(dir.c_str(), W_OK) != 0)
-    throw UsageError(path + ": folder '" + dir.string() + "' is not writable");
   if (fs::is_directory(p, ec)) throw UsageError(path + ": is a folder");
+  const std::string target = WriteTarget(path);
+  if (IsSpecialFile(target)) {  // written in place: the file itself must take writes
+    if (::access(target.c_str(), W_OK) != 0)
+      throw UsageError(path + ": not writable: " + std::strerror(errno));
+    return;
+  }
+  const fs::path target_dir =
+      fs::path(target).has_parent_path() ? fs::path(target).parent_path() : fs::path(".");
+  if (!fs::is_directory(target_dir, ec))
+    throw UsageError(path + ": folder '" + target_dir.string() + "' does not exist");
+  if (::access(target_dir.c_str(), W_OK) != 0)
+    throw UsageError(path + ": folder '" + target_dir.string() + "' is not writable");
 }
 
 namespace {
@@ -523,6 +574,20 @@ Image ReadImage(const std::string& path) {
       return ReadExr(path);
   }
   throw InputError(path + ": unreadable");
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  const std::string ta = WriteTarget(a), tb = WriteTarget(b);
+  const bool there_a = fs::exists(ta, ec), there_b = fs::exists(tb, ec);
+  if (there_a != there_b) return false;
+  if (there_a) {
+    if (IsSpecialFile(ta) || IsSpecialFile(tb)) return false;
+    return fs::equivalent(ta, tb, ec) && !ec;
+  }
+  const fs::path ca = fs::weakly_canonical(fs::absolute(ta), ec);
+  const fs::path cb = fs::weakly_canonical(fs::absolute(tb), ec);
+  return !ec && ca == cb;
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {

@@ -35,6 +35,11 @@ Image ReadImage(const std::string& path);
 // writable) before any work is done. Throws UsageError otherwise.
 void CheckOutputPath(const std::string& path);
 
+// Whether `a` and `b` name one plain file: the same one if both are there (through links
+// or other spellings), or the same path if neither is. Devices such as /dev/null are
+// never the same file as anything.
+bool SameFile(const std::string& a, const std::string& b);
+
 // Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 void WriteFileAtomically(const std::string& path, const std::string& contents);
 
