@@ -14,7 +14,8 @@ target_compile_definitions(rowtrace_fuzz_lib PUBLIC ROWTRACE_VERSION="${PROJECT_
   ROWTRACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(rowtrace_fuzz_lib PUBLIC -g -fno-omit-frame-pointer
   -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
-target_link_libraries(rowtrace_fuzz_lib PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB)  # core/png_segment.cpp
+# zlib for core/png_segment.cpp, stb_image for scene/texture.cpp
+target_link_libraries(rowtrace_fuzz_lib PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::STB)
 
 foreach(name nff obj json)
   add_executable(fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp)
