@@ -203,6 +203,14 @@ for sig in TERM INT; do
   [[ $rc == "$want" ]] || { echo "FAIL SIG$sig: exit $rc, want $want"; fail=1; }
   [[ -z $(ls -A "$tmp/cut") ]] || { echo "FAIL SIG$sig left files:"; ls -la "$tmp/cut"; fail=1; }
 done
+# A video is written from its first frame on: stopped halfway, its .part must go too.
+if command -v ffmpeg >/dev/null; then
+  timeout --preserve-status -s TERM 2 "$rowtrace" render orbit --size 320x180 --aa 4 --threads 1 -q \
+    -o "$tmp/cut/orbit.mp4"
+  rc=$?
+  [[ $rc == 143 && -z $(ls -A "$tmp/cut") ]] ||
+    { echo "FAIL SIGTERM during a video: exit $rc, files:"; ls -la "$tmp/cut"; fail=1; }
+fi
 
 # simulate --plot: one line for a name matplotlib cannot draw or a folder that is not there.
 "$rowtrace" render whitted --size 32x24 -q --no-image --profile "$tmp/p.csv" || fail=1
