@@ -138,17 +138,17 @@ std::string JournalSettings(const std::string& path) {
 // without the "[libx264 @ 0x...] " of its source, fit for a one-line message; empty if none.
 std::string FfmpegComplaint(const std::string& log) {
   std::ifstream in(log);
-  std::string line, last;
-  while (last.empty() && std::getline(in, line))
-    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
-  if (last.size() > 1 && last[0] == '[') {
-    const size_t at = last.find(" @ "), close = last.find("] ");
+  std::string line, first;
+  while (first.empty() && std::getline(in, line))
+    if (line.find_first_not_of(" \t\r") != std::string::npos) first = line;
+  if (first.size() > 1 && first[0] == '[') {
+    const size_t at = first.find(" @ "), close = first.find("] ");
     if (at != std::string::npos && close != std::string::npos && at < close)
-      last = last.substr(1, at - 1) + ": " + last.substr(close + 2);
+      first = first.substr(1, at - 1) + ": " + first.substr(close + 2);
   }
-  while (!last.empty() && (last.back() == '\r' || last.back() == ' ')) last.pop_back();
-  const std::string quoted = Quoted(last);  // printable, at most 60 bytes
-  return last.empty() ? "" : quoted.substr(1, quoted.size() - 2);
+  while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
+  const std::string quoted = Quoted(first);  // printable, at most 60 bytes
+  return first.empty() ? "" : quoted.substr(1, quoted.size() - 2);
 }
 
 std::string ShellQuoted(const std::string& s) {
