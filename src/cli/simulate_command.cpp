@@ -165,7 +165,9 @@ void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
       "Bands weigh 12 bytes a pixel (--wire raw) instead of the bytes the profile measured");
   app.add_flag("--json", o.json,
                "Print one JSON record per schedule and rank count instead of the table");
-  app.add_option("--plot", o.plot, "Write speedup against ranks per schedule to this PNG");
+  app.add_option(
+      "--plot", o.plot,
+      "Write speedup against ranks per schedule to this .png, .svg or .pdf file (matplotlib)");
 }
 
 int RunSimulate(const SimulateOptions& o) {
