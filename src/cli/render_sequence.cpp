@@ -29,6 +29,7 @@
 #include "core/fnv1a.h"
 #include "core/interrupt_cleanup.h"
 #include "core/progress.h"
+#include "core/text.h"
 #include "image/image_io.h"
 #include "render/renderer.h"
 
@@ -137,24 +138,13 @@ std::string JournalSettings(const std::string& path) {
 // The first line ffmpeg wrote to `log` (the cause; later lines tell what it stopped),
 // without the "[libx264 @ 0x...] " of its source, fit for a one-line message; empty if none.
 std::string FfmpegComplaint(const std::string& log) {
-  std::ifstream in(log);
-  std::string line, first;
-  while (first.empty() && std::getline(in, line))
-    if (line.find_first_not_of(" \t\r") != std::string::npos) first = line;
+  std::string first = FirstLineOf(log);
   if (first.size() > 1 && first[0] == '[') {
     const size_t at = first.find(" @ "), close = first.find("] ");
     if (at != std::string::npos && close != std::string::npos && at < close)
       first = first.substr(1, at - 1) + ": " + first.substr(close + 2);
   }
-  while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
-  const std::string quoted = Quoted(first);  // printable, at most 60 bytes
-  return first.empty() ? "" : quoted.substr(1, quoted.size() - 2);
-}
-
-std::string ShellQuoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
+  return Printable(first);
 }
 
 // Writes finished frames in the order given, on a thread of its own: image files, or

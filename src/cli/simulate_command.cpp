@@ -17,6 +17,7 @@
 #include "cli/number_options.h"
 #include "core/error.h"
 #include "core/interrupt_cleanup.h"
+#include "core/text.h"
 #include "image/image_io.h"
 #include "sim/report.h"
 #include "sim/sim.h"
@@ -65,13 +66,6 @@ except Exception as e:
     sys.exit(4)
 )PY";
 
-// A word for sh -c: in single quotes, each quote inside closed, escaped and reopened.
-std::string ShellQuoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 std::string TempFile(const char* suffix_hint, const std::string& contents) {
   std::string path = std::string("/tmp/rowtrace-sim-") + suffix_hint + "-XXXXXX";
   const int fd = mkstemp(path.data());
@@ -106,11 +100,7 @@ void Plot(const std::string& path, const std::string& title, const nlohmann::ord
                           ShellQuoted(json) + " " + ShellQuoted(tmp) + " " + PlotFormat(path) +
                           " 2>" + ShellQuoted(said);
   const int status = std::system(cmd.c_str());
-  std::string line;
-  {
-    std::ifstream in(said);
-    std::getline(in, line);
-  }
+  const std::string line = FirstLineOf(said);
   for (const std::string& f : {script, json, said}) std::remove(f.c_str());
   const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (rc == 0 && std::rename(tmp.c_str(), path.c_str()) == 0) return;
@@ -120,9 +110,8 @@ void Plot(const std::string& path, const std::string& title, const nlohmann::ord
     throw RuntimeFailure("--plot: " + python +
                          " has no matplotlib (Debian python3-matplotlib; ROWTRACE_PYTHON picks "
                          "another python)");
-  const std::string quoted = Quoted(line);
   throw RuntimeFailure("--plot " + path + ": " + python + " could not draw it" +
-                       (line.empty() ? "" : ": " + quoted.substr(1, quoted.size() - 2)));
+                       (line.empty() ? "" : ": " + Printable(line)));
 }
 
 }  // namespace

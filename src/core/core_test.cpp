@@ -15,6 +15,7 @@
 #include "core/hash_rng.h"
 #include "core/interrupt_cleanup.h"
 #include "core/progress.h"
+#include "core/text.h"
 #include "core/vec.h"
 
 namespace rowtrace {
@@ -200,6 +201,29 @@ TEST(InterruptCleanup, RemovesGuardedFilesAndEndsByTheSignal) {
   EXPECT_EQ(::access(released.c_str(), F_OK), 0) << "the released file was removed";
   std::remove(released.c_str());
   std::remove(guarded.c_str());
+}
+
+// What sh receives is the word itself, whatever quotes and blanks it holds.
+TEST(ShellQuoted, ShGetsTheWordBack) {
+  const std::string word = "it's a \"file\" $HOME `x` \\ *";
+  FILE* sh = ::popen(("printf %s " + ShellQuoted(word)).c_str(), "r");
+  ASSERT_NE(sh, nullptr);
+  char buf[256] = {};
+  const size_t n = std::fread(buf, 1, sizeof buf - 1, sh);
+  ::pclose(sh);
+  EXPECT_EQ(std::string(buf, n), word);
+}
+
+TEST(FirstLineOf, SkipsBlankLinesAndTrailingBlanks) {
+  const std::string path =
+      testing::TempDir() + "/rowtrace-first-line-" + std::to_string(::getpid());
+  FILE* f = std::fopen(path.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs("\n  \t\r\n[libx264 @ 0x1] bad size \r\nlater\n", f);
+  std::fclose(f);
+  EXPECT_EQ(FirstLineOf(path), "[libx264 @ 0x1] bad size");
+  std::remove(path.c_str());
+  EXPECT_EQ(FirstLineOf(path), "");
 }
 
 }  // namespace

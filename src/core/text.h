@@ -1,4 +1,5 @@
-// Small text helpers for messages: lists, numbers, and "did you mean" suggestions.
+// Small text helpers for messages: lists, numbers, "did you mean" suggestions, and the
+// words and lines of the programs rowtrace runs (ffmpeg, python3).
 #pragma once
 
 #include <string>
@@ -18,5 +19,15 @@ std::string Suggest(std::string_view word, const std::vector<std::string>& candi
 
 // A number as %g prints it.
 std::string FormatNumber(double v);
+
+// A word for sh -c: in single quotes, each quote inside closed, escaped and reopened.
+std::string ShellQuoted(const std::string& s);
+
+// The first line of file `path` with anything but blanks in it, without trailing blanks
+// (a program's stderr, for a one-line message); empty if none or unreadable.
+std::string FirstLineOf(const std::string& path);
+
+// `text` as Quoted shows it (printable, at most 60 bytes), without the quotes.
+std::string Printable(std::string_view text);
 
 }  // namespace rowtrace
