@@ -243,5 +243,23 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nbevel off\nxyzzy 1\nf 1 2 3\n' >"$tmp/odd.obj
 grep -q "^warning: $tmp/odd.obj:5: unknown statement 'xyzzy'; skipped" "$tmp/stderr" ||
   { echo "FAIL no warning at the unknown statement:"; cat "$tmp/stderr"; fail=1; }
 
+# A pipe or a device as the scene (or through a link) is refused, not waited on or read
+# without end; a file name that is not UTF-8 still gets its report.
+mkfifo "$tmp/pipe.nff"
+ln -s /dev/zero "$tmp/zero.nff"
+for scene in pipe zero; do
+  timeout 20 "$rowtrace" render "$tmp/$scene.nff" --size 8x8 -o "$tmp/out.png" 2>"$tmp/stderr"
+  rc=$?
+  [[ $rc == 2 && $(wc -l <"$tmp/stderr") == 1 ]] && grep -q "$scene.nff: not a plain file" "$tmp/stderr" ||
+    { echo "FAIL $scene.nff as the scene: exit $rc, $(cat "$tmp/stderr")"; fail=1; }
+done
+rm -f "$tmp/pipe.nff" "$tmp/zero.nff" "$tmp/out.png"
+odd=$(printf '%s/n\xffme.nff' "$tmp")
+cp "$2/scenes/spd/balls-2.nff" "$odd"
+"$rowtrace" render "$odd" --size 8x8 -q -o "$tmp/odd-name.png" --report "$tmp/odd-name.json" 2>"$tmp/stderr" &&
+  python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$tmp/odd-name.json" ||
+  { echo "FAIL a scene whose name is not UTF-8, with --report: $(cat "$tmp/stderr")"; fail=1; }
+rm -f "$odd"
+
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail

@@ -60,7 +60,7 @@ int RunCompare(const CompareOptions& o) {
     if (o.min_psnr) j["min_psnr"] = *o.min_psnr;
     if (o.min_ssim) j["min_ssim"] = *o.min_ssim;
     j["pass"] = pass;
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
   } else {
     if (std::isinf(c.psnr))
       std::printf("psnr            inf dB (identical)\n");

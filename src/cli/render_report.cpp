@@ -112,7 +112,8 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
                         {"idle_seconds", r.idle_seconds},
                         {"finish_seconds", r.finish_seconds}});
   j["per_rank"] = per_rank;
-  return j.dump(2) + "\n";
+  // A file name need not be UTF-8: its bad bytes become U+FFFD rather than an exception.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void PrintRenderSummary(const RenderOptions& o, const ResolvedRender& settings,

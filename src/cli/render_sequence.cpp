@@ -449,7 +449,8 @@ std::string SequenceReportJson(const RenderOptions& o, const SequenceJob& job,
                  {"shared_build_seconds", shared_build},
                  {"rays", rays}};
   j["frames"] = std::move(list);
-  return j.dump(2) + "\n";
+  // A file name need not be UTF-8: its bad bytes become U+FFFD rather than an exception.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 // The one line a sequence ends with: frames, wall seconds from the loaded scene, and the

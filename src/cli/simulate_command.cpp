@@ -92,7 +92,8 @@ void Plot(const std::string& path, const std::string& title, const nlohmann::ord
   data["title"] = title;
   data["runs"] = runs;
   const std::string script = TempFile("plot", kPlotScript);
-  const std::string json = TempFile("data", data.dump());
+  const std::string json =
+      TempFile("data", data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   const std::string said = TempFile("stderr", "");
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   RemovedIfInterrupted guard(tmp);
@@ -224,7 +225,8 @@ int RunSimulate(const SimulateOptions& o) {
   for (Schedule schedule : schedules) summary.push_back(Describe(Summarise(runs[schedule])));
 
   if (o.json) {
-    std::printf("%s\n", records.dump(2).c_str());
+    std::printf("%s\n",
+                records.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     for (const std::string& line : summary) std::fprintf(stderr, "%s\n", line.c_str());
   } else {
     std::string heading = title;

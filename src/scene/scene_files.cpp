@@ -22,8 +22,11 @@ const std::string& SceneFiles::Read(const std::string& path, const std::string& 
   const std::string where = referenced_from.empty() ? path : referenced_from + ": " + path;
   if (!disk_allowed_) throw InputError(where + ": file was not sent with the scene");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(where + ": is a folder, not a file");
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status)) throw InputError(where + ": is a folder, not a file");
+  // Opening a pipe waits for a writer, and a device such as /dev/zero never ends.
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw InputError(where + ": not a plain file (a pipe, device or socket)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(where + ": cannot open: " + std::strerror(errno));
   const auto size = std::filesystem::file_size(path, ec);

@@ -16,7 +16,7 @@ class SceneFiles {
       : files_(std::move(files)), disk_allowed_(false) {}
 
   // The file's bytes; throws InputError naming `path` (and `referenced_from`, when given)
-  // if it cannot be read. Files over 4 GiB are refused.
+  // if it cannot be read. Files over 4 GiB, and what is not a plain file, are refused.
   const std::string& Read(const std::string& path, const std::string& referenced_from = "");
 
   const std::map<std::string, std::string>& files() const { return files_; }
