@@ -261,5 +261,10 @@ cp "$2/scenes/spd/balls-2.nff" "$odd"
   { echo "FAIL a scene whose name is not UTF-8, with --report: $(cat "$tmp/stderr")"; fail=1; }
 rm -f "$odd"
 
+# A file refused for its last problem says that alone, not the warnings before it.
+printf 'b 0 0 0\ns 0 0 0 1\n' >"$tmp/no-view.nff"
+expect_usage_error "NFF without a view, after a warning" "no-view.nff: no view ('v') in the file" render \
+  "$tmp/no-view.nff" -o "$tmp/out.png"
+
 ((fail == 0)) && echo "cli usage: all checks passed"
 exit $fail

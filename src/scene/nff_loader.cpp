@@ -461,8 +461,13 @@ Scene LoadNffScene(const std::string& path, SceneFiles& files) {
   // A file placed inside a JSON scene may leave the view out; one rendered alone may not.
   const std::string& text = files.Read(path);
   bool has_view = false;
-  Scene scene = NffParser(path, text, ImportOptions{}).Parse(&has_view);
+  // Said once the file is known to be good: a refused file gets its one error line alone.
+  std::vector<std::string> warnings;
+  ImportOptions options;
+  options.warnings = &warnings;
+  Scene scene = NffParser(path, text, options).Parse(&has_view);
   if (!has_view) throw InputError(FileLoc{path, 0, 0}, "no view ('v') in the file");
+  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   return scene;
 }
 
