@@ -363,6 +363,15 @@ TEST(JsonInclude, JsonColoursAreLinearIncludedFilesAreDecoded) {
   EXPECT_EQ(s.materials[1].diffuse, 0.5f);  // NFF's Kd is a weight, not a colour
 }
 
+// Scales that overflow a float are caught by the scene's last check, whose message names
+// the scene once, in quotes that close.
+TEST(JsonInclude, AnOverflowingTransformIsRefused) {
+  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "a.nff",
+                                    "transform": [{"scale": 1e30}, {"scale": 1e30}]})"),
+                    {{"dir/a.nff", "f 1 1 1 1 0 0 0 0\ns 0 0 0 1\n"}}),
+            "scene 'scene': sphere 0 has a bad centre or radius");
+}
+
 TEST(JsonInclude, ErrorsPointAtTheInclude) {
   EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "gone.obj"})")),
             "dir/scene.json:1:124: dir/gone.obj: file was not sent with the scene")

@@ -48,7 +48,7 @@ Bounds3f Scene::Bounds() const {
 namespace {
 
 void Check(bool ok, const std::string& what) {
-  if (!ok) throw InputError("scene '" + what + "'");
+  if (!ok) throw InputError("scene '" + what);  // what: the name, "': " and the problem
 }
 
 bool Finite(float v) { return std::isfinite(v); }
