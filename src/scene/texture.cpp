@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 
@@ -72,6 +73,16 @@ float Texture::AlphaAt(float u, float v) const {
   return Blend(a, f.fx, f.fy);
 }
 
+namespace {
+
+// stb's reason for its last failure; some paths (a file cut off) leave it empty.
+std::string StbReason() {
+  const char* reason = stbi_failure_reason();
+  return reason && *reason ? reason : "the file is cut off or corrupt";
+}
+
+}  // namespace
+
 Texture DecodeTexture(const std::string& bytes, const std::string& name, const std::string& where,
                       int64_t max_texels) {
   max_texels = std::min(max_texels, kMaxTextureTexels);
@@ -80,9 +91,22 @@ Texture DecodeTexture(const std::string& bytes, const std::string& name, const s
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int size = static_cast<int>(bytes.size());
   int w = 0, h = 0, channels = 0;
-  if (!stbi_info_from_memory(data, size, &w, &h, &channels))
-    throw InputError(where + ": texture " + Quoted(name) +
-                     ": cannot decode: " + stbi_failure_reason());
+  if (!stbi_info_from_memory(data, size, &w, &h, &channels)) {
+    // stb tries every format in turn and keeps the last one's reason, "unknown image type",
+    // even for a PNG it refused as too large: such a PNG's header gives its size here.
+    static const char kPng[] = "\x89PNG\r\n\x1a\n";
+    if (bytes.size() >= 24 && bytes.compare(0, 8, kPng, 8) == 0) {
+      auto be32 = [&](size_t at) {
+        uint32_t v = 0;
+        for (size_t i = 0; i < 4; ++i) v = v << 8 | static_cast<uint8_t>(bytes[at + i]);
+        return v;
+      };
+      w = static_cast<int>(std::min<uint32_t>(be32(16), INT32_MAX));
+      h = static_cast<int>(std::min<uint32_t>(be32(20), INT32_MAX));
+    }
+    if (!(w > 0 && h > 0 && int64_t{w} * h > max_texels))
+      throw InputError(where + ": texture " + Quoted(name) + ": cannot decode: " + StbReason());
+  }
   if (w <= 0 || h <= 0 || int64_t{w} * h > max_texels)
     throw InputError(
         where + ": texture " + Quoted(name) + " is " + std::to_string(w) + "x" + std::to_string(h) +
@@ -91,8 +115,7 @@ Texture DecodeTexture(const std::string& bytes, const std::string& name, const s
   std::unique_ptr<stbi_uc, void (*)(void*)> pixels(
       stbi_load_from_memory(data, size, &w, &h, &channels, 4), stbi_image_free);
   if (!pixels)
-    throw InputError(where + ": texture " + Quoted(name) +
-                     ": cannot decode: " + stbi_failure_reason());
+    throw InputError(where + ": texture " + Quoted(name) + ": cannot decode: " + StbReason());
   Texture t;
   t.name = name;
   t.width = w;

@@ -65,6 +65,15 @@ TEST(Texture, RefusesGarbageAndImagesTooLarge) {
   big.replace(16, 8, reinterpret_cast<const char*>(dims), 8);
   EXPECT_EQ(ErrorOf(big),
             "a.mtl:3: texture 't.png' is 9000x9000: too large (at most 67108864 texels)");
+  // 100000 x 100000: stb refuses it in its header check and then reports the last format
+  // it tried; the size still reaches the message.
+  const unsigned char huge[8] = {0, 0x01, 0x86, 0xa0, 0, 0x01, 0x86, 0xa0};
+  big.replace(16, 8, reinterpret_cast<const char*>(huge), 8);
+  EXPECT_EQ(ErrorOf(big),
+            "a.mtl:3: texture 't.png' is 100000x100000: too large (at most 67108864 texels)");
+  // Cut off after its header: stb gives no reason of its own.
+  EXPECT_EQ(ErrorOf(Png(2, 2, 3, std::vector<uint8_t>(12, 0)).substr(0, 33)),
+            "a.mtl:3: texture 't.png': cannot decode: the file is cut off or corrupt");
 }
 
 }  // namespace
