@@ -49,6 +49,7 @@ expect_usage_error "bad intersector" "--intersector" render whitted --intersecto
 expect_usage_error "bad schedule" "--schedule" render whitted --schedule nonsense -o "$tmp/out.png"
 expect_usage_error "resume without journal" "--checkpoint" render whitted --resume -o "$tmp/out.png"
 expect_usage_error "sphereflake depth" "depth" render sphereflake:x -o "$tmp/out.png"
+expect_usage_error "misspelt subcommand" "unknown subcommand 'rendr'; did you mean 'render'?" rendr whitted
 expect_usage_error "no subcommand" "subcommand" 
 echo '{"camera": ' >"$tmp/broken.json"
 expect_usage_error "malformed json" "broken.json:" render "$tmp/broken.json" -o "$tmp/out.png"

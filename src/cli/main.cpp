@@ -1,8 +1,11 @@
 // rowtrace: a ray tracer that renders one image across the ranks of an MPI job.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "accel/accel.h"
 #include "accel/isa.h"
@@ -13,6 +16,7 @@
 #include "cluster/launch.h"
 #include "core/error.h"
 #include "core/interrupt_cleanup.h"
+#include "core/text.h"
 #include "scene/builtin_scenes.h"
 #include "scene/load_scene.h"
 
@@ -47,6 +51,19 @@ int main(int argc, char** argv) {
   AddSimulateOptions(*simulate_cmd, simulate);
 
   try {
+    // CLI11 takes a misspelt subcommand for a stray argument and says only that one is
+    // required: name it, and the nearest.
+    if (argc > 1 && argv[1][0] != '-') {
+      std::vector<std::string> names;
+      for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+      if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+        if (LaunchRank() == 0)
+          std::fprintf(stderr, "error: unknown subcommand %s%s (known: %s)\n",
+                       Quoted(argv[1]).c_str(), Suggest(argv[1], names).c_str(),
+                       Join(names).c_str());
+        return 2;
+      }
+    }
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
