@@ -645,14 +645,17 @@ std::vector<int> FramesToRender(const RenderOptions& o, const SequenceJob& job) 
   for (int f : plan.frames)
     if (!done.count(f)) todo.push_back(f);
   if (!o.profile.empty() && !todo.empty()) CheckOutputPath(FramePath(o.profile, todo.front()));
-  // Each frame's files against the job's single files and against each other.
-  if (plan.pattern || NamesFrames(o.profile))
+  // Each frame's files against the job's single files (CheckOutputs compared those among
+  // themselves) and against each other.
+  if (plan.pattern || NamesFrames(o.profile)) {
+    const std::vector<std::pair<std::string, std::string>> singles = SingleOutputFiles(o);
     for (int f : todo) {
-      std::vector<std::pair<std::string, std::string>> files = SingleOutputFiles(o);
+      std::vector<std::pair<std::string, std::string>> files = singles;
       if (plan.pattern) files.push_back({"-o", FramePath(plan.output, f)});
       if (NamesFrames(o.profile)) files.push_back({"--profile", FramePath(o.profile, f)});
-      CheckDistinctFiles(files);
+      CheckDistinctFiles(files, singles.size());
     }
+  }
   if (plan.output.empty()) return todo;
   if (plan.video) {
     if (FindFfmpeg().empty())
@@ -688,8 +691,9 @@ std::vector<std::pair<std::string, std::string>> SingleOutputFiles(const RenderO
   return files;
 }
 
-void CheckDistinctFiles(const std::vector<std::pair<std::string, std::string>>& files) {
-  for (size_t j = 1; j < files.size(); ++j)
+void CheckDistinctFiles(const std::vector<std::pair<std::string, std::string>>& files,
+                        size_t known_distinct) {
+  for (size_t j = std::max<size_t>(1, known_distinct); j < files.size(); ++j)
     for (size_t i = 0; i < j; ++i)
       if (SameFile(files[i].second, files[j].second))
         throw UsageError(

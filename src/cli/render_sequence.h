@@ -27,8 +27,10 @@ std::string FramePath(const std::string& pattern, int frame);
 // a pattern, --traced-map, --report, --profile unless a pattern, --checkpoint.
 std::vector<std::pair<std::string, std::string>> SingleOutputFiles(const RenderOptions& o);
 // Refuses (UsageError) two of `files`, each an option's name and its path, that are one
-// file (SameFile): one would silently take the other's place.
-void CheckDistinctFiles(const std::vector<std::pair<std::string, std::string>>& files);
+// file (SameFile): one would silently take the other's place. The first `known_distinct`
+// are not compared among themselves again.
+void CheckDistinctFiles(const std::vector<std::pair<std::string, std::string>>& files,
+                        size_t known_distinct = 0);
 // .mp4 or .webm: encoded by the ffmpeg binary.
 bool IsVideoPath(const std::string& path);
 // The ffmpeg binary on PATH, or empty.

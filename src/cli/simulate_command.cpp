@@ -95,7 +95,7 @@ void Plot(const std::string& path, const std::string& title, const nlohmann::ord
   const std::string json =
       TempFile("data", data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   const std::string said = TempFile("stderr", "");
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = TempPathFor(path);
   RemovedIfInterrupted guard(tmp);
   const std::string cmd = ShellQuoted(python) + " " + ShellQuoted(script) + " " +
                           ShellQuoted(json) + " " + ShellQuoted(tmp) + " " + PlotFormat(path) +

@@ -39,10 +39,6 @@ std::string Lower(std::string s) {
   return s;
 }
 
-std::string TempPathFor(const std::string& path) {
-  return path + ".tmp." + std::to_string(::getpid());
-}
-
 // Where a write to `path` goes: through a link to the file it names, so that the link
 // stays a link.
 std::string WriteTarget(const std::string& path) {
@@ -465,6 +461,10 @@ ImageFormat FormatFromPath(const std::string& path) {
   if (ext == ".pfm") return ImageFormat::kPfm;
   if (ext == ".exr") return ImageFormat::kExr;
   throw UsageError(path + ": unknown image extension '" + ext + "' (known: .png .ppm .pfm .exr)");
+}
+
+std::string TempPathFor(const std::string& path) {
+  return path + ".tmp." + std::to_string(::getpid());
 }
 
 void CheckOutputPath(const std::string& path) {

@@ -40,6 +40,9 @@ void CheckOutputPath(const std::string& path);
 // never the same file as anything.
 bool SameFile(const std::string& a, const std::string& b);
 
+// The temporary file a write to `path` goes to before it is renamed over `path`.
+std::string TempPathFor(const std::string& path);
+
 // Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 void WriteFileAtomically(const std::string& path, const std::string& contents);
 
