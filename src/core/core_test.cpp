@@ -31,6 +31,24 @@ TEST(Vec3f, Basics) {
   EXPECT_FLOAT_EQ(Length(Normalize(b)), 1.0f);
 }
 
+TEST(Vec3f, LengthAndNormalizeHoldAtAnyFiniteScale) {
+  // Ordinary vectors keep the plain float arithmetic, bit for bit.
+  for (const Vec3f v : {Vec3f(3, 4, 12), Vec3f(-0.1f, 2e-3f, 7), Vec3f(1e9f, -2e9f, 5)}) {
+    EXPECT_EQ(Length(v), std::sqrt(Dot(v, v)));
+    EXPECT_EQ(Normalize(v), v / std::sqrt(Dot(v, v)));
+  }
+  // Squares past a float's range (a triangle's normal with edges of 1e10 is 1e20 long),
+  // and below its normal range.
+  for (const float k : {1e20f, 1e30f, 3e38f, 1e-20f, 1e-30f, 1e-36f}) {
+    const Vec3f v = Vec3f(3, 4, 12) * (k / 13);
+    EXPECT_NEAR(Length(v) / k, 1.0, 1e-5) << k;
+    const Vec3f n = Normalize(v);
+    EXPECT_NEAR(n.x, 3.0 / 13, 1e-6) << k;
+    EXPECT_NEAR(n.y, 4.0 / 13, 1e-6) << k;
+    EXPECT_NEAR(n.z, 12.0 / 13, 1e-6) << k;
+  }
+}
+
 TEST(Refraction, SnellsLaw) {
   // 45 degrees into glass (n = 1.5): sin(t) = sin(45) / 1.5.
   const Vec3f d = Normalize(Vec3f(1, -1, 0));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace rowtrace {
 
@@ -46,8 +47,28 @@ constexpr float Dot(const Vec3f& a, const Vec3f& b) { return a.x * b.x + a.y * b
 constexpr Vec3f Cross(const Vec3f& a, const Vec3f& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline float Length(const Vec3f& v) { return std::sqrt(Dot(v, v)); }
-inline Vec3f Normalize(const Vec3f& v) { return v / Length(v); }
+// A float cannot hold the square of a length beyond about 1.8e19, nor keep its bits below
+// about 1e-19: such vectors are measured in double. Elsewhere these are plain float, bit for
+// bit, so scenes of ordinary size are untouched.
+inline bool SquareFitsFloat(float squared) {
+  return squared >= std::numeric_limits<float>::min() &&
+         squared <= std::numeric_limits<float>::max();
+}
+inline double WideLength(const Vec3f& v) {
+  const double x = v.x, y = v.y, z = v.z;
+  return std::sqrt(x * x + y * y + z * z);
+}
+inline float Length(const Vec3f& v) {
+  const float squared = Dot(v, v);
+  return SquareFitsFloat(squared) ? std::sqrt(squared) : static_cast<float>(WideLength(v));
+}
+inline Vec3f Normalize(const Vec3f& v) {
+  const float squared = Dot(v, v);
+  if (SquareFitsFloat(squared)) return v / std::sqrt(squared);
+  const double length = WideLength(v);
+  return {static_cast<float>(v.x / length), static_cast<float>(v.y / length),
+          static_cast<float>(v.z / length)};
+}
 inline Vec3f Min(const Vec3f& a, const Vec3f& b) {
   return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)};
 }

@@ -262,6 +262,58 @@ TEST(Render, GlassSlabConservesEnergyWithFresnel) {
   }
 }
 
+// The scene with every length times k: camera, lights, objects and checker cells.
+Scene ScaledBy(Scene s, float k) {
+  s.camera.eye = s.camera.eye * k;
+  s.camera.look_at = s.camera.look_at * k;
+  for (PointLight& l : s.lights) l.position = l.position * k;
+  for (Material& m : s.materials) m.pigment.cell *= k;
+  for (Sphere& sp : s.spheres) {
+    sp.center = sp.center * k;
+    sp.radius *= k;
+  }
+  for (Cone& c : s.cones) {
+    c.base = c.base * k;
+    c.apex = c.apex * k;
+    c.base_radius *= k;
+    c.apex_radius *= k;
+  }
+  for (TriangleMesh& m : s.meshes)
+    for (Vec3f& p : m.positions) p = p * k;
+  return s;
+}
+
+Image RenderWith(const Scene& scene, Intersector intersector) {
+  const Accel accel(scene, intersector);
+  RenderSettings rs;
+  rs.width = 96;
+  rs.height = 72;
+  rs.samples_per_pixel = 4;
+  rs.max_depth = scene.max_depth;
+  const Renderer renderer(scene, accel, rs);
+  const Interpolator bands(renderer, InterpSettings{});
+  RunOptions run;
+  run.progress = false;
+  return RenderFrameLocal(bands, run, 2).pixels.linear;
+}
+
+// Ray offsets and normals follow the scene's size, so a scene modelled in metres of a
+// ring, or in millimetres of a city, renders as it would at unit size. Before, whitted
+// fell to 25 dB at 1e-4 (offsets too long) and to 11 dB at 1e8 (normals' squared lengths
+// overflowing a float), up to whitted's largest coordinate of 50 times 1e10.
+TEST(Render, TheImageDoesNotDependOnTheSceneScale) {
+  const Scene unit = MakeWhittedScene();
+  for (Intersector intersector : {Intersector::kFlat, Intersector::kEmbree}) {
+    const Image reference = RenderWith(unit, intersector);
+    for (float k : {1e-10f, 1e-4f, 1e-2f, 1e4f, 1e8f, 1e10f}) {
+      const ImageComparison c =
+          CompareImages(reference, RenderWith(ScaledBy(unit, k), intersector));
+      EXPECT_GE(c.psnr, 50) << "scale " << k << (intersector == Intersector::kFlat ? " flat" : "");
+      EXPECT_LE(c.pixels_over, 2u) << "scale " << k;
+    }
+  }
+}
+
 TEST(Render, ThreadCountDoesNotChangeTheImage) {
   const Scene s = MakeWhittedScene();
   const Image one = RenderScene(s, 120, 90, 4, 1);

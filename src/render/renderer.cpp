@@ -64,11 +64,14 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
                                                      : settings.samples_per_pixel)) {
   if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
   const Bounds3f b = scene.Bounds();
-  float extent = 1;
+  // The largest coordinate's magnitude: the rounding of a hit point scales with it, at any
+  // scale (a scene in metres of a ring or in millimetres of a city).
+  float extent = 0;
   if (!b.Empty()) {
     extent = std::max({std::abs(b.lo.x), std::abs(b.lo.y), std::abs(b.lo.z), std::abs(b.hi.x),
-                       std::abs(b.hi.y), std::abs(b.hi.z), 1.0f});
+                       std::abs(b.hi.y), std::abs(b.hi.z)});
   }
+  if (!(extent > 0)) extent = 1;
   // Secondary rays start this far off the surface, to clear rounding in the hit point.
   scene_epsilon_ = 2e-5f * extent;
   for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));
