@@ -167,6 +167,19 @@ expect_usage_error "--report is the scene" "--report $tmp/link.obj: the same fil
 cmp -s "$tmp/mine.obj" "$tmp/mine.bak" || { echo "FAIL the scene file was overwritten"; fail=1; }
 expect_usage_error "a frame is --report" "-o $tmp/out-1.png: the same file as --report" render orbit --size 8x8 \
   --frames 1-2 -o "$tmp/out-%d.png" --report "$tmp/out-1.png"
+# A scene that leaves the range of coordinates rowtrace renders, at some frame: refused at
+# load, before any frame is written (before, such frames rendered wrong with exit 0).
+cat >"$tmp/grows.json" <<'EOF'
+{"frames": 3, "camera": {"eye": [0, 2, -8], "look_at": [0, 0, 0]},
+ "lights": [{"position": [5, 5, -5]}], "materials": [{"name": "m"}],
+ "objects": [{"type": "sphere", "center": [10, 0, 0], "radius": 10, "material": "m",
+              "animate": {"scale": {"keys": [{"frame": 1, "value": 1}, {"frame": 3, "value": 1e38}]}}}]}
+EOF
+expect_usage_error "an object grows beyond the range" "grows.json:4:26: frame 2: the object moves beyond +-1e12" \
+  render "$tmp/grows.json" --size 8x8 -o "$tmp/out-%d.png"
+printf 'v 0 0 0\nv 1 0 0\nv 0 3e12 0\nf 1 2 3\n' >"$tmp/far.obj"
+expect_usage_error "an OBJ vertex beyond the range" "far.obj:3: vertex lies beyond +-1e12" render "$tmp/far.obj" \
+  --size 8x8 -o "$tmp/out.png"
 "$rowtrace" render whitted --size 8x8 -q -o "$tmp/a.png" || fail=1
 expect_usage_error "--diff is A" "--diff $tmp/a.png: the same file as the image" compare "$tmp/a.png" "$tmp/a.png" \
   --diff "$tmp/a.png"

@@ -41,7 +41,54 @@ void ApplyToObject(const ObjectSpan& span, const Transform& t, double scale, Sce
   }
 }
 
+Bounds3f BoundsOf(const Scene& s, const ObjectSpan& span) {
+  Bounds3f b;
+  auto ball = [&b](const Vec3f& c, float r) {
+    b.Extend(c - Vec3f(r, r, r));
+    b.Extend(c + Vec3f(r, r, r));
+  };
+  for (uint32_t i = span.sphere_begin; i < span.sphere_end; ++i)
+    ball(s.spheres[i].center, s.spheres[i].radius);
+  for (uint32_t i = span.cone_begin; i < span.cone_end; ++i) {
+    ball(s.cones[i].base, s.cones[i].base_radius);
+    ball(s.cones[i].apex, s.cones[i].apex_radius);
+  }
+  for (uint32_t i = span.mesh_begin; i < span.mesh_end; ++i)
+    for (const Vec3f& p : s.meshes[i].positions) b.Extend(p);
+  return b;
+}
+
+// Whether the corners of `b` moved by `t` stay within range: then so does all inside it.
+bool CornersWithinRange(const Bounds3f& b, const Transform& t) {
+  for (int c = 0; c < 8; ++c) {
+    const Vec3f corner(c & 1 ? b.hi.x : b.lo.x, c & 2 ? b.hi.y : b.lo.y, c & 4 ? b.hi.z : b.lo.z);
+    if (!WithinCoordinateRange(t.Point(corner))) return false;
+  }
+  return true;
+}
+
+// The exact test, primitive by primitive, where the corners' is inconclusive.
+bool PrimitivesWithinRange(const Scene& s, const ObjectSpan& span, const Transform& t,
+                           double scale) {
+  const float k = static_cast<float>(scale);
+  for (uint32_t i = span.sphere_begin; i < span.sphere_end; ++i)
+    if (!BallWithinRange(t.Point(s.spheres[i].center), s.spheres[i].radius * k)) return false;
+  for (uint32_t i = span.cone_begin; i < span.cone_end; ++i)
+    if (!BallWithinRange(t.Point(s.cones[i].base), s.cones[i].base_radius * k) ||
+        !BallWithinRange(t.Point(s.cones[i].apex), s.cones[i].apex_radius * k))
+      return false;
+  for (uint32_t i = span.mesh_begin; i < span.mesh_end; ++i)
+    for (const Vec3f& p : s.meshes[i].positions)
+      if (!WithinCoordinateRange(t.Point(p))) return false;
+  return true;
+}
+
 void CheckCamera(const Camera& c, int frame) {
+  if (!WithinCoordinateRange(c.eye) || !WithinCoordinateRange(c.look_at))
+    throw InputError("frame " + std::to_string(frame) + ": camera 'eye' or 'look_at' lies" +
+                     kBeyondRange);
+  if (!IsFinite(c.up))
+    throw InputError("frame " + std::to_string(frame) + ": camera 'up' is not finite");
   if (!(Length(c.look_at - c.eye) > 0))
     throw InputError("frame " + std::to_string(frame) + ": camera 'look_at' equals 'eye'");
   if (!(Length(Cross(c.look_at - c.eye, c.up)) > 0))
@@ -129,6 +176,22 @@ Camera CameraAtFrame(const Camera& base, const Animation& animation, int frame) 
 std::vector<Transform> ObjectTransformsAtFrame(const Animation& animation, int frame) {
   std::vector<double> scales;
   return ObjectPoses(animation, frame, &scales);
+}
+
+std::vector<int> FirstFramesBeyondRange(const Scene& base, const Animation& animation) {
+  const size_t n = animation.objects.size();
+  std::vector<int> first(n, 0);
+  std::vector<Bounds3f> bounds(n);
+  for (size_t o = 0; o < n; ++o) bounds[o] = BoundsOf(base, animation.objects[o]);
+  std::vector<double> scales;
+  for (int f = 1; f <= animation.frames; ++f) {
+    const std::vector<Transform> poses = ObjectPoses(animation, f, &scales);
+    for (size_t o = 0; o < n; ++o)
+      if (first[o] == 0 && !bounds[o].Empty() && !CornersWithinRange(bounds[o], poses[o]) &&
+          !PrimitivesWithinRange(base, animation.objects[o], poses[o], scales[o]))
+        first[o] = f;
+  }
+  return first;
 }
 
 bool MovesObjects(const Animation& animation) {

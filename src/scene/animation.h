@@ -71,6 +71,10 @@ Camera CameraAtFrame(const Camera& base, const Animation& animation, int frame);
 // SceneAtFrame applies them. Throws InputError for a scale that is not positive.
 std::vector<Transform> ObjectTransformsAtFrame(const Animation& animation, int frame);
 
+// For each animated object, the first frame at which it reaches beyond kMaxCoordinate, or 0
+// if it never does. `base` is the scene the objects' spans index.
+std::vector<int> FirstFramesBeyondRange(const Scene& base, const Animation& animation);
+
 // Whether any track moves an object (rather than only the camera or lights).
 bool MovesObjects(const Animation& animation);
 

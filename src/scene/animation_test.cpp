@@ -131,6 +131,42 @@ TEST(Animation, ErrorsNameTheirLineAndColumn) {
             std::string::npos);
 }
 
+// A track that carries an object, a light or the camera out of the range of coordinates
+// rowtrace renders is refused at load, at the track, with the first such frame; before,
+// such frames rendered wrong with exit 0.
+TEST(Animation, FramesBeyondTheCoordinateRangeAreRefused) {
+  // Linear from 1 to 1.1e12 over 11 frames: the sphere (centre x 1, radius 1) spans
+  // 2 scale, 8.8e11 at frame 5 and 1.1e12 at frame 6.
+  EXPECT_EQ(ErrorOf(Scene("11", R"({"scale": {"keys": [{"frame": 1, "value": 1},
+                                                       {"frame": 11, "value": 1.1e12}]}})")),
+            "dir/anim.json:12:27: frame 6: the object moves beyond +-1e12 (the range of "
+            "coordinates rowtrace renders)");
+  // A key's value itself, far beyond a float's range.
+  EXPECT_NE(ErrorOf(Scene("11", R"({"translate": {"keys": [{"frame": 1, "value": [0, 0, 0]},
+                                        {"frame": 2, "value": [0, 3e38, 0]}]}})"))
+                .find("frame 2: the object moves beyond +-1e12"),
+            std::string::npos);
+  // Keys within range whose Catmull-Rom curve overshoots it: 1.05e12 at frame 4.
+  EXPECT_NE(ErrorOf(Scene("11", R"({"translate": {"interpolation": "catmull-rom", "keys": [
+    {"frame": 1, "value": [0, 0, 0]}, {"frame": 3, "value": [9.9e11, 0, 0]},
+    {"frame": 5, "value": [9.9e11, 0, 0]}]}})"))
+                .find("frame 4: the object moves beyond"),
+            std::string::npos);
+  // Turned by 45 degrees at frame 6, the corners of the sphere's box reach 1.04e12 but the
+  // sphere itself only 8.4e11: the exact test lets it through.
+  EXPECT_NO_THROW(LoadAnimated(Scene("11", R"({"scale": {"keys": [{"frame": 1, "value": 4.9e11}]},
+    "rotate": {"axis": [0, 0, 1], "keys": [{"frame": 1, "value": 0}, {"frame": 11, "value": 90}]}})")));
+  EXPECT_NE(ErrorOf(R"({"frames": 5, "camera": {"eye": {"keys": [{"frame": 1, "value": [0, 0, -5]},
+    {"frame": 5, "value": [0, 0, -5e12]}]}, "look_at": [0, 0, 1]}})")
+                .find("frame 2: camera 'eye' or 'look_at' lies beyond +-1e12"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf(R"({"frames": 5, "camera": {"eye": [0, 0, -5], "look_at": [0, 0, 1]},
+    "lights": [{"position": {"keys": [{"frame": 1, "value": [0, 0, 0]},
+                                      {"frame": 5, "value": [0, 0, 4.4e12]}]}}]})"),
+            "dir/anim.json:2:29: frame 2: light 'position' lies beyond +-1e12 (the range of "
+            "coordinates rowtrace renders)");
+}
+
 TEST(Animation, BytesRoundTripAndMalformedBytesAreRefused) {
   const AnimatedScene a = LoadAnimated(Scene("11", kMove));
   const Animation back = DecodeAnimation(EncodeAnimation(a.animation));

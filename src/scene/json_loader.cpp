@@ -313,6 +313,8 @@ class Loader {
   Vec3f KeyValue(uint32_t node, const std::string& what, TrackTarget target) const;
   void ReadAnimate(uint32_t node, const ObjectSpan& span) const;
   void CheckCameraFrames(uint32_t node, const Camera& base) const;
+  // Fails at the track or 'animate' that takes a light or object out of range at some frame.
+  void CheckFramesInRange(const Scene& scene) const;
   PointLight ReadLight(uint32_t node, int index) const;
   Material ReadMaterial(uint32_t node, Scene& scene) const;
   void ReadImage(uint32_t node, Material& mat, Scene& scene) const;
@@ -333,15 +335,21 @@ class Loader {
   std::set<std::string>* used_;
   Animation* animation_;
   std::map<std::string, MaterialId> material_ids_;
+  // Where each of animation_'s tracks and animated objects was read, for messages.
+  mutable std::vector<uint32_t> track_nodes_, animate_nodes_;
 };
 
 Camera Loader::ReadCamera(uint32_t node) const {
   Members m(*this, node, "'camera'");
   m.Check("camera");
   Camera c;
-  c.eye = AnimatedVec3(m.Require("eye"), "eye", TrackTarget::kEye, 0);
+  const uint32_t eye = m.Require("eye");
+  c.eye = AnimatedVec3(eye, "eye", TrackTarget::kEye, 0);
+  if (!WithinCoordinateRange(c.eye)) Fail(eye, "camera 'eye' lies" + std::string(kBeyondRange));
   const uint32_t look_at = m.Require("look_at");
   c.look_at = AnimatedVec3(look_at, "look_at", TrackTarget::kLookAt, 0);
+  if (!WithinCoordinateRange(c.look_at))
+    Fail(look_at, "camera 'look_at' lies" + std::string(kBeyondRange));
   if (Length(c.look_at - c.eye) == 0) Fail(look_at, "camera 'look_at' equals 'eye'");
   const auto up = m.Get("up");
   if (up) c.up = AnimatedVec3(*up, "up", TrackTarget::kUp, 0);
@@ -420,6 +428,7 @@ const Track& Loader::ReadTrack(uint32_t node, const std::string& what, TrackTarg
     t.keys.push_back(f);
   });
   animation_->tracks.push_back(std::move(t));
+  track_nodes_.push_back(node);
   return animation_->tracks.back();
 }
 
@@ -453,13 +462,33 @@ void Loader::ReadAnimate(uint32_t node, const ObjectSpan& span) const {
         Fail(*v, "scale: the curve through the keys is not positive at frame " + std::to_string(f));
   }
   animation_->objects.push_back(span);
+  animate_nodes_.push_back(node);
+}
+
+void Loader::CheckFramesInRange(const Scene& scene) const {
+  for (size_t i = 0; i < animation_->tracks.size(); ++i) {
+    const Track& t = animation_->tracks[i];
+    if (t.target != TrackTarget::kLightPosition) continue;
+    for (int f = 1; f <= animation_->frames; ++f)
+      if (!WithinCoordinateRange(t.ValueAt(f)))
+        Fail(track_nodes_[i],
+             "frame " + std::to_string(f) + ": light 'position' lies" + std::string(kBeyondRange));
+  }
+  const std::vector<int> first = FirstFramesBeyondRange(scene, *animation_);
+  for (size_t o = 0; o < first.size(); ++o)
+    if (first[o] > 0)
+      Fail(animate_nodes_[o],
+           "frame " + std::to_string(first[o]) + ": the object moves" + std::string(kBeyondRange));
 }
 
 PointLight Loader::ReadLight(uint32_t node, int index) const {
   Members m(*this, node, "light");
   m.Check("light");
   PointLight l;
-  l.position = AnimatedVec3(m.Require("position"), "position", TrackTarget::kLightPosition, index);
+  const uint32_t position = m.Require("position");
+  l.position = AnimatedVec3(position, "position", TrackTarget::kLightPosition, index);
+  if (!WithinCoordinateRange(l.position))
+    Fail(position, "light 'position' lies" + std::string(kBeyondRange));
   if (auto v = m.Get("color")) l.color = Color(*v, "color", kNonNegative);
   return l;
 }
@@ -753,6 +782,9 @@ void Loader::ReadObject(uint32_t node, Scene& scene) const {
   } else {
     ReadInclude(m, scene);
   }
+  const std::string outside =
+      FirstOutOfRange(scene, before.sphere_begin, before.cone_begin, before.mesh_begin);
+  if (!outside.empty()) Fail(node, type + ": " + outside + " reaches" + kBeyondRange);
   if (auto v = m.Get("animate")) {
     ObjectSpan span = before;
     span.sphere_end = static_cast<uint32_t>(scene.spheres.size());
@@ -803,6 +835,7 @@ Scene Loader::Load() {
     Expect(*v, JsonKind::kArray, "objects");
     ForEach(*v, [&](uint32_t e, size_t) { ReadObject(e, s); });
   }
+  CheckFramesInRange(s);
   return s;
 }
 

@@ -363,13 +363,31 @@ TEST(JsonInclude, JsonColoursAreLinearIncludedFilesAreDecoded) {
   EXPECT_EQ(s.materials[1].diffuse, 0.5f);  // NFF's Kd is a weight, not a colour
 }
 
-// Scales that overflow a float are caught by the scene's last check, whose message names
-// the scene once, in quotes that close.
+// A transform that takes the geometry past the range of coordinates rowtrace renders, or
+// past a float's, is named at the include; so are a camera and a light beyond it.
 TEST(JsonInclude, AnOverflowingTransformIsRefused) {
+  const std::map<std::string, std::string> sphere = {
+      {"dir/a.nff", "f 1 1 1 1 0 0 0 0\ns 0 0 0 1\n"}};
   EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "a.nff",
                                     "transform": [{"scale": 1e30}, {"scale": 1e30}]})"),
-                    {{"dir/a.nff", "f 1 1 1 1 0 0 0 0\ns 0 0 0 1\n"}}),
-            "scene 'scene': sphere 0 has a bad centre or radius");
+                    sphere),
+            "dir/scene.json:1:96: include: sphere 0 reaches beyond +-1e12 (the range of "
+            "coordinates rowtrace renders)");
+  EXPECT_NE(ErrorOf(WithObjects(R"({"type": "include", "file": "t.obj",
+                                    "transform": {"translate": [0, 0, 1.5e12]}})"),
+                    {{"dir/t.obj", kTriangleObj}})
+                .find("include: a vertex of a mesh reaches beyond +-1e12"),
+            std::string::npos);
+  EXPECT_NO_THROW(Load(WithObjects(R"({"type": "include", "file": "a.nff",
+                                       "transform": {"scale": 9e11}})"),
+                       sphere));
+  EXPECT_EQ(ErrorOf(R"({"camera": {"eye": [0, 2, -3e38], "look_at": [0, 0, 3e38]}})"),
+            "dir/scene.json:1:20: camera 'eye' lies beyond +-1e12 (the range of coordinates "
+            "rowtrace renders)")
+      << "(before, the view direction overflowed and was called parallel to 'up')";
+  EXPECT_NE(ErrorOf("{" + kCam + R"(, "lights": [{"position": [2e12, 0, 0]}]})")
+                .find("light 'position' lies beyond"),
+            std::string::npos);
 }
 
 TEST(JsonInclude, ErrorsPointAtTheInclude) {

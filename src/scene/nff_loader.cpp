@@ -89,6 +89,17 @@ class Tokenizer {
     return {x, y, z};
   }
 
+  // A position, held to the range of coordinates rowtrace renders.
+  Vec3f Point(const char* what) {
+    float v[3];
+    for (float& c : v) {
+      Token t;
+      c = Number(what, &t);
+      if (!(std::abs(c) <= kMaxCoordinate)) Fail(t, std::string(what) + " lies" + kBeyondRange);
+    }
+    return {v[0], v[1], v[2]};
+  }
+
   // A colour as NFF writes it: sRGB display values, what the screen shows (the format has
   // no notion of gamma), decoded to the linear values shading works in. `what` is the
   // colour's name in messages ("background", ...).
@@ -260,9 +271,9 @@ class NffParser {
     view_line_ = v.line;
     Camera& c = scene_.camera;
     in_.Expect("from", "the view");
-    c.eye = in_.Vector("view 'from'");
+    c.eye = in_.Point("view 'from'");
     in_.Expect("at", "the view");
-    c.look_at = in_.Vector("view 'at'");
+    c.look_at = in_.Point("view 'at'");
     const Token up = in_.Expect("up", "the view");
     c.up = in_.Vector("view 'up'");
     const Token angle = in_.Expect("angle", "the view");
@@ -291,7 +302,7 @@ class NffParser {
 
   void Light() {
     PointLight l;
-    l.position = in_.Vector("light position");
+    l.position = in_.Point("light position");
     bool has_colour = false;
     if (in_.NextIsNumber()) {
       l.color = in_.Colour("light");
@@ -335,9 +346,9 @@ class NffParser {
 
   void ConeOrCylinder(const Token& c) {
     Cone cone;
-    cone.base = in_.Vector("cone base");
+    cone.base = in_.Point("cone base");
     cone.base_radius = in_.Number("cone base radius");
-    cone.apex = in_.Vector("cone apex");
+    cone.apex = in_.Point("cone apex");
     cone.apex_radius = in_.Number("cone apex radius");
     const float rb = cone.base_radius, ra = cone.apex_radius;
     if ((rb < 0 && ra > 0) || (rb > 0 && ra < 0))
@@ -353,10 +364,13 @@ class NffParser {
 
   void SphereEntity(const Token& s) {
     Sphere sphere;
-    sphere.center = in_.Vector("sphere centre");
+    sphere.center = in_.Point("sphere centre");
     const float r = in_.Number("sphere radius");
     if (r == 0) in_.Fail(s, "sphere radius is zero");
     sphere.radius = std::abs(r);
+    if (!WithinCoordinateRange(sphere.center + Vec3f(1, 1, 1) * sphere.radius) ||
+        !WithinCoordinateRange(sphere.center - Vec3f(1, 1, 1) * sphere.radius))
+      in_.Fail(s, std::string("sphere reaches") + kBeyondRange);
     sphere.inside_only = r < 0;
     sphere.material = CurrentMaterial(s);
     scene_.spheres.push_back(sphere);
@@ -394,7 +408,7 @@ class NffParser {
     scratch_normals_.clear();
     scratch_positions_.reserve(count);
     for (size_t i = 0; i < count; ++i) {
-      scratch_positions_.push_back(in_.Vector(smooth ? "patch vertex" : "polygon vertex"));
+      scratch_positions_.push_back(in_.Point(smooth ? "patch vertex" : "polygon vertex"));
       if (smooth) {
         const auto before = in_.EndLoc();
         const Vec3f normal = in_.Vector("patch vertex normal");

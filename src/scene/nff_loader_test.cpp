@@ -157,6 +157,21 @@ TEST_F(NffTest, ColoursOutsideZeroToOneExtendTheCurve) {
             "scene.nff:8:11: light green is too large for a colour: '1e17'");
 }
 
+// Positions past the range rowtrace renders (where a triangle's products overflow a
+// float) are named at their line, as a malformed number would be.
+TEST_F(NffTest, PositionsBeyondTheCoordinateRangeAreRefused) {
+  const std::string fill = "f 1 1 1 1 0 0 0 0\n";
+  EXPECT_EQ(ErrorOf(std::string(kView) + fill + "p 3\n0 0 0\n1 0 0\n0 2e12 0\n"),
+            "scene.nff:12:3: polygon vertex lies beyond +-1e12 (the range of coordinates "
+            "rowtrace renders)");
+  EXPECT_EQ(ErrorOf(std::string(kView) + fill + "s 0 0 0 1.5e12\n"),
+            "scene.nff:9:1: sphere reaches beyond +-1e12 (the range of coordinates rowtrace "
+            "renders)");
+  EXPECT_EQ(ErrorOf(std::string(kView) + "l 0 0 -5e12\n").substr(0, 33),
+            "scene.nff:8:7: light position lie");
+  EXPECT_NO_THROW(Load(std::string(kView) + fill + "s 0 0 0 9e11\n"));
+}
+
 TEST_F(NffTest, IdenticalFillsShareAMaterial) {
   const Scene s = Load(std::string(kView) +
                        "f 1 0 0 1 0 1 0 1\ns 0 0 0 1\nf 0 1 0 1 0 1 0 1\ns 3 0 0 1\n"

@@ -500,10 +500,10 @@ Material DefaultMaterial() {
 
 namespace {
 
-// The index of the first `v` with a non-finite coordinate, or -1.
+// The index of the first `v` with a coordinate not finite or beyond kMaxCoordinate, or -1.
 long FirstBadVertex(const std::vector<float>& vertices) {
   for (size_t i = 0; i < vertices.size(); ++i)
-    if (!std::isfinite(vertices[i])) return static_cast<long>(i / 3);
+    if (!(std::abs(vertices[i]) <= kMaxCoordinate)) return static_cast<long>(i / 3);
   return -1;
 }
 
@@ -718,9 +718,13 @@ class TinyObjImport {
     Load();
     AddMaterials(scene);
     const long bad_vertex = FirstBadVertex(attrib_.vertices);
-    if (bad_vertex >= 0)
+    if (bad_vertex >= 0) {
+      const float* v = &attrib_.vertices[3 * static_cast<size_t>(bad_vertex)];
       throw InputError(FileLoc{path_, scan_.LineOf("v", static_cast<size_t>(bad_vertex)), 0},
-                       "vertex has a non-finite coordinate");
+                       IsFinite(Vec3f(v[0], v[1], v[2]))
+                           ? std::string("vertex lies") + kBeyondRange
+                           : std::string("vertex has a non-finite coordinate"));
+    }
     const long bad_color = FirstBadColor(attrib_.colors);
     if (bad_color >= 0)
       throw InputError(FileLoc{path_, scan_.LineOf("v", static_cast<size_t>(bad_color)), 0},

@@ -370,6 +370,8 @@ TEST(ObjLoader, ZeroNormalIsReplacedByTheFaceNormal) {
 TEST(ObjLoader, ErrorNonFiniteValues) {
   EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"}}),
             "m.obj:2: vertex has a non-finite coordinate");
+  EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nv 1 0 0\nv 0 -2e12 0\nf 1 2 3\n"}}),
+            "m.obj:3: vertex lies beyond +-1e12 (the range of coordinates rowtrace renders)");
   EXPECT_EQ(ErrorOf({{"m.obj", "v 0 0 0\nvn 0 0 0\n"}}, "m.obj", true),
             "m.obj:2: normal is zero or not finite; the face's own normal is used there (an error "
             "with --strict)");

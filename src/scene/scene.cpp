@@ -45,6 +45,24 @@ Bounds3f Scene::Bounds() const {
   return b;
 }
 
+std::string FirstOutOfRange(const Scene& scene, size_t sphere_begin, size_t cone_begin,
+                            size_t mesh_begin) {
+  for (size_t i = sphere_begin; i < scene.spheres.size(); ++i)
+    if (!BallWithinRange(scene.spheres[i].center, scene.spheres[i].radius))
+      return "sphere " + std::to_string(i);
+  for (size_t i = cone_begin; i < scene.cones.size(); ++i) {
+    const Cone& c = scene.cones[i];
+    if (!BallWithinRange(c.base, c.base_radius) || !BallWithinRange(c.apex, c.apex_radius))
+      return "cone " + std::to_string(i);
+  }
+  for (size_t i = mesh_begin; i < scene.meshes.size(); ++i)
+    for (const Vec3f& p : scene.meshes[i].positions)
+      if (!WithinCoordinateRange(p))
+        return scene.meshes[i].name.empty() ? "a vertex of a mesh"
+                                            : "a vertex of mesh '" + scene.meshes[i].name + "'";
+  return {};
+}
+
 namespace {
 
 void Check(bool ok, const std::string& what) {
@@ -61,6 +79,7 @@ void Scene::Validate() const {
         name + "': objects but no material");
   Check(IsFinite(camera.eye) && IsFinite(camera.look_at) && IsFinite(camera.up),
         name + "': camera has a non-finite coordinate");
+
   Check(Length(camera.look_at - camera.eye) > 0, name + "': camera eye equals look_at");
   Check(Length(Cross(camera.look_at - camera.eye, camera.up)) > 0,
         name + "': camera up is parallel to the view direction");
@@ -109,8 +128,14 @@ void Scene::Validate() const {
     for (MaterialId id : m.face_materials)
       if (id >= nmat) Check(false, name + "': mesh '" + m.name + "' material out of range");
   }
-  for (const auto& l : lights)
+  for (const auto& l : lights) {
     Check(IsFinite(l.position) && l.color.IsFinite(), name + "': light has a non-finite value");
+    Check(WithinCoordinateRange(l.position), name + "': a light lies" + kBeyondRange);
+  }
+  const std::string outside = FirstOutOfRange(*this, 0, 0, 0);
+  Check(outside.empty(), name + "': " + outside + " reaches" + kBeyondRange);
+  Check(WithinCoordinateRange(camera.eye) && WithinCoordinateRange(camera.look_at),
+        name + "': camera lies" + kBeyondRange);
   for (const auto& mat : materials) {
     Check(mat.ior > 0 && Finite(mat.ior) && Finite(mat.shininess),
           name + "': material '" + mat.name + "' has a bad ior or shininess");

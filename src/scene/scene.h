@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -135,6 +136,29 @@ struct TriangleMesh {
   }
 };
 
+// Coordinates rowtrace renders correctly lie within +-kMaxCoordinate: past about 7e12 a
+// triangle test's products (an edge cubed) overflow a float, in Embree as in the flat path.
+// Vertices, centres, radii, lights and the camera are held to it.
+constexpr float kMaxCoordinate = 1e12f;
+inline bool WithinCoordinateRange(const Vec3f& v) {
+  return std::abs(v.x) <= kMaxCoordinate && std::abs(v.y) <= kMaxCoordinate &&
+         std::abs(v.z) <= kMaxCoordinate;  // false for NaN
+}
+// A ball (a sphere, or a cone's end disc) of `radius` about `c` stays within range.
+inline bool BallWithinRange(const Vec3f& c, float radius) {
+  const float room = kMaxCoordinate - radius;
+  return radius <= kMaxCoordinate && std::abs(c.x) <= room && std::abs(c.y) <= room &&
+         std::abs(c.z) <= room;
+}
+// How messages end: "sphere 3 reaches" kBeyondRange.
+constexpr char kBeyondRange[] = " beyond +-1e12 (the range of coordinates rowtrace renders)";
+
+struct Scene;
+// What first lies beyond kMaxCoordinate among the scene's spheres, cones and meshes from the
+// given indices on ("sphere 3", "a vertex of mesh 'tree'"); empty if nothing does.
+std::string FirstOutOfRange(const Scene& scene, size_t sphere_begin, size_t cone_begin,
+                            size_t mesh_begin);
+
 struct Scene {
   std::string name;
   Camera camera;
@@ -167,7 +191,7 @@ struct Scene {
   uint32_t ObjectCount() const { return FirstMeshObject() + static_cast<uint32_t>(meshes.size()); }
 
   // Throws InputError naming the first inconsistency (a material id out of range, an index
-  // past the vertex array, a non-finite coordinate, a non-positive radius...).
+  // past the vertex array, a coordinate beyond kMaxCoordinate, a non-positive radius...).
   void Validate() const;
 };
 
