@@ -314,6 +314,31 @@ TEST(Render, TheImageDoesNotDependOnTheSceneScale) {
   }
 }
 
+// Secondary rays start off a surface by an amount that follows the primitive they leave,
+// not the whole scene: a ground plane reaching 100 times further leaves whitted's spheres
+// and their shadows as they were. With one offset for the scene (2e-5 of its largest
+// coordinate, 0.1 here) 2.9 % of these pixels changed, the spheres' rays starting a tenth
+// of a unit off them.
+TEST(Render, AFarReachingFloorLeavesNearShadingAlone) {
+  Scene near = MakeWhittedScene();
+  for (Material& m : near.materials) {  // mirrors would show the floor's new reach
+    m.reflection = RGB(0);
+    m.transmission = RGB(0);
+  }
+  Scene far = near;
+  for (TriangleMesh& mesh : far.meshes)
+    for (Vec3f& p : mesh.positions) p = Vec3f(p.x * 100, p.y, p.z * 100);
+  const Image a = RenderWith(near, Intersector::kEmbree), b = RenderWith(far, Intersector::kEmbree);
+  // The lower half, away from the horizon, where the far checker aliases.
+  int differ = 0, pixels = 0;
+  for (int y = a.height() / 2; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x, ++pixels) {
+      const Display8 p = ToDisplay8(a.at(x, y)), q = ToDisplay8(b.at(x, y));
+      differ += std::max({std::abs(p.r - q.r), std::abs(p.g - q.g), std::abs(p.b - q.b)}) > 8;
+    }
+  EXPECT_LE(differ, pixels / 100) << differ << " of " << pixels;
+}
+
 TEST(Render, ThreadCountDoesNotChangeTheImage) {
   const Scene s = MakeWhittedScene();
   const Image one = RenderScene(s, 120, 90, 4, 1);

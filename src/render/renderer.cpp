@@ -63,18 +63,29 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
       grid_(SampleGridSide(settings.adaptive_max > 0 ? settings.adaptive_max
                                                      : settings.samples_per_pixel)) {
   if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
-  const Bounds3f b = scene.Bounds();
-  // The largest coordinate's magnitude: the rounding of a hit point scales with it, at any
-  // scale (a scene in metres of a ring or in millimetres of a city).
-  float extent = 0;
-  if (!b.Empty()) {
-    extent = std::max({std::abs(b.lo.x), std::abs(b.lo.y), std::abs(b.lo.z), std::abs(b.hi.x),
-                       std::abs(b.hi.y), std::abs(b.hi.z)});
-  }
-  if (!(extent > 0)) extent = 1;
-  // Secondary rays start this far off the surface, to clear rounding in the hit point.
-  scene_epsilon_ = 2e-5f * extent;
   for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));
+  for (const TriangleMesh& m : scene.meshes) {
+    float largest = 0;
+    for (const Vec3f& p : m.positions)
+      largest = std::max({largest, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    mesh_magnitude_.push_back(largest);
+  }
+}
+
+float Renderer::PrimitiveMagnitude(const Hit& hit) const {
+  const auto largest = [](const Vec3f& p) {
+    return std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  };
+  const uint32_t nspheres = scene_.FirstConeObject(), mesh_base = scene_.FirstMeshObject();
+  if (hit.object < nspheres) {
+    const Sphere& s = scene_.spheres[hit.object];
+    return largest(s.center) + s.radius;
+  }
+  if (hit.object < mesh_base) {
+    const Cone& c = scene_.cones[hit.object - nspheres];
+    return std::max(largest(c.base), largest(c.apex)) + std::max(c.base_radius, c.apex_radius);
+  }
+  return mesh_magnitude_[hit.object - mesh_base];
 }
 
 RGB Renderer::NonFiniteSample(int x, int y) const {

@@ -157,6 +157,11 @@ class Renderer {
   // `c`, or black (counted, and said once) when it is not finite.
   RGB SanitizeSample(RGB c, int x, int y) const { return c.IsFinite() ? c : NonFiniteSample(x, y); }
   RGB NonFiniteSample(int x, int y) const;
+  // The largest coordinate's magnitude on the sphere, cone or mesh `hit` struck: a hit
+  // point's rounding scales with it, and secondary rays start kOffsetPerMagnitude of it off
+  // the surface. (A mesh's own: a triangle's would cost three vertex reads a hit.)
+  float PrimitiveMagnitude(const Hit& hit) const;
+  static constexpr float kOffsetPerMagnitude = 4e-6f;  // about 32 float steps
   // The shading templates run in the Accel's ISA: each is built once per ISA
   // (renderer_isa_body.h), and these pick the build.
   template <Isa I>
@@ -188,10 +193,10 @@ class Renderer {
   RenderSettings settings_;
   uint64_t id_;  // unique to this renderer: names the corner rows a thread keeps
   PinholeCamera camera_;
-  int grid_;                          // sqrt(samples_per_pixel), or sqrt(adaptive_max)
-  std::vector<uint16_t> cell_order_;  // adaptive sampling: sample i lies in cell cell_order_[i]
-  float scene_epsilon_;
-  std::vector<float> phong_floor_;  // by material: SpecularPowerFloor of its shininess
+  int grid_;                           // sqrt(samples_per_pixel), or sqrt(adaptive_max)
+  std::vector<uint16_t> cell_order_;   // adaptive sampling: sample i lies in cell cell_order_[i]
+  std::vector<float> mesh_magnitude_;  // by mesh: its largest coordinate's magnitude
+  std::vector<float> phong_floor_;     // by material: SpecularPowerFloor of its shininess
   mutable std::atomic<uint64_t> non_finite_{0};
 #ifdef ROWTRACE_RAY_LOG
   RayLog* log_ = nullptr;

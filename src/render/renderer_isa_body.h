@@ -97,7 +97,7 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     if (!s.entering) s.ng = -s.ng;
     if (Dot(s.n, s.ng) < 0) s.n = -s.n;
     // The hit point's error grows with the distance travelled; so does the offset.
-    s.epsilon = scene_epsilon_ + 1e-6f * hit.t * dir_length;
+    s.epsilon = kOffsetPerMagnitude * PrimitiveMagnitude(hit) + 1e-6f * hit.t * dir_length;
     // Adaptive sampling also tells checker cells apart along the path, such as those seen
     // through glass; interpolation's signatures stay as they were.
     if (Adaptive() && m.pigment.checker_other) {
