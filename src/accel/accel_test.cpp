@@ -108,6 +108,21 @@ TEST_P(AccelCone, ConeRadiusVariesAlongAxis) {
   EXPECT_LT(n.z, -0.8f);
 }
 
+// A wide, very flat cone: its slope squared is past a float's range, and its normal once
+// came out infinite. The loaders refuse cones this flat; the test still keeps the normal
+// finite and pointing along the axis.
+TEST_P(AccelCone, AFlatConesNormalIsFinite) {
+  Scene s;
+  s.AddMaterial(Material{});
+  s.cones.push_back(Cone{{0, 0, 0}, 1e5f, {0, 1e-30f, 0}, 0, 0, false});
+  const Accel accel(s, GetParam());
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{3, 1, 0}, {0, -1, 0}}, &hit));
+  const Vec3f n = Normalize(hit.geometric_normal);
+  ASSERT_TRUE(IsFinite(n));
+  EXPECT_NEAR(std::abs(n.y), 1, 1e-4f);
+}
+
 TEST_P(AccelCone, InsideOnlySeesOnlyTheInnerWall) {
   Scene s;
   s.AddMaterial(Material{});
@@ -207,6 +222,23 @@ TEST_P(AccelPacket, EachLaneAnswersForItsOwnRay) {
       }
     }
   }
+}
+
+// A ray gone NaN or infinite (from a sample already non-finite) misses, in a packet beside
+// good rays, where Embree's assertion used to abort the process.
+TEST_P(AccelPacket, NonFiniteRaysMissAndSpareTheirNeighbours) {
+  const Scene s = OneSphere();
+  const Accel accel(s, GetParam());
+  Ray rays[4] = {Ray{{0, 0, 0}, {0, 0, 1}}, Ray{{NAN, 0, 0}, {0, 0, 1}},
+                 Ray{{0, 0, 0}, {INFINITY, 0, 1}}, Ray{{0, 0, 0}, {0, 0, 1}, 0, NAN}};
+  Hit hits[4];
+  RGB passed[4];
+  accel.IntersectPacket(rays, 4, hits);
+  accel.TransmittancePacket(rays, 4, passed);
+  ASSERT_TRUE(hits[0].valid());
+  EXPECT_NEAR(hits[0].t, 4, 1e-5f);
+  EXPECT_TRUE(passed[0].IsBlack());
+  for (int i = 1; i < 4; ++i) EXPECT_FALSE(hits[i].valid()) << i;
 }
 
 TEST_P(AccelShadow, OpaqueBlocksTransparentFilters) {

@@ -43,8 +43,12 @@ bool IntersectCone(const Cone& c, const Vec3f& org, const Vec3f& dir, float tnea
     if (s < 0 || s > h) continue;
     const double px = p0x + t * pdx, py = p0y + t * pdy, pz = p0z + t * pdz;
     const double radius = c.base_radius + k * s;
-    Vec3f n(static_cast<float>(px - radius * k * wx), static_cast<float>(py - radius * k * wy),
-            static_cast<float>(pz - radius * k * wz));
+    double nx = px - radius * k * wx, ny = py - radius * k * wy, nz = pz - radius * k * wz;
+    // A cone nearly flat (a wide disc of tiny height) has a slope k past a float's range:
+    // its normal is brought into range, keeping its direction. Others keep their floats.
+    const double largest = std::max({std::abs(nx), std::abs(ny), std::abs(nz)});
+    if (largest > 1e30) nx /= largest, ny /= largest, nz /= largest;
+    Vec3f n(static_cast<float>(nx), static_cast<float>(ny), static_cast<float>(nz));
     if (c.inside_only) {
       if (Dot(n, dir) < 0) continue;
       n = -n;

@@ -772,6 +772,8 @@ void Loader::ReadObject(uint32_t node, Scene& scene) const {
       c.apex_radius = Float(apex_radius, "apex_radius", kNonNegative);
       if (c.base_radius == 0 && c.apex_radius == 0) Fail(apex_radius, "cone: both radii are 0");
     }
+    const std::string flat = ConeTooFlat(c.base, c.apex, c.base_radius, c.apex_radius);
+    if (!flat.empty()) Fail(apex, type + ": " + flat);
     c.material = MaterialRef(m.Require("material"), "material");
     c.inside_only = inside_only();
     scene.cones.push_back(c);

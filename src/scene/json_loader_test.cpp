@@ -390,6 +390,13 @@ TEST(JsonInclude, AnOverflowingTransformIsRefused) {
             std::string::npos);
 }
 
+TEST(JsonScene, AConeTooFlatIsRefusedAtItsApex) {
+  EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "cylinder", "base": [0, 0, 0], "apex": [0, 1e-9, 0],
+                                    "radius": 2000, "material": "m"})")),
+            "dir/scene.json:1:144: cylinder: its height, 1e-09, is under a millionth of its "
+            "radius, 2000 (make a disc a polygon)");
+}
+
 TEST(JsonInclude, ErrorsPointAtTheInclude) {
   EXPECT_EQ(ErrorOf(WithObjects(R"({"type": "include", "file": "gone.obj"})")),
             "dir/scene.json:1:124: dir/gone.obj: file was not sent with the scene")

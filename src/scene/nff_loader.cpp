@@ -358,6 +358,8 @@ class NffParser {
     cone.inside_only = rb < 0 || ra < 0;
     cone.base_radius = std::abs(rb);
     cone.apex_radius = std::abs(ra);
+    const std::string flat = ConeTooFlat(cone.base, cone.apex, cone.base_radius, cone.apex_radius);
+    if (!flat.empty()) in_.Fail(c, "cone: " + flat);
     cone.material = CurrentMaterial(c);
     scene_.cones.push_back(cone);
   }

@@ -172,6 +172,16 @@ TEST_F(NffTest, PositionsBeyondTheCoordinateRangeAreRefused) {
   EXPECT_NO_THROW(Load(std::string(kView) + fill + "s 0 0 0 9e11\n"));
 }
 
+// A cone flatter than a millionth (height over radius) is refused at its line: its
+// quadratic loses the answer, and rendered it striped, or crashed.
+TEST_F(NffTest, AConeTooFlatIsRefused) {
+  const std::string fill = "f 1 1 1 1 0 0 0 0\n";
+  EXPECT_EQ(ErrorOf(std::string(kView) + fill + "c\n0 0 0 100000\n0 1e-30 0 0\n"),
+            "scene.nff:9:1: cone: its height, 1e-30, is under a millionth of its radius, 100000 "
+            "(make a disc a polygon)");
+  EXPECT_NO_THROW(Load(std::string(kView) + fill + "c\n0 0 0 1000\n0 0.002 0 0\n"));
+}
+
 TEST_F(NffTest, IdenticalFillsShareAMaterial) {
   const Scene s = Load(std::string(kView) +
                        "f 1 0 0 1 0 1 0 1\ns 0 0 0 1\nf 0 1 0 1 0 1 0 1\ns 3 0 0 1\n"

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 
 #include "core/error.h"
 #include "scene/checker.h"
@@ -43,6 +44,17 @@ Bounds3f Scene::Bounds() const {
   for (const auto& m : meshes)
     for (const auto& p : m.positions) b.Extend(p);
   return b;
+}
+
+std::string ConeTooFlat(const Vec3f& base, const Vec3f& apex, float base_radius,
+                        float apex_radius) {
+  const float height = Length(apex - base), radius = std::max(base_radius, apex_radius);
+  if (height >= kFlattestCone * radius) return {};
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "its height, %g, is under a millionth of its radius, %g (make a disc a polygon)",
+                height, radius);
+  return text;
 }
 
 std::string FirstOutOfRange(const Scene& scene, size_t sphere_begin, size_t cone_begin,
@@ -97,6 +109,8 @@ void Scene::Validate() const {
               c.base_radius >= 0 && c.apex_radius >= 0 &&
               (c.base_radius > 0 || c.apex_radius > 0) && Length(c.apex - c.base) > 0,
           name + "': cone " + std::to_string(i) + " is degenerate");
+    const std::string flat = ConeTooFlat(c.base, c.apex, c.base_radius, c.apex_radius);
+    Check(flat.empty(), name + "': cone " + std::to_string(i) + ": " + flat);
     Check(c.material < nmat, name + "': cone " + std::to_string(i) + " material out of range");
   }
   for (const auto& m : meshes) {

@@ -150,6 +150,13 @@ inline bool BallWithinRange(const Vec3f& c, float radius) {
   return radius <= kMaxCoordinate && std::abs(c.x) <= room && std::abs(c.y) <= room &&
          std::abs(c.z) <= room;
 }
+// A cone flatter than this (height over its larger radius) cannot be intersected in double
+// without its quadratic's terms (the slope squared) drowning the answer: at 1e-8 a disc's
+// image fell apart, at 1e-6 it matched 1e-2's.
+constexpr float kFlattestCone = 1e-6f;
+// Empty, or why cone `c` is too flat: "its height, 1e-30, is under a millionth of its radius,
+// 100000".
+std::string ConeTooFlat(const Vec3f& base, const Vec3f& apex, float base_radius, float apex_radius);
 // How messages end: "sphere 3 reaches" kBeyondRange.
 constexpr char kBeyondRange[] = " beyond +-1e12 (the range of coordinates rowtrace renders)";
 
