@@ -167,6 +167,28 @@ expect_usage_error "--report is the scene" "--report $tmp/link.obj: the same fil
 cmp -s "$tmp/mine.obj" "$tmp/mine.bak" || { echo "FAIL the scene file was overwritten"; fail=1; }
 expect_usage_error "a frame is --report" "-o $tmp/out-1.png: the same file as --report" render orbit --size 8x8 \
   --frames 1-2 -o "$tmp/out-%d.png" --report "$tmp/out-1.png"
+# An output that is one of the files the scene reads (a texture, an include) is refused
+# before anything is written; before, each of these replaced the file and exited 0.
+"$rowtrace" render whitted --size 8x8 -q -o "$tmp/wood.png" || fail=1
+cp "$tmp/wood.png" "$tmp/wood.bak"
+printf 'f 1 1 1 1 0 0 0 0\ns 3 0 0 1\n' >"$tmp/inc.nff"
+cp "$tmp/inc.nff" "$tmp/inc.bak"
+cat >"$tmp/textured.json" <<'EOF'
+{"camera": {"eye": [0, 0, -5], "look_at": [0, 0, 0]}, "lights": [{"position": [0, 5, -5]}],
+ "materials": [{"name": "t", "image": {"file": "wood.png"}}],
+ "objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "t"},
+             {"type": "include", "file": "inc.nff"}]}
+EOF
+for option in -o --checkpoint --report --profile --traced-map; do
+  [[ $option == -o ]] && other=() || other=(-o "$tmp/out.png")
+  expect_usage_error "$option is a texture" "$option $tmp/wood.png: a file the scene reads" render \
+    "$tmp/textured.json" --size 8x8 "${other[@]}" "$option" "$tmp/wood.png"
+done
+expect_usage_error "--report is an include" "--report $tmp/./inc.nff: a file the scene reads ($tmp/inc.nff)" \
+  render "$tmp/textured.json" --size 8x8 -o "$tmp/out.png" --report "$tmp/./inc.nff"
+cmp -s "$tmp/wood.png" "$tmp/wood.bak" && cmp -s "$tmp/inc.nff" "$tmp/inc.bak" ||
+  { echo "FAIL a file the scene reads was overwritten"; fail=1; }
+
 # A scene that leaves the range of coordinates rowtrace renders, at some frame: refused at
 # load, before any frame is written (before, such frames rendered wrong with exit 0).
 cat >"$tmp/grows.json" <<'EOF'

@@ -299,6 +299,7 @@ void LoadFromFiles(const RenderOptions& o, bool distributed, LoadedScene* out) {
     SceneFiles files;
     files.set_strict(o.strict);
     AnimatedScene loaded = LoadAnimatedScene(o.scene, files);
+    CheckOutputsSpareInputs(SingleOutputFiles(o), files);
     out->scene.emplace(std::move(loaded.base));
     out->animation = std::move(loaded.animation);
   }

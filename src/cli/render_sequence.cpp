@@ -691,6 +691,18 @@ std::vector<std::pair<std::string, std::string>> SingleOutputFiles(const RenderO
   return files;
 }
 
+void CheckOutputsSpareInputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                             const SceneFiles& inputs) {
+  for (const auto& [option, path] : outputs) {
+    if (option == "the scene") continue;  // CheckDistinctFiles compared it
+    for (const auto& read : inputs.files())
+      if (SameFile(read.first, path))
+        throw UsageError(option + " " + path + ": a file the scene reads" +
+                         (read.first == path ? std::string() : " (" + read.first + ")") +
+                         "; writing it would destroy the scene");
+  }
+}
+
 void CheckDistinctFiles(const std::vector<std::pair<std::string, std::string>>& files,
                         size_t known_distinct) {
   for (size_t j = std::max<size_t>(1, known_distinct); j < files.size(); ++j)

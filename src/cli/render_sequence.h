@@ -9,6 +9,7 @@
 
 #include "cli/render_command.h"
 #include "scene/animation.h"
+#include "scene/scene_files.h"
 
 namespace rowtrace {
 
@@ -29,6 +30,10 @@ std::vector<std::pair<std::string, std::string>> SingleOutputFiles(const RenderO
 // Refuses (UsageError) two of `files`, each an option's name and its path, that are one
 // file (SameFile): one would silently take the other's place. The first `known_distinct`
 // are not compared among themselves again.
+// Refuses an output that is one of the files the scene read (an include, a texture, an
+// MTL library): writing it would destroy the scene. `outputs` as SingleOutputFiles gives.
+void CheckOutputsSpareInputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                             const SceneFiles& inputs);
 void CheckDistinctFiles(const std::vector<std::pair<std::string, std::string>>& files,
                         size_t known_distinct = 0);
 // .mp4 or .webm: encoded by the ffmpeg binary.
