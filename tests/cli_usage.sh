@@ -167,6 +167,15 @@ expect_usage_error "--report is the scene" "--report $tmp/link.obj: the same fil
 cmp -s "$tmp/mine.obj" "$tmp/mine.bak" || { echo "FAIL the scene file was overwritten"; fail=1; }
 expect_usage_error "a frame is --report" "-o $tmp/out-1.png: the same file as --report" render orbit --size 8x8 \
   --frames 1-2 -o "$tmp/out-%d.png" --report "$tmp/out-1.png"
+# A journal is checked before it is read: a device named by --checkpoint --resume was read
+# until memory ran out. One written by another build (whose image may differ) is refused.
+expect_usage_error "--resume from a device" "/dev/zero is not a rowtrace journal: not a plain file" render \
+  whitted --size 16x16 --checkpoint /dev/zero --resume -o "$tmp/out.png"
+"$rowtrace" render whitted --size 16x16 -q -o "$tmp/j.png" --checkpoint "$tmp/j.journal" || fail=1
+sed -i '3s/ build=[0-9a-f]*/ build=0123456789abcdef/' "$tmp/j.journal"
+expect_usage_error "--resume from another build" "journal: .* build=0123456789abcdef; now: .* build=" render \
+  whitted --size 16x16 --checkpoint "$tmp/j.journal" --resume -o "$tmp/out.png"
+
 # An output that is one of the files the scene reads (a texture, an include) is refused
 # before anything is written; before, each of these replaced the file and exited 0.
 "$rowtrace" render whitted --size 8x8 -q -o "$tmp/wood.png" || fail=1

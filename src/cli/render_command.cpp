@@ -17,6 +17,7 @@
 #include "cluster/cluster.h"
 #include "cluster/launch.h"
 #include "cluster/scene_hash.h"
+#include "core/build_id.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "image/image_io.h"
@@ -421,6 +422,7 @@ std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
   std::string text = line;
   std::snprintf(line, sizeof line, " min_weight=%.9g", static_cast<double>(r.render.min_weight));
   text += line;
+  text += " build=" + BuildId();
   if (r.render.adaptive_max > 0) {
     std::snprintf(line, sizeof line, " aa_max=%d aa_min=%d aa_threshold=%.9g",
                   r.render.adaptive_max, r.render.adaptive_min,

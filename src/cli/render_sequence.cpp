@@ -122,19 +122,6 @@ std::set<int> ReadFramesLog(const std::string& path, const std::string& header) 
   return done;
 }
 
-// The settings line of the row journal at `path`, or empty when there is none.
-std::string JournalSettings(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "";
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  try {
-    return ParseJournal(bytes.str(), path).settings;
-  } catch (const Error&) {
-    return "";
-  }
-}
-
 // The first line ffmpeg wrote to `log` (the cause; later lines tell what it stopped),
 // without the "[libx264 @ 0x...] " of its source, fit for a one-line message; empty if none.
 std::string FfmpegComplaint(const std::string& log) {
@@ -335,7 +322,7 @@ uint64_t FrameSceneHash(const SequenceJob& job, uint64_t sequence_hash, const Sc
 void ResumableFrameFirst(const RenderOptions& o, const SequenceJob& job, uint64_t sequence_hash,
                          std::vector<int>* todo) {
   if (!o.resume || todo->empty()) return;
-  const std::string held = JournalSettings(o.checkpoint);
+  const std::string held = JournalSettingsAt(o.checkpoint);
   if (held.empty()) return;
   for (size_t i = 0; i < todo->size(); ++i) {
     const Scene scene = SceneAtFrame(*job.base, *job.animation, (*todo)[i]);
@@ -487,7 +474,7 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
     }
     writer.emplace(job.plan, job.animation->fps, log);
   }
-  const std::string journal_held = root && o.resume ? JournalSettings(o.checkpoint) : "";
+  const std::string journal_held = root && o.resume ? JournalSettingsAt(o.checkpoint) : "";
   std::vector<FrameTiming> timings;
   FloatModeGuard float_mode;
   // What the frames' acceleration structures share is built once (for a moving mesh, its

@@ -332,6 +332,34 @@ TEST(ClusterJournal, ParsesRowsAndStopsAtATornRecord) {
   EXPECT_THROW(ParseJournal("rowtrace-journal 1\nwidth=3 height=4\n", "j"), UsageError);
 }
 
+// What is not a plain journal file is refused before it is read: --checkpoint /dev/zero
+// --resume read the device until memory ran out.
+TEST(ClusterJournal, ReadingRefusesDevicesStrangersAndGiantsUnread) {
+  const auto message = [](const std::string& path, uint64_t most) {
+    try {
+      ReadJournalBytes(path, most);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("/dev/zero", 1000), "/dev/zero is not a rowtrace journal: not a plain file");
+  EXPECT_EQ(message(::testing::TempDir(), 1000),
+            ::testing::TempDir() + " is not a rowtrace journal: not a plain file");
+  const std::string path = ::testing::TempDir() + "/rowtrace_cluster_test.stranger";
+  std::ofstream(path) << "P6\n3 4\n255\n" << std::string(36, 'x');
+  EXPECT_EQ(message(path, 1000),
+            path + " is not a rowtrace journal: first line is not 'rowtrace-journal 1'");
+  EXPECT_EQ(JournalSettingsAt(path), "");
+  std::ofstream(path) << JournalHeader("scene=ab", 3, 4) << std::string(2000, 'r');
+  EXPECT_EQ(message(path, 1000).find(" is not a journal of this render: "), path.size());
+  EXPECT_EQ(ReadJournalBytes(path, MostJournalBytes(3, 4)).size(),
+            2000 + JournalHeader("scene=ab", 3, 4).size());
+  EXPECT_EQ(JournalSettingsAt(path), "scene=ab");
+  EXPECT_EQ(JournalSettingsAt("/dev/zero"), "");
+  std::remove(path.c_str());
+}
+
 TEST(ClusterJournal, ResumeChecksSettingsAndAppendsAfterTheLastGoodRow) {
   const std::string path = ::testing::TempDir() + "/rowtrace_cluster_test.journal";
   const int width = 2;

@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -101,6 +103,63 @@ JournalContents ParseJournal(const std::string& bytes, const std::string& path) 
   return c;
 }
 
+uint64_t MostJournalBytes(int width, int height) {
+  // Each row once, and as often again for rows rendered twice, behind a header of a few
+  // hundred bytes.
+  return (1u << 16) + 2 * static_cast<uint64_t>(height) * RecordBytes(width);
+}
+
+namespace {
+
+// The journal at `path` opened for reading, at its start, once it is known to be a plain
+// file that starts as a journal does.
+std::ifstream OpenJournal(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec) throw UsageError("cannot open the journal " + path + ": " + ec.message());
+  if (!std::filesystem::is_regular_file(status))
+    throw UsageError(path + " is not a rowtrace journal: not a plain file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError("cannot open the journal " + path + ": " + std::strerror(errno));
+  char head[sizeof kMagic] = {};
+  in.read(head, sizeof kMagic);
+  if (in.gcount() != static_cast<std::streamsize>(sizeof kMagic) ||
+      std::memcmp(head, kMagic, sizeof kMagic - 1) != 0 || head[sizeof kMagic - 1] != '\n')
+    throw UsageError(path + " is not a rowtrace journal: first line is not '" +
+                     std::string(kMagic) + "'");
+  in.seekg(0);
+  return in;
+}
+
+}  // namespace
+
+std::string ReadJournalBytes(const std::string& path, uint64_t most_bytes) {
+  std::ifstream in = OpenJournal(path);
+  std::error_code ec;
+  const uint64_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > most_bytes)
+    throw UsageError(path + " is not a journal of this render: " + std::to_string(size) +
+                     " bytes, more than its " + std::to_string(most_bytes) + " could be");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string JournalSettingsAt(const std::string& path) {
+  try {
+    std::ifstream in = OpenJournal(path);
+    std::string head(1u << 16, '\0');  // the three header lines, a few hundred bytes
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<size_t>(in.gcount()));
+    std::istringstream lines(head);
+    std::string line;
+    for (int i = 0; i < 3 && std::getline(lines, line); ++i)
+      if (line.rfind("settings=", 0) == 0) return line.substr(9);
+  } catch (const Error&) {
+  }
+  return "";
+}
+
 Journal::Journal(std::string path, int fd, int width)
     : path_(std::move(path)), fd_(fd), width_(width) {}
 
@@ -123,11 +182,7 @@ std::unique_ptr<Journal> Journal::Create(const std::string& path, const std::str
 
 std::unique_ptr<Journal> Journal::Resume(const std::string& path, const std::string& settings,
                                          int width, int height, JournalContents* contents) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw UsageError("cannot open the journal " + path + ": " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  *contents = ParseJournal(ss.str(), path);
+  *contents = ParseJournal(ReadJournalBytes(path, MostJournalBytes(width, height)), path);
   if (contents->width != width || contents->height != height)
     throw UsageError("the journal " + path + " is of a " + std::to_string(contents->width) + "x" +
                      std::to_string(contents->height) + " image, this render is " +

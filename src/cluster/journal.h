@@ -38,6 +38,16 @@ std::string JournalRecord(int row, const RGB* colors, const PixelOrigin* origins
 // Throws UsageError naming `path` when the bytes are not a journal.
 JournalContents ParseJournal(const std::string& bytes, const std::string& path);
 
+// The bytes of the journal at `path`, for ParseJournal. What is not a plain file, does not
+// start as a journal does, or is larger than `most_bytes`, is refused (UsageError) before
+// it is read: a device or a stray file of gigabytes named by --checkpoint ran out of memory.
+std::string ReadJournalBytes(const std::string& path, uint64_t most_bytes);
+// The most bytes a journal of a width x height image can hold.
+uint64_t MostJournalBytes(int width, int height);
+// The settings line of the journal at `path` from its header alone; empty if there is no
+// readable journal there.
+std::string JournalSettingsAt(const std::string& path);
+
 class Journal {
  public:
   // Starts a fresh journal at `path` (replacing any file there), header written and synced.
