@@ -167,6 +167,18 @@ expect_usage_error "--report is the scene" "--report $tmp/link.obj: the same fil
 cmp -s "$tmp/mine.obj" "$tmp/mine.bak" || { echo "FAIL the scene file was overwritten"; fail=1; }
 expect_usage_error "a frame is --report" "-o $tmp/out-1.png: the same file as --report" render orbit --size 8x8 \
   --frames 1-2 -o "$tmp/out-%d.png" --report "$tmp/out-1.png"
+# An empty file name is an error, not the default (`-o "$OUT"` with OUT unset).
+for option in -o --checkpoint --report --profile --traced-map; do
+  expect_usage_error "empty $option" ": an empty file name" render whitted --size 8x8 "$option" ""
+done
+[[ -e whitted.png ]] && { echo "FAIL an empty -o wrote whitted.png"; fail=1; rm -f whitted.png; }
+# A PFM whose values are not finite, or whose scale is 0, is refused by compare.
+printf 'PF\n2 1\n-1\n' >"$tmp/nan.pfm"
+python3 -c "import struct, sys; sys.stdout.buffer.write(struct.pack('<6f', 0, 0, 0, float('nan'), 0, 0))" >>"$tmp/nan.pfm"
+expect_usage_error "compare a NaN pixel" "nan.pfm: pixel (1, 0) is not finite" compare "$tmp/nan.pfm" "$tmp/nan.pfm"
+printf 'PF\n1 1\n0\n\0\0\0\0\0\0\0\0\0\0\0\0' >"$tmp/zero.pfm"
+expect_usage_error "PFM scale 0" "zero.pfm: PFM scale must be a non-zero number" compare "$tmp/zero.pfm" "$tmp/zero.pfm"
+
 # A journal is checked before it is read: a device named by --checkpoint --resume was read
 # until memory ran out. One written by another build (whose image may differ) is refused.
 expect_usage_error "--resume from a device" "/dev/zero is not a rowtrace journal: not a plain file" render \

@@ -15,7 +15,7 @@ namespace rowtrace {
 void AddCompareOptions(CLI::App& app, CompareOptions& o) {
   app.add_option("A", o.reference, "Reference image (.png, .ppm, .pfm or .exr)")->required();
   app.add_option("B", o.test, "Image compared against the reference")->required();
-  app.add_option("--diff", o.diff, "Write |A - B| per channel, scaled by 8, to this image");
+  AddFileOption(app, "--diff", o.diff, "Write |A - B| per channel, scaled by 8, to this image");
   AddRealOption(app, "--min-psnr", o.min_psnr, 0, 1000, false,
                 "Fail (exit 1) when PSNR in dB is below this");
   AddRealOption(app, "--min-ssim", o.min_ssim, -1, 1, false,
@@ -33,6 +33,13 @@ int RunCompare(const CompareOptions& o) {
   }
   const Image a = ReadImage(o.reference);
   const Image b = ReadImage(o.test);
+  // Metrics of NaN or infinite values would be numbers that mean nothing.
+  for (const auto& [image, path] : {std::pair{&a, &o.reference}, std::pair{&b, &o.test}})
+    for (int y = 0; y < image->height(); ++y)
+      for (int x = 0; x < image->width(); ++x)
+        if (!image->at(x, y).IsFinite())
+          throw InputError(*path + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                           ") is not finite; there is nothing to compare");
   const ImageComparison c = CompareImages(a, b);
   if (!o.diff.empty()) WriteImage(o.diff, DifferenceImage(a, b));
 

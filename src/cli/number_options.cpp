@@ -36,6 +36,24 @@ CLI::Option* AddChecked(CLI::App& app, const std::string& name, const std::strin
       ->type_name(type);
 }
 
+}  // namespace
+
+CLI::Option* AddFileOption(CLI::App& app, const std::string& name, std::string& value,
+                           const std::string& description) {
+  const std::string shown = name.substr(name.rfind(',') + 1);  // "-o,--output": --output
+  return app
+      .add_option_function<std::string>(
+          name,
+          [&value, shown](const std::string& text) {
+            if (text.empty()) throw CLI::ValidationError(shown + ": an empty file name");
+            value = text;
+          },
+          description)
+      ->type_name("FILE");
+}
+
+namespace {
+
 template <class Whole>
 std::string WholeRange(Whole lo, Whole hi) {
   return std::to_string(lo) + " to " + std::to_string(hi);

@@ -46,4 +46,9 @@ CLI::Option* AddRealOption(CLI::App& app, const std::string& name, double& value
 CLI::Option* AddRealOption(CLI::App& app, const std::string& name, std::optional<double>& value,
                            double lo, double hi, bool lo_open, const std::string& description);
 
+// A file name option: given, it may not be empty (`-o "$OUT"` with OUT unset would
+// otherwise fall back to the default silently).
+CLI::Option* AddFileOption(CLI::App& app, const std::string& name, std::string& value,
+                           const std::string& description);
+
 }  // namespace rowtrace

@@ -67,8 +67,8 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
                  ".nff or .obj file")
       ->capture_default_str();
   CLI::Option* output =
-      app.add_option("-o,--output", o.output,
-                     "Image file to write: .png, .ppm, .pfm or .exr (default: SCENE.png here)");
+      AddFileOption(app, "-o,--output", o.output,
+                    "Image file to write: .png, .ppm, .pfm or .exr (default: SCENE.png here)");
   app.add_flag("--no-image", o.no_image,
                "Write no image: render for --report, --profile or --traced-map only")
       ->excludes(output);
@@ -96,7 +96,7 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   AddWholeOption(app, "--seed", o.seed, 0, kMaxSeed, "Seed of the sample jitter");
   AddWholeOption(app, "--threads", o.threads, 1, kMaxThreads,
                  "Threads per process (default: cores per rank on the host)");
-  app.add_option("--report", o.report, "Write a JSON report of the run to this file");
+  AddFileOption(app, "--report", o.report, "Write a JSON report of the run to this file");
   app.add_flag("-q,--quiet", o.quiet, "No progress display and no summary on stderr");
   app.add_flag("--strict", o.strict,
                "Refuse a scene file with a problem other readers recover from (a missing MTL "
@@ -120,18 +120,19 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
          "--intersector", o.intersector,
          "Ray queries: auto (tiny scenes test every primitive, others use Embree's BVH) or embree")
       ->capture_default_str();
-  app.add_option("--traced-map", o.traced_map,
-                 "PNG showing traced (white), interpolated (black), retraced (red) pixels; under "
-                 "--aa-max a traced "
-                 "pixel's brightness is its samples over the maximum");
+  AddFileOption(app, "--traced-map", o.traced_map,
+                "PNG showing traced (white), interpolated (black), retraced (red) pixels; under "
+                "--aa-max a traced "
+                "pixel's brightness is its samples over the maximum");
   app.add_flag("--check-lost", o.check_lost,
                "Also trace every pixel and count objects the interpolation lost");
   app.add_option("--schedule", o.schedule, "Work split across MPI ranks: paper|interleaved|dynamic")
       ->capture_default_str();
-  app.add_option("--checkpoint", o.checkpoint, "Journal finished rows to this file as they arrive");
+  AddFileOption(app, "--checkpoint", o.checkpoint,
+                "Journal finished rows to this file as they arrive");
   app.add_flag("--resume", o.resume, "Continue the render journalled in --checkpoint");
-  app.add_option("--profile", o.profile,
-                 "Write each band's render time and wire bytes to this CSV file");
+  AddFileOption(app, "--profile", o.profile,
+                "Write each band's render time and wire bytes to this CSV file");
   app.add_option("--frames", o.frames,
                  "Frames of an animated scene to render: all, K, or A-B (default all); numbered "
                  "from 1");

@@ -118,7 +118,8 @@ void Plot(const std::string& path, const std::string& title, const nlohmann::ord
 }  // namespace
 
 void AddSimulateOptions(CLI::App& app, SimulateOptions& o) {
-  app.add_option("--profile", o.profile, "Per-band render times from `rowtrace render --profile`")
+  AddFileOption(app, "--profile", o.profile,
+                "Per-band render times from `rowtrace render --profile`")
       ->required();
   AddWholeOption(app, "--width", o.width, 1, 32768,
                  "Image width in pixels, for the size of raw bands (default: the profile's)");

@@ -416,7 +416,9 @@ Image ReadPfm(const std::string& path) {
   const std::string data = ReadAll(path);
   const NetpbmHeader h = ParseNetpbmHeader(data, path);
   if (h.magic != "PF") throw InputError(path + ": only colour PFM (PF) is read");
-  if (h.scale >= 0) throw InputError(path + ": big-endian PFM is not supported");
+  if (!std::isfinite(h.scale) || h.scale == 0)
+    throw InputError(path + ": PFM scale must be a non-zero number (negative: little-endian)");
+  if (h.scale > 0) throw InputError(path + ": big-endian PFM is not supported");
   const size_t need = static_cast<size_t>(h.width * h.height) * sizeof(RGB);
   if (data.size() < h.data_offset + need) throw InputError(path + ": truncated file");
   Image image(static_cast<int>(h.width), static_cast<int>(h.height));
