@@ -528,6 +528,7 @@ int RunRender(const RenderOptions& options) {
   const FrameResult frame = RenderFrame(bands, settings.run, cluster);
   if (!frame.is_root) return frame.exit_code;
   const double t_rendered = WallSeconds();
+  WarnNonFiniteSamples(frame, settings, 0);
   LostObjects lost;
   if (o.check_lost)
     lost = CountLostObjects(bands.source(), bands.width(), bands.height(), bands.BandHeight(),

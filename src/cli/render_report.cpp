@@ -87,7 +87,7 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
     j["object_bands"] = lost.band_pairs;
   }
   j["resumed_rows"] = frame.resumed_rows;  // taken from the journal by --resume
-  j["non_finite_samples"] = renderer.NonFiniteSamples();
+  j["non_finite_samples"] = frame.stats.rays.non_finite;
   j["ranks"] = frame.ranks;
   j["schedule"] = ToString(frame.schedule);
   j["messages"] = frame.messages;
@@ -114,6 +114,20 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
   j["per_rank"] = per_rank;
   // A file name need not be UTF-8: its bad bytes become U+FFFD rather than an exception.
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+void WarnNonFiniteSamples(const FrameResult& frame, const ResolvedRender& settings,
+                          int frame_number) {
+  const RayStats& r = frame.stats.rays;
+  if (r.non_finite == 0) return;
+  const std::string in_frame = frame_number > 0 ? " of frame " + std::to_string(frame_number) : "";
+  std::fprintf(stderr,
+               "warning: %llu samples%s had non-finite radiance and were set to black, the first "
+               "at pixel (%u, %llu) (reproduce with --size %dx%d and --seed %llu)\n",
+               static_cast<unsigned long long>(r.non_finite), in_frame.c_str(),
+               static_cast<unsigned>(r.first_non_finite & 0xffffffffu),
+               static_cast<unsigned long long>(r.first_non_finite >> 32), settings.render.width,
+               settings.render.height, static_cast<unsigned long long>(settings.render.seed));
 }
 
 void PrintRenderSummary(const RenderOptions& o, const ResolvedRender& settings,

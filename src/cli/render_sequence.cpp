@@ -21,6 +21,7 @@
 
 #include "accel/accel.h"
 #include "accel/parallel.h"
+#include "cli/render_report.h"
 #include "cluster/cluster.h"
 #include "cluster/frame.h"
 #include "cluster/journal.h"
@@ -488,6 +489,7 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
   };
   double first_render = 0, last_row = 0;  // the sequence's render span, on rank 0
   const FrameSink frame_done = [&](int i, const SequenceFrame& built, FrameResult&& frame) {
+    WarnNonFiniteSamples(frame, job.settings, todo[i]);
     last_row = WallSeconds();
     if (timings.empty()) first_render = last_row - frame.render_seconds;
     FrameTiming timing;

@@ -383,7 +383,7 @@ TEST(Render, NonFiniteRadianceBecomesBlackAndIsCounted) {
   RayStats stats;
   const PixelResult centre = renderer.TracePixel(4, 4, &stats);
   EXPECT_EQ(centre.color, RGB(0));
-  EXPECT_EQ(renderer.NonFiniteSamples(), 1u);
+  EXPECT_EQ(stats.non_finite, 1u);
 }
 
 // The committed reference was rendered by this renderer and checked by eye against the

@@ -88,14 +88,10 @@ float Renderer::PrimitiveMagnitude(const Hit& hit) const {
   return mesh_magnitude_[hit.object - mesh_base];
 }
 
-RGB Renderer::NonFiniteSample(int x, int y) const {
-  if (non_finite_.fetch_add(1) == 0) {
-    std::fprintf(stderr,
-                 "warning: non-finite radiance at pixel (%d, %d), set to black "
-                 "(reproduce with --size %dx%d and --seed %llu)\n",
-                 x, y, settings_.width, settings_.height,
-                 static_cast<unsigned long long>(settings_.seed));
-  }
+RGB Renderer::NonFiniteSample(int x, int y, RayStats* stats) {
+  ++stats->non_finite;
+  stats->first_non_finite =
+      std::min(stats->first_non_finite, static_cast<uint64_t>(y) << 32 | static_cast<uint32_t>(x));
   return RGB(0);
 }
 
@@ -256,7 +252,7 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, Sam
   BatchArray<RGB, kShadeBatch> colors;
   TracePrimaryBatchInIsa(rays, n, hits, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
-    const RGB c = SanitizeSample(colors[k], xs_of[k], y);
+    const RGB c = SanitizeSample(colors[k], xs_of[k], y, stats);
     views[k].Set(c, sigs[k], rays[k], hits[k]);
     if (hits_out) hits_out[k] = hits[k];
   }

@@ -1,6 +1,7 @@
 // Whitted ray tracing of single pixels: camera rays, antialiasing, shading.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <vector>
@@ -58,12 +59,18 @@ struct RayStats {
   uint64_t primary = 0;
   uint64_t shadow = 0;
   uint64_t secondary = 0;  // reflected and refracted
+  // Samples whose radiance was not finite, set to black; and the first of their pixels in
+  // row order, (y << 32) | x, the same whichever rank or thread met it.
+  uint64_t non_finite = 0;
+  uint64_t first_non_finite = UINT64_MAX;
 
   uint64_t Total() const { return primary + shadow + secondary; }
   RayStats& operator+=(const RayStats& o) {
     primary += o.primary;
     shadow += o.shadow;
     secondary += o.secondary;
+    non_finite += o.non_finite;
+    first_non_finite = std::min(first_non_finite, o.first_non_finite);
     return *this;
   }
 };
@@ -118,7 +125,6 @@ class Renderer {
 #endif
 
   // Number of non-finite samples met so far (each was replaced by black).
-  uint64_t NonFiniteSamples() const { return non_finite_.load(); }
 
  private:
   // Rays are shaded in batches of up to this many. A batch's shadow rays to each light, and
@@ -155,8 +161,10 @@ class Renderer {
                       const Surface* surf, uint64_t* signatures, RGB* colors,
                       RayStats* stats) const;
   // `c`, or black (counted, and said once) when it is not finite.
-  RGB SanitizeSample(RGB c, int x, int y) const { return c.IsFinite() ? c : NonFiniteSample(x, y); }
-  RGB NonFiniteSample(int x, int y) const;
+  static RGB SanitizeSample(RGB c, int x, int y, RayStats* stats) {
+    return c.IsFinite() ? c : NonFiniteSample(x, y, stats);
+  }
+  static RGB NonFiniteSample(int x, int y, RayStats* stats);
   // The largest coordinate's magnitude on the sphere, cone or mesh `hit` struck: a hit
   // point's rounding scales with it, and secondary rays start kOffsetPerMagnitude of it off
   // the surface. (A mesh's own: a triangle's would cost three vertex reads a hit.)
@@ -197,7 +205,6 @@ class Renderer {
   std::vector<uint16_t> cell_order_;   // adaptive sampling: sample i lies in cell cell_order_[i]
   std::vector<float> mesh_magnitude_;  // by mesh: its largest coordinate's magnitude
   std::vector<float> phong_floor_;     // by material: SpecularPowerFloor of its shininess
-  mutable std::atomic<uint64_t> non_finite_{0};
 #ifdef ROWTRACE_RAY_LOG
   RayLog* log_ = nullptr;
 #endif

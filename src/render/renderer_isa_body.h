@@ -91,6 +91,8 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
       const float w = 1.0f - hit.u - hit.v;
       s.n = Normalize(mesh->normals[tri[0]] * w + mesh->normals[tri[1]] * hit.u +
                       mesh->normals[tri[2]] * hit.v);
+      // Vertex normals that cancel (opposite ones across a face) leave no direction.
+      if (!IsFinite(s.n)) s.n = s.ng;
     }
     // Face both normals towards the incoming ray; remember which side we came from.
     s.entering = Dot(s.dir, s.ng) < 0;
@@ -293,7 +295,7 @@ void Renderer::TracePixelsUniform(int y, const int* xs, int count, PixelResult* 
     TracePrimaryBatch<I>(rays, n, hits, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
-      const RGB c = SanitizeSample(colors[k], xs[owner[k]], y);
+      const RGB c = SanitizeSample(colors[k], xs[owner[k]], y, stats);
       if (sample_of[k] == 0) {
         if (first) first[owner[k]] = FirstSample{rays[k], hits[k]};
         px.color = c;

@@ -552,7 +552,7 @@ TEST(NffSpd, Balls2RendersWithoutNaN) {
       if (px.object != kNoObject) ++hits;
     }
   }
-  EXPECT_EQ(renderer.NonFiniteSamples(), 0u);
+  EXPECT_EQ(stats.non_finite, 0u);
   EXPECT_GT(hits, rs.width * rs.height / 4);  // the floor and the flake fill much of the frame
   EXPECT_GT(stats.secondary, 0u);             // the balls reflect
 }
