@@ -32,6 +32,16 @@ double ParseNumber(const std::string& text, const FileLoc& loc, const std::strin
   return v;
 }
 
+constexpr int kMaxImageSide = 32768;  // as rowtrace render --size
+
+int Width(const std::string& text, const FileLoc& loc) {
+  const double w = ParseNumber(text, loc, "width");
+  if (w < 1 || w > kMaxImageSide || w != std::floor(w))
+    throw InputError(loc, "width: expected a whole number from 1 to " +
+                              std::to_string(kMaxImageSide) + ", not '" + text + "'");
+  return static_cast<int>(w);
+}
+
 }  // namespace
 
 double Profile::Total() const {
@@ -51,7 +61,8 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
   std::istringstream in(text);
   std::string line;
   int line_no = 0;
-  int col_band = -1, col_rows = -1, col_seconds = -1, col_width = -1, col_bytes = -1;
+  int col_band = -1, col_rows = -1, col_seconds = -1, col_width = -1, col_bytes = -1,
+      col_first = -1;
   size_t columns = 0;
   bool header = false;
   while (std::getline(in, line)) {
@@ -62,11 +73,13 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
     if (line[0] == '#') {
       const size_t at = line.find("width=");
       if (at != std::string::npos)
-        p.width = static_cast<int>(
-            ParseNumber(line.substr(at + 6, line.find(' ', at) - at - 6), loc, "width"));
+        p.width = Width(line.substr(at + 6, line.find(' ', at) - at - 6), loc);
       const size_t wire_at = line.find("wire=");
-      if (wire_at != std::string::npos)
+      if (wire_at != std::string::npos) {
         p.wire = line.substr(wire_at + 5, line.find(' ', wire_at) - wire_at - 5);
+        if (p.wire != "png" && p.wire != "rgb8" && p.wire != "float" && p.wire != "raw")
+          throw InputError(loc, "wire: expected png, rgb8, float or raw, not '" + p.wire + "'");
+      }
       continue;
     }
     const std::vector<std::string> fields = SplitCsv(line);
@@ -83,6 +96,8 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
           col_width = c;
         else if (fields[i] == "bytes")
           col_bytes = c;
+        else if (fields[i] == "first_row")
+          col_first = c;
       }
       if (col_band < 0 || col_rows < 0 || col_seconds < 0)
         throw InputError(loc,
@@ -103,14 +118,28 @@ Profile ParseProfile(const std::string& text, const std::string& file) {
     if (rows < 1 || rows != std::floor(rows))
       throw InputError(loc,
                        "rows: expected a positive whole number, not '" + fields[col_rows] + "'");
+    // The bands tile the image from its top row: each starts where the last ended.
+    const int first_row = p.Rows();
+    if (first_row + rows > kMaxImageSide)
+      throw InputError(loc, "rows: the bands reach past row " + std::to_string(kMaxImageSide) +
+                                ", the tallest image rowtrace renders");
+    if (col_first >= 0 && ParseNumber(fields[col_first], loc, "first_row") != first_row)
+      throw InputError(
+          loc, "first_row " + fields[col_first] + ": expected " + std::to_string(first_row) +
+                   ", where the band before ends (bands may not overlap or leave gaps)");
     const double seconds = ParseNumber(fields[col_seconds], loc, "seconds");
     if (seconds < 0)
       throw InputError(loc, "seconds: must not be negative, not '" + fields[col_seconds] + "'");
-    if (col_width >= 0) p.width = static_cast<int>(ParseNumber(fields[col_width], loc, "width"));
+    if (col_width >= 0) p.width = Width(fields[col_width], loc);
     if (col_bytes >= 0) {
       const double bytes = ParseNumber(fields[col_bytes], loc, "bytes");
       if (bytes < 0)
         throw InputError(loc, "bytes: must not be negative, not '" + fields[col_bytes] + "'");
+      // The widest wire sends a pixel's colours as floats and its origin: 13 bytes.
+      const double most = rows * (p.width > 0 ? p.width : kMaxImageSide) * 13.0 + 4096;
+      if (bytes > most)
+        throw InputError(loc, "bytes: " + fields[col_bytes] + " is more than a band of " +
+                                  fields[col_rows] + " rows can take on any wire");
       p.bytes.push_back(bytes);
     }
     p.seconds.push_back(seconds);

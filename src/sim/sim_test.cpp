@@ -281,6 +281,37 @@ TEST(SimProfile, ReadsTheRenderProfileAndReportsBadLines) {
   EXPECT_THROW(ParseProfile("band,rows,seconds\n", "p"), InputError);
 }
 
+// Profiles no render could have written are refused at their line, where they once gave
+// predictions of 2e10 seconds with exit 0.
+TEST(SimProfile, RefusesBandsNoRenderCouldHaveWritten) {
+  const auto error = [](const std::string& text) {
+    try {
+      ParseProfile(text, "p.csv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("band,first_row,rows,seconds\n0,0,2,0.5\n1,1,2,0.25\n"),
+            "p.csv:3: first_row 1: expected 2, where the band before ends (bands may not overlap "
+            "or leave gaps)");
+  EXPECT_EQ(error("band,first_row,rows,seconds\n0,0,2,0.5\n1,3,2,0.25\n").substr(0, 20),
+            "p.csv:3: first_row 3");
+  EXPECT_EQ(error("band,rows,seconds\n0,2000000000,0.5\n"),
+            "p.csv:2: rows: the bands reach past row 32768, the tallest image rowtrace renders");
+  EXPECT_EQ(error("# width=200 wire=zzz\nband,rows,seconds\n0,1,0.5\n"),
+            "p.csv:1: wire: expected png, rgb8, float or raw, not 'zzz'");
+  EXPECT_EQ(error("# width=0\nband,rows,seconds\n0,1,0.5\n"),
+            "p.csv:1: width: expected a whole number from 1 to 32768, not '0'");
+  EXPECT_EQ(error("# width=200\nband,rows,seconds,bytes\n0,1,0.5,99999999999999999999\n"),
+            "p.csv:3: bytes: 99999999999999999999 is more than a band of 1 rows can take on any "
+            "wire");
+  // What render --profile writes, raw floats and all, passes.
+  EXPECT_EQ(error("# width=200 wire=raw\nband,first_row,rows,seconds,bytes\n0,0,4,0.1,10400\n"
+                  "1,4,4,0.1,10400\n"),
+            "no error");
+}
+
 TEST(SimWorkers, ParsesCountsRangesAndLists) {
   EXPECT_EQ(ParseWorkers("5"), std::vector<int>({5}));
   EXPECT_EQ(ParseWorkers("1-3"), std::vector<int>({1, 2, 3}));
