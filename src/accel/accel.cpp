@@ -500,20 +500,6 @@ Accel::Accel(const Scene& scene, std::shared_ptr<const AccelParts> parts,
 
 Accel::~Accel() = default;
 
-namespace {
-
-// Embree asserts on a ray whose origin or direction is not finite (Debian builds it with
-// assertions on), which aborts the process. Such a ray (from a sample already gone
-// non-finite, which the renderer counts and blackens) is left out: it misses.
-void DropNonFiniteRays(const Ray* rays, int count, int* valid) {
-  for (int i = 0; i < count; ++i)
-    if (!IsFinite(rays[i].org) || !IsFinite(rays[i].dir) || std::isnan(rays[i].tnear) ||
-        std::isnan(rays[i].tfar))
-      valid[i] = 0;
-}
-
-}  // namespace
-
 uint32_t Accel::ObjectCount() const { return scene_.ObjectCount(); }
 
 bool Accel::Intersect(const Ray& ray, Hit* hit) const {
@@ -534,7 +520,6 @@ void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
   alignas(32) int valid[8];
   alignas(32) RTCRayHit8 rh;
   impl_->packets->ray_hit8(rays, count, valid, &rh);
-  DropNonFiniteRays(rays, count, valid);
   rtcIntersect8(valid, impl_->root(), &ctx, &rh);
   for (int i = 0; i < count; ++i) {
     Hit& hit = hits[i];
@@ -573,7 +558,6 @@ void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
   alignas(32) int valid[8];
   alignas(32) RTCRay8 r;
   impl_->packets->ray8(rays, count, valid, &r);
-  DropNonFiniteRays(rays, count, valid);
   rtcOccluded8(valid, impl_->root(), &ctx.base, &r);
   for (int i = 0; i < count; ++i) {
     if (r.tfar[i] == -INFINITY) {

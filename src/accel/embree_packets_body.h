@@ -29,7 +29,13 @@ void WriteRays(const Ray* rays, int count, int* valid, Packet* p) {
   Floats ox, oy, oz, dx, dy, dz, tnear, tfar;
   Floats* const field[8] = {&ox, &oy, &oz, &dx, &dy, &dz, &tnear, &tfar};
   RayFields(rays, count, field);
-  const Uints on = Uints{0, 1, 2, 3, 4, 5, 6, 7} < static_cast<uint32_t>(count);
+  // A ray whose origin or direction is not finite, or whose range is NaN, is left out:
+  // Embree (built by Debian with assertions) aborts on it. It comes from a sample already
+  // non-finite, which the renderer counts and blackens. (x - x is 0 only for finite x.)
+  const auto finite = (ox - ox == 0) & (oy - oy == 0) & (oz - oz == 0) & (dx - dx == 0) &
+                      (dy - dy == 0) & (dz - dz == 0) & (tnear == tnear) & (tfar == tfar);
+  const Uints on = (Uints{0, 1, 2, 3, 4, 5, 6, 7} < static_cast<uint32_t>(count)) &
+                   reinterpret_cast<const Uints&>(finite);
   Store(on, valid);
   Store(ox, p->org_x), Store(oy, p->org_y), Store(oz, p->org_z);
   Store(dx, p->dir_x), Store(dy, p->dir_y), Store(dz, p->dir_z);

@@ -72,22 +72,6 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
   }
 }
 
-float Renderer::PrimitiveMagnitude(const Hit& hit) const {
-  const auto largest = [](const Vec3f& p) {
-    return std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-  };
-  const uint32_t nspheres = scene_.FirstConeObject(), mesh_base = scene_.FirstMeshObject();
-  if (hit.object < nspheres) {
-    const Sphere& s = scene_.spheres[hit.object];
-    return largest(s.center) + s.radius;
-  }
-  if (hit.object < mesh_base) {
-    const Cone& c = scene_.cones[hit.object - nspheres];
-    return std::max(largest(c.base), largest(c.apex)) + std::max(c.base_radius, c.apex_radius);
-  }
-  return mesh_magnitude_[hit.object - mesh_base];
-}
-
 RGB Renderer::NonFiniteSample(int x, int y, RayStats* stats) {
   ++stats->non_finite;
   stats->first_non_finite =

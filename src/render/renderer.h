@@ -168,7 +168,19 @@ class Renderer {
   // The largest coordinate's magnitude on the sphere, cone or mesh `hit` struck: a hit
   // point's rounding scales with it, and secondary rays start kOffsetPerMagnitude of it off
   // the surface. (A mesh's own: a triangle's would cost three vertex reads a hit.)
-  float PrimitiveMagnitude(const Hit& hit) const;
+  float PrimitiveMagnitude(const Hit& hit) const {
+    const auto largest = [](const Vec3f& p) {
+      return std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    };
+    const uint32_t nspheres = scene_.FirstConeObject(), mesh_base = scene_.FirstMeshObject();
+    if (hit.object >= mesh_base) return mesh_magnitude_[hit.object - mesh_base];
+    if (hit.object < nspheres) {
+      const Sphere& s = scene_.spheres[hit.object];
+      return largest(s.center) + s.radius;
+    }
+    const Cone& c = scene_.cones[hit.object - nspheres];
+    return std::max(largest(c.base), largest(c.apex)) + std::max(c.base_radius, c.apex_radius);
+  }
   static constexpr float kOffsetPerMagnitude = 4e-6f;  // about 32 float steps
   // The shading templates run in the Accel's ISA: each is built once per ISA
   // (renderer_isa_body.h), and these pick the build.
