@@ -15,8 +15,9 @@
 namespace rowtrace {
 namespace {
 
-Image RenderScene(const Scene& scene, int w, int h, int spp, int threads) {
-  const Accel accel(scene);
+Image RenderScene(const Scene& scene, int w, int h, int spp, int threads,
+                  Intersector intersector = Intersector::kAuto) {
+  const Accel accel(scene, intersector);
   RenderSettings rs;
   rs.width = w;
   rs.height = h;
@@ -284,17 +285,7 @@ Scene ScaledBy(Scene s, float k) {
 }
 
 Image RenderWith(const Scene& scene, Intersector intersector) {
-  const Accel accel(scene, intersector);
-  RenderSettings rs;
-  rs.width = 96;
-  rs.height = 72;
-  rs.samples_per_pixel = 4;
-  rs.max_depth = scene.max_depth;
-  const Renderer renderer(scene, accel, rs);
-  const Interpolator bands(renderer, InterpSettings{});
-  RunOptions run;
-  run.progress = false;
-  return RenderFrameLocal(bands, run, 2).pixels.linear;
+  return RenderScene(scene, 96, 72, 4, 2, intersector);
 }
 
 // Ray offsets and normals follow the scene's size, so a scene modelled in metres of a
