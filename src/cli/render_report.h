@@ -22,12 +22,12 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
                              const std::string& intersector, Isa isa, const LostObjects& lost,
                              const LoadTimes& times, const RenderTimes& t);
 
-// Unless --quiet: what was rendered, how fast, objects lost, where the image went.
 // One warning line on stderr when samples of `frame` had non-finite radiance (set to
 // black), counted over every rank: where the first was, and how to render it again.
 // `frame_number` is 0 for a still image.
 void WarnNonFiniteSamples(const FrameResult& frame, const ResolvedRender& settings,
                           int frame_number);
+// Unless --quiet: what was rendered, how fast, objects lost, where the image went.
 void PrintRenderSummary(const RenderOptions& o, const ResolvedRender& settings,
                         const FrameResult& frame, const Renderer& renderer, const LostObjects& lost,
                         bool default_output, bool replaces_file);

@@ -124,8 +124,6 @@ class Renderer {
   void RecordRays(RayLog* log) { log_ = log; }
 #endif
 
-  // Number of non-finite samples met so far (each was replaced by black).
-
  private:
   // Rays are shaded in batches of up to this many. A batch's shadow rays to each light, and
   // its reflected and refracted rays together, are packed densely into Embree packets, so
@@ -160,7 +158,7 @@ class Renderer {
   void FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
                       const Surface* surf, uint64_t* signatures, RGB* colors,
                       RayStats* stats) const;
-  // `c`, or black (counted, and said once) when it is not finite.
+  // `c`, or black when it is not finite, counted in `stats` with its pixel.
   static RGB SanitizeSample(RGB c, int x, int y, RayStats* stats) {
     return c.IsFinite() ? c : NonFiniteSample(x, y, stats);
   }

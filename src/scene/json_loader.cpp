@@ -786,7 +786,8 @@ void Loader::ReadObject(uint32_t node, Scene& scene) const {
   }
   const std::string outside =
       FirstOutOfRange(scene, before.sphere_begin, before.cone_begin, before.mesh_begin);
-  if (!outside.empty()) Fail(node, type + ": " + outside + " reaches" + kBeyondRange);
+  if (!outside.empty())
+    Fail(node, (type == "include" ? "include: " + outside : type) + " reaches" + kBeyondRange);
   if (auto v = m.Get("animate")) {
     ObjectSpan span = before;
     span.sphere_end = static_cast<uint32_t>(scene.spheres.size());

@@ -385,6 +385,10 @@ TEST(JsonInclude, AnOverflowingTransformIsRefused) {
             "dir/scene.json:1:20: camera 'eye' lies beyond +-1e12 (the range of coordinates "
             "rowtrace renders)")
       << "(before, the view direction overflowed and was called parallel to 'up')";
+  EXPECT_NE(ErrorOf(WithObjects(R"({"type": "sphere", "center": [0, 0, 0], "radius": 2e12,
+                                    "material": "m"})"))
+                .find(": sphere reaches beyond +-1e12"),
+            std::string::npos);
   EXPECT_NE(ErrorOf("{" + kCam + R"(, "lights": [{"position": [2e12, 0, 0]}]})")
                 .find("light 'position' lies beyond"),
             std::string::npos);
