@@ -167,25 +167,6 @@ expect_usage_error "--report is the scene" "--report $tmp/link.obj: the same fil
 cmp -s "$tmp/mine.obj" "$tmp/mine.bak" || { echo "FAIL the scene file was overwritten"; fail=1; }
 expect_usage_error "a frame is --report" "-o $tmp/out-1.png: the same file as --report" render orbit --size 8x8 \
   --frames 1-2 -o "$tmp/out-%d.png" --report "$tmp/out-1.png"
-# A render holds its data to the machine's RAM and swap, so that needing more is "out of
-# memory" (exit 1, no image) rather than the kernel's kill; a lower limit already set stays.
-"$rowtrace" render sphereflake:5 --size 2000x2000 --aa 16 -q -o "$tmp/limit.png" &
-pid=$!
-sleep 0.5
-want=$(awk '/^(MemTotal|SwapTotal):/ { kb += $2 } END { printf "%.0f", kb * 1024 }' /proc/meminfo)
-got=$(awk '/^Max data size/ { print $4 }' "/proc/$pid/limits" 2>/dev/null)
-kill "$pid" 2>/dev/null
-wait "$pid" 2>/dev/null
-if [[ -z $got ]] || ! awk -v a="$got" -v b="$want" 'BEGIN { exit !(a > 0.95 * b && a < 1.05 * b) }'; then
-  echo "FAIL data limit: $got, want the RAM and swap, $want"; fail=1
-fi
-(ulimit -d 400000; "$rowtrace" render whitted --size 8192x8192 -q -o "$tmp/huge.pfm") >"$tmp/stdout" 2>"$tmp/stderr"
-rc=$?
-if [[ $rc -ne 1 ]] || [[ $(cat "$tmp/stderr") != "error: out of memory" ]] || [[ -e $tmp/huge.pfm ]]; then
-  echo "FAIL out of memory: exit $rc, stderr:"; cat "$tmp/stderr"; ls "$tmp"; fail=1
-fi
-rm -f "$tmp/limit.png"
-
 # An empty file name is an error, not the default (`-o "$OUT"` with OUT unset).
 for option in -o --checkpoint --report --profile --traced-map; do
   expect_usage_error "empty $option" ": an empty file name" render whitted --size 8x8 "$option" ""

@@ -16,7 +16,6 @@
 #include "cluster/launch.h"
 #include "core/error.h"
 #include "core/interrupt_cleanup.h"
-#include "core/memory_limit.h"
 #include "core/text.h"
 #include "scene/builtin_scenes.h"
 #include "scene/load_scene.h"
@@ -24,7 +23,6 @@
 int main(int argc, char** argv) {
   using namespace rowtrace;
   InstallInterruptCleanup();
-  LimitDataToMemory();
   CLI::App app{
       "rowtrace: renders one image across the ranks of an MPI job, tracing fewer pixels than it "
       "has"};
