@@ -370,8 +370,7 @@ class NffParser {
     const float r = in_.Number("sphere radius");
     if (r == 0) in_.Fail(s, "sphere radius is zero");
     sphere.radius = std::abs(r);
-    if (!WithinCoordinateRange(sphere.center + Vec3f(1, 1, 1) * sphere.radius) ||
-        !WithinCoordinateRange(sphere.center - Vec3f(1, 1, 1) * sphere.radius))
+    if (!BallWithinRange(sphere.center, sphere.radius))
       in_.Fail(s, std::string("sphere reaches") + kBeyondRange);
     sphere.inside_only = r < 0;
     sphere.material = CurrentMaterial(s);
