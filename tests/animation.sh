@@ -34,8 +34,6 @@ expect_exit2() {  # label, expected text in the error, then rowtrace arguments
 mkdir rules
 expect_exit2 "many frames, no pattern" "3 frames need a file name pattern" \
   render orbit "${SIZE[@]}" --frames 1-3 -o rules/one.png
-expect_exit2 "a pattern, one frame" "a pattern names many frames" \
-  render orbit "${SIZE[@]}" --frames 2 -o rules/f-%04d.png
 expect_exit2 "--frames on a still scene" "whitted is not animated" render whitted --frames 2-3
 expect_exit2 "a pattern for a still scene" "whitted is not animated" render whitted -o rules/w-%d.png
 expect_exit2 "--frames past the end" "the scene's frames are 1 to 240" render orbit --frames 239-241
@@ -77,6 +75,25 @@ for f in 1 2 3 4 5 6 7 8 9 10 11 12; do
   "$BIN" render orbit "${SIZE[@]}" --frames $f -q -o ref/$f.pfm || { echo "FAIL: frame $f alone"; exit 1; }
 done
 if cmp -s ref/1.pfm ref/2.pfm; then echo "FAIL: frames 1 and 2 are the same image"; fail=1; fi
+# A render farm's task: the job's one pattern and a chunk of one frame, which lands in the
+# file the pattern names for it, alone and under MPI; its profile through a pattern too.
+mkdir farm
+if "$BIN" render orbit "${SIZE[@]}" --frames 7 -q -o farm/f-%04d.pfm --profile farm/p-%d.csv &&
+  [ "$(ls farm | tr '\n' ' ')" = "f-0007.pfm p-7.csv " ] && cmp -s farm/f-0007.pfm ref/7.pfm; then
+  echo "ok: --frames 7 with a pattern writes frame 7 alone"
+else
+  echo "FAIL: --frames 7 with a pattern: $(ls farm | tr '\n' ' ')"; fail=1
+fi
+if command -v mpirun >/dev/null; then
+  rm -f farm/*
+  timeout 120 "${MPIRUN[@]}" -np 2 "$BIN" render orbit "${SIZE[@]}" --frames 7 --threads 1 -q \
+    -o farm/f-%04d.pfm >farm.log 2>&1
+  if [ "$(ls farm)" = f-0007.pfm ] && cmp -s farm/f-0007.pfm ref/7.pfm; then
+    echo "ok: --frames 7 with a pattern under mpirun -np 2"
+  else
+    echo "FAIL: --frames 7 with a pattern under mpirun: $(ls farm)"; sed 's/^/  | /' farm.log | tail -3; fail=1
+  fi
+fi
 # orbit's first frame is whitted, through the sequence's path as through a still render's.
 "$BIN" render whitted "${SIZE[@]}" -q -o whitted.pfm
 if cmp -s ref/1.pfm whitted.pfm; then echo "ok: orbit's frame 1 is whitted"; else echo "FAIL: orbit's frame 1 is not whitted"; fail=1; fi

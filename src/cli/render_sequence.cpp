@@ -601,10 +601,11 @@ SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation, bo
     const std::string name = DefaultOutputName(o.scene);
     plan.output = name.substr(0, name.size() - 4) + "-%04d.png";
   }
-  if (!o.profile.empty() && (plan.frames.size() > 1) != IsFramePattern(o.profile))
+  // A pattern takes any number of frames, one included: a render farm gives each task the
+  // job's one pattern and a chunk of frames, often a single one.
+  if (!o.profile.empty() && plan.frames.size() > 1 && !IsFramePattern(o.profile))
     throw UsageError("--profile " + o.profile +
-                     (plan.frames.size() > 1 ? ": many frames need a pattern such as prof-%04d.csv"
-                                             : ": one frame takes a plain file name"));
+                     ": many frames need a pattern such as prof-%04d.csv");
   if (plan.output.empty()) return plan;
   plan.video = IsVideoPath(plan.output);
   plan.pattern = !plan.video && IsFramePattern(plan.output);
@@ -618,10 +619,6 @@ SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation, bo
     throw UsageError("-o " + plan.output + ": " + std::to_string(plan.frames.size()) +
                      " frames need a file name pattern such as out/orbit-%04d.png, or a .mp4 or "
                      ".webm video");
-  } else if (plan.frames.size() == 1 && plan.pattern) {
-    throw UsageError(
-        "-o " + plan.output +
-        ": a pattern names many frames but --frames picks one; give a plain file name");
   }
   return plan;
 }
