@@ -1,12 +1,12 @@
 #include "cli/number_options.h"
 
 #include <CLI/CLI.hpp>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 
 #include "core/error.h"
+#include "core/numbers.h"
 
 namespace rowtrace {
 namespace {
@@ -69,12 +69,7 @@ int64_t ParseWholeNumber(const std::string& option, const std::string& text, int
   const std::string want = option + ": expected a whole number from " + std::to_string(lo) +
                            " to " + std::to_string(hi) + ", not '" + text + "'";
   int64_t value = 0;
-  const char* begin = text.data();
-  const char* end = text.data() + text.size();
-  if (begin != end && *begin == '+') ++begin;  // from_chars takes '-' but not '+'
-  const auto [stop, error] = std::from_chars(begin, end, value);
-  if (text.empty() || error != std::errc() || stop != end || value < lo || value > hi)
-    throw UsageError(want);
+  if (!ParseInt(text, &value) || value < lo || value > hi) throw UsageError(want);
   return value;
 }
 
@@ -85,12 +80,7 @@ double ParseRealNumber(const std::string& option, const std::string& text, doubl
       (lo_open ? "greater than " + Real(lo) + " and up to " : "from " + Real(lo) + " to ") +
       Real(hi) + ", not '" + text + "'";
   double value = 0;
-  const char* begin = text.data();
-  const char* end = text.data() + text.size();
-  if (begin != end && *begin == '+') ++begin;
-  const auto [stop, error] = std::from_chars(begin, end, value);
-  if (text.empty() || error != std::errc() || stop != end || !std::isfinite(value) || value > hi ||
-      (lo_open ? value <= lo : value < lo))
+  if (!ParseDouble(text, &value) || value > hi || (lo_open ? value <= lo : value < lo))
     throw UsageError(want);
   return value;
 }
