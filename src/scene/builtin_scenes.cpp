@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/numbers.h"
 
 namespace rowtrace {
 
@@ -294,13 +295,7 @@ std::optional<Scene> MakeBuiltinScene(const std::string& spec) {
   if (name == "sphereflake") {
     int depth = 4;
     if (colon != std::string::npos) {
-      size_t used = 0;
-      try {
-        depth = std::stoi(param, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != param.size() || param.empty() || depth < 0 || depth > 6)
+      if (!ParseInt(param, &depth) || depth < 0 || depth > 6)
         throw UsageError("sphereflake depth must be an integer from 0 to 6, not '" + param + "'");
     }
     return MakeSphereflakeScene(depth);
