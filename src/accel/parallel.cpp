@@ -49,6 +49,16 @@ ThreadLimit::ThreadLimit(int threads)
 
 ThreadLimit::~ThreadLimit() = default;
 
+int PoolThreadCeiling() {
+  // TBB reports a limit clamped to its ceiling while its workers' market exists, which an
+  // initialised arena keeps alive.
+  tbb::task_arena arena(1);
+  arena.initialize();
+  const tbb::global_control probe(tbb::global_control::max_allowed_parallelism, 1 << 24);
+  return static_cast<int>(
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+}
+
 int ThreadLimit::Active() {
   return static_cast<int>(
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));

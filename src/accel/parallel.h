@@ -26,6 +26,10 @@ void RunLanes(int count, const std::function<void(int lane)>& lane);
 // the parallel work it starts, Embree's builders included, uses that many.
 void RunWithThreads(int threads, const std::function<void()>& work);
 
+// The most threads the pool runs at once in this process (TBB's ceiling: 256 workers and
+// the calling thread on a small host). A ThreadLimit above it gets no more.
+int PoolThreadCeiling();
+
 // Caps the pool at `threads` for as long as it lives.
 class ThreadLimit {
  public:

@@ -251,7 +251,9 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
     throw UsageError("--resume needs --checkpoint FILE naming the journal");
   r.run.checkpoint = o.checkpoint;
   r.run.resume = o.resume;
-  r.run.threads = o.threads.value_or(0);  // 0: RenderFrame's own choice
+  // 0: RenderFrame's own choice. More than the pool can run would get no more threads,
+  // only lanes that wait their turn; RunRender says so.
+  r.run.threads = std::min(o.threads.value_or(0), PoolThreadCeiling());
   r.run.progress = !o.quiet;
   r.run.keep_origins = !o.traced_map.empty() || o.check_lost;  // --check-lost reads the map
   r.run.profile_bands = !o.profile.empty();
@@ -479,6 +481,10 @@ int RunRender(const RenderOptions& options) {
     });
   cluster.WaitQuietly();
   if (const int code = cluster.Agree(failed, why)) return code;
+  if (cluster.is_root() && o.threads && *o.threads > PoolThreadCeiling())
+    std::fprintf(stderr,
+                 "warning: --threads %d: this host runs at most %d threads a process; using %d\n",
+                 *o.threads, PoolThreadCeiling(), PoolThreadCeiling());
   if (cluster.distributed()) {
     const double t = WallSeconds();
     const int others = cluster.size() - 1;
