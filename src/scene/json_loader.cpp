@@ -20,6 +20,7 @@
 #include "scene/json_tree.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
+#include "scene/polygon_triangulation.h"
 
 namespace rowtrace {
 
@@ -44,6 +45,8 @@ constexpr Range kAny{};
 constexpr Range kNonNegative{0, INFINITY, false, false};
 constexpr Range kPositive{0, INFINITY, true, false};
 constexpr Range kUnit{0, 1, false, false};
+// Colours and weights that light is multiplied by: past this their sums could overflow.
+constexpr Range kBrightness{0, Scene::kBrightestSurface, false, false};
 constexpr int kMaxFrames = 1000000;
 
 const std::vector<JsonObjectKeys> kSchema = {
@@ -489,7 +492,7 @@ PointLight Loader::ReadLight(uint32_t node, int index) const {
   l.position = AnimatedVec3(position, "position", TrackTarget::kLightPosition, index);
   if (!WithinCoordinateRange(l.position))
     Fail(position, "light 'position' lies" + std::string(kBeyondRange));
-  if (auto v = m.Get("color")) l.color = Color(*v, "color", kNonNegative);
+  if (auto v = m.Get("color")) l.color = Color(*v, "color", kBrightness);
   return l;
 }
 
@@ -500,16 +503,16 @@ Material Loader::ReadMaterial(uint32_t node, Scene& scene) const {
   const uint32_t name = m.Require("name");
   mat.name = String(name, "name");
   if (mat.name.empty()) Fail(name, "material name is empty");
-  if (auto v = m.Get("color")) mat.pigment.color = Color(*v, "color", kNonNegative);
+  if (auto v = m.Get("color")) mat.pigment.color = Color(*v, "color", kBrightness);
   if (auto v = m.Get("checker")) {
     Members c(*this, *v, "'checker'");
     c.Check("checker");
-    mat.pigment.checker_other = Color(c.Require("color"), "color", kNonNegative);
+    mat.pigment.checker_other = Color(c.Require("color"), "color", kBrightness);
     if (auto cell = c.Get("cell")) mat.pigment.cell = Float(*cell, "cell", kPositive);
   }
-  if (auto v = m.Get("ambient")) mat.ambient = Float(*v, "ambient", kNonNegative);
-  if (auto v = m.Get("diffuse")) mat.diffuse = Float(*v, "diffuse", kNonNegative);
-  if (auto v = m.Get("specular")) mat.specular = Float(*v, "specular", kNonNegative);
+  if (auto v = m.Get("ambient")) mat.ambient = Float(*v, "ambient", kBrightness);
+  if (auto v = m.Get("diffuse")) mat.diffuse = Float(*v, "diffuse", kBrightness);
+  if (auto v = m.Get("specular")) mat.specular = Float(*v, "specular", kBrightness);
   if (auto v = m.Get("shininess")) mat.shininess = Float(*v, "shininess", kNonNegative);
   if (auto v = m.Get("reflection")) mat.reflection = Color(*v, "reflection", kUnit);
   if (auto v = m.Get("transmission")) mat.transmission = Color(*v, "transmission", kUnit);
@@ -591,6 +594,8 @@ void Loader::ReadMesh(const Members& m, Scene& scene) const {
   std::vector<uint32_t> triangles_per_face;
   triangles_per_face.reserve(N(faces).aux);
   std::vector<uint32_t> face;
+  size_t degenerate = 0;
+  uint32_t first_degenerate = 0;
   ForEach(faces, [&](uint32_t f, size_t fi) {
     const std::string what = "faces[" + std::to_string(fi) + "]";
     Expect(f, JsonKind::kArray, what);
@@ -606,10 +611,24 @@ void Loader::ReadMesh(const Members& m, Scene& scene) const {
       face.push_back(static_cast<uint32_t>(N(e).number));
     });
     if (face.size() > 3) CheckPolygon(f, mesh.positions, face.data(), face.size(), what);
+    if (face.size() == 3 &&
+        ZeroArea(mesh.positions[face[0]], mesh.positions[face[1]], mesh.positions[face[2]])) {
+      // As the OBJ and NFF readers do: left out, and said once for the mesh.
+      if (files_.strict())
+        Fail(f, what + " has no area (its corners lie on one line; an error with --strict)");
+      if (degenerate++ == 0) first_degenerate = f;
+      triangles_per_face.push_back(0);
+      return;
+    }
     for (size_t k = 1; k + 1 < face.size(); ++k)
       mesh.indices.insert(mesh.indices.end(), {face[0], face[k], face[k + 1]});
     triangles_per_face.push_back(static_cast<uint32_t>(face.size() - 2));
   });
+  if (degenerate > 0)
+    std::fprintf(
+        stderr,
+        "warning: %s: skipped %zu triangle%s of zero area in the mesh (this is the first)\n",
+        Loc(first_degenerate).ToString().c_str(), degenerate, degenerate == 1 ? "" : "s");
   const auto material = m.Get("material");
   const auto face_materials = m.Get("face_materials");
   if (material.has_value() == face_materials.has_value())
@@ -814,8 +833,8 @@ Scene Loader::Load() {
     animation_->fps = Float(*v, "fps", Range{0, 1000, true, false});
   }
   s.camera = ReadCamera(top.Require("camera"));
-  if (auto v = top.Get("background")) s.background = Color(*v, "background", kNonNegative);
-  if (auto v = top.Get("ambient")) s.ambient = Color(*v, "ambient", kNonNegative);
+  if (auto v = top.Get("background")) s.background = Color(*v, "background", kBrightness);
+  if (auto v = top.Get("ambient")) s.ambient = Color(*v, "ambient", kBrightness);
   if (auto v = top.Get("lights")) {
     Expect(*v, JsonKind::kArray, "lights");
     ForEach(*v,

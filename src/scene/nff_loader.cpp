@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "scene/load_scene.h"
 #include "scene/mesh_import.h"
+#include "scene/polygon_triangulation.h"
 
 namespace rowtrace {
 
@@ -425,12 +426,8 @@ class NffParser {
     TriangleMesh* mesh = nullptr;
     uint32_t base = 0;
     for (size_t i = 1; i + 1 < count; ++i) {
-      const Vec3f& a = scratch_positions_[0];
-      const Vec3f& b = scratch_positions_[i];
-      const Vec3f& c = scratch_positions_[i + 1];
-      const Vec3f e1 = b - a, e2 = c - a;
-      const float area2 = Length(Cross(e1, e2));
-      if (!(area2 > 1e-7f * Length(e1) * Length(e2)) || !std::isfinite(area2)) continue;
+      if (ZeroArea(scratch_positions_[0], scratch_positions_[i], scratch_positions_[i + 1]))
+        continue;
       if (!mesh) {
         mesh = &MeshFor(material, smooth);
         base = static_cast<uint32_t>(mesh->positions.size());

@@ -679,13 +679,12 @@ TriangleMesh MeshBuilder::Build(const ObjShape& shape) {
     for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
       const size_t i0 = offset + triangles[t], i1 = offset + triangles[t + 1],
                    i2 = offset + triangles[t + 2];
-      const Vec3f a = Position(i0), e1 = Position(i1) - a, e2 = Position(i2) - a;
-      const float area2 = Length(Cross(e1, e2));
-      if (!(area2 > 1e-7f * Length(e1) * Length(e2)) || !std::isfinite(area2)) {
+      const Vec3f a = Position(i0), b = Position(i1), c = Position(i2);
+      if (ZeroArea(a, b, c)) {
         ++degenerate_;
         continue;
       }
-      const Vec3f face_normal = any_bad_normal_ ? Normalize(Cross(e1, e2)) : Vec3f();
+      const Vec3f face_normal = any_bad_normal_ ? Normalize(Cross(b - a, c - a)) : Vec3f();
       mesh.indices.insert(mesh.indices.end(), {Vertex(i0, smooth, face_normal, mesh),
                                                Vertex(i1, smooth, face_normal, mesh),
                                                Vertex(i2, smooth, face_normal, mesh)});
