@@ -49,6 +49,18 @@ expect_usage_error "bad intersector" "--intersector" render whitted --intersecto
 expect_usage_error "bad schedule" "--schedule" render whitted --schedule nonsense -o "$tmp/out.png"
 expect_usage_error "resume without journal" "--checkpoint" render whitted --resume -o "$tmp/out.png"
 expect_usage_error "sphereflake depth" "depth" render sphereflake:x -o "$tmp/out.png"
+expect_usage_error "sphereflake depth with a blank" "not ' 3'" render "sphereflake: 3" -o "$tmp/out.png"
+expect_usage_error "sphereflake depth with a sign twice" "not '+-3'" render "sphereflake:+-3" -o "$tmp/out.png"
+# Lights whose colours add up past what a float can sum would turn pixels black.
+cat >"$tmp/bright.json" <<'JSON'
+{"camera": {"eye": [0, 0, -5], "look_at": [0, 0, 0]},
+ "lights": [{"position": [0, 5, -5], "color": [6e17, 1, 1]}, {"position": [5, 5, -5], "color": [6e17, 1, 1]}],
+ "materials": [{"name": "m"}], "objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "m"}]}
+JSON
+expect_usage_error "lights too bright to add up" "lights' colours add up to 1.2e+18 by light 1" \
+  render "$tmp/bright.json" -o "$tmp/out.png"
+sed -i 's/6e17/3e38/' "$tmp/bright.json"
+expect_usage_error "a light too bright" "bright.json:2:.*color.*1e+18" render "$tmp/bright.json" -o "$tmp/out.png"
 expect_usage_error "misspelt subcommand" "unknown subcommand 'rendr'; did you mean 'render'?" rendr whitted
 expect_usage_error "no subcommand" "subcommand" 
 echo '{"camera": ' >"$tmp/broken.json"
@@ -90,6 +102,29 @@ rm -f ./*.png
 compgen -G "*.png" >/dev/null && { echo "FAIL --no-image wrote an image"; fail=1; }
 expect_usage_error "--no-image with -o" "--no-image" render whitted --no-image -o "$tmp/out.png"
 cd "$tmp" || exit 1
+
+# More threads than the pool can run: said, and the render runs with what it can have.
+"$rowtrace" render whitted --size 8x8 --threads 4096 -q --no-image --report "$tmp/threads.json" 2>"$tmp/stderr" ||
+  { echo "FAIL --threads 4096 was refused"; fail=1; }
+grep -q "^warning: --threads 4096: this host runs at most [0-9]* threads" "$tmp/stderr" ||
+  { echo "FAIL --threads 4096 was capped without a word:"; cat "$tmp/stderr"; fail=1; }
+python3 -c 'import json,sys; t=json.load(open(sys.argv[1]))["threads"]; sys.exit(0 if 2 <= t < 4096 else 1)' \
+  "$tmp/threads.json" || { echo "FAIL the report's threads after the cap"; fail=1; }
+
+# A triangle of no area in a JSON mesh is left out with a warning at its line, as the OBJ and
+# NFF readers do, and refused with --strict.
+cat >"$tmp/flat.json" <<'JSON'
+{"camera": {"eye": [0, 0, -5], "look_at": [0, 0, 0]},
+ "lights": [{"position": [0, 5, -5]}], "materials": [{"name": "m"}],
+ "objects": [{"type": "mesh", "material": "m", "vertices": [[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0]],
+              "faces": [[0, 1, 3],
+                        [0, 1, 2]]}]}
+JSON
+"$rowtrace" render "$tmp/flat.json" --size 8x8 -q -o "$tmp/flat.png" 2>"$tmp/stderr" || { echo "FAIL flat triangle refused"; fail=1; }
+grep -q "^warning: .*flat.json:5:25: skipped 1 triangle of zero area" "$tmp/stderr" ||
+  { echo "FAIL a collinear JSON triangle was not named:"; cat "$tmp/stderr"; fail=1; }
+expect_usage_error "a collinear triangle with --strict" "flat.json:5:25: faces\[1\] has no area" \
+  render "$tmp/flat.json" --strict -o "$tmp/out.png"
 
 # A repeated option takes its last value, so a script's defaults can be overridden.
 "$rowtrace" render whitted --size 8x8 --aa 9 --size 12x10 --aa 4 -q --no-image --report "$tmp/last.json" ||

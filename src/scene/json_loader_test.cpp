@@ -300,9 +300,12 @@ TEST(JsonLoader, CommentsAndBomAndUtf8) {
 
 TEST(JsonLoader, FloatsRoundLikeCppLiterals) {
   // Rounded through double first, 1.00000005960464477539 would become 1 + 2^-23, not 1.
-  const Scene s =
-      Load("{" + kCam + R"(, "background": [0.1, 1.00000005960464477539, 3.4028235e38]})");
-  EXPECT_EQ(s.background, RGB(0.1f, 1.00000005960464477539f, 3.4028235e38f));
+  // The largest float goes to a Phong exponent: a colour that bright is refused (lights and
+  // backgrounds past Scene::kBrightestSurface would overflow their sums).
+  const Scene s = Load("{" + kCam + R"(, "background": [0.1, 1.00000005960464477539, 0.5],
+      "materials": [{"name": "m", "shininess": 3.4028235e38}]})");
+  EXPECT_EQ(s.background, RGB(0.1f, 1.00000005960464477539f, 0.5f));
+  EXPECT_EQ(s.materials.at(0).shininess, 3.4028235e38f);
 }
 
 // ---- includes ----

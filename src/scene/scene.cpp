@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "scene/checker.h"
 #include "scene/specular.h"
 
@@ -159,10 +160,43 @@ void Scene::Validate() const {
               mat.cutout >= -1 && mat.pigment.image >= -1,
           name + "': material '" + mat.name + "' names a texture out of range");
   }
+  CheckBrightness();
   for (const auto& t : textures)
     Check(t.width > 0 && t.height > 0 &&
               t.rgba.size() == 4 * static_cast<size_t>(t.width) * static_cast<size_t>(t.height),
           name + "': texture '" + t.name + "' has the wrong number of texels");
+}
+
+void Scene::CheckBrightness() const {
+  // A ray tree of depth d adds up at most 2^d - 1 surfaces' light (reflection and
+  // transmission weigh at most 1 each), each at most what its material sends with every
+  // light shining on it at once. Under kBrightestSurface, no sum of 64 levels overflows a
+  // float into a black pixel.
+  double lights_sum = 0;
+  for (size_t i = 0; i < lights.size(); ++i) {
+    lights_sum += lights[i].color.MaxComponent();
+    Check(lights_sum <= kBrightestSurface,
+          name + "': the lights' colours add up to " + FormatNumber(lights_sum) + " by light " +
+              std::to_string(i) + ", past the " + FormatNumber(kBrightestSurface) +
+              " that shading can add up without overflow");
+  }
+  Check(background.MaxComponent() <= kBrightestSurface,
+        name + "': the background is brighter than " + FormatNumber(kBrightestSurface));
+  double vertex_colour = 0;
+  for (const auto& m : meshes)
+    for (const RGB& c : m.colors) vertex_colour = std::max<double>(vertex_colour, c.MaxComponent());
+  for (const auto& mat : materials) {
+    double pigment = std::max<double>(mat.pigment.color.MaxComponent(), vertex_colour);
+    if (mat.pigment.checker_other)
+      pigment = std::max<double>(pigment, mat.pigment.checker_other->MaxComponent());
+    if (mat.pigment.image >= 0) pigment = std::max(pigment, 1.0);  // texels are at most 1
+    const double sends = mat.ambient * static_cast<double>(ambient.MaxComponent()) * pigment +
+                         lights_sum * (mat.diffuse * pigment + mat.specular);
+    Check(sends <= kBrightestSurface,
+          name + "': material '" + mat.name + "' sends up to " + FormatNumber(sends) +
+              " under the scene's lights, past the " + FormatNumber(kBrightestSurface) +
+              " that shading can add up without overflow");
+  }
 }
 
 TexCoord TexCoordOnRay(const TriangleMesh& mesh, uint32_t triangle, const Vec3f& org,

@@ -198,8 +198,17 @@ struct Scene {
   uint32_t ObjectCount() const { return FirstMeshObject() + static_cast<uint32_t>(meshes.size()); }
 
   // Throws InputError naming the first inconsistency (a material id out of range, an index
-  // past the vertex array, a coordinate beyond kMaxCoordinate, a non-positive radius...).
+  // past the vertex array, a coordinate beyond kMaxCoordinate, a non-positive radius, lights
+  // too bright to add up...).
   void Validate() const;
+
+  // What a surface may send back, at most, under all of the scene's lights at once.
+  static constexpr double kBrightestSurface = 1e18;
+
+ private:
+  void CheckBrightness() const;
+
+ public:
 };
 
 // The texture coordinate where a ray crosses the plane of triangle `triangle` of a mesh
