@@ -111,6 +111,18 @@ grep -q "^warning: --threads 4096: this host runs at most [0-9]* threads" "$tmp/
 python3 -c 'import json,sys; t=json.load(open(sys.argv[1]))["threads"]; sys.exit(0 if 2 <= t < 4096 else 1)' \
   "$tmp/threads.json" || { echo "FAIL the report's threads after the cap"; fail=1; }
 
+# A deep tree that branches on (imbalance's rays multiply 1.37x a level, and --min-weight 0
+# cuts none) runs for hours: the estimate comes before the render, within seconds. The
+# render itself is not waited for. The default cut-off at depth 30 gets no such warning.
+timeout 20 "$rowtrace" render imbalance --depth 64 --min-weight 0 -q --no-image 2>"$tmp/stderr" &
+deep=$!
+for _ in $(seq 150); do grep -q "warning: --depth 64" "$tmp/stderr" && break; sleep 0.1; done
+kill "$deep" 2>/dev/null; wait "$deep" 2>/dev/null
+grep -Eq "^warning: --depth 64: .* multiply 1\.[0-9]+x a level.* [0-9.e+]+ days on" "$tmp/stderr" ||
+  { echo "FAIL no estimate before an endless render:"; cat "$tmp/stderr"; fail=1; }
+"$rowtrace" render imbalance --depth 30 --size 32x32 -q --no-image 2>"$tmp/stderr" || fail=1
+[[ -s $tmp/stderr ]] && { echo "FAIL --depth 30 with the default cut-off warned:"; cat "$tmp/stderr"; fail=1; }
+
 # A triangle of no area in a JSON mesh is left out with a warning at its line, as the OBJ and
 # NFF readers do, and refused with --strict.
 cat >"$tmp/flat.json" <<'JSON'

@@ -22,6 +22,7 @@
 #include "core/progress.h"
 #include "image/image_io.h"
 #include "interp/lost_objects.h"
+#include "render/ray_tree_estimate.h"
 #include "scene/load_scene.h"
 #include "scene/scene_wire.h"
 
@@ -371,7 +372,30 @@ void BuildAccel(const Cluster& cluster, LoadProgress* progress, LoadedScene* loa
   load->times.build = WallSeconds() - t;
 }
 
-// The most memory this process has held (its peak resident set), in MB.
+// A deep --depth whose ray trees keep branching (a small --min-weight cuts none) can take
+// days: said before the render starts, with the estimate, when it would pass 10 minutes.
+void WarnOfDeepRayTrees(const Scene& scene, const Accel& accel, const RenderSettings& render,
+                        const Cluster& cluster) {
+  if (render.max_depth <= kProbeDepth) return;
+  const RayTreeEstimate e = EstimateRayTree(scene, accel, render);
+  const int cpus = std::max(1, AllowedCpus());
+  const double threads = static_cast<double>(cluster.size()) *
+                         std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus()));
+  const double samples = static_cast<double>(render.width) * render.height *
+                         (render.adaptive_max > 0 ? render.adaptive_min : render.samples_per_pixel);
+  const double seconds = e.rays_per_sample * samples * e.seconds_per_ray / threads;
+  if (!(seconds > 600)) return;
+  const double hours = seconds / 3600;
+  const auto [amount, unit] = hours >= 48  ? std::pair(hours / 24, "days")
+                              : hours >= 1 ? std::pair(hours, "hours")
+                                           : std::pair(seconds / 60, "minutes");
+  std::fprintf(stderr,
+               "warning: --depth %d: the rays here multiply %.2fx a level at depth %d and "
+               "--min-weight %g cuts too few; about %.2g rays, some %.2g %s on %g threads. A "
+               "lower --depth or a larger --min-weight (default 1/255) shortens it\n",
+               render.max_depth, e.growth, e.probe_depth, static_cast<double>(render.min_weight),
+               e.rays_per_sample * samples, amount, unit, threads);
+}
 
 }  // namespace
 
@@ -529,6 +553,7 @@ int RunRender(const RenderOptions& options) {
   const double t_loaded = WallSeconds();
 
   FloatModeGuard float_mode;
+  if (cluster.is_root()) WarnOfDeepRayTrees(scene, accel, settings.render, cluster);
   const Renderer renderer(scene, accel, settings.render);
   const Interpolator bands(renderer, settings.interp);
   const FrameResult frame = RenderFrame(bands, settings.run, cluster);
