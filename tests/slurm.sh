@@ -113,6 +113,21 @@ for launch in mpirun srun; do
   check_report "sbatch slurm.sh (LAUNCH=$launch)" "out/rowtrace-$id.json" 2 1
 done
 
+# In a fresh, empty folder, as a user copies the sbatch line: the job runs, its log lands
+# beside it and the image in out/, which the job creates.
+mkdir "$WORK/empty" && cd "$WORK/empty" || exit 1
+id=$(sbatch --parsable --nodes=1 --ntasks-per-node=2 --cpus-per-task=1 "$ROOT/scripts/jobs/slurm.sh" whitted \
+  "${SMALL[@]}" -q) || { echo "FAIL: sbatch refused the job script in an empty folder"; fail=1; }
+if [[ -n $id ]] && wait_job "$id"; then
+  state=$(scontrol show job "$id" 2>/dev/null | grep -o 'JobState=[A-Z]*')
+  if grep -q "^image: .*out/rowtrace-$id.png" "rowtrace-$id.log" 2>/dev/null; then
+    same_image "sbatch slurm.sh in an empty folder" "out/rowtrace-$id.png" ../jobs/ref.png
+  else
+    echo "FAIL: sbatch in an empty folder: no log saying where the image is ($state; files: $(ls -R | tr '\n' ' '))"; fail=1
+  fi
+fi
+cd "$WORK/jobs" || exit 1
+
 # Direct launches.
 timeout 120 srun --mpi=pmix -n 2 "$BIN" render whitted "${SMALL[@]}" -q -o pmix.png --report pmix.json >log 2>&1 ||
   { echo "FAIL: srun --mpi=pmix"; cat log; fail=1; }
@@ -150,7 +165,7 @@ if [[ -n $(squeue -h -j "$id" -o %T) ]]; then
   scontrol requeue "$id" && sleep 0.5 && scontrol update JobId="$id" StartTime=now
   wait_job "$id" || fail=1
   same_image "a requeued job" "out/rowtrace-$id.png" slow-ref.png
-  grep -q "restart 1, .*resuming" "out/rowtrace-$id.log" || { echo "FAIL: the requeued job did not resume"; cat "out/rowtrace-$id.log"; fail=1; }
+  grep -q "restart 1, .*resuming" "rowtrace-$id.log" || { echo "FAIL: the requeued job did not resume"; cat "rowtrace-$id.log"; fail=1; }
   python3 -c 'import json,sys; n=json.load(open(sys.argv[1]))["resumed_rows"]; print("ok: the requeued job took %d of 160 rows from its journal" % n); sys.exit(0 if 0 < n < 160 else 1)' \
     "out/rowtrace-$id.json" || { echo "FAIL: resumed rows out of range"; fail=1; }
 else

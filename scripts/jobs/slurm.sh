@@ -1,6 +1,9 @@
 #!/bin/bash
 # Slurm: one rank per task, --cpus-per-task threads each.
-#   mkdir -p out && sbatch [--nodes=N --ntasks-per-node=R --cpus-per-task=T] scripts/jobs/slurm.sh [scene] [rowtrace options]
+#   sbatch [--nodes=N --ntasks-per-node=R --cpus-per-task=T] scripts/jobs/slurm.sh [scene] [rowtrace options]
+# The job's log is rowtrace-JOBID.log in the folder sbatch ran in. Slurm creates no folder
+# for a log, so one kept with the images needs the folder first:
+#   mkdir -p out && sbatch --output=out/rowtrace-%j.log scripts/jobs/slurm.sh ...
 # Options after the scene override the script's own (a repeated rowtrace option takes
 # its last value). The environment sets the rest:
 #   ROWTRACE  the binary (default: build/rowtrace in the folder sbatch was run from, else
@@ -18,7 +21,7 @@
 #SBATCH --time=00:30:00
 #SBATCH --requeue
 #SBATCH --open-mode=append
-#SBATCH --output=out/rowtrace-%j.log
+#SBATCH --output=rowtrace-%j.log
 set -euo pipefail
 SCENE=${1:-whitted}
 shift || true
