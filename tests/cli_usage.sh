@@ -138,6 +138,46 @@ grep -q "^warning: .*flat.json:5:25: skipped 1 triangle of zero area" "$tmp/stde
 expect_usage_error "a collinear triangle with --strict" "flat.json:5:25: faces\[1\] has no area" \
   render "$tmp/flat.json" --strict -o "$tmp/out.png"
 
+# A render whose own buffers cannot fit is refused before it starts, exit 1, one line with
+# both figures, no file: under an address-space limit, under a cgroup's limit (how Slurm's
+# --mem holds a job) where this machine lets a test make one, and against the machine itself
+# where it has less free memory than the render needs.
+expect_out_of_memory() {  # label, what the line must name, then the command
+  local what=$1 pattern=$2
+  shift 2
+  local t0=$SECONDS
+  "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  local rc=$?
+  if [[ $rc -ne 1 || $(wc -l <"$tmp/stderr") -ne 1 ]] ||
+    ! grep -Eq "^error: out of memory: this render needs at least [0-9.]+ [GM]B .*$pattern.* leaves [0-9.]+ [GMk]B$" "$tmp/stderr"; then
+    echo "FAIL $what: exit $rc, not a one-line refusal naming $pattern:"; cat "$tmp/stderr"; fail=1
+  elif compgen -G "$tmp/out*" >/dev/null; then
+    echo "FAIL $what: left a file"; ls "$tmp"; fail=1
+  elif ((SECONDS - t0 > 10)); then
+    echo "FAIL $what: took $((SECONDS - t0)) s to refuse"; fail=1
+  fi
+}
+(ulimit -v 1500000 && expect_out_of_memory "ulimit -v" "RLIMIT_AS" \
+  "$rowtrace" render whitted --size 16000x16000 -o "$tmp/out.pfm" && exit $fail) || fail=1
+group=/sys/fs/cgroup/memory/rowtrace-test-$$
+if mkdir "$group" 2>/dev/null && echo 300000000 >"$group/memory.limit_in_bytes" 2>/dev/null; then
+  sh -c 'echo $$ >"$1/cgroup.procs" && shift && exec "$@"' sh "$group" bash -c "$(declare -f expect_out_of_memory)
+    tmp=$tmp; fail=0; expect_out_of_memory 'a cgroup of 300 MB' 'memory.limit_in_bytes' \
+    '$rowtrace' render whitted --size 8000x8000 -o '$tmp/out.pfm'; exit \$fail" || fail=1
+  rmdir "$group"
+else
+  rmdir "$group" 2>/dev/null
+  echo "note: no cgroup of this test's own here; the cgroup limit is not tried"
+fi
+free_kb=$(awk '/^(MemAvailable|SwapFree):/ {s += $2} END {print s}' /proc/meminfo)
+# 32768x32768 with a journal and a map: 25 bytes a pixel at the least, 27 GB.
+if ((free_kb < 26000000)); then
+  expect_out_of_memory "larger than the machine" "MemAvailable" "$rowtrace" render whitted \
+    --size 32768x32768 --checkpoint "$tmp/out.journal" --traced-map "$tmp/out-map.png" -o "$tmp/out.png"
+else
+  echo "note: this machine has $((free_kb / 1000000)) GB free: a render larger than it is not tried"
+fi
+
 # A repeated option takes its last value, so a script's defaults can be overridden.
 "$rowtrace" render whitted --size 8x8 --aa 9 --size 12x10 --aa 4 -q --no-image --report "$tmp/last.json" ||
   { echo "FAIL repeated options were refused"; fail=1; }

@@ -49,4 +49,20 @@ for launcher in alone mpirun; do
   expect_usage_error "$launcher: --resume of a file that is no journal" "not a rowtrace journal" \
     "${L[@]}" "$BIN" "${R[@]}" --size 24x16 --checkpoint "$WORK/junk.journal" --resume
 done
+
+# Each rank holds its own buffers to what it may take: rank 0, which gathers the frame,
+# refuses a frame too large for an address-space limit, before any rank renders: exit 1,
+# one line, no image, no abort.
+if [ $have_mpirun = 1 ]; then
+  rm -f "$WORK/big.pfm"
+  (ulimit -v 3000000 && timeout 60 "${MPIRUN[@]}" "$BIN" render whitted --size 16000x16000 \
+    -o "$WORK/big.pfm") >"$WORK/log" 2>&1
+  rc=$?
+  if [ $rc = 1 ] && [ "$(grep -c '^error: ' "$WORK/log")" = 1 ] && ! grep -q MPI_ABORT "$WORK/log" &&
+    grep -q "^error: out of memory: .* needs at least 3.07 GB .*RLIMIT_AS" "$WORK/log" && [ ! -e "$WORK/big.pfm" ]; then
+    echo "ok: mpirun: a frame too large for rank 0's limit is refused"
+  else
+    echo "FAIL: mpirun: a frame too large for rank 0: exit $rc"; sed 's/^/  | /' "$WORK/log"; fail=1
+  fi
+fi
 exit $fail

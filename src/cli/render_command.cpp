@@ -12,6 +12,7 @@
 #include "accel/isa.h"
 #include "accel/parallel.h"
 #include "cli/number_options.h"
+#include "cli/render_memory.h"
 #include "cli/render_report.h"
 #include "cli/render_sequence.h"
 #include "cluster/cluster.h"
@@ -344,12 +345,18 @@ void PlanFrames(const RenderOptions& o, bool default_output, const LoadedScene& 
 // Every rank, once the scene is shared: a rank whose decoding failed takes the still
 // scene's path, whose agreement this one's meets.
 int RenderAnimation(const RenderOptions& o, Cluster& cluster, const LoadedScene& load, int failed,
-                    const std::string& why, double t_start, SequenceJob* job,
-                    std::vector<int> todo) {
-  if (cluster.distributed()) {
-    cluster.WaitQuietly();
-    if (const int code = cluster.Agree(failed, why)) return code;
+                    std::string why, double t_start, SequenceJob* job, std::vector<int> todo) {
+  if (!failed) {
+    try {
+      CheckBuffersFit(
+          RenderBuffers(o, *load.settings, cluster.is_root(), cluster.distributed(), kLiveFrames));
+    } catch (const Error& e) {
+      failed = e.exit_code();
+      why = e.what();
+    }
   }
+  cluster.WaitQuietly();
+  if (const int code = cluster.Agree(failed, why)) return code;
   job->base = &*load.scene;
   job->animation = &load.animation;
   job->settings = *load.settings;
@@ -539,12 +546,14 @@ int RunRender(const RenderOptions& options) {
   if (!failed) {
     load.settings->run.scene_hash = load.hash;
     load.settings->run.settings = SettingsLine(*load.settings, load.hash);
-    BuildAccel(cluster, load_progress ? &*load_progress : nullptr, &load, &built);
+    attempt([&] {
+      CheckBuffersFit(
+          RenderBuffers(o, *load.settings, cluster.is_root(), cluster.distributed(), 1));
+    });
   }
-  if (cluster.distributed()) {
-    cluster.WaitQuietly();  // a rank done first sleeps, leaving the CPUs to those still building
-    if (const int code = cluster.Agree(failed, why)) return code;
-  }
+  if (!failed) BuildAccel(cluster, load_progress ? &*load_progress : nullptr, &load, &built);
+  cluster.WaitQuietly();  // a rank done first sleeps, leaving the CPUs to those still building
+  if (const int code = cluster.Agree(failed, why)) return code;
   const Scene& scene = *load.scene;
   ResolvedRender& settings = *load.settings;
   const Accel& accel = *built;

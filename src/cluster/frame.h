@@ -94,6 +94,10 @@ using FrameProvider = std::function<SequenceFrame(int index)>;
 // Takes a finished frame on the root, in the sequence's order.
 using FrameSink = std::function<void(int index, const SequenceFrame& frame, FrameResult&& result)>;
 
+// Frames handed out and not yet complete on the root, at most: the one being finished and
+// the next two. It bounds the frames every rank holds and the root's unfinished pixels.
+constexpr int kLiveFrames = 3;
+
 // Whether RenderSequence carries ranks from frame to frame under these options; if not,
 // the caller renders frame by frame with RenderFrame.
 bool CarriesFrames(const RunOptions& options, const Cluster& cluster);

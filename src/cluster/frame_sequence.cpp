@@ -20,10 +20,6 @@
 namespace rowtrace {
 namespace {
 
-// Frames handed out and not yet complete on the root, at most: the one being finished and
-// the next two. It bounds the frames every rank holds and the root's unfinished pixels.
-constexpr int kLiveFrames = 3;
-
 // A worker sends its finished bands once this many have gathered (or its lanes would
 // otherwise wait), and asks for its next chunk with this many a thread still unstarted.
 // Carried, no rank waits on a frame's last band, so bands may wait to travel together.
