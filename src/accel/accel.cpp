@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <vector>
 
@@ -45,10 +46,26 @@ struct GeomInfo {
   }
 };
 
+// `left` for a query, or null where none of its `count` rays leaves a triangle: only rays
+// that do pay for the filter's calls.
+const LeftTriangle* LeftOrNull(const LeftTriangle* left, int count) {
+  if (left)
+    for (int i = 0; i < count; ++i)
+      if (left[i].object != kNoObject) return left;
+  return nullptr;
+}
+
+// A closest-hit query's context: the triangle each lane's ray leaves, for the filters.
+struct HitContext {
+  RTCIntersectContext base;
+  const LeftTriangle* left = nullptr;  // by ray id (the packet lane); null: none
+};
+
 // The shadow query's context: Embree passes it to the callbacks, which accumulate the
 // transmission of the transparent surfaces the ray crosses.
 struct ShadowContext {
   RTCIntersectContext base;
+  const LeftTriangle* left = nullptr;
   // Per packet lane, indexed by the ray's id. Kept in double: the order in which Embree
   // reports the surfaces depends on the traversal, and the product must not.
   double transmittance[kPacketSize][3];
@@ -76,6 +93,25 @@ bool AbsorbShadowHit(const GeomInfo& info, uint32_t prim, unsigned lane, ShadowC
   return std::max(t[0], std::max(t[1], t[2])) < kOpaqueEnough;
 }
 
+static_assert(offsetof(HitContext, left) == offsetof(ShadowContext, left),
+              "the filters read either context's triangles left alike");
+
+// Whether the hit of lane i is on the triangle its ray leaves (LeftTriangle). Each context
+// begins with its RTCIntersectContext, so either kind is read as a HitContext here.
+bool HitLeftTriangle(const GeomInfo& info, const RTCFilterFunctionNArguments* args, unsigned i) {
+  const LeftTriangle* left = reinterpret_cast<const HitContext*>(args->context)->left;
+  if (!left || info.kind != GeomKind::kMesh) return false;
+  const LeftTriangle& l = left[RTCRayN_id(args->ray, args->N, i)];
+  return l.object == info.object_base && l.primitive == RTCHitN_primID(args->hit, args->N, i);
+}
+
+// The context's filter, after the geometry's own: rays do not meet the triangle they leave.
+void LeftTriangleFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i)
+    if (args->valid[i] == -1 && HitLeftTriangle(*info, args, i)) args->valid[i] = 0;
+}
+
 // Whether the hit of lane i lies where its triangle is cut away (scene.h's CutAway).
 bool HitCutAway(const GeomInfo& info, const RTCFilterFunctionNArguments* args, unsigned i) {
   if (!info.cutout) return false;
@@ -91,7 +127,8 @@ bool HitCutAway(const GeomInfo& info, const RTCFilterFunctionNArguments* args, u
 void CutOutFilter(const RTCFilterFunctionNArguments* args) {
   const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
   for (unsigned i = 0; i < args->N; ++i)
-    if (args->valid[i] == -1 && HitCutAway(*info, args, i)) args->valid[i] = 0;
+    if (args->valid[i] == -1 && (HitLeftTriangle(*info, args, i) || HitCutAway(*info, args, i)))
+      args->valid[i] = 0;
 }
 
 void OcclusionFilter(const RTCFilterFunctionNArguments* args) {
@@ -99,7 +136,8 @@ void OcclusionFilter(const RTCFilterFunctionNArguments* args) {
   auto* ctx = reinterpret_cast<ShadowContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
-    if (HitCutAway(*info, args, i)) {
+    // Before the transmission is taken: the geometry's filter runs before the context's.
+    if (HitLeftTriangle(*info, args, i) || HitCutAway(*info, args, i)) {
       args->valid[i] = 0;
       continue;
     }
@@ -257,7 +295,10 @@ class GeometrySet {
     rtcSetSceneBuildQuality(scene_, quality);
     // Big scenes are laid out compactly (triangles by index, not copied into the leaves):
     // less memory and fewer pages to fault in, to the same pixels (docs/bench/decisions.md).
-    if (quality == RTC_BUILD_QUALITY_LOW) rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_COMPACT);
+    // Every scene takes the context's filter, by which rays pass the triangle they leave.
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION |
+                                 (quality == RTC_BUILD_QUALITY_LOW ? RTC_SCENE_FLAG_COMPACT
+                                                                   : RTC_SCENE_FLAG_NONE));
     AttachSpheres(scene, selection.spheres);
     if (!selection.cones.empty()) AttachCones(scene, selection.cones);
     for (uint32_t mi : selection.meshes) AttachMesh(scene, mi, quality);
@@ -487,6 +528,7 @@ Accel::Accel(const Scene& scene, std::shared_ptr<const AccelParts> parts,
   impl_->parts = std::move(parts);
   const AccelParts& p = *impl_->parts;
   impl_->top = rtcNewScene(p.device);
+  rtcSetSceneFlags(impl_->top, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   for (size_t k = 0; k < p.sets.size(); ++k) {
     if (p.sets[k]->empty()) continue;
     const int object = p.object_of[k];
@@ -507,20 +549,22 @@ bool Accel::Intersect(const Ray& ray, Hit* hit) const {
   return hit->valid();
 }
 
-void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits) const {
+void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits, const LeftTriangle* left) const {
   if (impl_->flat) {
-    impl_->flat->IntersectPacket(rays, count, hits);
+    impl_->flat->IntersectPacket(rays, count, hits, left);
     return;
   }
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
+  HitContext ctx;
+  rtcInitIntersectContext(&ctx.base);
   // Embree's mode for coherent packets pays even for reflected rays; shadow packets gain
   // nothing from it (docs/bench/decisions.md).
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  ctx.left = LeftOrNull(left, count);
+  if (ctx.left) ctx.base.filter = LeftTriangleFilter;
   alignas(32) int valid[8];
   alignas(32) RTCRayHit8 rh;
   impl_->packets->ray_hit8(rays, count, valid, &rh);
-  rtcIntersect8(valid, impl_->root(), &ctx, &rh);
+  rtcIntersect8(valid, impl_->root(), &ctx.base, &rh);
   for (int i = 0; i < count; ++i) {
     Hit& hit = hits[i];
     if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
@@ -547,14 +591,17 @@ RGB Accel::Transmittance(const Ray& ray) const {
   return out;
 }
 
-void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out) const {
+void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out,
+                                const LeftTriangle* left) const {
   if (impl_->flat) {
-    impl_->flat->TransmittancePacket(rays, count, out);
+    impl_->flat->TransmittancePacket(rays, count, out, left);
     return;
   }
   ShadowContext ctx;
   rtcInitIntersectContext(&ctx.base);
   ctx.Reset();
+  ctx.left = LeftOrNull(left, count);
+  if (ctx.left) ctx.base.filter = LeftTriangleFilter;
   alignas(32) int valid[8];
   alignas(32) RTCRay8 r;
   impl_->packets->ray8(rays, count, valid, &r);

@@ -40,13 +40,16 @@ class Accel {
   // Every query goes through Embree's 8-wide packet kernel, even for one ray, so that a
   // ray's answer never depends on which rays shared its packet or how many there were.
   bool Intersect(const Ray& ray, Hit* hit) const;
-  // Closest hits of up to kPacketSize rays at once.
-  void IntersectPacket(const Ray* rays, int count, Hit* hits) const;
+  // Closest hits of up to kPacketSize rays at once. `left`, when given, names for each ray
+  // the triangle it leaves, which it does not meet (LeftTriangle).
+  void IntersectPacket(const Ray* rays, int count, Hit* hits,
+                       const LeftTriangle* left = nullptr) const;
   // Fraction of light that reaches the far end of the ray: 0 when an opaque object is in
   // the way, the product of the transmission colours of the transparent surfaces crossed
   // otherwise (straight through: shadows do not refract).
   RGB Transmittance(const Ray& ray) const;
-  void TransmittancePacket(const Ray* rays, int count, RGB* out) const;
+  void TransmittancePacket(const Ray* rays, int count, RGB* out,
+                           const LeftTriangle* left = nullptr) const;
 
   const Scene& scene() const { return scene_; }
   uint32_t ObjectCount() const;

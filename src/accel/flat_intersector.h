@@ -39,8 +39,10 @@ struct FlatScene {
 // The packet queries, compiled once per ISA (flat_kernels_*.cpp). All give the same bits:
 // they are built without contracting a * b + c into fused multiply-adds, which SSE4.2 lacks.
 struct FlatKernels {
-  void (*intersect)(const FlatScene& flat, const Ray* rays, int count, Hit* hits);
-  void (*transmittance)(const FlatScene& flat, const Ray* rays, int count, RGB* out);
+  void (*intersect)(const FlatScene& flat, const Ray* rays, int count, Hit* hits,
+                    const LeftTriangle* left);
+  void (*transmittance)(const FlatScene& flat, const Ray* rays, int count, RGB* out,
+                        const LeftTriangle* left);
 };
 extern const FlatKernels kFlatKernelsSse42, kFlatKernelsAvx2, kFlatKernelsAvx512;
 const FlatKernels& FlatKernelsFor(Isa isa);
@@ -57,11 +59,13 @@ class FlatIntersector {
   explicit FlatIntersector(const Scene& scene, Isa isa = ActiveIsa());
 
   // As Accel's packet queries, for up to kPacketSize rays.
-  void IntersectPacket(const Ray* rays, int count, Hit* hits) const {
-    kernels_.intersect(flat_, rays, count, hits);
+  void IntersectPacket(const Ray* rays, int count, Hit* hits,
+                       const LeftTriangle* left = nullptr) const {
+    kernels_.intersect(flat_, rays, count, hits, left);
   }
-  void TransmittancePacket(const Ray* rays, int count, RGB* out) const {
-    kernels_.transmittance(flat_, rays, count, out);
+  void TransmittancePacket(const Ray* rays, int count, RGB* out,
+                           const LeftTriangle* left = nullptr) const {
+    kernels_.transmittance(flat_, rays, count, out, left);
   }
 
  private:

@@ -195,6 +195,28 @@ struct Shadow {
   }
 };
 
+// The triangle each lane's ray leaves, as lane vectors; no lane names one without `left`.
+struct LeftLanes {
+  Mask object, primitive;
+  bool any = false;  // whether some lane leaves a triangle
+
+  LeftLanes(const LeftTriangle* left, int count) {
+    if (!left) return;
+    for (int i = 0; i < kLanes; ++i) {
+      const LeftTriangle l = i < count ? left[i] : LeftTriangle{};
+      object[i] = static_cast<int32_t>(l.object);
+      primitive[i] = static_cast<int32_t>(l.primitive);
+      any |= l.object != kNoObject;
+    }
+  }
+  // Clears the lanes of `ok` whose ray leaves `tri`: they do not meet it.
+  void Pass(const FlatTriangle& tri, Mask* ok) const {
+    if (any)
+      *ok &= ~((object == static_cast<int32_t>(tri.object)) &
+               (primitive == static_cast<int32_t>(tri.primitive)));
+  }
+};
+
 // Clears the lanes of `ok` whose ray meets the triangle where its texture cuts it away
 // (scene.h's CutAway, built for the baseline ISA: the same bits whichever kernel calls it).
 inline void DropCutAway(const FlatScene& f, const FlatTriangle& tri, const Ray* rays, int count,
@@ -207,8 +229,10 @@ inline void DropCutAway(const FlatScene& f, const FlatTriangle& tri, const Ray* 
   }
 }
 
-void IntersectPacket(const FlatScene& f, const Ray* rays, int count, Hit* hits) {
+void IntersectPacket(const FlatScene& f, const Ray* rays, int count, Hit* hits,
+                     const LeftTriangle* left) {
   Lanes l(rays, count);
+  const LeftLanes leaving(left, count);
   // What each lane hit: a sphere's index, f.cone_base + a cone's, f.triangle_base + a
   // triangle's, or -1.
   Mask code = Mask{} - 1;
@@ -238,6 +262,7 @@ void IntersectPacket(const FlatScene& f, const Ray* rays, int count, Hit* hits) 
   }
   for (size_t k = 0; k < f.triangles.size(); ++k) {
     TriangleCrossing x = CrossTriangle(l, f.triangles[k]);
+    leaving.Pass(f.triangles[k], &x.ok);
     DropCutAway(f, f.triangles[k], rays, count, &x.ok);
     l.tfar = x.ok ? x.t : l.tfar;
     hit_u = x.ok ? x.u : hit_u;
@@ -273,8 +298,10 @@ void IntersectPacket(const FlatScene& f, const Ray* rays, int count, Hit* hits) 
   }
 }
 
-void TransmittancePacket(const FlatScene& f, const Ray* rays, int count, RGB* out) {
+void TransmittancePacket(const FlatScene& f, const Ray* rays, int count, RGB* out,
+                         const LeftTriangle* left) {
   const Lanes l(rays, count);
+  const LeftLanes leaving(left, count);
   Shadow shadow(count);
   for (size_t s = 0; s < f.cx.size() && !shadow.AllBlocked(); ++s) {
     SphereRoots r;
@@ -306,6 +333,7 @@ void TransmittancePacket(const FlatScene& f, const Ray* rays, int count, RGB* ou
   }
   for (size_t k = 0; k < f.triangles.size() && !shadow.AllBlocked(); ++k) {
     TriangleCrossing x = CrossTriangle(l, f.triangles[k]);
+    leaving.Pass(f.triangles[k], &x.ok);
     DropCutAway(f, f.triangles[k], rays, count, &x.ok);
     if (!Any(x.ok)) continue;
     shadow.Cross(x.ok, nullptr, f.scene->materials[f.triangles[k].material]);

@@ -20,6 +20,14 @@ using MaterialId = uint32_t;
 
 constexpr uint32_t kNoObject = 0xffffffffu;
 
+// The triangle a ray leaves, which it cannot meet again: a plane is crossed once, so a hit
+// on it could only be the rounding of the ray's own start. Spheres and cones, which the rays
+// leaving them may meet again (a refracted ray inside a ball), are never named here.
+struct LeftTriangle {
+  uint32_t object = kNoObject;
+  uint32_t primitive = 0;
+};
+
 // `object` is the identity the interpolation's similarity test compares; Scene's object
 // numbering says which object a number is.
 struct Hit {

@@ -330,6 +330,47 @@ TEST(Render, AFarReachingFloorLeavesNearShadingAlone) {
   EXPECT_LE(differ, pixels / 100) << differ << " of " << pixels;
 }
 
+// A ball resting on a square floor of half-width `reach`, seen from close by: the floor's
+// reach lies out of view, but its size set the offset of every ray leaving it.
+Scene BallOnFloor(float reach) {
+  Scene s;
+  s.camera.eye = {0, 3.5f, -3};
+  s.camera.look_at = {0, 0.3f, 0};
+  s.camera.fov_degrees = 35;  // the floor's edge out of view, even at a reach of 5
+  s.lights.push_back(PointLight{{4, 6, -1}, RGB(1)});
+  Material m;
+  m.ambient = 0.1f;
+  m.diffuse = 0.8f;
+  const MaterialId id = s.AddMaterial(m);
+  s.spheres.push_back(Sphere{{0, 1, 0}, 1, id});
+  TriangleMesh floor;
+  floor.positions = {
+      {-reach, 0, -reach}, {reach, 0, -reach}, {reach, 0, reach}, {-reach, 0, reach}};
+  floor.indices = {0, 2, 1, 0, 3, 2};
+  floor.material = id;
+  s.meshes.push_back(floor);
+  s.Validate();
+  return s;
+}
+
+// A ray never meets the triangle it leaves again, so a triangle's rays start as close to it
+// as its hit points' own rounding allows, whatever its size: the contact shadow under a ball
+// on a floor reaching +-50,000 is the one on a floor of +-5. Before, such rays started 4e-6
+// of the floor's reach off it, 0.2 here, and the shadow lost its core under the ball.
+TEST(Render, AFloorsReachDoesNotMoveItsContactShadows) {
+  for (Intersector intersector : {Intersector::kFlat, Intersector::kEmbree}) {
+    const Image small = RenderWith(BallOnFloor(5), intersector);
+    const Image huge = RenderWith(BallOnFloor(50000), intersector);
+    int differ = 0;
+    for (int y = 0; y < small.height(); ++y)
+      for (int x = 0; x < small.width(); ++x) {
+        const Display8 p = ToDisplay8(small.at(x, y)), q = ToDisplay8(huge.at(x, y));
+        differ += std::max({std::abs(p.r - q.r), std::abs(p.g - q.g), std::abs(p.b - q.b)}) > 1;
+      }
+    EXPECT_EQ(differ, 0) << (intersector == Intersector::kFlat ? "flat" : "embree");
+  }
+}
+
 TEST(Render, ThreadCountDoesNotChangeTheImage) {
   const Scene s = MakeWhittedScene();
   const Image one = RenderScene(s, 120, 90, 4, 1);

@@ -64,12 +64,6 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
                                                      : settings.samples_per_pixel)) {
   if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
   for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));
-  for (const TriangleMesh& m : scene.meshes) {
-    float largest = 0;
-    for (const Vec3f& p : m.positions)
-      largest = std::max({largest, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-    mesh_magnitude_.push_back(largest);
-  }
 }
 
 RGB Renderer::NonFiniteSample(int x, int y, RayStats* stats) {

@@ -128,8 +128,9 @@ class Renderer {
   // its reflected and refracted rays together, are packed densely into Embree packets, so
   // that few packets travel with idle lanes.
   static constexpr int kShadeBatch = 64;
+  // `left` (null: none) names the triangle each ray leaves.
   template <Isa I>
-  void IntersectBatch(const Ray* rays, int count, Hit* hits) const;
+  void IntersectBatch(const Ray* rays, int count, Hit* hits, const LeftTriangle* left) const;
   // Primary rays, `count` <= kShadeBatch: their hits, colours and path signatures.
   template <Isa I>
   void TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures, RGB* colors,
@@ -162,15 +163,14 @@ class Renderer {
     return c.IsFinite() ? c : NonFiniteSample(x, y, stats);
   }
   static RGB NonFiniteSample(int x, int y, RayStats* stats);
-  // The largest coordinate's magnitude on the sphere, cone or mesh `hit` struck: a hit
-  // point's rounding scales with it, and secondary rays start kOffsetPerMagnitude of it off
-  // the surface. (A mesh's own: a triangle's would cost three vertex reads a hit.)
-  float PrimitiveMagnitude(const Hit& hit) const {
+  // The largest coordinate's magnitude on the sphere or cone `hit` struck: a hit point's
+  // rounding scales with it, and secondary rays start kOffsetPerMagnitude of it off the
+  // surface. (A triangle's rays start off its point instead: SetUpSurfaces.)
+  float CurvedMagnitude(const Hit& hit) const {
     const auto largest = [](const Vec3f& p) {
       return std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
     };
-    const uint32_t nspheres = scene_.FirstConeObject(), mesh_base = scene_.FirstMeshObject();
-    if (hit.object >= mesh_base) return mesh_magnitude_[hit.object - mesh_base];
+    const uint32_t nspheres = scene_.FirstConeObject();
     if (hit.object < nspheres) {
       const Sphere& s = scene_.spheres[hit.object];
       return largest(s.center) + s.radius;
@@ -210,10 +210,9 @@ class Renderer {
   RenderSettings settings_;
   uint64_t id_;  // unique to this renderer: names the corner rows a thread keeps
   PinholeCamera camera_;
-  int grid_;                           // sqrt(samples_per_pixel), or sqrt(adaptive_max)
-  std::vector<uint16_t> cell_order_;   // adaptive sampling: sample i lies in cell cell_order_[i]
-  std::vector<float> mesh_magnitude_;  // by mesh: its largest coordinate's magnitude
-  std::vector<float> phong_floor_;     // by material: SpecularPowerFloor of its shininess
+  int grid_;                          // sqrt(samples_per_pixel), or sqrt(adaptive_max)
+  std::vector<uint16_t> cell_order_;  // adaptive sampling: sample i lies in cell cell_order_[i]
+  std::vector<float> phong_floor_;    // by material: SpecularPowerFloor of its shininess
 #ifdef ROWTRACE_RAY_LOG
   RayLog* log_ = nullptr;
 #endif

@@ -25,6 +25,20 @@ uint64_t MixSignature(uint64_t signature, uint32_t object, uint32_t branch) {
   return Mix64(signature ^ ((static_cast<uint64_t>(branch) << 32) | object));
 }
 
+// `p` moved along `normal` onto the plane through `on` (both in double: the move is the
+// point's distance from the plane, which float would get no better than the point itself).
+Vec3f OntoPlane(const Vec3f& p, const Vec3f& on, const Vec3f& normal) {
+  const double nx = normal.x, ny = normal.y, nz = normal.z;
+  const double nn = nx * nx + ny * ny + nz * nz;
+  if (!(nn > 0)) return p;
+  const double d =
+      ((static_cast<double>(p.x) - on.x) * nx + (static_cast<double>(p.y) - on.y) * ny +
+       (static_cast<double>(p.z) - on.z) * nz) /
+      nn;
+  return Vec3f(static_cast<float>(p.x - d * nx), static_cast<float>(p.y - d * ny),
+               static_cast<float>(p.z - d * nz));
+}
+
 }  // namespace
 
 // A hit prepared for shading: the point, both normals facing the incoming ray.
@@ -33,13 +47,15 @@ struct Renderer::Surface {
   bool entering;
   float epsilon;
   RGB pigment;
+  LeftTriangle left;  // the triangle hit, which the rays leaving it pass; none for a curved hit
 };
 
 template <Isa I>
-void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits) const {
+void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits,
+                              const LeftTriangle* left) const {
   for (int i0 = 0; i0 < count; i0 += kPacketSize) {
     const int n = std::min(kPacketSize, count - i0);
-    accel_.IntersectPacket(rays + i0, n, hits + i0);
+    accel_.IntersectPacket(rays + i0, n, hits + i0, left ? left + i0 : nullptr);
 #ifdef ROWTRACE_RAY_LOG
     if (log_) log_->Add(RayLog::kClosest, rays + i0, n);
 #endif
@@ -75,6 +91,9 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     s.dir = rays[k].dir / dir_length;
     s.p = rays[k].org + rays[k].dir * hit.t;
     // Geometric normal, and the shading normal (smooth for spheres and normal-carrying meshes).
+    const TriangleMesh* mesh =
+        hit.object >= mesh_base ? &scene_.meshes[hit.object - mesh_base] : nullptr;
+    s.left = LeftTriangle{};
     if (hit.object < nspheres) {
       const Sphere& sp = scene_.spheres[hit.object];
       s.n = Normalize(s.p - sp.center);
@@ -84,8 +103,20 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
       s.ng = Normalize(hit.geometric_normal);
       s.n = s.ng;
     }
-    const TriangleMesh* mesh =
-        hit.object >= mesh_base ? &scene_.meshes[hit.object - mesh_base] : nullptr;
+    // The hit point's own error, which a ray leaving it must clear: a sphere's or cone's
+    // rounding scales with its coordinates' magnitude, and a far ray's with the distance it
+    // travelled. A triangle's point goes back onto its plane, and its rays pass it (they
+    // cannot meet a plane twice), so only the point's own rounding is left, however far the
+    // triangle reaches.
+    if (mesh) {
+      s.p = OntoPlane(s.p, mesh->positions[mesh->indices[3 * static_cast<size_t>(hit.primitive)]],
+                      hit.geometric_normal);
+      s.left = LeftTriangle{hit.object, hit.primitive};
+      s.epsilon =
+          kOffsetPerMagnitude * std::max({std::abs(s.p.x), std::abs(s.p.y), std::abs(s.p.z)});
+    } else {
+      s.epsilon = kOffsetPerMagnitude * CurvedMagnitude(hit) + 1e-6f * hit.t * dir_length;
+    }
     if (mesh && !mesh->normals.empty()) {
       const uint32_t* tri = &mesh->indices[3 * static_cast<size_t>(hit.primitive)];
       const float w = 1.0f - hit.u - hit.v;
@@ -98,8 +129,6 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     s.entering = Dot(s.dir, s.ng) < 0;
     if (!s.entering) s.ng = -s.ng;
     if (Dot(s.n, s.ng) < 0) s.n = -s.n;
-    // The hit point's error grows with the distance travelled; so does the offset.
-    s.epsilon = kOffsetPerMagnitude * PrimitiveMagnitude(hit) + 1e-6f * hit.t * dir_length;
     // Adaptive sampling also tells checker cells apart along the path, such as those seen
     // through glass; interpolation's signatures stay as they were.
     if (Adaptive() && m.pigment.checker_other) {
@@ -130,6 +159,7 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
   for (const PointLight& light : scene_.lights) {
     BatchArray<Ray, kShadeBatch> shadow;
     BatchArray<RGB, kShadeBatch> local_of;
+    BatchArray<LeftTriangle, kShadeBatch> left;
     int lane[kShadeBatch];
     int n = 0;
     for (int k = 0; k < count; ++k) {
@@ -152,6 +182,7 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
       if (local.IsBlack()) continue;
       shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};
       local_of[n] = local;
+      left[n] = s.left;
       lane[n++] = k;
     }
     if (n == 0) continue;
@@ -159,7 +190,7 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
     BatchArray<RGB, kShadeBatch> passed;
     for (int i0 = 0; i0 < n; i0 += kPacketSize) {
       const int m = std::min(kPacketSize, n - i0);
-      accel_.TransmittancePacket(shadow + i0, m, passed + i0);
+      accel_.TransmittancePacket(shadow + i0, m, passed + i0, left + i0);
 #ifdef ROWTRACE_RAY_LOG
       if (log_) log_->Add(RayLog::kShadow, shadow + i0, m);
 #endif
@@ -218,6 +249,8 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
     std::copy_n(&lane[kShadeBatch], nrefr, &lane[nrefl]);
   }
   stats->secondary += static_cast<uint64_t>(n);
+  BatchArray<LeftTriangle, kMax> sub_left;
+  for (int i = 0; i < n; ++i) sub_left[i] = surf[lane[i]].left;
   BatchArray<RGB, kMax> sub_color;
   uint64_t sub_sig[kMax];
   for (int i0 = 0; i0 < n; i0 += kShadeBatch) {
@@ -225,7 +258,7 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
     // it (tests/isa.sh).
     const int m = std::min(int{kShadeBatch}, n - i0);
     BatchArray<Hit, kShadeBatch> sub_hits;
-    IntersectBatch<I>(&sub[i0], m, sub_hits);
+    IntersectBatch<I>(&sub[i0], m, sub_hits, &sub_left[i0]);
     ShadeBatch<I>(&sub[i0], sub_hits, m, depth + 1, &sub_weight[i0], &sub_sig[i0], &sub_color[i0],
                   stats);
   }
@@ -242,7 +275,7 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
 template <Isa I>
 void Renderer::TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
                                  RGB* colors, RayStats* stats) const {
-  IntersectBatch<I>(rays, count, hits);
+  IntersectBatch<I>(rays, count, hits, nullptr);
   stats->primary += static_cast<uint64_t>(count);
   ShadeBatch<I>(rays, hits, count, 1, nullptr, signatures, colors, stats);
 }
