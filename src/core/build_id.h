@@ -6,8 +6,9 @@
 
 namespace rowtrace {
 
-// The FNV-1a hash of the running executable's bytes, as 16 hex digits; "unknown" where the
-// executable cannot be read. Worked out once.
+// The running executable's GNU build ID (the linker's hash of what it linked) in hex, or
+// where it has none the FNV-1a hash of its bytes; "unknown" where neither can be read.
+// Worked out once.
 const std::string& BuildId();
 
 }  // namespace rowtrace
