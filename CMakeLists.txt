@@ -23,7 +23,8 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(ROWTRACE_NATIVE)
   check_cxx_compiler_flag(-march=native HAVE_MARCH_NATIVE)
   if(HAVE_MARCH_NATIVE)
-    add_compile_options(-march=native)
+    # Fused multiply-adds would round differently from the portable build.
+    add_compile_options(-march=native -ffp-contract=off)
   endif()
 endif()
 # Nothing reads errno after a math call; without it sqrt is one instruction and lane loops
@@ -83,7 +84,7 @@ foreach(level sse42:x86-64-v2:generic avx2:x86-64-v3:haswell avx512:x86-64-v4:ic
   list(GET level 2 mtune)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/accel/flat_kernels_${isa}.cpp
     ${CMAKE_SOURCE_DIR}/src/accel/embree_packets_${isa}.cpp
-    ${CMAKE_SOURCE_DIR}/src/render/renderer_isa_${isa}.cpp
+    ${CMAKE_SOURCE_DIR}/src/render/whitted_isa_${isa}.cpp
     PROPERTIES COMPILE_OPTIONS "-march=${march};-mtune=${mtune};-ffp-contract=off")
 endforeach()
 if(ROWTRACE_RAY_LOG)

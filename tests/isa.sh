@@ -110,7 +110,7 @@ if command -v nm >/dev/null && [ -e "$lib/rowtrace_accel.dir/src/accel/flat_kern
   for isa in sse42:0 avx2:1 avx512:2; do
     check_symbols "$lib/rowtrace_accel.dir/src/accel/flat_kernels_${isa%:*}.cpp.o" ' rowtrace::kFlatKernels[A-Za-z0-9]*$'
     check_symbols "$lib/rowtrace_accel.dir/src/accel/embree_packets_${isa%:*}.cpp.o" ' rowtrace::kEmbreePackets[A-Za-z0-9]*$'
-    check_symbols "$lib/rowtrace_render.dir/src/render/renderer_isa_${isa%:*}.cpp.o" "<\(rowtrace::Isa\)${isa#*:}>"
+    check_symbols "$lib/rowtrace_render.dir/src/render/whitted_isa_${isa%:*}.cpp.o" "<\(rowtrace::Isa\)${isa#*:}>"
     n=$((n + 3))
   done
   [ $fail = "$before" ] && echo "ok: the $n objects built per ISA share no symbol with baseline code"

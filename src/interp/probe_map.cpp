@@ -98,7 +98,7 @@ struct Cone4 {
   }
 };
 
-Cone4 FilmCone(const PinholeCamera& camera, float fx0, float fy0, float fx1, float fy1) {
+Cone4 FilmCone(const CameraModel& camera, float fx0, float fy0, float fx1, float fy1) {
   const Ray r[4] = {camera.GenerateRay(fx0, fy0), camera.GenerateRay(fx1, fy0),
                     camera.GenerateRay(fx1, fy1), camera.GenerateRay(fx0, fy1)};
   const Vec3f mid = camera.GenerateRay(0.5f * (fx0 + fx1), 0.5f * (fy0 + fy1)).dir;
@@ -154,7 +154,7 @@ ProbeMap::TileRect ProbeMap::TilesOf(const Bounds3f& b) const {
           std::min(tiles_y_ - 1, tile(hi_y + 1, tiles_y_))};
 }
 
-ProbeMap::ProbeMap(const Scene& scene, const PinholeCamera& camera, int width, int height)
+ProbeMap::ProbeMap(const Scene& scene, const CameraModel& camera, int width, int height)
     : scene_(scene),
       camera_(camera),
       tiles_x_((width + kTile - 1) / kTile),

@@ -41,7 +41,7 @@ class ProbeMap {
   // Objects tested one by one; a scene with more is tested as one box.
   static constexpr size_t kMaxObjects = 256;
 
-  ProbeMap(const Scene& scene, const PinholeCamera& camera, int width, int height);
+  ProbeMap(const Scene& scene, const CameraModel& camera, int width, int height);
 
   // What probes of pixels [x0, x1] x [y0, y1] report. For kSurfaces, `keys` (room for
   // kMaxKeys) receives the surfaces' keys, `*count` of them, without repeats.
@@ -88,7 +88,7 @@ class ProbeMap {
   enum : uint8_t { kUnbuilt, kBuilding, kBuilt };
 
   const Scene& scene_;
-  PinholeCamera camera_;
+  CameraModel camera_;
   int tiles_x_, tiles_y_, groups_y_;
   std::vector<MappedObject> objects_;
   mutable std::vector<Tile> tiles_;  // tiles_y_ x tiles_x_

@@ -4,7 +4,7 @@
 
 namespace rowtrace {
 
-PinholeCamera::PinholeCamera(const Camera& camera, int width, int height)
+CameraModel::CameraModel(const Camera& camera, int width, int height)
     : eye_(camera.eye), half_width_(0.5f * width), half_height_(0.5f * height) {
   forward_ = Normalize(camera.look_at - camera.eye);
   right_ = Normalize(camera.left_handed ? Cross(camera.up, forward_) : Cross(forward_, camera.up));

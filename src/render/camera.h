@@ -1,4 +1,7 @@
-// Pinhole camera: maps a position on the film (in pixels, y down) to a primary ray.
+// The camera model: maps a position on the film (in pixels, y down) to a primary ray, and
+// a point of the scene back to the film. One class for every projection, chosen by the
+// scene's camera; the projection is a switch, not a virtual call, so that the ray of each
+// sample is made inline in the sampling loops.
 #pragma once
 
 #include "core/ray.h"
@@ -6,9 +9,9 @@
 
 namespace rowtrace {
 
-class PinholeCamera {
+class CameraModel {
  public:
-  PinholeCamera(const Camera& camera, int width, int height);
+  CameraModel(const Camera& camera, int width, int height);
 
   // (fx, fy) in pixel units: (0, 0) is the top-left corner of the image, (x + 0.5, y + 0.5)
   // the centre of pixel (x, y). The direction is not normalised.

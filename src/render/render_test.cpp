@@ -33,7 +33,7 @@ Image RenderScene(const Scene& scene, int w, int h, int spp, int threads,
 TEST(Camera, CentrePixelLooksAtLookAt) {
   const Scene s = MakeWhittedScene();
   for (auto [w, h] : {std::pair{600, 600}, std::pair{1800, 1200}, std::pair{7, 5}}) {
-    const PinholeCamera cam(s.camera, w, h);
+    const CameraModel cam(s.camera, w, h);
     const Ray r = cam.GenerateRay(0.5f * w, 0.5f * h);
     const Vec3f want = Normalize(s.camera.look_at - s.camera.eye);
     const Vec3f got = Normalize(r.dir);
@@ -48,17 +48,17 @@ TEST(Camera, VerticalFieldOfViewAndHandedness) {
   c.look_at = {0, 0, 1};
   c.up = {0, 1, 0};
   c.fov_degrees = 90;
-  const PinholeCamera left(c, 200, 100);
+  const CameraModel left(c, 200, 100);
   // Top edge of the image is 45 degrees up; the right edge is +x in a left-handed frame.
   const Vec3f top = Normalize(left.GenerateRay(100, 0).dir);
   EXPECT_NEAR(top.y, std::sin(kPi / 4), 1e-6f);
   EXPECT_GT(left.GenerateRay(200, 50).dir.x, 0);
   c.left_handed = false;
-  const PinholeCamera right(c, 200, 100);
+  const CameraModel right(c, 200, 100);
   EXPECT_LT(right.GenerateRay(200, 50).dir.x, 0);
   // NFF's convention: the angle spans the centres of the first and last rows.
   c.fov_between_pixel_centres = true;
-  const PinholeCamera nff(c, 100, 100);
+  const CameraModel nff(c, 100, 100);
   EXPECT_NEAR(Normalize(nff.GenerateRay(50, 0.5f).dir).y, std::sin(kPi / 4), 1e-6f);
 }
 

@@ -11,48 +11,8 @@
 #include "core/hash_rng.h"
 #include "core/instance_id.h"
 #include "render/render_internal.h"
-#include "render/specular_power.h"
 
 namespace rowtrace {
-
-int SampleGridSide(int samples) {
-  const int r = static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
-  return r * r == samples ? r : 0;
-}
-
-namespace {
-
-// The cells of an n x n grid in greedy farthest-point order, ties to the lowest index.
-// Distances wrap around the pixel, so the first cells do not crowd its corners: every
-// prefix of the order spreads over the whole pixel (4 of 16 take one cell per quadrant).
-std::vector<uint16_t> SpreadCellOrder(int n) {
-  const int cells = n * n;
-  std::vector<uint16_t> order;
-  order.reserve(static_cast<size_t>(cells));
-  std::vector<int> dist2(static_cast<size_t>(cells), std::numeric_limits<int>::max());
-  int next = (n / 4) * n + n / 4;
-  while (next >= 0) {
-    order.push_back(static_cast<uint16_t>(next));
-    dist2[next] = -1;
-    const int px = next % n, py = next / n;
-    int best = -1, best_d = -1;
-    for (int c = 0; c < cells; ++c) {
-      if (dist2[c] < 0) continue;
-      int dx = std::abs(c % n - px), dy = std::abs(c / n - py);
-      dx = std::min(dx, n - dx);
-      dy = std::min(dy, n - dy);
-      dist2[c] = std::min(dist2[c], dx * dx + dy * dy);
-      if (dist2[c] > best_d) {
-        best_d = dist2[c];
-        best = c;
-      }
-    }
-    next = best;
-  }
-  return order;
-}
-
-}  // namespace
 
 Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings& settings)
     : scene_(scene),
@@ -60,11 +20,10 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
       settings_(settings),
       id_(NextInstanceId()),
       camera_(scene.camera, settings.width, settings.height),
-      grid_(SampleGridSide(settings.adaptive_max > 0 ? settings.adaptive_max
-                                                     : settings.samples_per_pixel)) {
-  if (settings.adaptive_max > 0) cell_order_ = SpreadCellOrder(grid_);
-  for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));
-}
+      sampler_(settings),
+      integrator_(MakeIntegrator(scene, accel, settings)) {}
+
+Renderer::~Renderer() = default;
 
 RGB Renderer::NonFiniteSample(int x, int y, RayStats* stats) {
   ++stats->non_finite;
@@ -73,78 +32,95 @@ RGB Renderer::NonFiniteSample(int x, int y, RayStats* stats) {
   return RGB(0);
 }
 
-// The colour of a mesh hit with vertex colours (which replace the material's) or a
-// texture (MTL's map_Kd, times the colour). Built for the baseline ISA, so the same bits
-// whichever ISA's shading calls it.
-RGB Renderer::MeshPigment(const TriangleMesh& mesh, const Material& m, const Ray& ray,
-                          const Hit& hit, RGB pigment) const {
-  if (!mesh.colors.empty()) {
-    const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
-    const float w = 1.0f - hit.u - hit.v;
-    return mesh.colors[tri[0]] * w + mesh.colors[tri[1]] * hit.u + mesh.colors[tri[2]] * hit.v;
-  }
-  if (m.texture < 0 || mesh.texcoords.empty()) return pigment;
-  const TexCoord t = TexCoordOnRay(mesh, hit.primitive, ray.org, ray.dir);
-  return pigment * scene_.textures[static_cast<size_t>(m.texture)].ColorAt(t.u, t.v);
-}
-
 void Renderer::TracePixels(int y, const int* xs, int count, PixelResult* out, RayStats* stats,
                            FirstSample* first) const {
   if (Adaptive()) {
     TracePixelsAdaptive(y, xs, count, out, stats, first);
     return;
   }
-  switch (accel_.isa()) {
-    case Isa::kSse42:
-      return TracePixelsUniform<Isa::kSse42>(y, xs, count, out, stats, first);
-    case Isa::kAvx2:
-      return TracePixelsUniform<Isa::kAvx2>(y, xs, count, out, stats, first);
-    case Isa::kAvx512:
-      return TracePixelsUniform<Isa::kAvx512>(y, xs, count, out, stats, first);
+  TracePixelsUniform(y, xs, count, out, stats, first);
+}
+
+void Renderer::TracePixelsUniform(int y, const int* xs, int count, PixelResult* out,
+                                  RayStats* stats, FirstSample* first) const {
+  const int spp = settings_.samples_per_pixel;
+  const int grid = sampler_.grid();
+  const float inv_spp = 1.0f / static_cast<float>(spp);
+  // Samples go to the integrator in batches, in (pixel, sample) order; each pixel's sum is
+  // taken in sample order, so grouping never changes a result.
+  BatchArray<Ray, kShadeBatch> rays;
+  BatchArray<Hit, kShadeBatch> hits;
+  int owner[kShadeBatch];
+  for (int i = 0; i < count; ++i) out[i] = PixelResult{};
+
+  const long total = static_cast<long>(count) * spp;
+  long next = 0;
+  // Cursor over (pixel, sample) pairs, carried from one batch to the next.
+  int pixel = 0, sample = 0;
+  int cell_x = 0, cell_y = 0;  // the sample's stratum: (sample % grid, sample / grid)
+  uint64_t pixel_hash =
+      count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed)
+                : 0;
+  int sample_of[kShadeBatch];
+  while (next < total) {
+    const int n = static_cast<int>(std::min<long>(kShadeBatch, total - next));
+    for (int k = 0; k < n; ++k) {
+      const int x = xs[pixel];
+      const SampleOffset o =
+          sampler_.Uniform(pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(cell_x),
+                           static_cast<uint32_t>(cell_y));
+      rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
+      owner[k] = pixel;
+      sample_of[k] = sample;
+      if (++cell_x == grid) {
+        cell_x = 0;
+        ++cell_y;
+      }
+      if (++sample == spp && pixel + 1 < count) {
+        sample = 0;
+        cell_x = cell_y = 0;
+        ++pixel;
+        pixel_hash =
+            PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
+      }
+    }
+    uint64_t sigs[kShadeBatch];
+    BatchArray<RGB, kShadeBatch> colors;
+    integrator_->TracePrimary(rays, n, hits, sigs, colors, stats);
+    for (int k = 0; k < n; ++k) {
+      PixelResult& px = out[owner[k]];
+      const RGB c = SanitizeSample(colors[k], xs[owner[k]], y, stats);
+      if (sample_of[k] == 0) {
+        if (first) first[owner[k]] = FirstSample{rays[k], hits[k]};
+        px.color = c;
+        px.signature = sigs[k];
+        px.object = hits[k].object;
+        px.material = hits[k].material;
+        if (hits[k].valid()) {
+          Vec3f ng = Normalize(hits[k].geometric_normal);
+          if (Dot(ng, rays[k].dir) > 0) ng = -ng;
+          px.normal = ng;
+        }
+      } else {
+        px.color += c;
+        if (sigs[k] != px.signature) px.signature = kMixedSignature;
+      }
+    }
+    next += n;
   }
+  if (spp > 1)
+    for (int i = 0; i < count; ++i) out[i].color *= inv_spp;
 }
 
 // ---- adaptive sampling ----
 
-int Renderer::RoundSamples(int round) const {
-  if (!Adaptive()) return settings_.samples_per_pixel;
-  if (round == 0) return 4;  // the pixel's corners
-  return std::min(settings_.adaptive_max, settings_.adaptive_min << (round - 1));
-}
-
-// A refined pixel's corners hit different things or disagree in colour, so it takes at
-// least 4 x the minimum, and takes those at once: in rounds of the minimum and its doubles
-// they would share packets with samples of pixels further along the row, which on balls-4
-// cost Embree half as much again a ray.
-int Renderer::FirstRoundSamples() const {
-  return std::min(settings_.adaptive_max,
-                  4 * std::min(settings_.adaptive_min, settings_.adaptive_max));
-}
-
-int Renderer::FirstRound() const {
-  int round = 1;
-  while (RoundSamples(round) < FirstRoundSamples()) ++round;
-  return round;
-}
-
-SampleOffset Renderer::AdaptiveOffset(uint64_t pixel_hash, int sample) const {
-  const uint32_t cell = cell_order_[static_cast<size_t>(sample)];
-  const auto n = static_cast<uint32_t>(grid_);
-  return StratifiedSampleInCell(pixel_hash, static_cast<uint32_t>(sample), cell % n, cell / n, n);
-}
-
 Ray Renderer::FirstSampleRay(int x, int y) const {
   // Adaptive sampling starts from the pixel's top-left corner.
   if (Adaptive()) return camera_.GenerateRay(static_cast<float>(x), static_cast<float>(y));
-  switch (accel_.isa()) {
-    case Isa::kSse42:
-      return FirstSampleRayUniform<Isa::kSse42>(x, y);
-    case Isa::kAvx2:
-      return FirstSampleRayUniform<Isa::kAvx2>(x, y);
-    case Isa::kAvx512:
-      return FirstSampleRayUniform<Isa::kAvx512>(x, y);
-  }
-  return FirstSampleRayUniform<Isa::kSse42>(x, y);
+  const uint64_t hash =
+      PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed);
+  const SampleOffset o = sampler_.Uniform(hash, 0, 0, 0);
+  return camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
 }
 
 // What one sample saw, as adaptive sampling compares samples.
@@ -211,24 +187,12 @@ struct Renderer::AdaptivePixel {
   }
 };
 
-void Renderer::TracePrimaryBatchInIsa(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
-                                      RGB* colors, RayStats* stats) const {
-  switch (accel_.isa()) {
-    case Isa::kSse42:
-      return TracePrimaryBatch<Isa::kSse42>(rays, count, hits, signatures, colors, stats);
-    case Isa::kAvx2:
-      return TracePrimaryBatch<Isa::kAvx2>(rays, count, hits, signatures, colors, stats);
-    case Isa::kAvx512:
-      return TracePrimaryBatch<Isa::kAvx512>(rays, count, hits, signatures, colors, stats);
-  }
-}
-
 void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views,
                             RayStats* stats, Hit* hits_out) const {
   BatchArray<Hit, kShadeBatch> hits;
   uint64_t sigs[kShadeBatch];
   BatchArray<RGB, kShadeBatch> colors;
-  TracePrimaryBatchInIsa(rays, n, hits, sigs, colors, stats);
+  integrator_->TracePrimary(rays, n, hits, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
     const RGB c = SanitizeSample(colors[k], xs_of[k], y, stats);
     views[k].Set(c, sigs[k], rays[k], hits[k]);
@@ -257,7 +221,7 @@ void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, Ada
   for (int t = 0; t < ntodo; ++t) {
     const int i = todo[t];
     for (int sample = px[i].taken; sample < px[i].target; ++sample) {
-      const SampleOffset o = AdaptiveOffset(px[i].hash, sample);
+      const SampleOffset o = sampler_.AdaptiveInner(px[i].hash, sample);
       rays[n] = camera_.GenerateRay(static_cast<float>(xs[i]) + o.dx, static_cast<float>(y) + o.dy);
       owner[n] = i;
       sample_of[n] = sample;
@@ -359,7 +323,7 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
     for (int ch = 0; ch < 3; ++ch) p.sum[ch] = p.sum_sq[ch] = 0;
     for (const SampleView* v : c) p.Add(*v);
     p.hash = PixelHash(static_cast<uint32_t>(xs[i]), static_cast<uint32_t>(y), settings_.seed);
-    p.target = FirstRoundSamples();
+    p.target = sampler_.FirstRoundSamples();
     todo[ntodo++] = i;
   }
   return ntodo;
@@ -378,7 +342,7 @@ void Renderer::TracePixelsAdaptive(int y, const int* xs, int count, PixelResult*
     const int n = std::min(kAdaptiveChunk, count - i0);
     int ntodo =
         SampleCorners(y, xs + i0, n, px, out + i0, todo, stats, first ? first + i0 : nullptr);
-    for (int round = FirstRound(); ntodo > 0; ++round) {
+    for (int round = sampler_.FirstRound(); ntodo > 0; ++round) {
       CastSamples(y, xs + i0, todo, ntodo, px, out + i0, stats);
       int still = 0;
       for (int t = 0; t < ntodo; ++t) {

@@ -1,7 +1,7 @@
-// The renderer's shading and uniform sampling, included once per ISA by
-// renderer_isa_*.cpp: each compiles it for its ISA, without contraction into fused
-// multiply-adds, so that every ISA gives the same bits. Only renderer_isa_*.cpp may include
-// it: anywhere else it would instantiate these templates in code built for another ISA.
+// Whitted shading, included once per ISA by whitted_isa_*.cpp: each compiles it for its
+// ISA, without contraction into fused multiply-adds, so that every ISA gives the same bits.
+// Only whitted_isa_*.cpp may include it: anywhere else it would instantiate these templates
+// in code built for another ISA.
 #pragma once
 
 #include <algorithm>
@@ -9,13 +9,13 @@
 
 #include "core/hash_rng.h"
 #include "render/render_internal.h"
-#include "render/renderer.h"
 #include "render/specular_power.h"
+#include "render/whitted.h"
 #include "scene/checker.h"
 #include "scene/specular.h"
 
 #ifndef ROWTRACE_RENDER_ISA
-#error "define ROWTRACE_RENDER_ISA before including renderer_isa_body.h"
+#error "define ROWTRACE_RENDER_ISA before including whitted_isa_body.h"
 #endif
 
 namespace rowtrace {
@@ -42,7 +42,7 @@ Vec3f OntoPlane(const Vec3f& p, const Vec3f& on, const Vec3f& normal) {
 }  // namespace
 
 // A hit prepared for shading: the point, both normals facing the incoming ray.
-struct Renderer::Surface {
+struct WhittedIntegrator::Surface {
   Vec3f p, n, ng, dir;
   bool entering;
   float epsilon;
@@ -51,8 +51,8 @@ struct Renderer::Surface {
 };
 
 template <Isa I>
-void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits,
-                              const LeftTriangle* left) const {
+void WhittedIntegrator::IntersectBatch(const Ray* rays, int count, Hit* hits,
+                                       const LeftTriangle* left) const {
   for (int i0 = 0; i0 < count; i0 += kPacketSize) {
     const int n = std::min(kPacketSize, count - i0);
     accel_.IntersectPacket(rays + i0, n, hits + i0, left ? left + i0 : nullptr);
@@ -63,19 +63,19 @@ void Renderer::IntersectBatch(const Ray* rays, int count, Hit* hits,
 }
 
 template <Isa I>
-void Renderer::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth,
-                          const float* weights, uint64_t* signatures, RGB* colors,
-                          RayStats* stats) const {
+void WhittedIntegrator::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth,
+                                   const float* weights, uint64_t* signatures, RGB* colors,
+                                   RayStats* stats) const {
   BatchArray<Surface, kShadeBatch> surf;
   SetUpSurfaces<I>(rays, hits, count, depth, signatures, surf, colors);
   AddDirectLight<I>(hits, count, surf, colors, stats);
-  if (depth >= settings_.max_depth) return;
+  if (depth >= max_depth_) return;
   FollowSpecular<I>(hits, count, depth, weights, surf, signatures, colors, stats);
 }
 
 template <Isa I>
-void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth,
-                             uint64_t* signatures, Surface* surf, RGB* colors) const {
+void WhittedIntegrator::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int depth,
+                                      uint64_t* signatures, Surface* surf, RGB* colors) const {
   const uint32_t nspheres = scene_.FirstConeObject();
   const uint32_t mesh_base = scene_.FirstMeshObject();
   for (int k = 0; k < count; ++k) {
@@ -131,7 +131,7 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
     if (Dot(s.n, s.ng) < 0) s.n = -s.n;
     // Adaptive sampling also tells checker cells apart along the path, such as those seen
     // through glass; interpolation's signatures stay as they were.
-    if (Adaptive() && m.pigment.checker_other) {
+    if (cells_in_signatures_ && m.pigment.checker_other) {
       uint64_t cell;
       s.pigment =
           CheckerCellAt(m.pigment, s.p, &cell) == 0 ? m.pigment.color : *m.pigment.checker_other;
@@ -151,8 +151,8 @@ void Renderer::SetUpSurfaces(const Ray* rays, const Hit* hits, int count, int de
 }
 
 template <Isa I>
-void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
-                              RayStats* stats) const {
+void WhittedIntegrator::AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
+                                       RayStats* stats) const {
   // The batch's shadow rays to each light, packed into packets. A surface's light is worked
   // out first: where it is black (a glass face away from its highlight) no shadow ray could
   // add anything, and none is cast.
@@ -201,9 +201,9 @@ void Renderer::AddDirectLight(const Hit* hits, int count, const Surface* surf, R
 }
 
 template <Isa I>
-void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
-                              const Surface* surf, uint64_t* signatures, RGB* colors,
-                              RayStats* stats) const {
+void WhittedIntegrator::FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
+                                       const Surface* surf, uint64_t* signatures, RGB* colors,
+                                       RayStats* stats) const {
   // The batch's reflected rays, then its refracted ones, go one level deeper as one list, so
   // that rays below a batch share packets whatever path led to them. Chains in glass and
   // between mirrors thin out level by level, and as separate lists of each kind they would
@@ -216,7 +216,7 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
   float sub_weight[kMax];
   int lane[kMax];
   int nrefl = 0, nrefr = 0;  // refracted rays wait at kShadeBatch onwards
-  const float min_weight = settings_.min_weight;
+  const float min_weight = min_weight_;
   for (int k = 0; k < count; ++k) {
     if (!hits[k].valid()) continue;
     const Surface& s = surf[k];
@@ -273,96 +273,16 @@ void Renderer::FollowSpecular(const Hit* hits, int count, int depth, const float
 }
 
 template <Isa I>
-void Renderer::TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
-                                 RGB* colors, RayStats* stats) const {
+void WhittedIntegrator::TracePrimaryBatch(const Ray* rays, int count, Hit* hits,
+                                          uint64_t* signatures, RGB* colors,
+                                          RayStats* stats) const {
   IntersectBatch<I>(rays, count, hits, nullptr);
   stats->primary += static_cast<uint64_t>(count);
   ShadeBatch<I>(rays, hits, count, 1, nullptr, signatures, colors, stats);
 }
 
-template <Isa I>
-void Renderer::TracePixelsUniform(int y, const int* xs, int count, PixelResult* out,
-                                  RayStats* stats, FirstSample* first) const {
-  const int spp = settings_.samples_per_pixel;
-  const float inv_spp = 1.0f / static_cast<float>(spp);
-  // Samples go to the intersector in packets, in (pixel, sample) order; each pixel's sum is
-  // taken in sample order, so grouping never changes a result.
-  BatchArray<Ray, kShadeBatch> rays;
-  BatchArray<Hit, kShadeBatch> hits;
-  int owner[kShadeBatch];
-  for (int i = 0; i < count; ++i) out[i] = PixelResult{};
-
-  const long total = static_cast<long>(count) * spp;
-  long next = 0;
-  // Cursor over (pixel, sample) pairs, carried from one packet to the next.
-  int pixel = 0, sample = 0;
-  int cell_x = 0, cell_y = 0;  // the sample's stratum: (sample % grid_, sample / grid_)
-  uint64_t pixel_hash =
-      count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed)
-                : 0;
-  int sample_of[kShadeBatch];
-  while (next < total) {
-    const int n = static_cast<int>(std::min<long>(kShadeBatch, total - next));
-    for (int k = 0; k < n; ++k) {
-      const int x = xs[pixel];
-      const SampleOffset o = StratifiedSampleInCell(
-          pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(cell_x),
-          static_cast<uint32_t>(cell_y), static_cast<uint32_t>(grid_));
-      rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
-      owner[k] = pixel;
-      sample_of[k] = sample;
-      if (++cell_x == grid_) {
-        cell_x = 0;
-        ++cell_y;
-      }
-      if (++sample == spp && pixel + 1 < count) {
-        sample = 0;
-        cell_x = cell_y = 0;
-        ++pixel;
-        pixel_hash =
-            PixelHash(static_cast<uint32_t>(xs[pixel]), static_cast<uint32_t>(y), settings_.seed);
-      }
-    }
-    uint64_t sigs[kShadeBatch];
-    BatchArray<RGB, kShadeBatch> colors;
-    TracePrimaryBatch<I>(rays, n, hits, sigs, colors, stats);
-    for (int k = 0; k < n; ++k) {
-      PixelResult& px = out[owner[k]];
-      const RGB c = SanitizeSample(colors[k], xs[owner[k]], y, stats);
-      if (sample_of[k] == 0) {
-        if (first) first[owner[k]] = FirstSample{rays[k], hits[k]};
-        px.color = c;
-        px.signature = sigs[k];
-        px.object = hits[k].object;
-        px.material = hits[k].material;
-        if (hits[k].valid()) {
-          Vec3f ng = Normalize(hits[k].geometric_normal);
-          if (Dot(ng, rays[k].dir) > 0) ng = -ng;
-          px.normal = ng;
-        }
-      } else {
-        px.color += c;
-        if (sigs[k] != px.signature) px.signature = kMixedSignature;
-      }
-    }
-    next += n;
-  }
-  if (spp > 1)
-    for (int i = 0; i < count; ++i) out[i].color *= inv_spp;
-}
-
-template <Isa I>
-Ray Renderer::FirstSampleRayUniform(int x, int y) const {
-  const uint64_t hash =
-      PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed);
-  const SampleOffset o = StratifiedSampleInCell(hash, 0, 0, 0, static_cast<uint32_t>(grid_));
-  return camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
-}
-
-template void Renderer::TracePixelsUniform<ROWTRACE_RENDER_ISA>(int, const int*, int, PixelResult*,
-                                                                RayStats*, FirstSample*) const;
-template void Renderer::TracePrimaryBatch<ROWTRACE_RENDER_ISA>(const Ray*, int, Hit*, uint64_t*,
-                                                               RGB*, RayStats*) const;
-template Ray Renderer::FirstSampleRayUniform<ROWTRACE_RENDER_ISA>(int, int) const;
+template void WhittedIntegrator::TracePrimaryBatch<ROWTRACE_RENDER_ISA>(const Ray*, int, Hit*,
+                                                                        uint64_t*, RGB*,
+                                                                        RayStats*) const;
 
 }  // namespace rowtrace

@@ -1,0 +1,45 @@
+#include "render/whitted.h"
+
+#include "render/isa_dispatch.h"
+#include "render/specular_power.h"
+
+namespace rowtrace {
+
+WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Accel& accel,
+                                     const RenderSettings& settings)
+    : scene_(scene),
+      accel_(accel),
+      max_depth_(settings.max_depth),
+      min_weight_(settings.min_weight),
+      cells_in_signatures_(settings.adaptive_max > 0) {
+  for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));
+}
+
+void WhittedIntegrator::TracePrimary(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
+                                     RGB* colors, RayStats* stats) const {
+  ForIsa(accel_.isa(), [&](auto isa) {
+    TracePrimaryBatch<decltype(isa)::value>(rays, count, hits, signatures, colors, stats);
+  });
+}
+
+// The colour of a mesh hit with vertex colours (which replace the material's) or a
+// texture (MTL's map_Kd, times the colour). Built for the baseline ISA, so the same bits
+// whichever ISA's shading calls it.
+RGB WhittedIntegrator::MeshPigment(const TriangleMesh& mesh, const Material& m, const Ray& ray,
+                                   const Hit& hit, RGB pigment) const {
+  if (!mesh.colors.empty()) {
+    const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(hit.primitive)];
+    const float w = 1.0f - hit.u - hit.v;
+    return mesh.colors[tri[0]] * w + mesh.colors[tri[1]] * hit.u + mesh.colors[tri[2]] * hit.v;
+  }
+  if (m.texture < 0 || mesh.texcoords.empty()) return pigment;
+  const TexCoord t = TexCoordOnRay(mesh, hit.primitive, ray.org, ray.dir);
+  return pigment * scene_.textures[static_cast<size_t>(m.texture)].ColorAt(t.u, t.v);
+}
+
+std::unique_ptr<Integrator> MakeIntegrator(const Scene& scene, const Accel& accel,
+                                           const RenderSettings& settings) {
+  return std::make_unique<WhittedIntegrator>(scene, accel, settings);
+}
+
+}  // namespace rowtrace
