@@ -81,6 +81,98 @@ std::string StbReason() {
   return reason && *reason ? reason : "the file is cut off or corrupt";
 }
 
+// Netpbm's binary PGM (P5) and PPM (P6), read here rather than by stb_image, whose 2.27
+// (Debian's) reads a 16-bit one past its buffer and in the wrong byte order, overflows an int
+// on a long number in the header, and leaves the texels of a file cut off uninitialised.
+// The header: the magic, then width, height and maxval, each after whitespace and `#`
+// comments, and one whitespace byte before the samples: one or two bytes each (two,
+// big-endian, when maxval is over 255), scaled from [0, maxval] to [0, 255].
+class PortableMap {
+ public:
+  PortableMap(const std::string& bytes, const std::string& name, const std::string& where)
+      : bytes_(bytes), prefix_(where + ": texture " + Quoted(name)) {}
+
+  static bool Is(const std::string& bytes) {
+    return bytes.size() >= 2 && bytes[0] == 'P' && bytes[1] >= '1' && bytes[1] <= '7';
+  }
+
+  Texture Decode(const std::string& name, int64_t max_texels) {
+    const char kind = bytes_[1];
+    if (kind == '2' || kind == '3')
+      Refuse(std::string("ASCII ") + (kind == '2' ? "PGM (P2)" : "PPM (P3)") +
+             " is not read; convert it to binary (" + (kind == '2' ? "P5" : "P6") + ")");
+    if (kind != '5' && kind != '6')
+      Refuse(std::string("a Netpbm P") + kind +
+             " file; only binary PGM (P5) and PPM (P6) are read");
+    at_ = 2;
+    const int64_t w = Number("width"), h = Number("height"), maxval = Number("maxval");
+    if (at_ >= bytes_.size() || !IsSpace(bytes_[at_])) Refuse("a bad header");
+    ++at_;
+    if (maxval < 1 || maxval > 65535)
+      Refuse("maxval " + std::to_string(maxval) + ": must be 1 to 65535");
+    if (w == 0 || h == 0)
+      Refuse("the image is " + std::to_string(w) + "x" + std::to_string(h) + " texels");
+    if (w * h > max_texels)
+      throw InputError(prefix_ + " is " + std::to_string(w) + "x" + std::to_string(h) +
+                       ": too large (at most " + std::to_string(max_texels) + " texels" +
+                       (max_texels < kMaxTextureTexels ? " left for the scene's textures" : "") +
+                       ")");
+    const int channels = kind == '6' ? 3 : 1, sample_bytes = maxval > 255 ? 2 : 1;
+    const size_t texels = static_cast<size_t>(w) * static_cast<size_t>(h);
+    const size_t need = texels * channels * sample_bytes;
+    if (bytes_.size() - at_ < need)
+      Refuse("the file is cut off (" + std::to_string(bytes_.size() - at_) + " of the " +
+             std::to_string(need) + " bytes of its texels)");
+    Texture t;
+    t.name = name;
+    t.width = static_cast<int32_t>(w);
+    t.height = static_cast<int32_t>(h);
+    t.grey_alpha = true;
+    t.rgba.resize(4 * texels);
+    const auto* in = reinterpret_cast<const uint8_t*>(bytes_.data()) + at_;
+    auto sample = [&] {
+      int64_t v = *in++;
+      if (sample_bytes == 2) v = v << 8 | *in++;
+      return static_cast<uint8_t>((std::min(v, maxval) * 255 + maxval / 2) / maxval);
+    };
+    for (size_t i = 0; i < texels; ++i) {
+      uint8_t* out = &t.rgba[4 * i];
+      out[0] = sample();
+      out[1] = channels == 3 ? sample() : out[0];
+      out[2] = channels == 3 ? sample() : out[0];
+      out[3] = 255;
+    }
+    return t;
+  }
+
+ private:
+  static bool IsSpace(char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r';
+  }
+  // A decimal number after whitespace and comments; beyond 2^31 it stays there (too large
+  // for anything).
+  int64_t Number(const char* what) {
+    for (;;) {
+      while (at_ < bytes_.size() && IsSpace(bytes_[at_])) ++at_;
+      if (at_ >= bytes_.size() || bytes_[at_] != '#') break;
+      while (at_ < bytes_.size() && bytes_[at_] != '\n' && bytes_[at_] != '\r') ++at_;
+    }
+    if (at_ >= bytes_.size() || bytes_[at_] < '0' || bytes_[at_] > '9')
+      Refuse(std::string("a bad header: no ") + what);
+    int64_t v = 0;
+    for (; at_ < bytes_.size() && bytes_[at_] >= '0' && bytes_[at_] <= '9'; ++at_)
+      v = std::min<int64_t>(v * 10 + (bytes_[at_] - '0'), int64_t{1} << 31);
+    return v;
+  }
+  [[noreturn]] void Refuse(const std::string& why) const {
+    throw InputError(prefix_ + ": cannot decode: " + why);
+  }
+
+  const std::string& bytes_;
+  std::string prefix_;
+  size_t at_ = 0;
+};
+
 }  // namespace
 
 Texture DecodeTexture(const std::string& bytes, const std::string& name, const std::string& where,
@@ -88,6 +180,7 @@ Texture DecodeTexture(const std::string& bytes, const std::string& name, const s
   max_texels = std::min(max_texels, kMaxTextureTexels);
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
     throw InputError(where + ": texture " + Quoted(name) + " is larger than 2 GiB");
+  if (PortableMap::Is(bytes)) return PortableMap(bytes, name, where).Decode(name, max_texels);
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int size = static_cast<int>(bytes.size());
   int w = 0, h = 0, channels = 0;

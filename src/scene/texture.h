@@ -35,9 +35,9 @@ constexpr float kCutOutOpacity = 0.5f;
 constexpr int64_t kMaxTextureTexels = int64_t{8192} * 8192;
 constexpr int64_t kMaxSceneTextureTexels = 4 * kMaxTextureTexels;
 
-// Decodes a PNG or JPEG (or another format stb_image reads) from `bytes`. Throws
-// InputError starting with `where` when it cannot, or when the image has more than
-// `max_texels` texels (at most kMaxTextureTexels).
+// Decodes a PNG, JPEG, binary PGM or PPM, TGA (or another format stb_image reads) from
+// `bytes`. Throws InputError starting with `where` when it cannot, or when the image has
+// more than `max_texels` texels (at most kMaxTextureTexels).
 Texture DecodeTexture(const std::string& bytes, const std::string& name, const std::string& where,
                       int64_t max_texels = kMaxTextureTexels);
 

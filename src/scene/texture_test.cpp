@@ -76,5 +76,77 @@ TEST(Texture, RefusesGarbageAndImagesTooLarge) {
             "a.mtl:3: texture 't.png': cannot decode: the file is cut off or corrupt");
 }
 
+// A 16-bit PGM and PPM (maxval over 255): big-endian samples, scaled to 8 bits. stb_image
+// 2.27 read them past its buffer (found by fuzz/fuzz_texture) and in the wrong byte order.
+TEST(Texture, SixteenBitPortableMapsDecode) {
+  auto be16 = [](const std::vector<int>& values) {
+    std::string out;
+    for (int v : values) out += {static_cast<char>(v >> 8), static_cast<char>(v & 0xff)};
+    return out;
+  };
+  const Texture grey = DecodeTexture(
+      "P5\n3 2\n65535\n" + be16({0, 0x4040, 0x8080, 0xc0c0, 0xffff, 0x2020}), "g.pgm", "here");
+  ASSERT_EQ(grey.width, 3);
+  ASSERT_EQ(grey.height, 2);
+  EXPECT_TRUE(grey.grey_alpha);
+  EXPECT_EQ(grey.rgba, (std::vector<uint8_t>{0,    0,    0,    255, 0x40, 0x40, 0x40, 255,
+                                             0x80, 0x80, 0x80, 255, 0xc0, 0xc0, 0xc0, 255,
+                                             0xff, 0xff, 0xff, 255, 0x20, 0x20, 0x20, 255}));
+  // maxval 1000: 500 is mid-grey, a sample above maxval counts as maxval.
+  const Texture rgb =
+      DecodeTexture("P6 2 1 1000\n" + be16({0, 1000, 500, 2000, 4, 996}), "c.ppm", "here");
+  ASSERT_EQ(rgb.width, 2);
+  EXPECT_TRUE(rgb.grey_alpha);
+  EXPECT_EQ(rgb.rgba, (std::vector<uint8_t>{0, 255, 128, 255, 255, 1, 254, 255}));
+}
+
+// 8-bit PGM and PPM, comments in the header, a maxval other than 255.
+TEST(Texture, PortableMapsDecode) {
+  EXPECT_EQ(DecodeTexture("P5 2 1 255\n\x07\xf9", "g.pgm", "here").rgba,
+            (std::vector<uint8_t>{7, 7, 7, 255, 0xf9, 0xf9, 0xf9, 255}));
+  EXPECT_EQ(DecodeTexture("P6\n# by hand\n1 # one\n1\n255\r\x07\x08\x09", "c.ppm", "here").rgba,
+            (std::vector<uint8_t>{7, 8, 9, 255}));
+  EXPECT_EQ(DecodeTexture(std::string("P5 3 1 15\n\x00\x0f\x07", 13), "g.pgm", "here").rgba,
+            (std::vector<uint8_t>{0, 0, 0, 255, 255, 255, 255, 255, 119, 119, 119, 255}));
+}
+
+// A file cut off is refused, not decoded with whatever memory held (as stb_image 2.27 did);
+// so are a number too long for an int (undefined behaviour in stb_image) and other bad headers.
+TEST(Texture, RefusesBadPortableMaps) {
+  auto error = [](const std::string& bytes) {
+    try {
+      DecodeTexture(bytes, "t.ppm", "a.mtl:3");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("P6 2 2 255\n" + std::string(11, 'x')),
+            "a.mtl:3: texture 't.ppm': cannot decode: the file is cut off (11 of the 12 bytes of "
+            "its texels)");
+  EXPECT_EQ(error("P5 2 2 65535\n" + std::string(7, 'x')),
+            "a.mtl:3: texture 't.ppm': cannot decode: the file is cut off (7 of the 8 bytes of "
+            "its texels)");
+  EXPECT_EQ(error("P6 99999999999999999999 1 255\n"),
+            "a.mtl:3: texture 't.ppm' is 2147483648x1: too large (at most 67108864 texels)");
+  EXPECT_EQ(error("P6 9000 9000 255\n"),
+            "a.mtl:3: texture 't.ppm' is 9000x9000: too large (at most 67108864 texels)");
+  EXPECT_EQ(error("P6 0 1 255\n"),
+            "a.mtl:3: texture 't.ppm': cannot decode: the image is 0x1 texels");
+  EXPECT_EQ(error("P5 1 1 0\n\x01"),
+            "a.mtl:3: texture 't.ppm': cannot decode: maxval 0: must be 1 to 65535");
+  EXPECT_EQ(error("P5 1 1 70000\n\x01\x01"),
+            "a.mtl:3: texture 't.ppm': cannot decode: maxval 70000: must be 1 to 65535");
+  EXPECT_EQ(error("P5 1 1 255"), "a.mtl:3: texture 't.ppm': cannot decode: a bad header");
+  EXPECT_EQ(error("P5 1 # 1 255\n\x01"),
+            "a.mtl:3: texture 't.ppm': cannot decode: a bad header: no height");
+  EXPECT_EQ(error("P3\n1 1\n255\n1 2 3\n"),
+            "a.mtl:3: texture 't.ppm': cannot decode: ASCII PPM (P3) is not read; convert it to "
+            "binary (P6)");
+  EXPECT_EQ(error("P4\n1 1\n\x01"),
+            "a.mtl:3: texture 't.ppm': cannot decode: a Netpbm P4 file; only binary PGM (P5) and "
+            "PPM (P6) are read");
+}
+
 }  // namespace
 }  // namespace rowtrace
