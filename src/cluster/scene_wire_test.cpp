@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <string>
 
@@ -119,6 +120,36 @@ TEST(SceneWire, RefusesMalformedBytes) {
   const uint64_t count = ~uint64_t{0} / 2;
   std::memcpy(huge.data() + 8 + 8, &count, sizeof count);  // the scene name's length
   EXPECT_NE(ErrorOf(huge).find("malformed scene message"), std::string::npos);
+}
+
+// A bool's byte other than 0 or 1 is malformed, refused before the hash check reads it: what
+// any code makes of such a bool is undefined (found by fuzz/fuzz_scene_wire).
+TEST(SceneWire, RefusesABoolThatIsNeitherZeroNorOne) {
+  const Scene scene = Scenes()[2];  // its sphere 0 is inside-only
+  ASSERT_TRUE(scene.spheres.at(0).inside_only);
+  const std::string bytes = EncodeScene(scene, HashScene(scene));
+  std::string camera = bytes;
+  camera.at(8 + 8 + 4 + scene.name.size() + offsetof(Camera, left_handed)) = 3;
+  EXPECT_NE(ErrorOf(camera).find("malformed scene message"), std::string::npos) << ErrorOf(camera);
+  const size_t at =
+      bytes.find(std::string(reinterpret_cast<const char*>(&scene.spheres[0]), sizeof(Sphere)));
+  ASSERT_NE(at, std::string::npos);
+  std::string sphere = bytes;
+  sphere[at + offsetof(Sphere, inside_only)] = 2;
+  EXPECT_NE(ErrorOf(sphere).find("malformed scene message"), std::string::npos) << ErrorOf(sphere);
+  Scene coned = Scenes()[1];  // teapot-3 has no cones: one inside-only cone, then a byte 2
+  Cone cone;
+  cone.apex = Vec3f(0, 1, 0);
+  cone.inside_only = true;
+  coned.cones.push_back(cone);
+  std::string cones = EncodeScene(coned, HashScene(coned));
+  const size_t cone_at =
+      cones.find(std::string(reinterpret_cast<const char*>(&coned.cones[0]), sizeof(Cone)));
+  ASSERT_NE(cone_at, std::string::npos);
+  uint64_t hash = 0;
+  EXPECT_NO_THROW(DecodeCheckedScene(cones, &hash));
+  cones[cone_at + offsetof(Cone, inside_only)] = 2;
+  EXPECT_NE(ErrorOf(cones).find("malformed scene message"), std::string::npos) << ErrorOf(cones);
 }
 
 // A frame's hash covers what the animation sets at that frame, without the scene's vertices.

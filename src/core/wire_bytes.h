@@ -76,6 +76,10 @@ class WireReader {
     if (n > 0) std::memcpy(v.data(), GetBytes(n * sizeof(T)), n * sizeof(T));
     return v;
   }
+  // Malformed unless `ok`: for what the caller checks in what it got.
+  void Check(bool ok) const {
+    if (!ok) Fail();
+  }
   bool AtEnd() const { return at_ == bytes_.size(); }
   size_t Offset() const { return at_; }
   void End() const {

@@ -1,6 +1,7 @@
 #include "scene/scene_wire.h"
 
 #include <array>
+#include <cstddef>
 #include <cstring>
 #include <type_traits>
 
@@ -88,6 +89,16 @@ TriangleMesh GetMesh(WireReader& r) {
   return m;
 }
 
+// A bool travels as its byte in memory. Any byte but 0 or 1 is no bool: a read of it, by
+// the hash check first, is undefined.
+template <typename T>
+bool IsBool(const T& v, size_t offset) {
+  static_assert(std::is_standard_layout_v<T>);
+  uint8_t byte;
+  std::memcpy(&byte, reinterpret_cast<const char*>(&v) + offset, 1);
+  return byte <= 1;
+}
+
 }  // namespace
 
 std::string EncodeScene(const Scene& s, uint64_t hash) {
@@ -126,13 +137,17 @@ Scene DecodeScene(std::string_view bytes, uint64_t* hash) {
   *hash = r.Get<uint64_t>();
   s.name = r.GetString();
   s.camera = r.Get<Camera>();
+  r.Check(IsBool(s.camera, offsetof(Camera, fov_between_pixel_centres)) &&
+          IsBool(s.camera, offsetof(Camera, left_handed)));
   s.background = r.Get<RGB>();
   s.ambient = r.Get<RGB>();
   s.lights = r.GetArray<PointLight>();
   const uint64_t materials = r.Get<uint64_t>();
   for (uint64_t i = 0; i < materials; ++i) s.materials.push_back(GetMaterial(r));
   s.spheres = r.GetArray<Sphere>();
+  for (const Sphere& sphere : s.spheres) r.Check(IsBool(sphere, offsetof(Sphere, inside_only)));
   s.cones = r.GetArray<Cone>();
+  for (const Cone& cone : s.cones) r.Check(IsBool(cone, offsetof(Cone, inside_only)));
   const uint64_t meshes = r.Get<uint64_t>();
   for (uint64_t i = 0; i < meshes; ++i) s.meshes.push_back(GetMesh(r));
   const auto sizes = r.Get<std::array<int32_t, 3>>();

@@ -16,7 +16,8 @@ namespace rowtrace {
 std::string EncodeScene(const Scene& scene, uint64_t hash);
 
 // The scene EncodeScene wrote, and the hash it was given; throws RuntimeFailure when the
-// bytes are not such a message (wrong magic, truncated, trailing bytes, absurd counts).
+// bytes are not such a message (wrong magic, truncated, trailing bytes, absurd counts, a
+// bool neither 0 nor 1).
 Scene DecodeScene(std::string_view bytes, uint64_t* hash);
 
 }  // namespace rowtrace
