@@ -173,6 +173,57 @@ class PortableMap {
   size_t at_ = 0;
 };
 
+// Whether stb_image would read a JPEG's Huffman table of more than 256 codes, which its 2.27
+// (Debian's) writes past the table's arrays, already in stbi_info (fixed in 2.28). The
+// markers are followed as stb finds them: a segment's length to the next (stb skips bytes
+// before the 0xff), and through a scan's entropy-coded data to the first 0xff that is not a
+// stuffed 0 or a restart. The walk ends where stb would stop: at the end of the image, or
+// at a marker or a table that it refuses.
+bool HasJpegHuffmanTableTooLarge(const std::string& bytes) {
+  const size_t n = bytes.size();
+  auto byte = [&](size_t i) -> size_t { return i < n ? static_cast<uint8_t>(bytes[i]) : 0; };
+  // The code of the marker at `i` (0xff, any fill 0xff, the code), `i` moved past it; -1
+  // where there is none.
+  auto marker = [&](size_t& i) -> int {
+    if (i >= n || byte(i) != 0xff) return -1;
+    while (i < n && byte(i) == 0xff) ++i;
+    return i < n ? static_cast<int>(byte(i++)) : -1;
+  };
+  size_t i = 0;
+  if (marker(i) != 0xd8) return false;  // no SOI: not a JPEG to stb
+  bool in_scan = false;
+  while (i < n) {
+    while (i < n && byte(i) != 0xff) ++i;
+    const int m = marker(i);
+    if (m < 0) return false;
+    if (in_scan && (m == 0 || (m >= 0xd0 && m <= 0xd7))) continue;  // a stuffed 0xff, a restart
+    in_scan = false;
+    // What stb reads: DHT, DQT, DRI, APPn, COM, SOF0-2, SOS, DNL; it refuses the rest and
+    // stops at EOI.
+    const bool known = m == 0xc4 || m == 0xdb || m == 0xdd || (m >= 0xe0 && m <= 0xef) ||
+                       m == 0xfe || (m >= 0xc0 && m <= 0xc2) || m == 0xda || m == 0xdc;
+    if (!known) return false;
+    const size_t length = byte(i) << 8 | byte(i + 1);
+    if (length < 2) return false;
+    if (m == 0xc4) {  // its tables, read as stb does, bytes past the end being 0
+      size_t at = i + 2, left = length - 2;
+      while (left > 0) {
+        const size_t q = byte(at);
+        if (q >> 4 > 1 || (q & 15) > 3) return false;
+        size_t codes = 0;
+        for (size_t k = 1; k <= 16; ++k) codes += byte(at + k);
+        if (codes > 256) return true;
+        if (17 + codes > left) return false;  // past the segment: refused by stb
+        at += 17 + codes;
+        left -= 17 + codes;
+      }
+    }
+    i += length;
+    in_scan = m == 0xda;
+  }
+  return false;
+}
+
 }  // namespace
 
 Texture DecodeTexture(const std::string& bytes, const std::string& name, const std::string& where,
@@ -181,6 +232,9 @@ Texture DecodeTexture(const std::string& bytes, const std::string& name, const s
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
     throw InputError(where + ": texture " + Quoted(name) + " is larger than 2 GiB");
   if (PortableMap::Is(bytes)) return PortableMap(bytes, name, where).Decode(name, max_texels);
+  if (HasJpegHuffmanTableTooLarge(bytes))
+    throw InputError(where + ": texture " + Quoted(name) +
+                     ": cannot decode: a JPEG Huffman table of more than 256 codes");
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int size = static_cast<int>(bytes.size());
   int w = 0, h = 0, channels = 0;

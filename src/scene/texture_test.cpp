@@ -148,5 +148,35 @@ TEST(Texture, RefusesBadPortableMaps) {
             "PPM (P6) are read");
 }
 
+std::string Jpeg(int w, int h, const std::vector<uint8_t>& rgb) {
+  std::string out;
+  stbi_write_jpg_to_func(
+      [](void* context, void* data, int size) {
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                                   static_cast<size_t>(size));
+      },
+      &out, w, h, 3, rgb.data(), 90);
+  return out;
+}
+
+// A JPEG Huffman table of more than 256 codes, which stb_image 2.27 writes past its arrays
+// (found by fuzz/fuzz_texture), is refused before stb reads it: in the header, or between
+// scans. The same bytes inside another segment are no table.
+TEST(Texture, RefusesJpegHuffmanTablesTooLarge) {
+  const std::string kRefused =
+      "a.mtl:3: texture 't.png': cannot decode: a JPEG Huffman table of more than 256 codes";
+  EXPECT_EQ(ErrorOf(std::string("\xff\xd8\xff\xc4\x00\x10\x00\xd9\xd9", 9)), kRefused);
+  const std::string jpeg = Jpeg(8, 8, std::vector<uint8_t>(8 * 8 * 3, 200));
+  ASSERT_EQ(jpeg.substr(jpeg.size() - 2), "\xff\xd9");
+  EXPECT_EQ(DecodeTexture(jpeg, "t.jpg", "here").width, 8);
+  const std::string table = std::string("\xff\xc4\x00\x13\x10\xff\xff", 7) + std::string(14, '\0');
+  EXPECT_EQ(ErrorOf(jpeg.substr(0, jpeg.size() - 2) + table + "\xff\xd9"), kRefused);
+  EXPECT_EQ(ErrorOf(jpeg.substr(0, 2) + table + jpeg.substr(2)), kRefused);
+  const std::string app1 = std::string("\xff\xe1\x00\x17", 4) + table;
+  const Texture t = DecodeTexture(jpeg.substr(0, 2) + app1 + jpeg.substr(2), "t.jpg", "here");
+  EXPECT_EQ(t.width, 8);
+  EXPECT_EQ(t.rgba, DecodeTexture(jpeg, "t.jpg", "here").rgba);
+}
+
 }  // namespace
 }  // namespace rowtrace
