@@ -84,9 +84,10 @@ bench-peers: build
 	@bench/assemble.sh
 
 # Each harness runs FUZZ_SECONDS on one core, seeded with fuzz/seeds and the SPD scenes;
-# new inputs go to build-fuzz/corpus, crashes to build-fuzz/crash-*.
+# new inputs go to build-fuzz/corpus, crashes to build-fuzz/crash-*. texture decodes image
+# files, scene_wire the scene message that workers receive.
 FUZZ_SECONDS ?= 60
-FUZZ_HARNESSES ?= nff obj json
+FUZZ_HARNESSES ?= nff obj json texture scene_wire
 fuzz:
 	@scripts/install-deps.sh fuzz
 	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
