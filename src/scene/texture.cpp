@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 
@@ -173,13 +175,16 @@ class PortableMap {
   size_t at_ = 0;
 };
 
-// Whether stb_image would read a JPEG's Huffman table of more than 256 codes, which its 2.27
-// (Debian's) writes past the table's arrays, already in stbi_info (fixed in 2.28). The
-// markers are followed as stb finds them: a segment's length to the next (stb skips bytes
-// before the 0xff), and through a scan's entropy-coded data to the first 0xff that is not a
-// stuffed 0 or a restart. The walk ends where stb would stop: at the end of the image, or
-// at a marker or a table that it refuses.
-bool HasJpegHuffmanTableTooLarge(const std::string& bytes) {
+// What in a JPEG would make stb_image 2.27 (Debian's) read or write memory it should not,
+// or empty: a Huffman table of more than 256 codes, which it writes past the table's arrays,
+// already in stbi_info (fixed in 2.28); a scan that decodes with a Huffman table, or a
+// component whose quantisation table, no segment before it defined, which it reads from
+// memory never written (index out of bounds in its decoder, found by fuzz/fuzz_texture).
+// The markers are followed as stb finds them: a segment's length to the next (stb skips
+// bytes before the 0xff), and through a scan's entropy-coded data to the first 0xff that is
+// not a stuffed 0 or a restart. The walk ends where stb would stop: at the end of the image,
+// or at a marker or a table that it refuses.
+std::string JpegProblem(const std::string& bytes) {
   const size_t n = bytes.size();
   auto byte = [&](size_t i) -> size_t { return i < n ? static_cast<uint8_t>(bytes[i]) : 0; };
   // The code of the marker at `i` (0xff, any fill 0xff, the code), `i` moved past it; -1
@@ -190,38 +195,76 @@ bool HasJpegHuffmanTableTooLarge(const std::string& bytes) {
     return i < n ? static_cast<int>(byte(i++)) : -1;
   };
   size_t i = 0;
-  if (marker(i) != 0xd8) return false;  // no SOI: not a JPEG to stb
-  bool in_scan = false;
+  if (marker(i) != 0xd8) return {};        // no SOI: not a JPEG to stb
+  bool huffman[2][4] = {}, quant[4] = {};  // defined so far: [DC, AC][id], [id]
+  struct Component {
+    size_t id, quant;
+  };
+  std::vector<Component> components;  // from the frame header, once read
+  bool progressive = false, in_scan = false;
   while (i < n) {
     while (i < n && byte(i) != 0xff) ++i;
     const int m = marker(i);
-    if (m < 0) return false;
+    if (m < 0) return {};
     if (in_scan && (m == 0 || (m >= 0xd0 && m <= 0xd7))) continue;  // a stuffed 0xff, a restart
     in_scan = false;
     // What stb reads: DHT, DQT, DRI, APPn, COM, SOF0-2, SOS, DNL; it refuses the rest and
     // stops at EOI.
     const bool known = m == 0xc4 || m == 0xdb || m == 0xdd || (m >= 0xe0 && m <= 0xef) ||
                        m == 0xfe || (m >= 0xc0 && m <= 0xc2) || m == 0xda || m == 0xdc;
-    if (!known) return false;
+    if (!known) return {};
     const size_t length = byte(i) << 8 | byte(i + 1);
-    if (length < 2) return false;
-    if (m == 0xc4) {  // its tables, read as stb does, bytes past the end being 0
-      size_t at = i + 2, left = length - 2;
+    if (length < 2) return {};
+    size_t at = i + 2, left = length - 2;
+    if (m == 0xc4) {  // DHT: its tables, read as stb does, bytes past the end being 0
       while (left > 0) {
         const size_t q = byte(at);
-        if (q >> 4 > 1 || (q & 15) > 3) return false;
+        if (q >> 4 > 1 || (q & 15) > 3) return {};
         size_t codes = 0;
         for (size_t k = 1; k <= 16; ++k) codes += byte(at + k);
-        if (codes > 256) return true;
-        if (17 + codes > left) return false;  // past the segment: refused by stb
+        if (codes > 256) return "a JPEG Huffman table of more than 256 codes";
+        if (17 + codes > left) return {};  // past the segment: refused by stb
+        huffman[q >> 4][q & 15] = true;
         at += 17 + codes;
         left -= 17 + codes;
+      }
+    } else if (m == 0xdb) {  // DQT
+      while (left > 0) {
+        const size_t q = byte(at), size = q >> 4 ? 129 : 65;
+        if (q >> 4 > 1 || (q & 15) > 3 || size > left) return {};
+        quant[q & 15] = true;
+        at += size;
+        left -= size;
+      }
+    } else if (m >= 0xc0 && m <= 0xc2) {  // SOF: a second one is refused by stb
+      if (!components.empty()) return {};
+      progressive = m == 0xc2;
+      for (size_t k = 0, count = byte(at + 5); k < count; ++k)
+        components.push_back({byte(at + 6 + 3 * k), byte(at + 8 + 3 * k)});
+      if (components.empty()) return {};
+    } else if (m == 0xda) {  // SOS: what its decoding reads
+      if (components.empty()) return {};
+      const size_t count = byte(at);
+      const size_t spectrum_start = byte(at + 1 + 2 * count), high = byte(at + 3 + 2 * count) >> 4;
+      for (size_t k = 0; k < count; ++k) {
+        const size_t id = byte(at + 1 + 2 * k), tables = byte(at + 2 + 2 * k);
+        const size_t dc = tables >> 4, ac = tables & 15;
+        size_t which = 0;
+        while (which < components.size() && components[which].id != id) ++which;
+        if (which == components.size() || dc > 3 || ac > 3 || components[which].quant > 3)
+          return {};
+        const bool uses_dc = !progressive || (spectrum_start == 0 && high == 0);
+        const bool uses_ac = !progressive || spectrum_start > 0;
+        if ((uses_dc && !huffman[0][dc]) || (uses_ac && !huffman[1][ac]))
+          return "a JPEG scan uses a Huffman table that no segment before it defined";
+        if (!quant[components[which].quant])
+          return "a JPEG component's quantisation table is not defined before its scan";
       }
     }
     i += length;
     in_scan = m == 0xda;
   }
-  return false;
+  return {};
 }
 
 }  // namespace
@@ -232,9 +275,8 @@ Texture DecodeTexture(const std::string& bytes, const std::string& name, const s
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
     throw InputError(where + ": texture " + Quoted(name) + " is larger than 2 GiB");
   if (PortableMap::Is(bytes)) return PortableMap(bytes, name, where).Decode(name, max_texels);
-  if (HasJpegHuffmanTableTooLarge(bytes))
-    throw InputError(where + ": texture " + Quoted(name) +
-                     ": cannot decode: a JPEG Huffman table of more than 256 codes");
+  if (const std::string problem = JpegProblem(bytes); !problem.empty())
+    throw InputError(where + ": texture " + Quoted(name) + ": cannot decode: " + problem);
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int size = static_cast<int>(bytes.size());
   int w = 0, h = 0, channels = 0;

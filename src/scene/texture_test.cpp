@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -176,6 +178,44 @@ TEST(Texture, RefusesJpegHuffmanTablesTooLarge) {
   const Texture t = DecodeTexture(jpeg.substr(0, 2) + app1 + jpeg.substr(2), "t.jpg", "here");
   EXPECT_EQ(t.width, 8);
   EXPECT_EQ(t.rgba, DecodeTexture(jpeg, "t.jpg", "here").rgba);
+}
+
+// `jpeg` without its header's segments of marker `code` (those before the first scan).
+std::string WithoutSegments(const std::string& jpeg, uint8_t code) {
+  std::string out = jpeg.substr(0, 2);
+  size_t at = 2;
+  while (at + 4 <= jpeg.size() && static_cast<uint8_t>(jpeg[at + 1]) != 0xda) {
+    const size_t length =
+        static_cast<uint8_t>(jpeg[at + 2]) << 8 | static_cast<uint8_t>(jpeg[at + 3]);
+    if (static_cast<uint8_t>(jpeg[at + 1]) != code) out += jpeg.substr(at, 2 + length);
+    at += 2 + length;
+  }
+  return out + jpeg.substr(at);
+}
+
+// A scan that decodes with a Huffman table, or a component whose quantisation table, no
+// segment before it defined is refused: stb_image 2.27 read those tables from memory never
+// written, out of bounds (found by fuzz/fuzz_texture). A progressive DC scan may name an AC
+// table defined only later: it does not use it.
+TEST(Texture, RefusesJpegTablesNotDefined) {
+  const std::string jpeg = Jpeg(8, 8, std::vector<uint8_t>(8 * 8 * 3, 100));
+  const std::string no_huffman = WithoutSegments(jpeg, 0xc4);
+  ASSERT_LT(no_huffman.size(), jpeg.size());
+  EXPECT_EQ(ErrorOf(no_huffman),
+            "a.mtl:3: texture 't.png': cannot decode: a JPEG scan uses a Huffman table that no "
+            "segment before it defined");
+  const std::string no_quant = WithoutSegments(jpeg, 0xdb);
+  ASSERT_LT(no_quant.size(), jpeg.size());
+  EXPECT_EQ(ErrorOf(no_quant),
+            "a.mtl:3: texture 't.png': cannot decode: a JPEG component's quantisation table is "
+            "not defined before its scan");
+  // cjpeg -progressive's output (fuzz_texture's seed): its first, DC, scan names AC table 0,
+  // whose DHT comes after it.
+  std::ifstream file(std::string(ROWTRACE_SOURCE_DIR) + "/fuzz/seeds/texture/progressive.jpg",
+                     std::ios::binary);
+  const std::string progressive{std::istreambuf_iterator<char>(file), {}};
+  ASSERT_FALSE(progressive.empty());
+  EXPECT_EQ(DecodeTexture(progressive, "p.jpg", "here").width, 16);
 }
 
 }  // namespace
