@@ -267,6 +267,27 @@ std::string JpegProblem(const std::string& bytes) {
   return {};
 }
 
+// A PNG chunk, before IEND, longer than the bytes after it: stb_image 2.27 grows its buffer
+// for an IDAT chunk to the chunk's length before it reads it, to 2 GiB and more for a file of
+// a few bytes (out of memory in fuzz/fuzz_texture; 2.28 caps a chunk at 1 GiB). stb refuses
+// such a file anyway, once it finds the bytes missing.
+bool PngChunkPastTheEnd(const std::string& bytes) {
+  static const char kPng[] = "\x89PNG\r\n\x1a\n";
+  if (bytes.size() < 8 || bytes.compare(0, 8, kPng, 8) != 0) return false;
+  auto be32 = [&](size_t at) {
+    uint32_t v = 0;
+    for (size_t k = 0; k < 4; ++k) v = v << 8 | static_cast<uint8_t>(bytes[at + k]);
+    return v;
+  };
+  for (size_t at = 8; at + 8 <= bytes.size();) {
+    const uint32_t length = be32(at);
+    if (bytes.compare(at + 4, 4, "IEND") == 0) return false;
+    if (length > bytes.size() - (at + 8)) return true;
+    at += 12 + static_cast<size_t>(length);  // length, type, data, CRC
+  }
+  return false;
+}
+
 }  // namespace
 
 Texture DecodeTexture(const std::string& bytes, const std::string& name, const std::string& where,
@@ -275,6 +296,9 @@ Texture DecodeTexture(const std::string& bytes, const std::string& name, const s
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
     throw InputError(where + ": texture " + Quoted(name) + " is larger than 2 GiB");
   if (PortableMap::Is(bytes)) return PortableMap(bytes, name, where).Decode(name, max_texels);
+  if (PngChunkPastTheEnd(bytes))
+    throw InputError(where + ": texture " + Quoted(name) +
+                     ": cannot decode: the file is cut off (a PNG chunk runs past its end)");
   if (const std::string problem = JpegProblem(bytes); !problem.empty())
     throw InputError(where + ": texture " + Quoted(name) + ": cannot decode: " + problem);
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());

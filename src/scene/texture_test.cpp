@@ -218,5 +218,24 @@ TEST(Texture, RefusesJpegTablesNotDefined) {
   EXPECT_EQ(DecodeTexture(progressive, "p.jpg", "here").width, 16);
 }
 
+// A PNG chunk longer than the rest of the file is refused before stb_image 2.27 grows a
+// buffer to its length (2 GiB for this one: out of memory in fuzz/fuzz_texture). Bytes after
+// IEND are not read.
+TEST(Texture, RefusesPngChunksPastTheEnd) {
+  const std::string png = Png(2, 2, 3, std::vector<uint8_t>(12, 7));
+  const size_t idat = png.find("IDAT") - 4;
+  ASSERT_LT(idat, png.size());
+  std::string cut = png;
+  cut.replace(idat, 4, std::string("\x7f\xff\xff\x00", 4));
+  EXPECT_EQ(ErrorOf(cut),
+            "a.mtl:3: texture 't.png': cannot decode: the file is cut off (a PNG chunk runs past "
+            "its end)");
+  EXPECT_EQ(ErrorOf(png.substr(0, png.size() - 17)),  // IEND, the CRC, a byte of IDAT
+            "a.mtl:3: texture 't.png': cannot decode: the file is cut off (a PNG chunk runs past "
+            "its end)");
+  EXPECT_EQ(DecodeTexture(png + std::string("\0\0\0\x40junk", 8), "t.png", "here").rgba,
+            DecodeTexture(png, "t.png", "here").rgba);
+}
+
 }  // namespace
 }  // namespace rowtrace
