@@ -288,6 +288,26 @@ bool PngChunkPastTheEnd(const std::string& bytes) {
   return false;
 }
 
+// Empty, or how many of the bytes of its texels an uncompressed true-colour or grey TGA
+// lacks: stb_image 2.27 copies the rows that are there and leaves the others as malloc gave
+// them, so that a file cut off showed whatever memory held. (Its other TGA paths read a
+// missing byte as 0.) A file whose second byte, the colour-map type, is 0 is a TGA to stb or
+// nothing.
+std::string TgaCutOff(const std::string& bytes) {
+  if (bytes.size() < 18) return {};
+  auto b = [&](size_t i) -> size_t { return static_cast<uint8_t>(bytes[i]); };
+  const size_t type = b(2), bits = b(16), w = b(12) | b(13) << 8, h = b(14) | b(15) << 8;
+  if (b(1) != 0 || (type != 2 && type != 3)) return {};
+  const size_t comp = bits == 8                  ? 1
+                      : bits == 16 && type == 3  ? 2
+                      : bits == 24 || bits == 32 ? bits / 8
+                                                 : 0;  // 15 and 16-bit colour: read by bytes
+  const size_t start = 18 + b(0), need = w * h * comp;
+  if (comp == 0 || need == 0 || bytes.size() >= start + need) return {};
+  return "the file is cut off (" + std::to_string(bytes.size() > start ? bytes.size() - start : 0) +
+         " of the " + std::to_string(need) + " bytes of its texels)";
+}
+
 }  // namespace
 
 Texture DecodeTexture(const std::string& bytes, const std::string& name, const std::string& where,
@@ -299,6 +319,8 @@ Texture DecodeTexture(const std::string& bytes, const std::string& name, const s
   if (PngChunkPastTheEnd(bytes))
     throw InputError(where + ": texture " + Quoted(name) +
                      ": cannot decode: the file is cut off (a PNG chunk runs past its end)");
+  if (const std::string cut = TgaCutOff(bytes); !cut.empty())
+    throw InputError(where + ": texture " + Quoted(name) + ": cannot decode: " + cut);
   if (const std::string problem = JpegProblem(bytes); !problem.empty())
     throw InputError(where + ": texture " + Quoted(name) + ": cannot decode: " + problem);
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());

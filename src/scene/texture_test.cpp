@@ -237,5 +237,29 @@ TEST(Texture, RefusesPngChunksPastTheEnd) {
             DecodeTexture(png, "t.png", "here").rgba);
 }
 
+// An uncompressed TGA cut off is refused: stb_image 2.27 left its missing rows as malloc
+// gave them. RLE and colour-mapped files read a missing byte as 0.
+TEST(Texture, RefusesTgaCutOff) {
+  auto header = [](int type, int bits) {
+    std::string h(18, '\0');
+    h[2] = static_cast<char>(type);
+    h[12] = h[14] = 2;  // 2x2
+    h[16] = static_cast<char>(bits);
+    return h;
+  };
+  const std::string rgb = header(2, 24) + std::string(12, '\x40');
+  EXPECT_EQ(DecodeTexture(rgb, "t.tga", "here").rgba.size(), 16u);
+  EXPECT_EQ(ErrorOf(rgb.substr(0, rgb.size() - 1)),
+            "a.mtl:3: texture 't.png': cannot decode: the file is cut off (11 of the 12 bytes of "
+            "its texels)");
+  EXPECT_EQ(ErrorOf(header(3, 16) + std::string(5, '\x40')),
+            "a.mtl:3: texture 't.png': cannot decode: the file is cut off (5 of the 8 bytes of "
+            "its texels)");
+  // A run of four, blue 1, green 2 and red cut off.
+  const Texture rle = DecodeTexture(header(10, 24) + "\x83\x01\x02", "t.tga", "here");
+  EXPECT_EQ(rle.rgba,
+            (std::vector<uint8_t>{0, 2, 1, 255, 0, 2, 1, 255, 0, 2, 1, 255, 0, 2, 1, 255}));
+}
+
 }  // namespace
 }  // namespace rowtrace
