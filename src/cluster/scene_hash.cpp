@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/fnv1a.h"
+#include "scene/scene_fields.h"
 #include "scene/scene_wire.h"
 
 namespace rowtrace {
@@ -45,88 +46,52 @@ class Hasher {
   uint64_t h_;
 };
 
+// Hashes the fields Fields lists, each by value (floats by their bits, bools as 0 or 1),
+// vectors with their length.
+struct SceneHasher {
+  Hasher& h;
+
+  template <typename T>
+  void Field(const char*, const T& x) {
+    if constexpr (std::is_same_v<T, std::string>) {
+      h.S(x);
+    } else if constexpr (IsOptional<T>::value) {
+      h.B(x.has_value());
+      if (x) Field("", *x);
+    } else if constexpr (IsVector<T>::value) {
+      using E = typename T::value_type;
+      h.I(x.size());
+      if constexpr (std::is_integral_v<E>) {
+        h.Bytes(x.data(), x.size() * sizeof(E));  // indices and texels: millions, in one go
+      } else {
+        for (const E& e : x) Field("", e);
+      }
+    } else if constexpr (HasFields<T>) {
+      Fields(*this, x);
+    } else if constexpr (std::is_same_v<T, Vec3f>) {
+      h.V(x);
+    } else if constexpr (std::is_same_v<T, RGB>) {
+      h.C(x);
+    } else if constexpr (std::is_same_v<T, float>) {
+      h.F(x);
+    } else if constexpr (std::is_same_v<T, bool>) {
+      h.B(x);
+    } else if constexpr (std::is_enum_v<T>) {
+      h.I(static_cast<uint64_t>(x));
+    } else if constexpr (std::is_integral_v<T>) {
+      h.I(static_cast<uint64_t>(static_cast<int64_t>(x)));
+    } else {
+      for (const auto& e : x) Field("", e);  // std::array
+    }
+  }
+};
+
 }  // namespace
 
 uint64_t HashScene(const Scene& s) {
   Hasher h;
-  h.S(s.name);
-  h.V(s.camera.eye);
-  h.V(s.camera.look_at);
-  h.V(s.camera.up);
-  h.F(s.camera.fov_degrees);
-  h.B(s.camera.fov_between_pixel_centres);
-  h.B(s.camera.left_handed);
-  h.C(s.background);
-  h.C(s.ambient);
-  h.List(s.lights, [&](const PointLight& l) {
-    h.V(l.position);
-    h.C(l.color);
-  });
-  h.List(s.materials, [&](const Material& m) {
-    h.S(m.name);
-    h.C(m.pigment.color);
-    h.B(m.pigment.checker_other.has_value());
-    if (m.pigment.checker_other) h.C(*m.pigment.checker_other);
-    h.F(m.pigment.cell);
-    h.F(m.ambient);
-    h.F(m.diffuse);
-    h.F(m.specular);
-    h.F(m.shininess);
-    h.C(m.reflection);
-    h.C(m.transmission);
-    h.F(m.ior);
-    h.B(m.fresnel);
-    if (m.texture >= 0 || m.cutout >= 0 || m.pigment.image >= 0) {  // as for meshes' colours
-      h.I(static_cast<uint64_t>(m.texture));
-      h.I(static_cast<uint64_t>(m.cutout));
-      h.I(static_cast<uint64_t>(m.pigment.image));
-      for (float f : m.pigment.image_from_world) h.F(f);
-    }
-  });
-  h.List(s.spheres, [&](const Sphere& sp) {
-    h.V(sp.center);
-    h.F(sp.radius);
-    h.I(sp.material);
-    h.B(sp.inside_only);
-  });
-  h.List(s.cones, [&](const Cone& c) {
-    h.V(c.base);
-    h.F(c.base_radius);
-    h.V(c.apex);
-    h.F(c.apex_radius);
-    h.I(c.material);
-    h.B(c.inside_only);
-  });
-  h.List(s.meshes, [&](const TriangleMesh& m) {
-    h.S(m.name);
-    h.List(m.positions, [&](const Vec3f& p) { h.V(p); });
-    h.List(m.normals, [&](const Vec3f& n) { h.V(n); });
-    h.I(m.indices.size());
-    h.Bytes(m.indices.data(), m.indices.size() * sizeof(uint32_t));
-    h.I(m.material);
-    h.I(m.face_materials.size());
-    h.Bytes(m.face_materials.data(), m.face_materials.size() * sizeof(MaterialId));
-    // Hashed only where present, so that the hashes of scenes without them stay as they were.
-    if (!m.colors.empty() || !m.texcoords.empty()) {
-      h.List(m.colors, [&](const RGB& c) { h.C(c); });
-      h.List(m.texcoords, [&](const TexCoord& t) {
-        h.F(t.u);
-        h.F(t.v);
-      });
-    }
-  });
-  h.I(static_cast<uint64_t>(s.width));
-  h.I(static_cast<uint64_t>(s.height));
-  h.I(static_cast<uint64_t>(s.max_depth));
-  if (!s.textures.empty()) {
-    h.List(s.textures, [&](const Texture& t) {
-      h.S(t.name);
-      h.I(static_cast<uint64_t>(t.width));
-      h.I(static_cast<uint64_t>(t.height));
-      h.B(t.grey_alpha);
-      h.Bytes(t.rgba.data(), t.rgba.size());
-    });
-  }
+  SceneHasher hasher{h};
+  Fields(hasher, s);
   return h.value();
 }
 

@@ -16,6 +16,7 @@
 #include "scene/animation.h"
 #include "scene/builtin_scenes.h"
 #include "scene/load_scene.h"
+#include "scene/scene_fields.h"
 
 namespace rowtrace {
 namespace {
@@ -177,6 +178,88 @@ TEST(SceneHash, FrameHashTellsApartWhatTheAnimationSets) {
   std::vector<Transform> nudged = moves;
   nudged[0].m[1][3] = std::nextafter(nudged[0].m[1][3], 1e9);
   EXPECT_NE(HashFrame(sequence, 7, frame, nudged), h);
+}
+
+}  // namespace
+}  // namespace rowtrace
+
+namespace rowtrace {
+namespace {
+
+// Changes the k-th leaf field that Fields reaches (counting the first element of each
+// vector), and counts the leaves.
+class ChangeOneField {
+ public:
+  explicit ChangeOneField(int k) : k_(k) {}
+  template <typename T>
+  void Field(const char* name, T& x) {
+    const std::string at = path_;
+    path_ += std::string(".") + name;
+    Visit(x);
+    path_ = at;
+  }
+  int leaves() const { return leaves_; }
+  const std::string& changed() const { return changed_; }
+
+ private:
+  template <typename T>
+  void Visit(T& x) {
+    if constexpr (IsVector<T>::value) {
+      if (!x.empty()) Visit(x[0]);
+    } else if constexpr (IsOptional<T>::value) {
+      if (Leaf()) x = x ? std::nullopt : std::optional(typename T::value_type{});
+      if (x) Visit(*x);
+    } else if constexpr (HasFields<T>) {
+      Fields(*this, x);
+    } else if (Leaf()) {
+      if constexpr (std::is_same_v<T, std::string>) {
+        x += "+";
+      } else if constexpr (std::is_same_v<T, bool>) {
+        x = !x;
+      } else if constexpr (std::is_same_v<T, Vec3f>) {
+        x.x += 0.5f;
+      } else if constexpr (std::is_same_v<T, RGB>) {
+        x.g += 0.25f;
+      } else if constexpr (std::is_enum_v<T>) {
+        x = static_cast<T>(static_cast<int>(x) ^ 1);
+      } else if constexpr (std::is_arithmetic_v<T>) {
+        x = static_cast<T>(x + 1);
+      } else {
+        x[0] += 1;  // std::array
+      }
+    }
+  }
+  bool Leaf() {
+    if (leaves_++ != k_) return false;
+    changed_ = path_;
+    return true;
+  }
+  int k_, leaves_ = 0;
+  std::string path_, changed_;
+};
+
+// Fields is the one list of the scene's fields: each one changed alone changes the hash,
+// and arrives changed through the wire. A field left out of Fields fails the size checks
+// in scene_fields.h; one listed there but lost by the wire or the hash fails here.
+TEST(SceneFields, EveryFieldTravelsAndIsHashed) {
+  Scene full = Scenes()[3];  // textures, texture coordinates and vertex colours
+  full.cones.push_back(Cone{Vec3f(0, 0, 0), 1, Vec3f(0, 1, 0), 0.5f, 0, false});
+  full.materials.at(0).pigment.checker_other = RGB(0.5f);
+  full.meshes.at(0).face_materials.assign(full.meshes.at(0).TriangleCount(), 0);
+  ChangeOneField count(-1);
+  Fields(count, full);
+  ASSERT_GT(count.leaves(), 50);
+  const uint64_t base = HashScene(full);
+  for (int k = 0; k < count.leaves(); ++k) {
+    Scene changed = full;
+    ChangeOneField change(k);
+    Fields(change, changed);
+    const uint64_t hash = HashScene(changed);
+    EXPECT_NE(hash, base) << change.changed() << " is not hashed";
+    uint64_t sent = 0;
+    const Scene received = DecodeScene(EncodeScene(changed, hash), &sent);
+    EXPECT_EQ(HashScene(received), hash) << change.changed() << " does not travel";
+  }
 }
 
 }  // namespace

@@ -80,6 +80,7 @@ class WireReader {
   void Check(bool ok) const {
     if (!ok) Fail();
   }
+  size_t Left() const { return bytes_.size() - at_; }
   bool AtEnd() const { return at_ == bytes_.size(); }
   size_t Offset() const { return at_; }
   void End() const {

@@ -3,10 +3,13 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <type_traits>
 
 #include "core/error.h"
 #include "core/text.h"
 #include "scene/checker.h"
+#include "scene/scene_fields.h"
 #include "scene/specular.h"
 
 namespace rowtrace {
@@ -84,9 +87,57 @@ void Check(bool ok, const std::string& what) {
 
 bool Finite(float v) { return std::isfinite(v); }
 
+// Walks every field Fields lists and names the first number that is not finite, as
+// "spheres[3].center": no NaN or infinity reaches the intersectors or the shading.
+class FiniteCheck {
+ public:
+  template <typename T>
+  void Field(const char* name, const T& x) {
+    if (!bad_.empty()) return;
+    const size_t mark = path_.size();
+    if (*name) path_ += path_.empty() ? name : std::string(".") + name;
+    Visit(x);
+    path_.resize(mark);
+  }
+  const std::string& bad() const { return bad_; }
+
+ private:
+  template <typename T>
+  void Visit(const T& x) {
+    if constexpr (std::is_same_v<T, float>) {
+      if (!std::isfinite(x)) bad_ = path_;
+    } else if constexpr (std::is_same_v<T, Vec3f> || std::is_same_v<T, RGB>) {
+      if (!IsFiniteAll(x)) bad_ = path_;
+    } else if constexpr (IsOptional<T>::value) {
+      if (x) Visit(*x);
+    } else if constexpr (IsVector<T>::value) {
+      using E = typename T::value_type;
+      if constexpr (!std::is_integral_v<E>)
+        for (size_t i = 0; i < x.size() && bad_.empty(); ++i) {
+          const size_t mark = path_.size();
+          path_ += "[" + std::to_string(i) + "]";
+          Visit(x[i]);
+          path_.resize(mark);
+        }
+    } else if constexpr (HasFields<T>) {
+      Fields(*this, x);
+    } else if constexpr (std::is_same_v<T, std::array<float, 8>>) {
+      for (float f : x)
+        if (!std::isfinite(f)) bad_ = path_;
+    }
+  }
+  static bool IsFiniteAll(const Vec3f& v) { return IsFinite(v); }
+  static bool IsFiniteAll(const RGB& c) { return c.IsFinite(); }
+
+  std::string path_, bad_;
+};
+
 }  // namespace
 
 void Scene::Validate() const {
+  FiniteCheck finite;
+  Fields(finite, *this);
+  Check(finite.bad().empty(), name + "': " + finite.bad() + " is not finite");
   const size_t nmat = materials.size();
   Check(nmat > 0 || (spheres.empty() && cones.empty() && meshes.empty()),
         name + "': objects but no material");
