@@ -104,7 +104,7 @@ uint64_t HashFrame(uint64_t sequence, int frame, const Scene& frame_scene,
   h.V(c.look_at);
   h.V(c.up);
   h.F(c.fov_degrees);
-  h.List(frame_scene.lights, [&](const PointLight& l) { h.V(l.position); });
+  h.List(frame_scene.lights, [&](const Light& l) { h.V(l.position); });
   h.List(object_transforms, [&](const Transform& t) { h.Bytes(t.m, sizeof t.m); });
   return h.value();
 }

@@ -73,7 +73,7 @@ Scene SmallScene() {
   mesh.normals = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
   mesh.indices = {0, 1, 2};
   s.meshes.push_back(mesh);
-  s.lights.push_back(PointLight{{0, 0, 5}, RGB(1)});
+  s.lights.push_back(Light{{0, 0, 5}, RGB(1)});
   return s;
 }
 

@@ -267,7 +267,7 @@ TEST(Render, GlassSlabConservesEnergyWithFresnel) {
 Scene ScaledBy(Scene s, float k) {
   s.camera.eye = s.camera.eye * k;
   s.camera.look_at = s.camera.look_at * k;
-  for (PointLight& l : s.lights) l.position = l.position * k;
+  for (Light& l : s.lights) l.position = l.position * k;
   for (Material& m : s.materials) m.pigment.cell *= k;
   for (Sphere& sp : s.spheres) {
     sp.center = sp.center * k;
@@ -337,7 +337,7 @@ Scene BallOnFloor(float reach) {
   s.camera.eye = {0, 3.5f, -3};
   s.camera.look_at = {0, 0.3f, 0};
   s.camera.fov_degrees = 35;  // the floor's edge out of view, even at a reach of 5
-  s.lights.push_back(PointLight{{4, 6, -1}, RGB(1)});
+  s.lights.push_back(Light{{4, 6, -1}, RGB(1)});
   Material m;
   m.ambient = 0.1f;
   m.diffuse = 0.8f;

@@ -156,7 +156,7 @@ void WhittedIntegrator::AddDirectLight(const Hit* hits, int count, const Surface
   // The batch's shadow rays to each light, packed into packets. A surface's light is worked
   // out first: where it is black (a glass face away from its highlight) no shadow ray could
   // add anything, and none is cast.
-  for (const PointLight& light : scene_.lights) {
+  for (const Light& light : scene_.lights) {
     BatchArray<Ray, kShadeBatch> shadow;
     BatchArray<RGB, kShadeBatch> local_of;
     BatchArray<LeftTriangle, kShadeBatch> left;

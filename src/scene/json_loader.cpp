@@ -318,7 +318,7 @@ class Loader {
   void CheckCameraFrames(uint32_t node, const Camera& base) const;
   // Fails at the track or 'animate' that takes a light or object out of range at some frame.
   void CheckFramesInRange(const Scene& scene) const;
-  PointLight ReadLight(uint32_t node, int index) const;
+  Light ReadLight(uint32_t node, int index) const;
   Material ReadMaterial(uint32_t node, Scene& scene) const;
   void ReadImage(uint32_t node, Material& mat, Scene& scene) const;
   void ReadObject(uint32_t node, Scene& scene) const;
@@ -484,10 +484,10 @@ void Loader::CheckFramesInRange(const Scene& scene) const {
            "frame " + std::to_string(first[o]) + ": the object moves" + std::string(kBeyondRange));
 }
 
-PointLight Loader::ReadLight(uint32_t node, int index) const {
+Light Loader::ReadLight(uint32_t node, int index) const {
   Members m(*this, node, "light");
   m.Check("light");
-  PointLight l;
+  Light l;
   const uint32_t position = m.Require("position");
   l.position = AnimatedVec3(position, "position", TrackTarget::kLightPosition, index);
   if (!WithinCoordinateRange(l.position))

@@ -78,7 +78,7 @@ void AppendScene(Scene& into, const Scene& from, const Transform& t) {
 }
 
 void AppendLights(Scene& into, const Scene& from, const Transform& t) {
-  for (PointLight l : from.lights) {
+  for (Light l : from.lights) {
     l.position = t.Point(l.position);
     into.lights.push_back(l);
   }

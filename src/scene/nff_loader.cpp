@@ -223,7 +223,7 @@ class NffParser {
       } else if (k == "b") {
         scene_.background = in_.Colour("background");
       } else if (k == "l") {
-        Light();
+        ReadLight();
       } else if (k == "f") {
         FillColour(*t);
       } else if (k == "c") {
@@ -244,7 +244,7 @@ class NffParser {
     const float intensity =
         1.0f / std::sqrt(static_cast<float>(std::max<size_t>(1, lights_.size())));
     for (const auto& [light, has_colour] : lights_) {
-      PointLight l = light;
+      Light l = light;
       if (!has_colour) l.color = RGB(intensity);
       scene_.lights.push_back(l);
     }
@@ -301,8 +301,8 @@ class NffParser {
     scene_.height = static_cast<int>(h);
   }
 
-  void Light() {
-    PointLight l;
+  void ReadLight() {
+    Light l;
     l.position = in_.Point("light position");
     bool has_colour = false;
     if (in_.NextIsNumber()) {
@@ -451,7 +451,7 @@ class NffParser {
   ImportOptions options_;
   Scene scene_;
   int view_line_ = 0;
-  std::vector<std::pair<PointLight, bool>> lights_;  // with "has its own colour"
+  std::vector<std::pair<Light, bool>> lights_;  // with "has its own colour"
   std::map<Fill, MaterialId> fills_;
   std::optional<MaterialId> material_;
   std::vector<TriangleMesh> meshes_;

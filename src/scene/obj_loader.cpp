@@ -1094,7 +1094,7 @@ Scene LoadObjScene(const std::string& path, SceneFiles& files) {
     framing = FramingSearch(FramingPoints(scene), dir).Run(center, radius, c.fov_degrees, 0.8f);
   c.look_at = framing.look_at;
   c.eye = framing.look_at + dir * framing.distance;
-  scene.lights = {PointLight{
+  scene.lights = {Light{
       framing.look_at + Normalize(Vec3f(-0.5f, 1.0f, 0.8f)) * (2 * framing.distance), RGB(1)}};
   scene.background = RGB(0.1f, 0.1f, 0.12f);
   scene.ambient = RGB(1);

@@ -28,7 +28,7 @@ struct Camera {
   bool left_handed = true;
 };
 
-struct PointLight {
+struct Light {
   Vec3f position;
   RGB color{1, 1, 1};  // no fall-off with distance
 };
@@ -171,7 +171,7 @@ struct Scene {
   Camera camera;
   RGB background{0, 0, 0};
   RGB ambient{1, 1, 1};  // multiplied by each material's `ambient`
-  std::vector<PointLight> lights;
+  std::vector<Light> lights;
   std::vector<Material> materials;
   std::vector<Sphere> spheres;
   std::vector<Cone> cones;

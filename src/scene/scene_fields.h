@@ -37,7 +37,7 @@ void Fields(V& v, S& c) {
   v.Field("left_handed", c.left_handed);
 }
 
-template <typename V, SceneStruct<PointLight> S>
+template <typename V, SceneStruct<Light> S>
 void Fields(V& v, S& l) {
   v.Field("position", l.position);
   v.Field("color", l.color);
@@ -143,7 +143,7 @@ concept HasFields = requires(FieldProbe& probe, T& t) {
 // The structs that travel as bytes, and their sizes when Fields above was written: a field
 // added to one must be added to its Fields too, and the size here then.
 static_assert(sizeof(Camera) == 44, "a field of Camera is missing from Fields(Camera)");
-static_assert(sizeof(PointLight) == 24, "a field of PointLight is missing from Fields");
+static_assert(sizeof(Light) == 24, "a field of Light is missing from Fields");
 static_assert(sizeof(Sphere) == 24, "a field of Sphere is missing from Fields(Sphere)");
 static_assert(sizeof(Cone) == 40, "a field of Cone is missing from Fields(Cone)");
 
