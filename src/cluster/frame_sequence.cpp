@@ -53,7 +53,7 @@ class SequenceRoot {
         ranks_(cluster.size()),
         lanes_(queue_, info[0].threads),
         done_(ranks_, false),
-        last_heard_(ranks_, WallSeconds()) {
+        incoming_(ranks_) {
     for (const RankInfo& r : info) total_threads_ += r.threads;
     done_[0] = true;
     workers_left_ = ranks_ - 1;
@@ -71,7 +71,7 @@ class SequenceRoot {
       SinkFinishedFrames();
       active |= AnswerWaiting();
       out_.Poll();
-      AbortOnSilentRanks(cluster_, done_, last_heard_, timeout_);
+      AbortOnSilentRanks(cluster_, done_, incoming_, timeout_);
       if (sunk_ == count_ && workers_left_ == 0 && lanes_done && out_.empty()) break;
       if (!active) lanes_.WaitForBand(Poll(RootPollUs(ranks_ - 1)));
     }
@@ -200,12 +200,10 @@ class SequenceRoot {
   }
 
   bool ReceiveMessages() {
-    MPI_Status status;
-    int drained = 0;
-    for (; drained < 256 && Receive(MPI_ANY_SOURCE, MPI_ANY_TAG, &status, &bytes_); ++drained) {
-      const int src = status.MPI_SOURCE;
-      last_heard_[src] = WallSeconds();
-      switch (status.MPI_TAG) {
+    incoming_.Poll();
+    int drained = 0, src = 0, tag = 0;
+    for (; drained < 256 && incoming_.Take(&src, &tag, &bytes_); ++drained) {
+      switch (tag) {
         case kTagFrameBands:
           OnBands(src);
           break;
@@ -222,9 +220,8 @@ class SequenceRoot {
         case kTagHeartbeat:
           break;
         default:
-          cluster_.Abort(
-              cluster_.RankName(src) + " sent a message with tag " + std::to_string(status.MPI_TAG),
-              1);
+          cluster_.Abort(cluster_.RankName(src) + " sent a message with tag " + std::to_string(tag),
+                         1);
       }
     }
     return drained > 0;
@@ -272,7 +269,7 @@ class SequenceRoot {
   std::deque<int> waiting_;                           // workers whose request waits for the window
   std::vector<bool> done_;
   int workers_left_ = 0;
-  std::vector<double> last_heard_;
+  Incoming incoming_;
   std::string bytes_;  // the message being handled
 };
 

@@ -1,5 +1,6 @@
 #include "cluster/mpi_link.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "core/progress.h"
@@ -33,6 +34,66 @@ void Outgoing::Poll() {
     MPI_Test(&it->request, &flag, MPI_STATUS_IGNORE);
     it = flag ? pending_.erase(it) : std::next(it);
   }
+}
+
+Incoming::Incoming(int ranks) : heard_(ranks, WallSeconds()), blocked_(ranks, 0) {}
+
+void Incoming::Poll() {
+  const double now = WallSeconds();
+  for (int matched = 0; matched < 256; ++matched) {
+    int flag = 0;
+    MPI_Message message;
+    MPI_Status status;
+    MPI_Improbe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &message, &status);
+    if (!flag) break;
+    int n = 0;
+    MPI_Get_count(&status, MPI_BYTE, &n);
+    arriving_.emplace_back();
+    Arriving& a = arriving_.back();
+    a.source = status.MPI_SOURCE;
+    a.tag = status.MPI_TAG;
+    a.bytes.resize(static_cast<size_t>(n));
+    MPI_Imrecv(a.bytes.data(), n, MPI_BYTE, &message, &a.request);
+    heard_[a.source] = now;
+  }
+  for (Arriving& a : arriving_) {
+    if (a.in) continue;
+    int flag = 0;
+    MPI_Test(&a.request, &flag, MPI_STATUS_IGNORE);
+    if (flag) {
+      a.in = true;
+      heard_[a.source] = now;
+    }
+  }
+}
+
+bool Incoming::Take(int* source, int* tag, std::string* bytes) {
+  std::fill(blocked_.begin(), blocked_.end(), 0);
+  for (auto it = arriving_.begin(); it != arriving_.end(); ++it) {
+    if (blocked_[it->source]) continue;
+    if (!it->in) {
+      blocked_[it->source] = 1;
+      continue;
+    }
+    *source = it->source;
+    *tag = it->tag;
+    bytes->swap(it->bytes);
+    arriving_.erase(it);
+    return true;
+  }
+  return false;
+}
+
+bool Incoming::Silent(int rank, double now, double timeout) const {
+  // A sender's data comes in the order its messages were matched: only the oldest one
+  // still arriving has to be making headway.
+  double allowed = timeout;
+  for (const Arriving& a : arriving_)
+    if (a.source == rank && !a.in) {
+      allowed += static_cast<double>(a.bytes.size()) / kSlowestLinkBytesPerSecond;
+      break;
+    }
+  return now - heard_[rank] > allowed;
 }
 
 bool Receive(int source, int tag, MPI_Status* status, std::string* bytes) {

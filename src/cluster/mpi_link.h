@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <list>
 #include <string>
+#include <vector>
 
 namespace rowtrace {
 
@@ -44,8 +45,42 @@ class Outgoing {
   std::list<Pending> pending_;
 };
 
+// The messages of every other rank, received without waiting on any of them. Each is
+// matched as soon as its envelope is in (MPI_Improbe) and lands while the caller's loop
+// goes on (MPI_Imrecv). A blocking MPI_Recv of a message past the eager limit (64 KB over
+// TCP) would hold that loop, and with it the watch on silent ranks, until the last byte had
+// crossed the link: for ever, when the sender stops or its link stalls in between.
+class Incoming {
+ public:
+  explicit Incoming(int ranks);
+  // Matches the messages that have come and tests those arriving.
+  void Poll();
+  // The next message received whole, never ahead of an earlier one from its source.
+  bool Take(int* source, int* tag, std::string* bytes);
+  // Whether `rank` has not been heard from for `timeout` seconds, given the time the
+  // oldest of its messages still arriving may take at the slowest link allowed.
+  bool Silent(int rank, double now, double timeout) const;
+  double last_heard(int rank) const { return heard_[rank]; }
+
+ private:
+  struct Arriving {
+    int source = 0, tag = 0;
+    std::string bytes;
+    MPI_Request request = MPI_REQUEST_NULL;
+    bool in = false;
+  };
+  std::list<Arriving> arriving_;  // in the order they were matched
+  std::vector<double> heard_;     // WallSeconds of each rank's last match or arrival
+  std::vector<char> blocked_;     // Take's scratch: sources with an earlier message arriving
+};
+
+// A rank whose message is arriving at this rate or faster is not silent: 1 Mbit/s, a
+// fraction of the slowest link tested (5 Mbit/s into rank 0, shared by the workers).
+constexpr double kSlowestLinkBytesPerSecond = 125e3;
+
 // Receives a waiting message from `source` with `tag` (MPI_ANY_* allowed) into `bytes`;
-// false, at once, when there is none.
+// false, at once, when there is none. It waits for the message's data: only for small
+// messages, whose data comes with the envelope (the root's chunks).
 bool Receive(int source, int tag, MPI_Status* status, std::string* bytes);
 // Receives the next message from `source` with `tag`, waiting for it.
 std::string ReceiveBlocking(int source, int tag);

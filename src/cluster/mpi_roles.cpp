@@ -21,14 +21,14 @@ void AbortWithWorkerFailure(Cluster& cluster, int src, const std::string& bytes)
   cluster.Abort(cluster.RankName(src) + ": " + message, code);
 }
 
-void AbortOnSilentRanks(Cluster& cluster, const std::vector<bool>& done,
-                        const std::vector<double>& last_heard, double timeout) {
+void AbortOnSilentRanks(Cluster& cluster, const std::vector<bool>& done, const Incoming& incoming,
+                        double timeout) {
   const double now = WallSeconds();
   for (size_t r = 1; r < done.size(); ++r)
-    if (!done[r] && now - last_heard[r] > timeout) {
+    if (!done[r] && incoming.Silent(static_cast<int>(r), now, timeout)) {
       char line[128];
       std::snprintf(line, sizeof line, " stopped answering: nothing heard from it for %.0f s",
-                    now - last_heard[r]);
+                    now - incoming.last_heard(static_cast<int>(r)));
       cluster.Abort(cluster.RankName(static_cast<int>(r)) + line, 1);
     }
 }

@@ -32,9 +32,9 @@ void RunSequenceWorker(const FrameProvider& frame_at, const RunOptions& options,
 // The root ends the job with the line a worker's kTagFailed message `bytes` carries.
 [[noreturn]] void AbortWithWorkerFailure(Cluster& cluster, int src, const std::string& bytes);
 // The root ends the job when a worker not yet `done` has been silent for over `timeout`
-// seconds since `last_heard` (WallSeconds).
-void AbortOnSilentRanks(Cluster& cluster, const std::vector<bool>& done,
-                        const std::vector<double>& last_heard, double timeout);
+// seconds (Incoming::Silent).
+void AbortOnSilentRanks(Cluster& cluster, const std::vector<bool>& done, const Incoming& incoming,
+                        double timeout);
 // A worker whose lanes failed tells the root, which prints the line and ends the job; if
 // the root cannot, the worker ends it after 10 s. `failure` keeps the first failure.
 void StopOnLaneFailure(Cluster& cluster, RenderLanes& lanes, std::string* failure, int* code);

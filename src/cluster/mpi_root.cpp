@@ -37,7 +37,7 @@ class Root {
             LaneOutput{false, options.wire, KeptForm(options), &result->pixels, &result->origins},
             options.TracksOrigins()),
         done_(ranks_, false),
-        last_heard_(ranks_, WallSeconds()),
+        incoming_(ranks_),
         finish_(ranks_, 0),
         reports_(ranks_) {
     for (int r = 0; r < ranks_; ++r)
@@ -64,7 +64,7 @@ class Root {
         root_lanes_done = true;
         root_finish_ = MPI_Wtime() - t0_;
       }
-      AbortOnSilentRanks(cluster_, done_, last_heard_, timeout_);
+      AbortOnSilentRanks(cluster_, done_, incoming_, timeout_);
       if (rows_got_ >= rows_expected_ && workers_left_ == 0 && root_lanes_done && out_.empty())
         break;
       if (!active)
@@ -156,12 +156,10 @@ class Root {
   }
 
   bool ReceiveMessages() {
-    MPI_Status status;
-    int drained = 0;
-    for (; drained < 256 && Receive(MPI_ANY_SOURCE, MPI_ANY_TAG, &status, &bytes_); ++drained) {
-      const int src = status.MPI_SOURCE;
-      last_heard_[src] = WallSeconds();
-      switch (status.MPI_TAG) {
+    incoming_.Poll();
+    int drained = 0, src = 0, tag = 0;
+    for (; drained < 256 && incoming_.Take(&src, &tag, &bytes_); ++drained) {
+      switch (tag) {
         case kTagBands:
           OnBands(src);
           break;
@@ -177,9 +175,8 @@ class Root {
         case kTagHeartbeat:
           break;
         default:
-          cluster_.Abort(
-              cluster_.RankName(src) + " sent a message with tag " + std::to_string(status.MPI_TAG),
-              1);
+          cluster_.Abort(cluster_.RankName(src) + " sent a message with tag " + std::to_string(tag),
+                         1);
       }
     }
     return drained > 0;
@@ -263,7 +260,8 @@ class Root {
   int64_t rows_expected_ = 0, rows_got_ = 0;
   std::vector<bool> done_;
   int workers_left_ = 0;
-  std::vector<double> last_heard_, finish_;
+  Incoming incoming_;
+  std::vector<double> finish_;
   std::vector<RankReport> reports_;
   double root_finish_ = 0, last_row_at_ = 0;
   std::string bytes_;  // the message being handled
