@@ -36,7 +36,8 @@ void Outgoing::Poll() {
   }
 }
 
-Incoming::Incoming(int ranks) : heard_(ranks, WallSeconds()), blocked_(ranks, 0) {}
+Incoming::Incoming(int ranks)
+    : heard_(ranks, WallSeconds()), oldest_arriving_(ranks, 0), blocked_(ranks, 0) {}
 
 void Incoming::Poll() {
   const double now = WallSeconds();
@@ -56,6 +57,9 @@ void Incoming::Poll() {
     MPI_Imrecv(a.bytes.data(), n, MPI_BYTE, &message, &a.request);
     heard_[a.source] = now;
   }
+  // A sender's data comes in the order its messages were matched: only the oldest one
+  // still arriving has to be making headway.
+  std::fill(oldest_arriving_.begin(), oldest_arriving_.end(), 0);
   for (Arriving& a : arriving_) {
     if (a.in) continue;
     int flag = 0;
@@ -63,16 +67,18 @@ void Incoming::Poll() {
     if (flag) {
       a.in = true;
       heard_[a.source] = now;
+    } else if (oldest_arriving_[a.source] == 0) {
+      oldest_arriving_[a.source] = a.bytes.size();
     }
   }
 }
 
 bool Incoming::Take(int* source, int* tag, std::string* bytes) {
-  std::fill(blocked_.begin(), blocked_.end(), 0);
+  ++pass_;  // marks the sources met with a message still arriving, in this call only
   for (auto it = arriving_.begin(); it != arriving_.end(); ++it) {
-    if (blocked_[it->source]) continue;
+    if (blocked_[it->source] == pass_) continue;
     if (!it->in) {
-      blocked_[it->source] = 1;
+      blocked_[it->source] = pass_;
       continue;
     }
     *source = it->source;
@@ -85,14 +91,8 @@ bool Incoming::Take(int* source, int* tag, std::string* bytes) {
 }
 
 bool Incoming::Silent(int rank, double now, double timeout) const {
-  // A sender's data comes in the order its messages were matched: only the oldest one
-  // still arriving has to be making headway.
-  double allowed = timeout;
-  for (const Arriving& a : arriving_)
-    if (a.source == rank && !a.in) {
-      allowed += static_cast<double>(a.bytes.size()) / kSlowestLinkBytesPerSecond;
-      break;
-    }
+  const double allowed =
+      timeout + static_cast<double>(oldest_arriving_[rank]) / kSlowestLinkBytesPerSecond;
   return now - heard_[rank] > allowed;
 }
 

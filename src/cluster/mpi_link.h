@@ -57,8 +57,8 @@ class Incoming {
   void Poll();
   // The next message received whole, never ahead of an earlier one from its source.
   bool Take(int* source, int* tag, std::string* bytes);
-  // Whether `rank` has not been heard from for `timeout` seconds, given the time the
-  // oldest of its messages still arriving may take at the slowest link allowed.
+  // Whether `rank` has not been heard from for `timeout` seconds, plus the time the oldest
+  // of its messages still arriving would take at the slowest link allowed (as of Poll).
   bool Silent(int rank, double now, double timeout) const;
   double last_heard(int rank) const { return heard_[rank]; }
 
@@ -69,9 +69,11 @@ class Incoming {
     MPI_Request request = MPI_REQUEST_NULL;
     bool in = false;
   };
-  std::list<Arriving> arriving_;  // in the order they were matched
-  std::vector<double> heard_;     // WallSeconds of each rank's last match or arrival
-  std::vector<char> blocked_;     // Take's scratch: sources with an earlier message arriving
+  std::list<Arriving> arriving_;         // in the order they were matched
+  std::vector<double> heard_;            // WallSeconds of each rank's last match or arrival
+  std::vector<size_t> oldest_arriving_;  // bytes of each rank's oldest message arriving
+  std::vector<uint64_t> blocked_;        // Take's: the pass a source was met arriving in
+  uint64_t pass_ = 0;
 };
 
 // A rank whose message is arriving at this rate or faster is not silent: 1 Mbit/s, a
