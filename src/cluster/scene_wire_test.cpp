@@ -221,7 +221,11 @@ class ChangeOneField {
       } else if constexpr (std::is_same_v<T, RGB>) {
         x.g += 0.25f;
       } else if constexpr (std::is_enum_v<T>) {
-        x = static_cast<T>(static_cast<int>(x) ^ 1);
+        for (const auto& [value, name] : EnumNames<T>::kTable)
+          if (value != x) {
+            x = value;
+            break;
+          }
       } else if constexpr (std::is_arithmetic_v<T>) {
         x = static_cast<T>(x + 1);
       } else {
@@ -246,6 +250,8 @@ TEST(SceneFields, EveryFieldTravelsAndIsHashed) {
   full.cones.push_back(Cone{Vec3f(0, 0, 0), 1, Vec3f(0, 1, 0), 0.5f, 0, false});
   full.materials.at(0).pigment.checker_other = RGB(0.5f);
   full.meshes.at(0).face_materials.assign(full.meshes.at(0).TriangleCount(), 0);
+  full.discs.push_back(Disc{Vec3f(0, -1, 4), Vec3f(0, 1, 0), 0.5f, 2, 0});
+  full.boxes.push_back(Box{Vec3f(-1, -1, 5), Vec3f(1, 1, 6), 0});
   ChangeOneField count(-1);
   Fields(count, full);
   ASSERT_GT(count.leaves(), 50);

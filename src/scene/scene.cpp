@@ -213,9 +213,32 @@ void Scene::Validate() const {
   }
   CheckBrightness();
   for (const auto& t : textures)
-    Check(t.width > 0 && t.height > 0 &&
-              t.rgba.size() == 4 * static_cast<size_t>(t.width) * static_cast<size_t>(t.height),
+    Check(t.width > 0 && t.height > 0 && t.depth > 0 &&
+              t.rgba.size() == 4 * static_cast<size_t>(t.width) * static_cast<size_t>(t.height) *
+                                   static_cast<size_t>(t.depth),
           name + "': texture '" + t.name + "' has the wrong number of texels");
+  for (size_t i = 0; i < discs.size(); ++i) {
+    const Disc& d = discs[i];
+    Check(std::abs(Length(d.normal) - 1) < 1e-3f && d.inner >= 0 && d.outer > d.inner,
+          name + "': disc " + std::to_string(i) + " needs a unit normal and inner < outer");
+    Check(BallWithinRange(d.center, d.outer),
+          name + "': disc " + std::to_string(i) + " reaches" + kBeyondRange);
+    Check(d.material < nmat, name + "': disc " + std::to_string(i) + " material out of range");
+  }
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    const Box& b = boxes[i];
+    Check(b.min.x <= b.max.x && b.min.y <= b.max.y && b.min.z <= b.max.z,
+          name + "': box " + std::to_string(i) + " has a corner past its other");
+    Check(WithinCoordinateRange(b.min) && WithinCoordinateRange(b.max),
+          name + "': box " + std::to_string(i) + " reaches" + kBeyondRange);
+    Check(b.material < nmat, name + "': box " + std::to_string(i) + " material out of range");
+  }
+  for (const auto& mat : materials)
+    Check(
+        mat.procedural.image < static_cast<int64_t>(textures.size()) && mat.procedural.image >= -1,
+        name + "': material '" + mat.name + "' names a texture out of range");
+  Check(look.fog != FogKind::kLinear || look.fog_end != look.fog_start,
+        name + "': linear fog needs its start and end apart");
 }
 
 void Scene::CheckBrightness() const {

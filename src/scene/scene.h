@@ -10,11 +10,29 @@
 #include <vector>
 
 #include "core/color.h"
+#include "core/enum_names.h"
 #include "core/ray.h"  // MaterialId
 #include "core/vec.h"
 #include "scene/texture.h"
 
 namespace rowtrace {
+
+// How a camera maps the film to rays. kPinhole is rowtrace's own: a vertical field of view,
+// pixels sampled at their centres. The others are Tachyon's, over an image plane at
+// distance 1 along the view whose window [left, right] x [bottom, top] the image fills,
+// sampled at whole pixel positions from the lower left as Tachyon samples it: perspective
+// (with a lens for depth of field when `aperture` > 0), orthographic (the window in world
+// units), and fisheye (the window in radians of longitude and latitude).
+enum class Projection : uint8_t { kPinhole, kPerspective, kOrthographic, kFisheye };
+
+template <>
+struct EnumNames<Projection> {
+  static constexpr std::pair<Projection, std::string_view> kTable[] = {
+      {Projection::kPinhole, "pinhole"},
+      {Projection::kPerspective, "perspective"},
+      {Projection::kOrthographic, "orthographic"},
+      {Projection::kFisheye, "fisheye"}};
+};
 
 struct Camera {
   Vec3f eye{0, 0, 0};
@@ -26,11 +44,34 @@ struct Camera {
   bool fov_between_pixel_centres = false;
   // Left-handed (POV-Ray's frame: +x right, +y up, looking down +z) or right-handed.
   bool left_handed = true;
+  Projection projection = Projection::kPinhole;
+  std::array<float, 4> window{-0.5f, 0.5f, -0.5f, 0.5f};  // left, right, bottom, top
+  // Depth of field (kPerspective): a square lens of this size, relative to the window, in
+  // focus at `focal_distance` along the view.
+  float aperture = 0;
+  float focal_distance = 1;
+};
+
+enum class LightKind : uint8_t { kPoint, kSpot, kDirectional };
+template <>
+struct EnumNames<LightKind> {
+  static constexpr std::pair<LightKind, std::string_view> kTable[] = {
+      {LightKind::kPoint, "point"},
+      {LightKind::kSpot, "spot"},
+      {LightKind::kDirectional, "directional"}};
 };
 
 struct Light {
   Vec3f position;
-  RGB color{1, 1, 1};  // no fall-off with distance
+  RGB color{1, 1, 1};  // Whitted's lights do not fall off with distance
+  // Tachyon's kinds (its shading alone reads these): a spot lights a cone about `direction`,
+  // fully within `spot_inner` radians of it, fading linearly to nothing at `spot_outer`; a
+  // directional light sends its light along `direction` from infinitely far. Point and spot
+  // lights fall off as 1 / (c + l d + q d^2) for `attenuation` (c, l, q) at distance d.
+  LightKind kind = LightKind::kPoint;
+  Vec3f direction{0, 0, 1};
+  float spot_inner = 0, spot_outer = 0;
+  std::array<float, 3> attenuation{1, 0, 0};
 };
 
 // A texture coordinate: OBJ's `vt`, (0, 0) the image's lower left corner.
@@ -69,6 +110,45 @@ struct Pigment {
 //   + reflection * reflected ray + transmission * refracted ray.
 // With `fresnel`, the reflected weight is max(reflection, F) and the transmitted weight
 // (1 - that) * transmission, F being the dielectric Fresnel reflectance for `ior`.
+// Tachyon's procedural and image textures (TEXFUNC 1-10), which colour a surface by where it
+// is hit. Image ones (7-10) read Scene::textures[image].
+enum class TextureFunction : uint8_t {
+  kConstant,
+  kChecker,
+  kGrit,
+  kMarble,
+  kWood,
+  kGradient,
+  kCylinderChecker,
+  kCylinderImage,
+  kSphereImage,
+  kPlaneImage,
+  kVolumeImage,
+};
+
+template <>
+struct EnumNames<TextureFunction> {
+  static constexpr std::pair<TextureFunction, std::string_view> kTable[] = {
+      {TextureFunction::kConstant, "constant"},
+      {TextureFunction::kChecker, "checker"},
+      {TextureFunction::kGrit, "grit"},
+      {TextureFunction::kMarble, "marble"},
+      {TextureFunction::kWood, "wood"},
+      {TextureFunction::kGradient, "gradient"},
+      {TextureFunction::kCylinderChecker, "cylinder checker"},
+      {TextureFunction::kCylinderImage, "cylinder image"},
+      {TextureFunction::kSphereImage, "sphere image"},
+      {TextureFunction::kPlaneImage, "plane image"},
+      {TextureFunction::kVolumeImage, "volume image"}};
+};
+
+struct ProceduralTexture {
+  TextureFunction function = TextureFunction::kConstant;
+  Vec3f center, rotate, scale{1, 1, 1};
+  Vec3f uaxis{1, 0, 0}, vaxis{0, 1, 0}, waxis{0, 0, 1};
+  int32_t image = -1;
+};
+
 struct Material {
   std::string name;
   Pigment pigment;
@@ -85,6 +165,14 @@ struct Material {
   // coordinates.
   int32_t texture = -1;
   int32_t cutout = -1;
+  // Tachyon's shading reads ambient, diffuse, reflection (its SPECULAR: a grey mirror),
+  // transmission (1 - its OPACITY, straight through), specular and shininess (its PHONG and
+  // PHONG_SIZE: a Blinn highlight), and these.
+  bool phong_metal = false;  // the highlight takes the surface's colour, not the light's
+  bool raster3d = false;     // TRANSMODE R3D: opaquer where the surface is seen edge-on
+  float outline = 0, outline_width = 0;  // darkens silhouettes by `outline`
+  bool emissive = false;  // a light's visible ball: its colour, unshaded, casting no shadow
+  ProceduralTexture procedural;
 
   bool Transmissive() const { return !transmission.IsBlack(); }
 
@@ -104,6 +192,22 @@ struct Sphere {
   float radius = 1;
   MaterialId material = 0;
   bool inside_only = false;  // only the inner surface is visible (NFF's negative radius)
+};
+
+// A flat ring (Tachyon's RING), or a disc where `inner` is 0; Tachyon's PLANE is a disc too
+// wide to show an edge (kFarDisc). The normal is of unit length.
+struct Disc {
+  Vec3f center;
+  Vec3f normal{0, 1, 0};
+  float inner = 0, outer = 1;
+  MaterialId material = 0;
+};
+constexpr float kFarDisc = 1e11f;
+
+// An axis-aligned box (Tachyon's BOX), seen from inside as from outside.
+struct Box {
+  Vec3f min, max;
+  MaterialId material = 0;
 };
 
 // An open cylinder or truncated cone between two centres (NFF's `c`): no end caps.
@@ -160,6 +264,62 @@ std::string ConeTooFlat(const Vec3f& base, const Vec3f& apex, float base_radius,
 // How messages end: "sphere 3 reaches" kBeyondRange.
 constexpr char kBeyondRange[] = " beyond +-1e12 (the range of coordinates rowtrace renders)";
 
+// How a scene's surfaces are shaded: rowtrace's own model (Whitted's with POV-Ray's names,
+// Material above) for JSON, NFF and OBJ scenes, or Tachyon's for its .dat scenes, which
+// must look as Tachyon draws them (docs/scene-format.md, "Tachyon").
+enum class ShadingModel : uint8_t { kWhitted, kTachyon };
+
+enum class TachyonShader : uint8_t { kFull, kMedium, kLow, kLowest };
+enum class FogKind : uint8_t { kNone, kLinear, kExp, kExp2 };
+enum class SkyKind : uint8_t { kSolid, kSphere, kOrthoPlane };
+template <>
+struct EnumNames<ShadingModel> {
+  static constexpr std::pair<ShadingModel, std::string_view> kTable[] = {
+      {ShadingModel::kWhitted, "whitted"}, {ShadingModel::kTachyon, "tachyon"}};
+};
+template <>
+struct EnumNames<TachyonShader> {
+  static constexpr std::pair<TachyonShader, std::string_view> kTable[] = {
+      {TachyonShader::kFull, "full"},
+      {TachyonShader::kMedium, "medium"},
+      {TachyonShader::kLow, "low"},
+      {TachyonShader::kLowest, "lowest"}};
+};
+template <>
+struct EnumNames<FogKind> {
+  static constexpr std::pair<FogKind, std::string_view> kTable[] = {{FogKind::kNone, "none"},
+                                                                    {FogKind::kLinear, "linear"},
+                                                                    {FogKind::kExp, "exp"},
+                                                                    {FogKind::kExp2, "exp2"}};
+};
+template <>
+struct EnumNames<SkyKind> {
+  static constexpr std::pair<SkyKind, std::string_view> kTable[] = {
+      {SkyKind::kSolid, "solid"},
+      {SkyKind::kSphere, "sky sphere"},
+      {SkyKind::kOrthoPlane, "sky ortho plane"}};
+};
+
+// The scene-wide settings of Tachyon's shading (its SHADER_MODE, FOG, BACKGROUND_GRADIENT).
+struct TachyonLook {
+  TachyonShader shader = TachyonShader::kFull;
+  bool trans_vmd = false;       // transparency blends (VMD's); else it adds to the surface
+  bool trans_raster3d = false;  // every surface opaquer where seen edge-on
+  bool shadow_filter = true;    // transparent surfaces dim shadows; else they cast none
+  bool fog_vmd = false;         // primary rays fog by their depth along the view
+  int32_t trans_max_surfaces = 2147483646;
+  FogKind fog = FogKind::kNone;
+  float fog_start = 0, fog_end = 1, fog_density = 1;
+  RGB fog_color{0, 0, 0};
+  SkyKind sky = SkyKind::kSolid;  // kSolid: Scene::background
+  Vec3f sky_up{0, 1, 0};
+  float sky_top = 0.3f, sky_bottom = 0;
+  RGB sky_top_color{0, 0, 0}, sky_bottom_color{0, 0, 0.5f};
+  int32_t ao_samples = 0;  // ambient occlusion, off at 0
+  RGB ao_color{1, 1, 1};
+  float light_scale = 1;  // RESCALE_DIRECT: every light's share times this
+};
+
 struct Scene;
 // What first lies beyond kMaxCoordinate among the scene's spheres, cones and meshes from the
 // given indices on ("sphere 3", "a vertex of mesh 'tree'"); empty if nothing does.
@@ -176,6 +336,10 @@ struct Scene {
   std::vector<Sphere> spheres;
   std::vector<Cone> cones;
   std::vector<TriangleMesh> meshes;
+  std::vector<Disc> discs;
+  std::vector<Box> boxes;
+  ShadingModel shading = ShadingModel::kWhitted;
+  TachyonLook look;  // ShadingModel::kTachyon
   // Defaults the command line may override.
   int width = 600;
   int height = 600;
@@ -190,12 +354,18 @@ struct Scene {
   Bounds3f Bounds() const;
 
   // Object numbers (Hit::object, what the interpolation's similarity test compares):
-  // spheres first, then cones, then one number per mesh.
+  // spheres first, then cones, then one number per mesh, then discs and boxes.
   uint32_t FirstConeObject() const { return static_cast<uint32_t>(spheres.size()); }
   uint32_t FirstMeshObject() const {
     return FirstConeObject() + static_cast<uint32_t>(cones.size());
   }
-  uint32_t ObjectCount() const { return FirstMeshObject() + static_cast<uint32_t>(meshes.size()); }
+  uint32_t FirstDiscObject() const {
+    return FirstMeshObject() + static_cast<uint32_t>(meshes.size());
+  }
+  uint32_t FirstBoxObject() const {
+    return FirstDiscObject() + static_cast<uint32_t>(discs.size());
+  }
+  uint32_t ObjectCount() const { return FirstBoxObject() + static_cast<uint32_t>(boxes.size()); }
 
   // Throws InputError naming the first inconsistency (a material id out of range, an index
   // past the vertex array, a coordinate beyond kMaxCoordinate, a non-positive radius, lights

@@ -35,12 +35,21 @@ void Fields(V& v, S& c) {
   v.Field("fov", c.fov_degrees);
   v.Field("fov_between_pixel_centres", c.fov_between_pixel_centres);
   v.Field("left_handed", c.left_handed);
+  v.Field("projection", c.projection);
+  v.Field("window", c.window);
+  v.Field("aperture", c.aperture);
+  v.Field("focal_distance", c.focal_distance);
 }
 
 template <typename V, SceneStruct<Light> S>
 void Fields(V& v, S& l) {
   v.Field("position", l.position);
   v.Field("color", l.color);
+  v.Field("kind", l.kind);
+  v.Field("direction", l.direction);
+  v.Field("spot_inner", l.spot_inner);
+  v.Field("spot_outer", l.spot_outer);
+  v.Field("attenuation", l.attenuation);
 }
 
 template <typename V, SceneStruct<Pigment> S>
@@ -50,6 +59,18 @@ void Fields(V& v, S& p) {
   v.Field("cell", p.cell);
   v.Field("image", p.image);
   v.Field("image_from_world", p.image_from_world);
+}
+
+template <typename V, SceneStruct<ProceduralTexture> S>
+void Fields(V& v, S& t) {
+  v.Field("function", t.function);
+  v.Field("center", t.center);
+  v.Field("rotate", t.rotate);
+  v.Field("scale", t.scale);
+  v.Field("uaxis", t.uaxis);
+  v.Field("vaxis", t.vaxis);
+  v.Field("waxis", t.waxis);
+  v.Field("image", t.image);
 }
 
 template <typename V, SceneStruct<Material> S>
@@ -66,6 +87,12 @@ void Fields(V& v, S& m) {
   v.Field("fresnel", m.fresnel);
   v.Field("texture", m.texture);
   v.Field("cutout", m.cutout);
+  v.Field("phong_metal", m.phong_metal);
+  v.Field("raster3d", m.raster3d);
+  v.Field("outline", m.outline);
+  v.Field("outline_width", m.outline_width);
+  v.Field("emissive", m.emissive);
+  v.Field("procedural", m.procedural);
 }
 
 template <typename V, SceneStruct<Sphere> S>
@@ -84,6 +111,46 @@ void Fields(V& v, S& c) {
   v.Field("apex_radius", c.apex_radius);
   v.Field("material", c.material);
   v.Field("inside_only", c.inside_only);
+}
+
+template <typename V, SceneStruct<Disc> S>
+void Fields(V& v, S& d) {
+  v.Field("center", d.center);
+  v.Field("normal", d.normal);
+  v.Field("inner", d.inner);
+  v.Field("outer", d.outer);
+  v.Field("material", d.material);
+}
+
+template <typename V, SceneStruct<Box> S>
+void Fields(V& v, S& b) {
+  v.Field("min", b.min);
+  v.Field("max", b.max);
+  v.Field("material", b.material);
+}
+
+template <typename V, SceneStruct<TachyonLook> S>
+void Fields(V& v, S& l) {
+  v.Field("shader", l.shader);
+  v.Field("trans_vmd", l.trans_vmd);
+  v.Field("trans_raster3d", l.trans_raster3d);
+  v.Field("shadow_filter", l.shadow_filter);
+  v.Field("fog_vmd", l.fog_vmd);
+  v.Field("trans_max_surfaces", l.trans_max_surfaces);
+  v.Field("fog", l.fog);
+  v.Field("fog_start", l.fog_start);
+  v.Field("fog_end", l.fog_end);
+  v.Field("fog_density", l.fog_density);
+  v.Field("fog_color", l.fog_color);
+  v.Field("sky", l.sky);
+  v.Field("sky_up", l.sky_up);
+  v.Field("sky_top", l.sky_top);
+  v.Field("sky_bottom", l.sky_bottom);
+  v.Field("sky_top_color", l.sky_top_color);
+  v.Field("sky_bottom_color", l.sky_bottom_color);
+  v.Field("ao_samples", l.ao_samples);
+  v.Field("ao_color", l.ao_color);
+  v.Field("light_scale", l.light_scale);
 }
 
 template <typename V, SceneStruct<TexCoord> S>
@@ -109,6 +176,7 @@ void Fields(V& v, S& t) {
   v.Field("name", t.name);
   v.Field("width", t.width);
   v.Field("height", t.height);
+  v.Field("depth", t.depth);
   v.Field("rgba", t.rgba);
   v.Field("grey_alpha", t.grey_alpha);
 }
@@ -124,6 +192,10 @@ void Fields(V& v, S& s) {
   v.Field("spheres", s.spheres);
   v.Field("cones", s.cones);
   v.Field("meshes", s.meshes);
+  v.Field("discs", s.discs);
+  v.Field("boxes", s.boxes);
+  v.Field("shading", s.shading);
+  v.Field("look", s.look);
   v.Field("width", s.width);
   v.Field("height", s.height);
   v.Field("max_depth", s.max_depth);
@@ -142,8 +214,12 @@ concept HasFields = requires(FieldProbe& probe, T& t) {
 
 // The structs that travel as bytes, and their sizes when Fields above was written: a field
 // added to one must be added to its Fields too, and the size here then.
-static_assert(sizeof(Camera) == 44, "a field of Camera is missing from Fields(Camera)");
-static_assert(sizeof(Light) == 24, "a field of Light is missing from Fields");
+static_assert(sizeof(Camera) == 68, "a field of Camera is missing from Fields(Camera)");
+static_assert(sizeof(Light) == 60, "a field of Light is missing from Fields(Light)");
+static_assert(sizeof(Disc) == 36, "a field of Disc is missing from Fields(Disc)");
+static_assert(sizeof(Box) == 28, "a field of Box is missing from Fields(Box)");
+static_assert(sizeof(TachyonLook) == 108, "a field of TachyonLook is missing from its Fields");
+static_assert(sizeof(ProceduralTexture) == 80, "a field is missing from Fields(ProceduralTexture)");
 static_assert(sizeof(Sphere) == 24, "a field of Sphere is missing from Fields(Sphere)");
 static_assert(sizeof(Cone) == 40, "a field of Cone is missing from Fields(Cone)");
 

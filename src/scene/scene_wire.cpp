@@ -55,6 +55,8 @@ struct BytesChecker {
       uint8_t byte;
       std::memcpy(&byte, &x, 1);
       r.Check(byte <= 1);
+    } else if constexpr (std::is_enum_v<T>) {
+      r.Check(IsNamed(x));
     } else if constexpr (HasFields<T>) {
       Fields(*this, x);
     }
@@ -95,6 +97,7 @@ struct SceneReader {
       x = b != 0;
     } else {
       x = r.Get<T>();
+      if constexpr (std::is_enum_v<T>) r.Check(IsNamed(x));
     }
   }
 };

@@ -13,6 +13,7 @@ namespace rowtrace {
 struct Texture {
   std::string name;  // the file it was read from, for messages
   int32_t width = 0, height = 0;
+  int32_t depth = 1;  // slices of a volume (Tachyon's IMAGEDEF), each a width x height image
   // 8-bit sRGB colour and linear alpha per texel, rows from the top of the image. An image
   // without alpha has 255 there, and `grey_alpha` says that cut-outs read its red channel.
   std::vector<uint8_t> rgba;
