@@ -157,23 +157,23 @@ if [ "$(grep -c '^rank [12] (.*finished at' "$WORK/log")" != 2 ] || grep -q '^ra
 else
   echo "ok: paper finish lines"
 fi
-# Samples of non-finite radiance (two lights near a float's maximum overflow when added)
-# are counted over every rank, into one warning line and the report; each rank once warned
-# for itself, and the report counted rank 0's alone. Under paper rank 0 renders nothing.
+# Lights too bright to add up (two near a float's maximum would overflow a pixel into
+# black) are refused by rank 0 before any rank renders: one line, exit 2, no image, as in one
+# process. (How non-finite samples would be counted and blackened is a unit test's:
+# Render.NonFiniteRadianceBecomesBlackAndIsCounted, on a scene no loader would let through.)
 cat >"$WORK/overflow.json" <<'EOF'
 {"camera": {"eye": [0, 0, -5], "look_at": [0, 0, 0]},
- "lights": [{"position": [0, 0, -5], "color": 3e38}, {"position": [0, 0.1, -5], "color": 3e38}],
+ "lights": [{"position": [0, 0, -5], "color": 6e17}, {"position": [0, 0.1, -5], "color": 6e17}],
  "materials": [{"name": "m", "ambient": 0}],
  "objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "m"}]}
 EOF
-"$BIN" render "$WORK/overflow.json" --size 32x32 -q -o "$WORK/nf1.pfm" --report "$WORK/nf1.json" 2>"$WORK/log1"
 timeout 120 "${MPIRUN[@]}" -np 3 "$BIN" render "$WORK/overflow.json" --size 32x32 -q --schedule paper \
-  -o "$WORK/nf3.pfm" --report "$WORK/nf3.json" >"$WORK/log" 2>&1
-if [ "$(grep -c 'had non-finite radiance' "$WORK/log")" != 1 ] || ! cmp -s "$WORK/log1" "$WORK/log" ||
-  ! python3 -c "import json, sys; a, b = (json.load(open(p))['non_finite_samples'] for p in sys.argv[1:]);
-sys.exit(not (a == b > 0))" "$WORK/nf1.json" "$WORK/nf3.json"; then
-  echo "FAIL: non-finite samples not counted once over all ranks"; sed 's/^/  | /' "$WORK/log1" "$WORK/log"; fail=1
+  -o "$WORK/nf3.pfm" >"$WORK/log" 2>&1
+rc=$?
+if [ $rc != 2 ] || [ "$(grep -c '^error: ' "$WORK/log")" != 1 ] || [ -e "$WORK/nf3.pfm" ] ||
+  ! grep -q "lights' colours add up to 1.2e+18" "$WORK/log"; then
+  echo "FAIL: lights too bright to add up, under mpirun: exit $rc"; sed 's/^/  | /' "$WORK/log"; fail=1
 else
-  echo "ok: non-finite samples counted over all ranks, one warning"
+  echo "ok: lights too bright to add up are refused once, before any rank renders"
 fi
 exit $fail
