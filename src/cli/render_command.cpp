@@ -595,6 +595,8 @@ int RunRender(const RenderOptions& options) {
                                          accel.isa(), lost, times, times_of_run));
   if (!o.quiet)
     PrintRenderSummary(o, settings, frame, renderer, lost, default_output, replaces_file);
+  cluster.EndIfFrozen(o.output.empty() ? std::string("the render's outputs are")
+                                       : "the image " + o.output + " is");
   return 0;
 }
 

@@ -392,7 +392,8 @@ int RenderFrameByFrame(int count, const FrameProvider& frame_at, const FrameSink
     if (i > 0) frame.startup_seconds -= cluster.startup_seconds();
     frame.rays = frame.stats.rays.Total();
     frame_done(i, built, std::move(frame));
-    if (!writer->failure().empty()) break;
+    // A rank that froze after its last band would hang the next frame's set-up.
+    if (!writer->failure().empty() || !cluster.frozen().empty()) break;
   }
   return 0;
 }
@@ -535,6 +536,8 @@ int RunSequence(const RenderOptions& o, Cluster& cluster, const SequenceJob& job
                            t_loaded - job.t_start, last_row - first_render, writer->busy_seconds(),
                            shared_build, FrameAccels::ModeName(frame_accels.mode())));
   if (!o.quiet) PrintSummary(o, job, timings.size(), t_end - t_loaded, last_row - first_render);
+  cluster.EndIfFrozen(std::to_string(timings.size()) + " of " + std::to_string(todo.size()) +
+                      " frames are");
   return 0;
 }
 

@@ -6,12 +6,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <thread>
 
 #include "cluster/launch.h"
+#include "cluster/mpi_link.h"
 #include "core/error.h"
 #include "core/fnv1a.h"
 #include "core/progress.h"
@@ -94,7 +97,40 @@ Cluster::Cluster() : host_(HostName()) {
 }
 
 Cluster::~Cluster() {
-  if (distributed_) MPI_Finalize();
+  if (!distributed_) return;
+  // MPI_Finalize waits for every rank. One that freezes after the job's last message would
+  // hold it for ever: past the rank timeout the root says so and leaves, which ends the job.
+  std::mutex m;
+  std::condition_variable cv;
+  bool finalized = false;
+  std::thread watchdog;
+  if (is_root())
+    watchdog = std::thread([&] {
+      std::unique_lock<std::mutex> lock(m);
+      if (cv.wait_for(lock, std::chrono::duration<double>(RankTimeout()),
+                      [&] { return finalized; }))
+        return;
+      std::fprintf(stderr,
+                   "error: a rank stopped answering as the job ended; its outputs are whole\n");
+      std::fflush(stderr);
+      std::_Exit(kExitFrozenRank);
+    });
+  MPI_Finalize();
+  if (watchdog.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      finalized = true;
+    }
+    cv.notify_all();
+    watchdog.join();
+  }
+}
+
+void Cluster::EndIfFrozen(const std::string& outputs) {
+  if (frozen_.empty()) return;
+  Abort(frozen_ + ": " + outputs + " whole and written, and the job ends without it (exit " +
+            std::to_string(kExitFrozenRank) + ")",
+        kExitFrozenRank);
 }
 
 const std::string& Cluster::HostOf(int rank) const {

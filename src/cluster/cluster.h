@@ -50,6 +50,14 @@ class Cluster {
   // Prints `line` on stderr and ends the whole job with `exit_code`, from any rank.
   [[noreturn]] void Abort(const std::string& line, int exit_code);
 
+  // The root's note that ranks stopped answering after their last band, which it rendered
+  // without: the outputs are whole, and the job ends with EndIfFrozen once they are written.
+  void NoteFrozen(const std::string& line) { frozen_ = line; }
+  const std::string& frozen() const { return frozen_; }
+  // When a rank froze: says so, that the outputs are whole, and ends the job with
+  // kExitFrozenRank (MPI_Finalize would wait for the frozen rank for ever).
+  void EndIfFrozen(const std::string& outputs);
+
   // The host each rank runs on; known on the root only (others see their own).
   const std::string& HostOf(int rank) const;
   // "rank N on HOST": how messages name a rank.
@@ -65,7 +73,12 @@ class Cluster {
   std::string host_;
   double startup_seconds_ = 0;
   std::vector<std::string> hosts_;
+  std::string frozen_;
 };
+
+// The exit status of a job whose outputs are whole but that had to end without a rank that
+// stopped answering after its last band (docs/cluster.md, "Failures").
+constexpr int kExitFrozenRank = 3;
 
 std::string HostName();
 // How many CPUs this process may run on (sched_getaffinity: taskset, cgroups, mpirun's

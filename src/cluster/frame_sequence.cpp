@@ -52,11 +52,9 @@ class SequenceRoot {
         startup_(startup),
         ranks_(cluster.size()),
         lanes_(queue_, info[0].threads),
-        done_(ranks_, false),
-        incoming_(ranks_) {
+        incoming_(ranks_),
+        watch_(cluster, incoming_) {
     for (const RankInfo& r : info) total_threads_ += r.threads;
-    done_[0] = true;
-    workers_left_ = ranks_ - 1;
   }
 
   void Run() {
@@ -71,12 +69,17 @@ class SequenceRoot {
       SinkFinishedFrames();
       active |= AnswerWaiting();
       out_.Poll();
-      AbortOnSilentRanks(cluster_, done_, incoming_, timeout_);
-      if (sunk_ == count_ && workers_left_ == 0 && lanes_done && out_.empty()) break;
+      watch_.Check();
+      if (sunk_ == count_ && watch_.AllFinished() && lanes_done && out_.empty()) break;
       if (!active) lanes_.WaitForBand(Poll(RootPollUs(ranks_ - 1)));
     }
     lanes_.Join();
-    MPI_Barrier(MPI_COMM_WORLD);
+    watch_.SendFinish();
+    while (!watch_.AllGone()) {
+      if (!ReceiveMessages()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      watch_.Check();
+    }
+    NoteFrozenRanks(cluster_, watch_.frozen());
   }
 
  private:
@@ -125,9 +128,12 @@ class SequenceRoot {
     int frame = 0;
     Span span;
     switch (NextChunk(info_[worker].threads, &frame, &span)) {
-      case Handout::kGiven:
+      case Handout::kGiven: {
+        const Interpolator& bands = *frames_.at(frame)->source.bands;
+        for (int b = span.begin; b < span.end; ++b) watch_.Handed(worker, bands.RowsIn(b));
         out_.Send(EncodeFrameSpan(frame, span.begin, span.end), worker, kTagFrameChunk);
         break;
+      }
       case Handout::kNone:
         out_.Send(EncodeFrameSpan(0, 0, 0), worker, kTagFrameChunk);
         break;
@@ -211,13 +217,15 @@ class SequenceRoot {
           AnswerRequest(src);
           break;
         case kTagDone:
-          if (!done_[src]) --workers_left_;
-          done_[src] = true;
+          watch_.Reported(src);
           break;
         case kTagFailed:
           AbortWithWorkerFailure(cluster_, src, bytes_);
           break;
         case kTagHeartbeat:
+          break;
+        case kTagGoodbye:
+          watch_.SaidGoodbye(src);
           break;
         default:
           cluster_.Abort(cluster_.RankName(src) + " sent a message with tag " + std::to_string(tag),
@@ -242,6 +250,7 @@ class SequenceRoot {
     }
     FrameResult& result = frames_.at(index)->result;
     for (const BandFacts& f : got) {
+      watch_.Received(src, frames_.at(index)->source.bands->RowsIn(f.band));
       if (options_.profile_bands) {
         result.band_seconds[f.band] = f.seconds;
         result.band_bytes[f.band] = f.bytes;
@@ -258,7 +267,6 @@ class SequenceRoot {
   const std::vector<RankInfo>& info_;
   const double startup_;
   const int ranks_;
-  const double timeout_ = RankTimeout();
   BandQueue queue_;
   Outgoing out_;
   RenderLanes lanes_;
@@ -267,9 +275,8 @@ class SequenceRoot {
   int hand_ = 0;                                      // the frame being handed out
   int sunk_ = 0;                                      // frames handed to the sink
   std::deque<int> waiting_;                           // workers whose request waits for the window
-  std::vector<bool> done_;
-  int workers_left_ = 0;
   Incoming incoming_;
+  WorkerWatch watch_;
   std::string bytes_;  // the message being handled
 };
 

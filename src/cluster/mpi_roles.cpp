@@ -21,16 +21,62 @@ void AbortWithWorkerFailure(Cluster& cluster, int src, const std::string& bytes)
   cluster.Abort(cluster.RankName(src) + ": " + message, code);
 }
 
-void AbortOnSilentRanks(Cluster& cluster, const std::vector<bool>& done, const Incoming& incoming,
-                        double timeout) {
+namespace {
+enum WorkerState : uint8_t { kWorking, kReported, kFrozen, kGone };
+}  // namespace
+
+WorkerWatch::WorkerWatch(Cluster& cluster, const Incoming& incoming)
+    : cluster_(cluster),
+      incoming_(incoming),
+      timeout_(RankTimeout()),
+      outstanding_(static_cast<size_t>(cluster.size()), 0),
+      state_(static_cast<size_t>(cluster.size()), kWorking) {}
+
+void WorkerWatch::Reported(int worker) {
+  if (state_[worker] != kWorking) return;
+  state_[worker] = kReported;
+  ++finished_;
+}
+
+void WorkerWatch::Check() {
   const double now = WallSeconds();
-  for (size_t r = 1; r < done.size(); ++r)
-    if (!done[r] && incoming.Silent(static_cast<int>(r), now, timeout)) {
-      char line[128];
+  // A worker that reported waits for kTagFinish sending heartbeats: it is watched too.
+  for (size_t r = 1; r < state_.size(); ++r) {
+    if (state_[r] == kFrozen || state_[r] == kGone ||
+        !incoming_.Silent(static_cast<int>(r), now, timeout_))
+      continue;
+    if (outstanding_[r] > 0) {
+      char line[160];
       std::snprintf(line, sizeof line, " stopped answering: nothing heard from it for %.0f s",
-                    now - incoming.last_heard(static_cast<int>(r)));
-      cluster.Abort(cluster.RankName(static_cast<int>(r)) + line, 1);
+                    now - incoming_.last_heard(static_cast<int>(r)));
+      cluster_.Abort(cluster_.RankName(static_cast<int>(r)) + line, 1);
     }
+    if (state_[r] == kWorking) ++finished_;
+    state_[r] = kFrozen;
+    ++gone_;
+    frozen_.push_back(static_cast<int>(r));
+  }
+}
+
+void WorkerWatch::SaidGoodbye(int worker) {
+  if (state_[worker] != kReported) return;
+  state_[worker] = kGone;
+  ++gone_;
+}
+
+void WorkerWatch::SendFinish() {
+  for (size_t r = 1; r < state_.size(); ++r)
+    if (state_[r] == kReported)
+      MPI_Send(nullptr, 0, MPI_BYTE, static_cast<int>(r), kTagFinish, MPI_COMM_WORLD);
+}
+
+void NoteFrozenRanks(Cluster& cluster, const std::vector<int>& frozen) {
+  if (frozen.empty()) return;
+  std::string names;
+  for (size_t i = 0; i < frozen.size(); ++i)
+    names += (i == 0 ? "" : i + 1 == frozen.size() ? " and " : ", ") + cluster.RankName(frozen[i]);
+  cluster.NoteFrozen(names + (frozen.size() == 1 ? " stopped" : " each stopped") +
+                     " answering after its last band");
 }
 
 void StopOnLaneFailure(Cluster& cluster, RenderLanes& lanes, std::string* failure, int* code) {
@@ -53,7 +99,23 @@ void SendFinalReport(const RenderLanes& lanes, const Outgoing& out, int64_t rows
   const std::string final_report = EncodeReport(report);
   MPI_Send(final_report.data(), static_cast<int>(final_report.size()), MPI_BYTE, 0, kTagDone,
            MPI_COMM_WORLD);
-  MPI_Barrier(MPI_COMM_WORLD);
+  // Not a barrier: the root must see a rank that freezes now, which a barrier hid until it
+  // hung the job's end (and MPI_Finalize) for ever.
+  double last_sent = WallSeconds();
+  for (;;) {
+    int flag = 0;
+    MPI_Iprobe(0, kTagFinish, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
+    if (flag) {
+      MPI_Recv(nullptr, 0, MPI_BYTE, 0, kTagFinish, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      MPI_Send(nullptr, 0, MPI_BYTE, 0, kTagGoodbye, MPI_COMM_WORLD);
+      return;
+    }
+    if (WallSeconds() - last_sent > kHeartbeatSeconds) {
+      MPI_Send(nullptr, 0, MPI_BYTE, 0, kTagHeartbeat, MPI_COMM_WORLD);
+      last_sent = WallSeconds();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
 }
 
 }  // namespace rowtrace

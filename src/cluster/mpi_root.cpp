@@ -2,7 +2,9 @@
 // keeps it to gathering, takes every band into the frame, journals rows, draws the
 // progress and gives up on a rank that falls silent. One handler per message tag.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <thread>
 
 #include "cluster/frame_internal.h"
 #include "cluster/mpi_roles.h"
@@ -36,15 +38,13 @@ class Root {
             bands, queue_, info[0].threads,
             LaneOutput{false, options.wire, KeptForm(options), &result->pixels, &result->origins},
             options.TracksOrigins()),
-        done_(ranks_, false),
         incoming_(ranks_),
+        watch_(cluster, incoming_),
         finish_(ranks_, 0),
         reports_(ranks_) {
     for (int r = 0; r < ranks_; ++r)
       if (r > 0 || root_renders_) total_threads_ += info[r].threads;
     for (int band : todo) rows_expected_ += bands.RowsIn(band);
-    done_[0] = true;
-    workers_left_ = ranks_ - 1;
   }
 
   void Run() {
@@ -64,8 +64,8 @@ class Root {
         root_lanes_done = true;
         root_finish_ = MPI_Wtime() - t0_;
       }
-      AbortOnSilentRanks(cluster_, done_, incoming_, timeout_);
-      if (rows_got_ >= rows_expected_ && workers_left_ == 0 && root_lanes_done && out_.empty())
+      watch_.Check();
+      if (rows_got_ >= rows_expected_ && watch_.AllFinished() && root_lanes_done && out_.empty())
         break;
       if (!active)
         lanes_.WaitForBand(Poll(root_renders_ ? RootPollUs(ranks_ - 1) : kGatherOnlyPollUs));
@@ -73,7 +73,12 @@ class Root {
     lanes_.Join();
     result_->render_seconds = last_row_at_ - t0_;
     if (journal_) journal_->Sync();
-    MPI_Barrier(MPI_COMM_WORLD);
+    watch_.SendFinish();
+    while (!watch_.AllGone()) {
+      if (!ReceiveMessages()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      watch_.Check();
+    }
+    NoteFrozenRanks(cluster_, watch_.frozen());
     progress_.Finish();
     Report();
   }
@@ -87,8 +92,13 @@ class Root {
       queue_.Close();
     } else if (options_.schedule == Schedule::kPaper ||
                options_.schedule == Schedule::kInterleaved) {
-      for (int i = 0; i < count_; ++i)
-        if (InterleavedOwns(i, 0, ranks_)) queue_.Add(todo_[i]);
+      for (int i = 0; i < count_; ++i) {
+        const int owner = i % ranks_;  // the rank InterleavedOwns gives it
+        if (owner == 0)
+          queue_.Add(todo_[i]);
+        else
+          watch_.Handed(owner, bands_.RowsIn(todo_[i]));
+      }
       queue_.Close();
     } else {
       for (int w = 1; w < ranks_; ++w) SendChunk(w);
@@ -96,6 +106,7 @@ class Root {
   }
 
   void SendJobBlock(int worker, const Span& s) {
+    for (int i = s.begin; i < s.end; ++i) watch_.Handed(worker, bands_.RowsIn(todo_[i]));
     JobBlock job;
     job.begin = s.begin;
     job.end = s.end;
@@ -114,6 +125,7 @@ class Root {
 
   void SendChunk(int worker) {
     const int n = DynamicChunk(count_ - next_, info_[worker].threads, total_threads_);
+    for (int i = next_; i < next_ + n; ++i) watch_.Handed(worker, bands_.RowsIn(todo_[i]));
     out_.Send(EncodeSpan(next_, next_ + n), worker, kTagChunk);
     next_ += n;
   }
@@ -174,6 +186,9 @@ class Root {
           break;
         case kTagHeartbeat:
           break;
+        case kTagGoodbye:
+          watch_.SaidGoodbye(src);
+          break;
         default:
           cluster_.Abort(cluster_.RankName(src) + " sent a message with tag " + std::to_string(tag),
                          1);
@@ -191,6 +206,7 @@ class Root {
       cluster_.Abort(cluster_.RankName(src) + " sent a bad message: " + e.what(), 1);
     }
     for (const BandFacts& f : got) {
+      watch_.Received(src, bands_.RowsIn(f.band));
       RowsArrived(f.band, f.rays);
       if (options_.profile_bands) {
         result_->band_seconds[f.band] = f.seconds;
@@ -202,8 +218,7 @@ class Root {
   void OnDone(int src) {
     reports_[src] = DecodeReport(bytes_);
     finish_[src] = MPI_Wtime() - t0_;
-    if (!done_[src]) --workers_left_;
-    done_[src] = true;
+    watch_.Reported(src);
   }
 
   // Every rank's share into the result, and the paper's lines: when each rank finished,
@@ -250,7 +265,6 @@ class Root {
   FrameResult* const result_;
   const int ranks_, count_;
   const bool root_renders_;
-  const double timeout_ = RankTimeout();
   Progress progress_;
   BandQueue queue_;
   Outgoing out_;
@@ -258,9 +272,8 @@ class Root {
   int total_threads_ = 0;
   int next_ = 0;  // first position not yet handed out (dynamic)
   int64_t rows_expected_ = 0, rows_got_ = 0;
-  std::vector<bool> done_;
-  int workers_left_ = 0;
   Incoming incoming_;
+  WorkerWatch watch_;
   std::vector<double> finish_;
   std::vector<RankReport> reports_;
   double root_finish_ = 0, last_row_at_ = 0;

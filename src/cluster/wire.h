@@ -20,6 +20,8 @@ enum WireTag : int {
   kTagDone = 5,       // worker -> root: RankReport, after its last row
   kTagFailed = 6,     // worker -> root: why it cannot go on, as text
   kTagHeartbeat = 7,  // worker -> root: alive; no payload
+  kTagFinish = 10,    // root -> worker: every row is in; the job ends; no payload
+  kTagGoodbye = 11,   // worker -> root: leaving, after kTagFinish; no payload
   // A sequence (frame_sequence.cpp):
   kTagFrameChunk = 8,  // root -> worker: FrameSpan; an empty span means no more work
   kTagFrameBands = 9,  // worker -> root: a frame's index, then its finished bands
