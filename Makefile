@@ -8,7 +8,7 @@ WERROR ?= OFF
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 
-.PHONY: all build deps run test test-slurm test-corpus test-sanitize install deb bench bench-peers fuzz format format-check clean
+.PHONY: all build deps run test test-loaded test-slurm test-corpus test-sanitize install deb bench bench-peers fuzz format format-check clean
 
 all: build
 
@@ -31,6 +31,13 @@ run: build
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The suite with stress-ng keeping every core busy beside it, LOADED_RUNS times in a row
+# (CI runs it once; a change to a test that races a signal or a timer should pass 3).
+LOADED_RUNS ?= 1
+test-loaded: build
+	@scripts/install-deps.sh loaded
+	@scripts/test-loaded.sh $(BUILD) $(LOADED_RUNS)
 
 # tests/slurm.sh starts and stops a one-node Slurm of its own; this installs Slurm first.
 test-slurm: build

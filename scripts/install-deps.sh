@@ -15,7 +15,7 @@ packages=(
 # Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang,
 # `slurm` a Slurm for tests/slurm.sh, `format` clang-format, `corpus` the OBJ files of
 # assimp's tests for tests/obj_corpus.sh, `video` the ffmpeg binary that `-o NAME.mp4`
-# pipes an animation's frames to.
+# pipes an animation's frames to, `loaded` stress-ng for `make test-loaded`.
 for group in "$@"; do
   case "$group" in
     bench) packages+=(python3 python3-matplotlib) ;;
@@ -25,7 +25,8 @@ for group in "$@"; do
     format) packages+=(clang-format) ;;
     corpus) packages+=(assimp-testmodels) ;;
     video) packages+=(ffmpeg) ;;
-    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format, corpus, video)" >&2; exit 2 ;;
+    loaded) packages+=(stress-ng) ;;
+    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format, corpus, video, loaded)" >&2; exit 2 ;;
   esac
 done
 

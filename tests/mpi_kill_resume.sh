@@ -19,8 +19,8 @@ fail=0
 # Long enough (a few seconds on two cores) to be caught in the middle.
 ARGS=(render whitted --size 160x160 --aa 100 --threads 1)
 RECORD=$((16 + 160 * 13))
+JOURNAL=(python3 "$2/tests/lib/journal.py")
 
-"$BIN" "${ARGS[@]}" -q -o "$WORK/ref.pfm" || { echo "FAIL: uninterrupted render"; exit 1; }
 
 # Pid of the rank `$2` among the children of mpirun `$1`.
 rank_pid() {
@@ -30,8 +30,11 @@ rank_pid() {
   done
 }
 
-# Starts a 3-rank render journalling to $WORK/j, waits for 10 rows in the journal, sends
-# signal $1 to rank 1, and waits for the job: sets $rc and $elapsed.
+# Starts a 3-rank render under schedule $2 journalling to $WORK/j, waits for 10 rows in the
+# journal, sends signal $1 to rank $3, and waits for the job: sets $rc and $elapsed. Returns
+# 2 when the victim had no row left to render when the signal came (its rows $4 to $5 were
+# all in the journal after all): on a busy machine the others may be far behind, and then
+# the case is another one (tests/mpi_frozen_end.sh's).
 interrupt() {
   rm -f "$WORK/j" "$WORK/out.pfm"
   ROWTRACE_RANK_TIMEOUT=3 "${MPIRUN[@]}" -x ROWTRACE_RANK_TIMEOUT -np 3 "$BIN" "${ARGS[@]}" --schedule "$2" \
@@ -44,8 +47,8 @@ interrupt() {
     [ $waited -gt 3000 ] && { echo "FAIL: no rows journalled in 60 s"; return 1; }
   done
   local victim
-  victim=$(rank_pid "$MP" 1)
-  [ -n "$victim" ] || { echo "FAIL: cannot find rank 1 under mpirun"; return 1; }
+  victim=$(rank_pid "$MP" "$3")
+  [ -n "$victim" ] || { echo "FAIL: cannot find rank $3 under mpirun"; return 1; }
   local t0 t1
   t0=$(date +%s%N)
   kill "-$1" "$victim"
@@ -60,6 +63,30 @@ interrupt() {
   MP=
   t1=$(date +%s%N)
   elapsed=$(((t1 - t0) / 1000000))
+  local left
+  left=$(seq "$4" "$5" | grep -cvxF -f <("${JOURNAL[@]}" rows "$WORK/j"))
+  if [ "$left" = 0 ]; then
+    echo "note: SIG$1: rank $3 had rendered all its rows when it was signalled"
+    return 2
+  fi
+  echo "ok: SIG$1 reached rank $3 with $left of its rows $4-$5 still to render"
+}
+
+# interrupt, again with more samples a pixel (slower rows) while the victim was done first;
+# ARGS keeps the --aa that worked, for the resumes, whose reference it renders.
+interrupt_busy_rank() {
+  local aa
+  for aa in 100 400 1024; do
+    ARGS[5]=$aa
+    interrupt "$@"
+    local got=$?
+    if [ $got != 2 ]; then
+      [ $got = 0 ] && "$BIN" "${ARGS[@]}" -q -o "$WORK/ref.pfm"
+      return $got
+    fi
+  done
+  echo "FAIL: SIG$1: rank $3 finished its rows before the signal at every --aa tried"
+  return 1
 }
 
 check_failed_job() {  # signal name, longest allowed ms, what the line must say
@@ -69,7 +96,7 @@ check_failed_job() {  # signal name, longest allowed ms, what the line must say
   if [ -e "$WORK/out.pfm" ]; then echo "FAIL: SIG$1: an image was written"; bad=1; fi
   if ! grep -Eq "$3" "$WORK/log"; then echo "FAIL: SIG$1: no line matching '$3'"; bad=1; fi
   sed 's/^/  | /' "$WORK/log" | grep -v -- '-----'
-  [ $bad = 0 ] && echo "ok: SIG$1 of rank 1 ended the job in $elapsed ms with exit $rc"
+  [ $bad = 0 ] && echo "ok: SIG$1 ended the job in $elapsed ms with exit $rc"
   [ $bad = 0 ] || fail=1
 }
 
@@ -84,16 +111,18 @@ resume() {  # label, extra rowtrace arguments (one word), then launcher words
   else echo "FAIL: $label: resumed image differs from the uninterrupted one"; fail=1; fi
 }
 
-# OpenMPI itself notices the death and names the rank and node.
-interrupt KILL dynamic || exit 1
+# OpenMPI itself notices the death and names the rank and node. Under dynamic every rank
+# renders to the end: rank 1's rows are any of them.
+interrupt_busy_rank KILL dynamic 1 0 159 || exit 1
 check_failed_job KILL 10000 "rank 1 .*(on|node) $(hostname)"
 cp "$WORK/j" "$WORK/j.saved"
 resume "mpirun -np 2" "" "${MPIRUN[@]}" -np 2
 cp "$WORK/j.saved" "$WORK/j"
 resume "one process" "" env
 
-# A stopped rank is alive to OpenMPI; rank 0's timeout (3 s here) names it.
-interrupt STOP paper || exit 1
-check_failed_job STOP 15000 "^error: rank 1 on $(hostname) stopped answering"
+# A stopped rank is alive to OpenMPI; rank 0's timeout (3 s here) names it. Under paper,
+# rank 1 renders the first half (sky: it is done in a blink) and rank 2 the second: rank 2.
+interrupt_busy_rank STOP paper 2 80 159 || exit 1
+check_failed_job STOP 15000 "^error: rank 2 on $(hostname) stopped answering"
 resume "paper, mpirun -np 3" "--schedule=paper" "${MPIRUN[@]}" -np 3
 exit $fail
