@@ -18,7 +18,7 @@ namespace rowtrace {
 
 namespace {
 
-enum class GeomKind { kSpheres, kCones, kMesh };
+enum class GeomKind { kSpheres, kCones, kMesh, kDiscs, kBoxes };
 
 // What an Embree geometry stands for; Embree hands it back to the callbacks.
 struct GeomInfo {
@@ -38,6 +38,10 @@ struct GeomInfo {
         return scene->cones[scene_index[prim]].material;
       case GeomKind::kMesh:
         return scene->meshes[mesh].MaterialOf(prim);
+      case GeomKind::kDiscs:
+        return scene->discs[scene_index[prim]].material;
+      case GeomKind::kBoxes:
+        return scene->boxes[scene_index[prim]].material;
     }
     return 0;
   }
@@ -170,20 +174,65 @@ void InsideOnlyFilter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
-// ---- open cones and cylinders as Embree user geometry ----
+// ---- cones, discs and boxes as Embree user geometry ----
 
-void ConeBounds(const RTCBoundsFunctionArguments* args) {
-  const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
-  const Cone& c = info->scene->cones[info->scene_index[args->primID]];
+const Cone& ShapeOf(const GeomInfo& info, uint32_t prim, const Cone*) {
+  return info.scene->cones[info.scene_index[prim]];
+}
+const Disc& ShapeOf(const GeomInfo& info, uint32_t prim, const Disc*) {
+  return info.scene->discs[info.scene_index[prim]];
+}
+const Box& ShapeOf(const GeomInfo& info, uint32_t prim, const Box*) {
+  return info.scene->boxes[info.scene_index[prim]];
+}
+bool IntersectShape(const Cone& c, const Vec3f& o, const Vec3f& d, float tn, float tf, float* t,
+                    Vec3f* n) {
+  return IntersectCone(c, o, d, tn, tf, t, n);
+}
+bool IntersectShape(const Disc& c, const Vec3f& o, const Vec3f& d, float tn, float tf, float* t,
+                    Vec3f* n) {
+  return IntersectDisc(c, o, d, tn, tf, t, n);
+}
+bool IntersectShape(const Box& c, const Vec3f& o, const Vec3f& d, float tn, float tf, float* t,
+                    Vec3f* n) {
+  return IntersectBox(c, o, d, tn, tf, t, n);
+}
+// How often a straight ray can cross the shape: each crossing of a transparent one filters
+// a shadow ray's light.
+int Crossings(const Cone*) { return 2; }
+int Crossings(const Disc*) { return 1; }
+int Crossings(const Box*) { return 2; }
+
+void ShapeBounds(const Cone& c, Vec3f* lo, Vec3f* hi) {
   const float r = std::max(c.base_radius, c.apex_radius);
-  const Vec3f lo = Min(c.base, c.apex) - Vec3f(r, r, r);
-  const Vec3f hi = Max(c.base, c.apex) + Vec3f(r, r, r);
+  *lo = Min(c.base, c.apex) - Vec3f(r, r, r);
+  *hi = Max(c.base, c.apex) + Vec3f(r, r, r);
+}
+void ShapeBounds(const Disc& d, Vec3f* lo, Vec3f* hi) {
+  // The circle's reach along each axis, and a little, for the plane's own rounding.
+  auto reach = [&](float n) { return d.outer * std::sqrt(std::max(0.0f, 1.0f - n * n)) * 1.0001f; };
+  const Vec3f r(reach(d.normal.x), reach(d.normal.y), reach(d.normal.z));
+  const Vec3f pad = Vec3f(1, 1, 1) * (1e-6f * d.outer);
+  *lo = d.center - r - pad;
+  *hi = d.center + r + pad;
+}
+void ShapeBounds(const Box& b, Vec3f* lo, Vec3f* hi) {
+  *lo = b.min;
+  *hi = b.max;
+}
+
+template <typename Shape>
+void UserBounds(const RTCBoundsFunctionArguments* args) {
+  const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
+  Vec3f lo, hi;
+  ShapeBounds(ShapeOf(*info, args->primID, static_cast<const Shape*>(nullptr)), &lo, &hi);
   *args->bounds_o = RTCBounds{lo.x, lo.y, lo.z, 0, hi.x, hi.y, hi.z, 0};
 }
 
-void ConeIntersect(const RTCIntersectFunctionNArguments* args) {
+template <typename Shape>
+void UserIntersect(const RTCIntersectFunctionNArguments* args) {
   const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
-  const Cone& c = info->scene->cones[info->scene_index[args->primID]];
+  const Shape& c = ShapeOf(*info, args->primID, static_cast<const Shape*>(nullptr));
   RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, args->N);
   for (unsigned i = 0; i < args->N; ++i) {
@@ -194,8 +243,8 @@ void ConeIntersect(const RTCIntersectFunctionNArguments* args) {
                     RTCRayN_dir_z(rays, args->N, i));
     float t;
     Vec3f n;
-    if (!IntersectCone(c, org, dir, RTCRayN_tnear(rays, args->N, i), RTCRayN_tfar(rays, args->N, i),
-                       &t, &n))
+    if (!IntersectShape(c, org, dir, RTCRayN_tnear(rays, args->N, i),
+                        RTCRayN_tfar(rays, args->N, i), &t, &n))
       continue;
     RTCRayN_tfar(rays, args->N, i) = t;
     RTCHitN_Ng_x(hits, args->N, i) = n.x;
@@ -209,9 +258,10 @@ void ConeIntersect(const RTCIntersectFunctionNArguments* args) {
   }
 }
 
-void ConeOccluded(const RTCOccludedFunctionNArguments* args) {
+template <typename Shape>
+void UserOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
-  const Cone& c = info->scene->cones[info->scene_index[args->primID]];
+  const Shape& c = ShapeOf(*info, args->primID, static_cast<const Shape*>(nullptr));
   auto* ctx = reinterpret_cast<ShadowContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
@@ -221,11 +271,10 @@ void ConeOccluded(const RTCOccludedFunctionNArguments* args) {
                     RTCRayN_dir_z(args->ray, args->N, i));
     float tnear = RTCRayN_tnear(args->ray, args->N, i);
     const float tfar = RTCRayN_tfar(args->ray, args->N, i);
-    // A cone can be crossed twice; each crossing of a transparent one filters the light.
-    for (int crossing = 0; crossing < 2; ++crossing) {
+    for (int crossing = 0; crossing < Crossings(static_cast<const Shape*>(nullptr)); ++crossing) {
       float t;
       Vec3f n;
-      if (!IntersectCone(c, org, dir, tnear, tfar, &t, &n)) break;
+      if (!IntersectShape(c, org, dir, tnear, tfar, &t, &n)) break;
       if (AbsorbShadowHit(*info, args->primID, RTCRayN_id(args->ray, args->N, i), ctx)) {
         RTCRayN_tfar(args->ray, args->N, i) = -INFINITY;
         break;
@@ -245,17 +294,19 @@ namespace {
 
 // Some of a scene's primitives, by index into its arrays.
 struct Selection {
-  std::vector<uint32_t> spheres, cones, meshes;
+  std::vector<uint32_t> spheres, cones, meshes, discs, boxes;
 
   static Selection All(const Scene& scene) {
     Selection all;
     for (uint32_t i = 0; i < scene.spheres.size(); ++i) all.spheres.push_back(i);
     for (uint32_t i = 0; i < scene.cones.size(); ++i) all.cones.push_back(i);
     for (uint32_t i = 0; i < scene.meshes.size(); ++i) all.meshes.push_back(i);
+    for (uint32_t i = 0; i < scene.discs.size(); ++i) all.discs.push_back(i);
+    for (uint32_t i = 0; i < scene.boxes.size(); ++i) all.boxes.push_back(i);
     return all;
   }
   size_t Primitives(const Scene& scene) const {
-    size_t n = spheres.size() + cones.size();
+    size_t n = spheres.size() + cones.size() + discs.size() + boxes.size();
     for (uint32_t mi : meshes) n += scene.meshes[mi].TriangleCount();
     return n;
   }
@@ -300,7 +351,12 @@ class GeometrySet {
                                  (quality == RTC_BUILD_QUALITY_LOW ? RTC_SCENE_FLAG_COMPACT
                                                                    : RTC_SCENE_FLAG_NONE));
     AttachSpheres(scene, selection.spheres);
-    if (!selection.cones.empty()) AttachCones(scene, selection.cones);
+    if (!selection.cones.empty())
+      AttachShapes<Cone>(scene, selection.cones, GeomKind::kCones, scene.FirstConeObject());
+    if (!selection.discs.empty())
+      AttachShapes<Disc>(scene, selection.discs, GeomKind::kDiscs, scene.FirstDiscObject());
+    if (!selection.boxes.empty())
+      AttachShapes<Box>(scene, selection.boxes, GeomKind::kBoxes, scene.FirstBoxObject());
     for (uint32_t mi : selection.meshes) AttachMesh(scene, mi, quality);
     // Embree's builders run on the pool's threads, as many as the committing thread's arena
     // has.
@@ -360,18 +416,20 @@ class GeometrySet {
     }
   }
 
-  // Open cones and cylinders: one user geometry.
-  void AttachCones(const Scene& scene, const std::vector<uint32_t>& which) {
+  // Open cones and cylinders, discs, boxes: one user geometry of each.
+  template <typename Shape>
+  void AttachShapes(const Scene& scene, const std::vector<uint32_t>& which, GeomKind kind,
+                    uint32_t object_base) {
     auto info = std::make_unique<GeomInfo>();
-    info->kind = GeomKind::kCones;
+    info->kind = kind;
     info->scene = &scene;
-    info->object_base = scene.FirstConeObject();
+    info->object_base = object_base;
     info->scene_index = which;
     RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(which.size()));
-    rtcSetGeometryBoundsFunction(g, ConeBounds, info.get());
-    rtcSetGeometryIntersectFunction(g, ConeIntersect);
-    rtcSetGeometryOccludedFunction(g, ConeOccluded);
+    rtcSetGeometryBoundsFunction(g, UserBounds<Shape>, info.get());
+    rtcSetGeometryIntersectFunction(g, UserIntersect<Shape>);
+    rtcSetGeometryOccludedFunction(g, UserOccluded<Shape>);
     Attach(g, std::move(info));
   }
 
@@ -509,7 +567,9 @@ const EmbreePackets& EmbreePacketsFor(Isa isa) {
 
 Accel::Accel(const Scene& scene, Intersector intersector, int build_threads, Isa isa)
     : scene_(scene), isa_(isa), impl_(std::make_unique<Impl>()) {
-  if (intersector == Intersector::kFlat ||
+  // Discs and boxes are Embree's alone, even where the flat intersector is asked for.
+  const bool flat_can = scene.discs.empty() && scene.boxes.empty();
+  if ((intersector == Intersector::kFlat && flat_can) ||
       (intersector == Intersector::kAuto && FlatIntersector::Suits(scene))) {
     impl_->flat = std::make_unique<FlatIntersector>(scene, isa);
     return;
@@ -670,6 +730,9 @@ std::vector<Selection> SplitByMotion(const Scene& base, const Animation& animati
   sort(sphere_of, &out, &Selection::spheres);
   sort(cone_of, &out, &Selection::cones);
   sort(mesh_of, &out, &Selection::meshes);
+  // No track moves a disc or a box (only Tachyon's scenes have them): they stay still.
+  out[0].discs = Selection::All(base).discs;
+  out[0].boxes = Selection::All(base).boxes;
   return out;
 }
 

@@ -287,6 +287,40 @@ TEST_P(AccelMesh, CutOutLetsRaysThroughTransparentTexels) {
   EXPECT_NEAR(hit.t, 3.0f, 1e-5f);
 }
 
+// Discs (Tachyon's rings and planes) and boxes, which only Embree takes: a ring's hole lets
+// rays through, a box is seen from inside as from outside, and transparent ones dim a
+// shadow once a crossing.
+TEST(AccelDiscAndBox, HitsHolesInsidesAndShadows) {
+  Scene s;
+  Material glass;
+  glass.transmission = RGB(0.5f);
+  s.AddMaterial(Material{});
+  s.AddMaterial(glass);
+  s.discs.push_back(Disc{{0, 0, 5}, {0, 0, 1}, 1, 2, 0});  // a ring around the z axis at z = 5
+  s.boxes.push_back(Box{{-1, -1, 10}, {1, 1, 12}, 1});     // a glass box behind it
+  const Accel accel(s, Intersector::kFlat);                // Embree's all the same
+  EXPECT_EQ(accel.IntersectorName(), "embree");
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{1.5f, 0, 0}, {0, 0, 1}}, &hit));  // through the ring
+  EXPECT_NEAR(hit.t, 5, 1e-5f);
+  EXPECT_EQ(hit.object, s.FirstDiscObject());
+  EXPECT_NEAR(std::abs(hit.geometric_normal.z), 1, 1e-6f);
+  ASSERT_TRUE(accel.Intersect(Ray{{0.5f, 0, 0}, {0, 0, 1}}, &hit));  // through the hole, to the box
+  EXPECT_NEAR(hit.t, 10, 1e-5f);
+  EXPECT_EQ(hit.object, s.FirstBoxObject());
+  EXPECT_EQ(hit.material, 1u);
+  EXPECT_EQ(hit.geometric_normal, Vec3f(0, 0, -1));
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 11}, {0, 1, 0}}, &hit));  // from inside the box
+  EXPECT_NEAR(hit.t, 1, 1e-5f);
+  EXPECT_EQ(hit.geometric_normal, Vec3f(0, 1, 0));
+  EXPECT_FALSE(accel.Intersect(Ray{{2.5f, 0, 0}, {0, 0, 1}}, &hit));  // past the ring's edge
+  // A shadow ray through the hole crosses the glass box twice; one beside it is stopped by
+  // the ring.
+  const RGB through = accel.Transmittance(Ray{{0.5f, 0, 0}, {0, 0, 1}, 0, 20});
+  EXPECT_NEAR(through.g, 0.25f, 1e-6f);
+  EXPECT_EQ(accel.Transmittance(Ray{{1.5f, 0, 0}, {0, 0, 1}, 0, 20}), RGB(0));
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, AccelCone,
                          ::testing::Values(Intersector::kFlat, Intersector::kEmbree),
                          IntersectorLabel);

@@ -15,7 +15,9 @@ const FlatKernels& FlatKernelsFor(Isa isa) {
 }
 
 bool FlatIntersector::Suits(const Scene& scene) {
-  return scene.spheres.size() + 2 * scene.TriangleCount() + 8 * scene.cones.size() <= kMaxCost;
+  // Discs and boxes are Embree's alone.
+  return scene.discs.empty() && scene.boxes.empty() &&
+         scene.spheres.size() + 2 * scene.TriangleCount() + 8 * scene.cones.size() <= kMaxCost;
 }
 
 FlatIntersector::FlatIntersector(const Scene& scene, Isa isa) : kernels_(FlatKernelsFor(isa)) {

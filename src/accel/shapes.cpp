@@ -60,6 +60,59 @@ bool IntersectCone(const Cone& c, const Vec3f& org, const Vec3f& dir, float tnea
   return false;
 }
 
+bool IntersectDisc(const Disc& d, const Vec3f& org, const Vec3f& dir, float tnear, float tfar,
+                   float* t_out, Vec3f* n_out) {
+  const double nx = d.normal.x, ny = d.normal.y, nz = d.normal.z;
+  const double dn = dir.x * nx + dir.y * ny + dir.z * nz;
+  if (dn == 0) return false;
+  const double ox = d.center.x - org.x, oy = d.center.y - org.y, oz = d.center.z - org.z;
+  const double t = (ox * nx + oy * ny + oz * nz) / dn;
+  if (!(t > tnear && t < tfar)) return false;
+  const double px = dir.x * t - ox, py = dir.y * t - oy, pz = dir.z * t - oz;
+  const double r2 = px * px + py * py + pz * pz;
+  const double inner = d.inner, outer = d.outer;
+  if (!(r2 > inner * inner && r2 < outer * outer)) return false;
+  *t_out = static_cast<float>(t);
+  *n_out = d.normal;
+  return true;
+}
+
+bool IntersectBox(const Box& b, const Vec3f& org, const Vec3f& dir, float tnear, float tfar,
+                  float* t_out, Vec3f* n_out) {
+  const double o[3] = {org.x, org.y, org.z}, v[3] = {dir.x, dir.y, dir.z};
+  const double lo[3] = {b.min.x, b.min.y, b.min.z}, hi[3] = {b.max.x, b.max.y, b.max.z};
+  double t0 = -INFINITY, t1 = INFINITY;
+  int axis0 = -1, axis1 = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (v[a] == 0) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) / v[a], tb = (hi[a] - o[a]) / v[a];
+    if (ta > tb) std::swap(ta, tb);
+    if (ta > t0) t0 = ta, axis0 = a;
+    if (tb < t1) t1 = tb, axis1 = a;
+  }
+  if (t0 > t1) return false;
+  double t;
+  int axis;
+  if (t0 > tnear && t0 < tfar) {
+    t = t0, axis = axis0;
+  } else if (t1 > tnear && t1 < tfar) {
+    t = t1, axis = axis1;
+  } else {
+    return false;
+  }
+  if (axis < 0) return false;
+  // Outward: the face of the side the point lies on.
+  const double p = o[axis] + v[axis] * t;
+  float n[3] = {0, 0, 0};
+  n[axis] = std::abs(p - hi[axis]) < std::abs(p - lo[axis]) ? 1.0f : -1.0f;
+  *t_out = static_cast<float>(t);
+  *n_out = Vec3f(n[0], n[1], n[2]);
+  return true;
+}
+
 void RefineSphereHit(const Sphere& s, const Ray& ray, Hit* hit) {
   const Vec3f rel = ray.org - s.center;
   // Within a hundred radii, float keeps r^2 to better than 1e-3 of itself: enough.
