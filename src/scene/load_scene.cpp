@@ -12,7 +12,7 @@ namespace rowtrace {
 namespace {
 
 constexpr const char* kSceneSubfolders[] = {"", "spd/", "examples/"};
-constexpr const char* kSceneExtensions[] = {".json", ".nff", ".obj"};
+constexpr const char* kSceneExtensions[] = {".json", ".nff", ".obj", ".dat"};
 
 std::string ExecutableFolder() {
   std::error_code ec;
@@ -93,6 +93,8 @@ AnimatedScene LoadAnimatedScene(const std::string& given, SceneFiles& files) {
     scene = LoadNffScene(spec, files);
   } else if (ext == ".obj") {
     scene = LoadObjScene(spec, files);
+  } else if (ext == ".dat") {
+    scene = LoadTachyonScene(spec, files);
   } else {
     std::error_code ec;
     if (ext.empty() && !std::filesystem::exists(spec, ec))

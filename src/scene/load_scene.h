@@ -32,5 +32,7 @@ std::vector<std::pair<std::string, std::string>> ListShippedScenes();
 Scene LoadJsonScene(const std::string& path, SceneFiles& files);
 Scene LoadNffScene(const std::string& path, SceneFiles& files);
 Scene LoadObjScene(const std::string& path, SceneFiles& files);
+// Tachyon's scene language (.dat): docs/scene-format.md, "Tachyon".
+Scene LoadTachyonScene(const std::string& path, SceneFiles& files);
 
 }  // namespace rowtrace

@@ -22,7 +22,9 @@ namespace rowtrace {
 // distance 1 along the view whose window [left, right] x [bottom, top] the image fills,
 // sampled at whole pixel positions from the lower left as Tachyon samples it: perspective
 // (with a lens for depth of field when `aperture` > 0), orthographic (the window in world
-// units), and fisheye (the window in radians of longitude and latitude).
+// units), and fisheye (the window in radians of longitude and latitude). The window is
+// `window` when `frustum` is set (Tachyon's FRUSTUM), else 1 / zoom high and as wide as the
+// image's proportions divided by `aspect` make it.
 enum class Projection : uint8_t { kPinhole, kPerspective, kOrthographic, kFisheye };
 
 template <>
@@ -45,6 +47,8 @@ struct Camera {
   // Left-handed (POV-Ray's frame: +x right, +y up, looking down +z) or right-handed.
   bool left_handed = true;
   Projection projection = Projection::kPinhole;
+  float zoom = 1, aspect = 1;
+  bool frustum = false;
   std::array<float, 4> window{-0.5f, 0.5f, -0.5f, 0.5f};  // left, right, bottom, top
   // Depth of field (kPerspective): a square lens of this size, relative to the window, in
   // focus at `focal_distance` along the view.
@@ -343,7 +347,10 @@ struct Scene {
   // Defaults the command line may override.
   int width = 600;
   int height = 600;
-  int max_depth = 5;              // the primary ray counts as depth 1
+  int max_depth = 5;  // the primary ray counts as depth 1
+  // Samples a pixel the scene asks for when --aa is not given (Tachyon's ANTIALIASING, plus
+  // its first sample); 0 for none.
+  int samples = 0;
   std::vector<Texture> textures;  // Material::texture and ::cutout index them
 
   MaterialId AddMaterial(Material m) {

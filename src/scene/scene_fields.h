@@ -36,6 +36,9 @@ void Fields(V& v, S& c) {
   v.Field("fov_between_pixel_centres", c.fov_between_pixel_centres);
   v.Field("left_handed", c.left_handed);
   v.Field("projection", c.projection);
+  v.Field("zoom", c.zoom);
+  v.Field("aspect", c.aspect);
+  v.Field("frustum", c.frustum);
   v.Field("window", c.window);
   v.Field("aperture", c.aperture);
   v.Field("focal_distance", c.focal_distance);
@@ -199,6 +202,7 @@ void Fields(V& v, S& s) {
   v.Field("width", s.width);
   v.Field("height", s.height);
   v.Field("max_depth", s.max_depth);
+  v.Field("samples", s.samples);
   v.Field("textures", s.textures);
 }
 
@@ -214,7 +218,7 @@ concept HasFields = requires(FieldProbe& probe, T& t) {
 
 // The structs that travel as bytes, and their sizes when Fields above was written: a field
 // added to one must be added to its Fields too, and the size here then.
-static_assert(sizeof(Camera) == 68, "a field of Camera is missing from Fields(Camera)");
+static_assert(sizeof(Camera) == 80, "a field of Camera is missing from Fields(Camera)");
 static_assert(sizeof(Light) == 60, "a field of Light is missing from Fields(Light)");
 static_assert(sizeof(Disc) == 36, "a field of Disc is missing from Fields(Disc)");
 static_assert(sizeof(Box) == 28, "a field of Box is missing from Fields(Box)");
