@@ -209,12 +209,9 @@ void ShapeBounds(const Cone& c, Vec3f* lo, Vec3f* hi) {
   *hi = Max(c.base, c.apex) + Vec3f(r, r, r);
 }
 void ShapeBounds(const Disc& d, Vec3f* lo, Vec3f* hi) {
-  // The circle's reach along each axis, and a little, for the plane's own rounding.
-  auto reach = [&](float n) { return d.outer * std::sqrt(std::max(0.0f, 1.0f - n * n)) * 1.0001f; };
-  const Vec3f r(reach(d.normal.x), reach(d.normal.y), reach(d.normal.z));
-  const Vec3f pad = Vec3f(1, 1, 1) * (1e-6f * d.outer);
-  *lo = d.center - r - pad;
-  *hi = d.center + r + pad;
+  const Bounds3f b = DiscBounds(d);
+  *lo = b.lo;
+  *hi = b.hi;
 }
 void ShapeBounds(const Box& b, Vec3f* lo, Vec3f* hi) {
   *lo = b.min;

@@ -104,6 +104,20 @@ inline float FresnelDielectric(float cos_i, float eta_i, float eta_t) {
   return 0.5f * (r_par * r_par + r_perp * r_perp);
 }
 
+// `p` moved along `normal` onto the plane through `on` (both in double: the move is the
+// point's distance from the plane, which float would get no better than the point itself).
+inline Vec3f OntoPlane(const Vec3f& p, const Vec3f& on, const Vec3f& normal) {
+  const double nx = normal.x, ny = normal.y, nz = normal.z;
+  const double nn = nx * nx + ny * ny + nz * nz;
+  if (!(nn > 0)) return p;
+  const double d =
+      ((static_cast<double>(p.x) - on.x) * nx + (static_cast<double>(p.y) - on.y) * ny +
+       (static_cast<double>(p.z) - on.z) * nz) /
+      nn;
+  return Vec3f(static_cast<float>(p.x - d * nx), static_cast<float>(p.y - d * ny),
+               static_cast<float>(p.z - d * nz));
+}
+
 struct Bounds3f {
   Vec3f lo{INFINITY, INFINITY, INFINITY};
   Vec3f hi{-INFINITY, -INFINITY, -INFINITY};

@@ -39,6 +39,13 @@ std::vector<ProbeMap::ObjectBox> ObjectBoxes(const Scene& scene) {
                                  [&](MaterialId f) { return f == m.face_materials[0]; });
     boxes.push_back({b, id++, one, m.face_materials.empty() ? m.material : m.face_materials[0]});
   }
+  for (const Disc& d : scene.discs) boxes.push_back({DiscBounds(d), id++, true, d.material});
+  for (const Box& x : scene.boxes) {
+    Bounds3f b;
+    b.Extend(x.min);
+    b.Extend(x.max);
+    boxes.push_back({b, id++, true, x.material});
+  }
   return boxes;
 }
 

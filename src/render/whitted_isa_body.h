@@ -25,20 +25,6 @@ uint64_t MixSignature(uint64_t signature, uint32_t object, uint32_t branch) {
   return Mix64(signature ^ ((static_cast<uint64_t>(branch) << 32) | object));
 }
 
-// `p` moved along `normal` onto the plane through `on` (both in double: the move is the
-// point's distance from the plane, which float would get no better than the point itself).
-Vec3f OntoPlane(const Vec3f& p, const Vec3f& on, const Vec3f& normal) {
-  const double nx = normal.x, ny = normal.y, nz = normal.z;
-  const double nn = nx * nx + ny * ny + nz * nz;
-  if (!(nn > 0)) return p;
-  const double d =
-      ((static_cast<double>(p.x) - on.x) * nx + (static_cast<double>(p.y) - on.y) * ny +
-       (static_cast<double>(p.z) - on.z) * nz) /
-      nn;
-  return Vec3f(static_cast<float>(p.x - d * nx), static_cast<float>(p.y - d * ny),
-               static_cast<float>(p.z - d * nz));
-}
-
 }  // namespace
 
 // A hit prepared for shading: the point, both normals facing the incoming ray.
@@ -91,8 +77,9 @@ void WhittedIntegrator::SetUpSurfaces(const Ray* rays, const Hit* hits, int coun
     s.dir = rays[k].dir / dir_length;
     s.p = rays[k].org + rays[k].dir * hit.t;
     // Geometric normal, and the shading normal (smooth for spheres and normal-carrying meshes).
-    const TriangleMesh* mesh =
-        hit.object >= mesh_base ? &scene_.meshes[hit.object - mesh_base] : nullptr;
+    const TriangleMesh* mesh = hit.object >= mesh_base && hit.object < scene_.FirstDiscObject()
+                                   ? &scene_.meshes[hit.object - mesh_base]
+                                   : nullptr;
     s.left = LeftTriangle{};
     if (hit.object < nspheres) {
       const Sphere& sp = scene_.spheres[hit.object];

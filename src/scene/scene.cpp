@@ -47,6 +47,23 @@ Bounds3f Scene::Bounds() const {
   }
   for (const auto& m : meshes)
     for (const auto& p : m.positions) b.Extend(p);
+  for (const auto& d : discs) b.Extend(DiscBounds(d));
+  for (const auto& x : boxes) {
+    b.Extend(x.min);
+    b.Extend(x.max);
+  }
+  return b;
+}
+
+Bounds3f DiscBounds(const Disc& d) {
+  // The circle's reach along each axis, and a little for rounding.
+  auto reach = [&](float n) {
+    return d.outer * std::sqrt(std::max(0.0f, 1.0f - n * n)) * 1.0001f + 1e-6f * d.outer;
+  };
+  const Vec3f r(reach(d.normal.x), reach(d.normal.y), reach(d.normal.z));
+  Bounds3f b;
+  b.Extend(d.center - r);
+  b.Extend(d.center + r);
   return b;
 }
 

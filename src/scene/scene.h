@@ -324,6 +324,9 @@ struct TachyonLook {
   float light_scale = 1;  // RESCALE_DIRECT: every light's share times this
 };
 
+// A box about disc `d`.
+Bounds3f DiscBounds(const Disc& d);
+
 struct Scene;
 // What first lies beyond kMaxCoordinate among the scene's spheres, cones and meshes from the
 // given indices on ("sphere 3", "a vertex of mesh 'tree'"); empty if nothing does.
