@@ -69,6 +69,9 @@ void RendererSource::Probe(int y, const int* xs, int count, ProbeHit* out) const
 
 Footprint RendererSource::ProbeFootprint(int x0, int y0, int x1, int y1, uint32_t* keys,
                                          int* count) const {
+  // The map works out what the film's cones from the eye can meet: of a camera whose rays
+  // leave no one eye (orthographic, fisheye, a lens) it knows nothing, and probes are cast.
+  if (!renderer_.camera().CentralProjection()) return Footprint::kUnknown;
   std::call_once(map_made_, [&] {
     map_ = std::make_unique<ProbeMap>(renderer_.scene(), renderer_.camera(),
                                       renderer_.settings().width, renderer_.settings().height);

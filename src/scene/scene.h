@@ -51,7 +51,9 @@ struct Camera {
   bool frustum = false;
   std::array<float, 4> window{-0.5f, 0.5f, -0.5f, 0.5f};  // left, right, bottom, top
   // Depth of field (kPerspective): a square lens of this size, relative to the window, in
-  // focus at `focal_distance` along the view.
+  // focus on the plane `focal_distance` along the view; the window stays at distance 1.
+  // (Tachyon 0.99b6 reads FOCALLENGTH and then focuses at 1 whatever it says; rowtrace
+  // honours it, as later Tachyons do VMD's FOCALDIST.)
   float aperture = 0;
   float focal_distance = 1;
 };
