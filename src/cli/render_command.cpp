@@ -75,8 +75,10 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
                "Write no image: render for --report, --profile or --traced-map only")
       ->excludes(output);
   app.add_option("--size", o.size, "Image size WIDTHxHEIGHT (default: the scene's own)");
-  CLI::Option* aa = AddWholeOption(app, "--aa", o.aa, 1, kMaxSamplesPerPixel,
-                                   "Samples per pixel, a perfect square (1, 4, 9, 16, ...)");
+  CLI::Option* aa = AddWholeOption(
+      app, "--aa", o.aa, 1, kMaxSamplesPerPixel,
+      "Samples per pixel, a perfect square (1, 4, 9, 16, ...) (default: the scene's own, a "
+      "Tachyon scene's ANTIALIASING, else 1)");
   AddWholeOption(
       app, "--aa-max", o.aa_max, 4, kMaxSamplesPerPixel,
       "Adaptive sampling: at most this many samples a pixel, a perfect square (4, 9, 16, ...)")
@@ -207,10 +209,14 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   r.render.width = scene.width;
   r.render.height = scene.height;
   if (!o.size.empty()) ParseSize(o.size, &r.render.width, &r.render.height);
-  if (SampleGridSide(o.aa) == 0)
+  if (o.aa && SampleGridSide(*o.aa) == 0)
     throw UsageError("--aa: samples per pixel must be a perfect square (1, 4, 9, 16, ...), not " +
-                     std::to_string(o.aa));
-  r.render.samples_per_pixel = o.aa;
+                     std::to_string(*o.aa));
+  // A scene's own count (Tachyon's ANTIALIASING n asks for n + 1 samples) is taken as the
+  // nearest grid that holds as many: 13 samples are 16, 4 x 4.
+  int scene_grid = 1;
+  while (scene_grid * scene_grid < scene.samples) ++scene_grid;
+  r.render.samples_per_pixel = o.aa.value_or(scene_grid * scene_grid);
   ResolveAdaptive(o, &r.render);
   r.render.max_depth = o.depth.value_or(scene.max_depth);
   r.render.min_weight = static_cast<float>(o.min_weight.value_or(kDefaultMinWeight));

@@ -16,10 +16,10 @@ namespace rowtrace {
 
 struct RenderOptions {
   std::string scene = "whitted";
-  std::string output;     // image file; empty writes DefaultOutputName(scene) here
-  bool no_image = false;  // render for the report, timings or maps only
-  std::string size;       // "WxH"; empty keeps the scene's own
-  int aa = 1;
+  std::string output;         // image file; empty writes DefaultOutputName(scene) here
+  bool no_image = false;      // render for the report, timings or maps only
+  std::string size;           // "WxH"; empty keeps the scene's own
+  std::optional<int> aa;      // unset: the scene's own (Tachyon's ANTIALIASING), else 1
   std::optional<int> aa_max;  // adaptive sampling, when set
   std::optional<int> aa_min;
   std::optional<double> aa_threshold;

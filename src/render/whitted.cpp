@@ -2,6 +2,7 @@
 
 #include "render/isa_dispatch.h"
 #include "render/specular_power.h"
+#include "render/tachyon.h"
 
 namespace rowtrace {
 
@@ -39,6 +40,8 @@ RGB WhittedIntegrator::MeshPigment(const TriangleMesh& mesh, const Material& m, 
 
 std::unique_ptr<Integrator> MakeIntegrator(const Scene& scene, const Accel& accel,
                                            const RenderSettings& settings) {
+  if (scene.shading == ShadingModel::kTachyon)
+    return std::make_unique<TachyonIntegrator>(scene, accel, settings);
   return std::make_unique<WhittedIntegrator>(scene, accel, settings);
 }
 
