@@ -28,7 +28,8 @@ struct GeomInfo {
   std::vector<uint32_t> scene_index;  // primitive -> index into scene.spheres / scene.cones
   uint32_t mesh = 0;                  // index into scene.meshes
   bool inside_only = false;
-  bool cutout = false;  // a mesh some of whose materials have a cut-out
+  bool cutout = false;              // a mesh some of whose materials have a cut-out
+  const ClipRange* clip = nullptr;  // the clip group of every primitive, or none
 
   MaterialId MaterialOf(uint32_t prim) const {
     switch (kind) {
@@ -127,11 +128,24 @@ bool HitCutAway(const GeomInfo& info, const RTCFilterFunctionNArguments* args, u
                  org, dir);
 }
 
-// Meshes with a cut-out: closest-hit rays pass through where it is transparent.
+// Whether the hit of lane i lies where its clip group cuts the object away. A filter sees
+// the hit's distance as the ray's tfar.
+bool HitClipped(const GeomInfo& info, const RTCFilterFunctionNArguments* args, unsigned i) {
+  if (!info.clip) return false;
+  const float t = RTCRayN_tfar(args->ray, args->N, i);
+  const Vec3f p(RTCRayN_org_x(args->ray, args->N, i) + t * RTCRayN_dir_x(args->ray, args->N, i),
+                RTCRayN_org_y(args->ray, args->N, i) + t * RTCRayN_dir_y(args->ray, args->N, i),
+                RTCRayN_org_z(args->ray, args->N, i) + t * RTCRayN_dir_z(args->ray, args->N, i));
+  return info.scene->ClippedAway(*info.clip, p);
+}
+
+// Meshes with a cut-out or a clip group: closest-hit rays pass through where the surface
+// is transparent or cut away.
 void CutOutFilter(const RTCFilterFunctionNArguments* args) {
   const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
   for (unsigned i = 0; i < args->N; ++i)
-    if (args->valid[i] == -1 && (HitLeftTriangle(*info, args, i) || HitCutAway(*info, args, i)))
+    if (args->valid[i] == -1 && (HitLeftTriangle(*info, args, i) || HitCutAway(*info, args, i) ||
+                                 HitClipped(*info, args, i)))
       args->valid[i] = 0;
 }
 
@@ -157,20 +171,34 @@ void OcclusionFilter(const RTCFilterFunctionNArguments* args) {
         continue;
       }
     }
-    if (!AbsorbShadowHit(*info, RTCHitN_primID(args->hit, args->N, i),
-                         RTCRayN_id(args->ray, args->N, i), ctx))
+    const uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+    // Tachyon's rule: a clipped-away part of an opaque object casts no shadow, but one of a
+    // transparent object still filters the light.
+    if (HitClipped(*info, args, i) &&
+        !info->scene->materials[info->MaterialOf(prim)].Transmissive()) {
       args->valid[i] = 0;
+      continue;
+    }
+    if (!AbsorbShadowHit(*info, prim, RTCRayN_id(args->ray, args->N, i), ctx)) args->valid[i] = 0;
   }
 }
 
-// Inside-only spheres: a hit seen from outside does not count.
-void InsideOnlyFilter(const RTCFilterFunctionNArguments* args) {
+// Spheres seen from inside only, or clipped: a hit seen from outside, or cut away, does
+// not count.
+void SphereFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
-    const float dot = RTCHitN_Ng_x(args->hit, args->N, i) * RTCRayN_dir_x(args->ray, args->N, i) +
-                      RTCHitN_Ng_y(args->hit, args->N, i) * RTCRayN_dir_y(args->ray, args->N, i) +
-                      RTCHitN_Ng_z(args->hit, args->N, i) * RTCRayN_dir_z(args->ray, args->N, i);
-    if (dot < 0) args->valid[i] = 0;
+    if (info->inside_only) {
+      const float dot = RTCHitN_Ng_x(args->hit, args->N, i) * RTCRayN_dir_x(args->ray, args->N, i) +
+                        RTCHitN_Ng_y(args->hit, args->N, i) * RTCRayN_dir_y(args->ray, args->N, i) +
+                        RTCHitN_Ng_z(args->hit, args->N, i) * RTCRayN_dir_z(args->ray, args->N, i);
+      if (dot < 0) {
+        args->valid[i] = 0;
+        continue;
+      }
+    }
+    if (HitClipped(*info, args, i)) args->valid[i] = 0;
   }
 }
 
@@ -238,11 +266,19 @@ void UserIntersect(const RTCIntersectFunctionNArguments* args) {
                     RTCRayN_org_z(rays, args->N, i));
     const Vec3f dir(RTCRayN_dir_x(rays, args->N, i), RTCRayN_dir_y(rays, args->N, i),
                     RTCRayN_dir_z(rays, args->N, i));
-    float t;
+    float t = 0, tnear = RTCRayN_tnear(rays, args->N, i);
     Vec3f n;
-    if (!IntersectShape(c, org, dir, RTCRayN_tnear(rays, args->N, i),
-                        RTCRayN_tfar(rays, args->N, i), &t, &n))
-      continue;
+    bool hit = false;
+    // The first crossing its clip group keeps.
+    for (int crossing = 0; crossing < Crossings(static_cast<const Shape*>(nullptr)); ++crossing) {
+      if (!IntersectShape(c, org, dir, tnear, RTCRayN_tfar(rays, args->N, i), &t, &n)) break;
+      if (!info->clip || !info->scene->ClippedAway(*info->clip, org + dir * t)) {
+        hit = true;
+        break;
+      }
+      tnear = std::nextafter(t, INFINITY);
+    }
+    if (!hit) continue;
     RTCRayN_tfar(rays, args->N, i) = t;
     RTCHitN_Ng_x(hits, args->N, i) = n.x;
     RTCHitN_Ng_y(hits, args->N, i) = n.y;
@@ -272,11 +308,15 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
       float t;
       Vec3f n;
       if (!IntersectShape(c, org, dir, tnear, tfar, &t, &n)) break;
+      tnear = std::nextafter(t, INFINITY);
+      // As OcclusionFilter: clipped away, an opaque part casts no shadow.
+      if (info->clip && info->scene->ClippedAway(*info->clip, org + dir * t) &&
+          !info->scene->materials[info->MaterialOf(args->primID)].Transmissive())
+        continue;
       if (AbsorbShadowHit(*info, args->primID, RTCRayN_id(args->ray, args->N, i), ctx)) {
         RTCRayN_tfar(args->ray, args->N, i) = -INFINITY;
         break;
       }
-      tnear = std::nextafter(t, INFINITY);
     }
   }
 }
@@ -308,6 +348,26 @@ struct Selection {
     return n;
   }
 };
+
+// A selection split by clip group (Scene::ClipOf), so that each geometry has one: the
+// unclipped primitives first, then each clip range's.
+std::vector<std::pair<const ClipRange*, Selection>> SplitByClip(const Scene& scene,
+                                                                const Selection& selection) {
+  if (scene.clip_ranges.empty()) return {{nullptr, selection}};
+  std::vector<std::pair<const ClipRange*, Selection>> parts(scene.clip_ranges.size() + 1);
+  parts[0].first = nullptr;
+  for (size_t k = 0; k < scene.clip_ranges.size(); ++k) parts[k + 1].first = &scene.clip_ranges[k];
+  auto part = [&](uint32_t object) -> Selection& {
+    const ClipRange* clip = scene.ClipOf(object);
+    return parts[clip ? static_cast<size_t>(clip - scene.clip_ranges.data()) + 1 : 0].second;
+  };
+  for (uint32_t i : selection.spheres) part(i).spheres.push_back(i);
+  for (uint32_t i : selection.cones) part(scene.FirstConeObject() + i).cones.push_back(i);
+  for (uint32_t i : selection.meshes) part(scene.FirstMeshObject() + i).meshes.push_back(i);
+  for (uint32_t i : selection.discs) part(scene.FirstDiscObject() + i).discs.push_back(i);
+  for (uint32_t i : selection.boxes) part(scene.FirstBoxObject() + i).boxes.push_back(i);
+  return parts;
+}
 
 RTCBuildQuality QualityFor(size_t primitives) {
   return primitives <= kHighQualityBuildLimit  ? RTC_BUILD_QUALITY_HIGH
@@ -347,14 +407,16 @@ class GeometrySet {
     rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION |
                                  (quality == RTC_BUILD_QUALITY_LOW ? RTC_SCENE_FLAG_COMPACT
                                                                    : RTC_SCENE_FLAG_NONE));
-    AttachSpheres(scene, selection.spheres);
-    if (!selection.cones.empty())
-      AttachShapes<Cone>(scene, selection.cones, GeomKind::kCones, scene.FirstConeObject());
-    if (!selection.discs.empty())
-      AttachShapes<Disc>(scene, selection.discs, GeomKind::kDiscs, scene.FirstDiscObject());
-    if (!selection.boxes.empty())
-      AttachShapes<Box>(scene, selection.boxes, GeomKind::kBoxes, scene.FirstBoxObject());
-    for (uint32_t mi : selection.meshes) AttachMesh(scene, mi, quality);
+    for (const auto& [clip, part] : SplitByClip(scene, selection)) {
+      AttachSpheres(scene, part.spheres, clip);
+      if (!part.cones.empty())
+        AttachShapes<Cone>(scene, part.cones, GeomKind::kCones, scene.FirstConeObject(), clip);
+      if (!part.discs.empty())
+        AttachShapes<Disc>(scene, part.discs, GeomKind::kDiscs, scene.FirstDiscObject(), clip);
+      if (!part.boxes.empty())
+        AttachShapes<Box>(scene, part.boxes, GeomKind::kBoxes, scene.FirstBoxObject(), clip);
+      for (uint32_t mi : part.meshes) AttachMesh(scene, mi, quality, clip);
+    }
     // Embree's builders run on the pool's threads, as many as the committing thread's arena
     // has.
     RunWithThreads(build_threads, [&] { rtcCommitScene(scene_); });
@@ -382,7 +444,8 @@ class GeometrySet {
 
   // Spheres: Embree's native sphere points, in up to four geometries by visibility rule
   // and by whether they let light through: only those need callbacks on shadow rays.
-  void AttachSpheres(const Scene& scene, const std::vector<uint32_t>& which) {
+  void AttachSpheres(const Scene& scene, const std::vector<uint32_t>& which,
+                     const ClipRange* clip) {
     for (int group = 0; group < 4; ++group) {
       const bool inside = group & 1, transmissive = group & 2;
       auto info = std::make_unique<GeomInfo>();
@@ -390,6 +453,7 @@ class GeometrySet {
       info->scene = &scene;
       info->object_base = 0;
       info->inside_only = inside;
+      info->clip = clip;
       for (uint32_t i : which) {
         const Sphere& sp = scene.spheres[i];
         if (sp.inside_only == inside && scene.materials[sp.material].Transmissive() == transmissive)
@@ -407,8 +471,8 @@ class GeometrySet {
         v[4 * k + 2] = sp.center.z;
         v[4 * k + 3] = sp.radius;
       }
-      if (inside) rtcSetGeometryIntersectFilterFunction(g, InsideOnlyFilter);
-      if (inside || transmissive) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
+      if (inside || clip) rtcSetGeometryIntersectFilterFunction(g, SphereFilter);
+      if (inside || transmissive || clip) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
       Attach(g, std::move(info));
     }
   }
@@ -416,9 +480,10 @@ class GeometrySet {
   // Open cones and cylinders, discs, boxes: one user geometry of each.
   template <typename Shape>
   void AttachShapes(const Scene& scene, const std::vector<uint32_t>& which, GeomKind kind,
-                    uint32_t object_base) {
+                    uint32_t object_base, const ClipRange* clip) {
     auto info = std::make_unique<GeomInfo>();
     info->kind = kind;
+    info->clip = clip;
     info->scene = &scene;
     info->object_base = object_base;
     info->scene_index = which;
@@ -430,7 +495,7 @@ class GeometrySet {
     Attach(g, std::move(info));
   }
 
-  void AttachMesh(const Scene& scene, uint32_t mi, RTCBuildQuality quality) {
+  void AttachMesh(const Scene& scene, uint32_t mi, RTCBuildQuality quality, const ClipRange* clip) {
     const TriangleMesh& mesh = scene.meshes[mi];
     if (mesh.TriangleCount() == 0) return;
     auto info = std::make_unique<GeomInfo>();
@@ -463,8 +528,9 @@ class GeometrySet {
       for (MaterialId id : mesh.face_materials) note(id);
     }
     info->cutout = cutout;
-    if (cutout) rtcSetGeometryIntersectFilterFunction(g, CutOutFilter);
-    if (transmissive || cutout) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
+    info->clip = clip;
+    if (cutout || clip) rtcSetGeometryIntersectFilterFunction(g, CutOutFilter);
+    if (transmissive || cutout || clip) rtcSetGeometryOccludedFilterFunction(g, OcclusionFilter);
     Attach(g, std::move(info));
   }
 
@@ -564,8 +630,9 @@ const EmbreePackets& EmbreePacketsFor(Isa isa) {
 
 Accel::Accel(const Scene& scene, Intersector intersector, int build_threads, Isa isa)
     : scene_(scene), isa_(isa), impl_(std::make_unique<Impl>()) {
-  // Discs and boxes are Embree's alone, even where the flat intersector is asked for.
-  const bool flat_can = scene.discs.empty() && scene.boxes.empty();
+  // Discs, boxes and clip groups are Embree's alone, even where the flat intersector is
+  // asked for.
+  const bool flat_can = scene.discs.empty() && scene.boxes.empty() && scene.clip_ranges.empty();
   if ((intersector == Intersector::kFlat && flat_can) ||
       (intersector == Intersector::kAuto && FlatIntersector::Suits(scene))) {
     impl_->flat = std::make_unique<FlatIntersector>(scene, isa);

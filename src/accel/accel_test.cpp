@@ -321,6 +321,61 @@ TEST(AccelDiscAndBox, HitsHolesInsidesAndShadows) {
   EXPECT_EQ(accel.Transmittance(Ray{{1.5f, 0, 0}, {0, 0, 1}, 0, 20}), RGB(0));
 }
 
+// A clip group keeps x <= 0.5 of a sphere, a box and a mesh, each in the path of rays
+// along +z: a ray at x > 0.5 passes the cut-away front and meets the inside of what is
+// left, or nothing; unclipped objects after the group are whole. Shadows: a cut-away
+// opaque part casts none, a cut-away transparent part still filters (Tachyon's rule).
+TEST(AccelClipGroup, RaysPassWhatThePlanesCutAway) {
+  Scene s;
+  s.AddMaterial(Material{});
+  Material glass;
+  glass.transmission = RGB(0.5f);
+  s.AddMaterial(glass);
+  s.spheres.push_back(Sphere{{0, 0, 10}, 2, 0, false});
+  s.spheres.push_back(Sphere{{0, 10, 10}, 2, 0, false});   // outside the group
+  s.spheres.push_back(Sphere{{0, -10, 10}, 2, 1, false});  // glass, in the group
+  s.boxes.push_back(Box{{-1, 20, 9}, {1, 22, 11}, 0});
+  TriangleMesh m;
+  m.positions = {{-1, -20, 10}, {1, -20, 10}, {0, -22, 10}};
+  m.indices = {0, 1, 2};
+  m.material = 0;
+  s.meshes.push_back(m);
+  s.clip_planes.push_back(ClipPlane{{1, 0, 0}, 0.5f});
+  s.clip_ranges.push_back(ClipRange{0, 1, 0, 1});                                  // sphere 0
+  s.clip_ranges.push_back(ClipRange{2, s.FirstConeObject(), 0, 1});                // sphere 2
+  s.clip_ranges.push_back(ClipRange{s.FirstMeshObject(), s.ObjectCount(), 0, 1});  // mesh, box
+  s.Validate();
+  const Accel accel(s, Intersector::kFlat);  // Embree's all the same
+  EXPECT_EQ(accel.IntersectorName(), "embree");
+  Hit hit;
+  // Sphere 0: at x = 0 whole; at x = 1 the front (x = 1) is cut, the back too; the ray
+  // from x = 0.4 meets the front at z = 10 - sqrt(4 - 0.16).
+  ASSERT_TRUE(accel.Intersect(Ray{{0.4f, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 10 - std::sqrt(4 - 0.16f), 1e-4f);
+  EXPECT_FALSE(accel.Intersect(Ray{{1, 0, 0}, {0, 0, 1}}, &hit));
+  // A ray along -x through the centre: the front at x = 2 is cut, the back at x = -2 kept.
+  ASSERT_TRUE(accel.Intersect(Ray{{5, 0, 10}, {-1, 0, 0}}, &hit));
+  EXPECT_NEAR(hit.t, 7, 1e-4f);
+  EXPECT_EQ(hit.object, 0u);
+  // Sphere 1, outside the group, is whole.
+  ASSERT_TRUE(accel.Intersect(Ray{{5, 10, 10}, {-1, 0, 0}}, &hit));
+  EXPECT_NEAR(hit.t, 3, 1e-4f);
+  // The box: from +x its face at x = 1 is cut; the ray goes on to its inside at x = -1.
+  ASSERT_TRUE(accel.Intersect(Ray{{5, 21, 10}, {-1, 0, 0}}, &hit));
+  EXPECT_NEAR(hit.t, 6, 1e-4f);
+  EXPECT_EQ(hit.object, s.FirstBoxObject());
+  EXPECT_FALSE(accel.Intersect(Ray{{0.8f, 21, 0}, {0, 0, 1}}, &hit));
+  // The mesh's triangle, cut at x > 0.5.
+  EXPECT_TRUE(accel.Intersect(Ray{{0, -20.5f, 0}, {0, 0, 1}}, &hit));
+  EXPECT_FALSE(accel.Intersect(Ray{{0.7f, -20.2f, 0}, {0, 0, 1}}, &hit));
+  // Shadows across the cut-away part at x = 1: the opaque sphere casts none; the glass one
+  // filters at both of its (cut-away) surfaces.
+  EXPECT_EQ(accel.Transmittance(Ray{{1, 0, 0}, {0, 0, 1}, 0, 20}), RGB(1));
+  EXPECT_NEAR(accel.Transmittance(Ray{{1, -10, 0}, {0, 0, 1}, 0, 20}).g, 0.25f, 1e-6f);
+  EXPECT_EQ(accel.Transmittance(Ray{{0.8f, 21, 0}, {0, 0, 1}, 0, 20}), RGB(1));
+  EXPECT_EQ(accel.Transmittance(Ray{{0, 0, 0}, {0, 0, 1}, 0, 20}), RGB(0));
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, AccelCone,
                          ::testing::Values(Intersector::kFlat, Intersector::kEmbree),
                          IntersectorLabel);

@@ -15,8 +15,8 @@ const FlatKernels& FlatKernelsFor(Isa isa) {
 }
 
 bool FlatIntersector::Suits(const Scene& scene) {
-  // Discs and boxes are Embree's alone.
-  return scene.discs.empty() && scene.boxes.empty() &&
+  // Discs, boxes and clip groups are Embree's alone.
+  return scene.discs.empty() && scene.boxes.empty() && scene.clip_ranges.empty() &&
          scene.spheres.size() + 2 * scene.TriangleCount() + 8 * scene.cones.size() <= kMaxCost;
 }
 

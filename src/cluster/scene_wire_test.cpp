@@ -252,6 +252,8 @@ TEST(SceneFields, EveryFieldTravelsAndIsHashed) {
   full.meshes.at(0).face_materials.assign(full.meshes.at(0).TriangleCount(), 0);
   full.discs.push_back(Disc{Vec3f(0, -1, 4), Vec3f(0, 1, 0), 0.5f, 2, 0});
   full.boxes.push_back(Box{Vec3f(-1, -1, 5), Vec3f(1, 1, 6), 0});
+  full.clip_planes.push_back(ClipPlane{Vec3f(1, 0, 0), 0.5f});
+  full.clip_ranges.push_back(ClipRange{0, 1, 0, 1});
   ChangeOneField count(-1);
   Fields(count, full);
   ASSERT_GT(count.leaves(), 50);

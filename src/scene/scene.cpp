@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -132,7 +133,9 @@ class FiniteCheck {
       if constexpr (!std::is_integral_v<E>)
         for (size_t i = 0; i < x.size() && bad_.empty(); ++i) {
           const size_t mark = path_.size();
-          path_ += "[" + std::to_string(i) + "]";
+          path_.push_back('[');
+          path_.append(std::to_string(i));
+          path_.push_back(']');
           Visit(x[i]);
           path_.resize(mark);
         }
@@ -256,6 +259,22 @@ void Scene::Validate() const {
         name + "': material '" + mat.name + "' names a texture out of range");
   Check(look.fog != FogKind::kLinear || look.fog_end != look.fog_start,
         name + "': linear fog needs its start and end apart");
+  uint32_t clipped_to = 0;
+  for (const ClipRange& r : clip_ranges) {
+    Check(r.first_object >= clipped_to && r.end_object > r.first_object &&
+              r.end_object <= ObjectCount(),
+          name + "': clip ranges overlap, are out of order or name objects out of range");
+    Check(
+        r.first_plane <= clip_planes.size() && r.plane_count <= clip_planes.size() - r.first_plane,
+        name + "': a clip range names planes out of range");
+    clipped_to = r.end_object;
+  }
+}
+
+const ClipRange* Scene::ClipOf(uint32_t object) const {
+  auto it = std::upper_bound(clip_ranges.begin(), clip_ranges.end(), object,
+                             [](uint32_t o, const ClipRange& r) { return o < r.end_object; });
+  return it != clip_ranges.end() && it->first_object <= object ? &*it : nullptr;
 }
 
 void Scene::CheckBrightness() const {

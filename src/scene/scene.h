@@ -216,6 +216,19 @@ struct Box {
   MaterialId material = 0;
 };
 
+// Tachyon's clip groups: the objects from `first_object` up to `end_object` (object
+// numbers, see Scene) keep only the points p with Dot(normal, p) <= offset for each of
+// their planes, clip_planes[first_plane] on for `plane_count`: a ray meets what is left,
+// and passes where a plane cut the object away.
+struct ClipPlane {
+  Vec3f normal;
+  float offset = 0;
+};
+struct ClipRange {
+  uint32_t first_object = 0, end_object = 0;
+  uint32_t first_plane = 0, plane_count = 0;
+};
+
 // An open cylinder or truncated cone between two centres (NFF's `c`): no end caps.
 struct Cone {
   Vec3f base;
@@ -357,6 +370,9 @@ struct Scene {
   // its first sample); 0 for none.
   int samples = 0;
   std::vector<Texture> textures;  // Material::texture and ::cutout index them
+  // Clip groups: ranges in increasing object order, none overlapping.
+  std::vector<ClipPlane> clip_planes;
+  std::vector<ClipRange> clip_ranges;
 
   MaterialId AddMaterial(Material m) {
     materials.push_back(std::move(m));
@@ -378,6 +394,15 @@ struct Scene {
     return FirstDiscObject() + static_cast<uint32_t>(discs.size());
   }
   uint32_t ObjectCount() const { return FirstBoxObject() + static_cast<uint32_t>(boxes.size()); }
+
+  // The clip range object `object` lies in, or null.
+  const ClipRange* ClipOf(uint32_t object) const;
+  // Whether point `p` is cut away by clip range `r`'s planes.
+  bool ClippedAway(const ClipRange& r, const Vec3f& p) const {
+    for (uint32_t k = r.first_plane; k < r.first_plane + r.plane_count; ++k)
+      if (Dot(clip_planes[k].normal, p) > clip_planes[k].offset) return true;
+    return false;
+  }
 
   // Throws InputError naming the first inconsistency (a material id out of range, an index
   // past the vertex array, a coordinate beyond kMaxCoordinate, a non-positive radius, lights

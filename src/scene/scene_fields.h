@@ -125,6 +125,20 @@ void Fields(V& v, S& d) {
   v.Field("material", d.material);
 }
 
+template <typename V, SceneStruct<ClipPlane> S>
+void Fields(V& v, S& p) {
+  v.Field("normal", p.normal);
+  v.Field("offset", p.offset);
+}
+
+template <typename V, SceneStruct<ClipRange> S>
+void Fields(V& v, S& r) {
+  v.Field("first_object", r.first_object);
+  v.Field("end_object", r.end_object);
+  v.Field("first_plane", r.first_plane);
+  v.Field("plane_count", r.plane_count);
+}
+
 template <typename V, SceneStruct<Box> S>
 void Fields(V& v, S& b) {
   v.Field("min", b.min);
@@ -204,6 +218,8 @@ void Fields(V& v, S& s) {
   v.Field("max_depth", s.max_depth);
   v.Field("samples", s.samples);
   v.Field("textures", s.textures);
+  v.Field("clip_planes", s.clip_planes);
+  v.Field("clip_ranges", s.clip_ranges);
 }
 
 // Whether Fields describes T (the visitors recurse into it).
@@ -221,6 +237,8 @@ concept HasFields = requires(FieldProbe& probe, T& t) {
 static_assert(sizeof(Camera) == 80, "a field of Camera is missing from Fields(Camera)");
 static_assert(sizeof(Light) == 60, "a field of Light is missing from Fields(Light)");
 static_assert(sizeof(Disc) == 36, "a field of Disc is missing from Fields(Disc)");
+static_assert(sizeof(ClipPlane) == 16, "a field of ClipPlane is missing from Fields(ClipPlane)");
+static_assert(sizeof(ClipRange) == 16, "a field of ClipRange is missing from Fields(ClipRange)");
 static_assert(sizeof(Box) == 28, "a field of Box is missing from Fields(Box)");
 static_assert(sizeof(TachyonLook) == 108, "a field of TachyonLook is missing from its Fields");
 static_assert(sizeof(ProceduralTexture) == 80, "a field is missing from Fields(ProceduralTexture)");

@@ -5,6 +5,7 @@
 // Where Tachyon shrugs at a mistake (a word where a number belongs, a count that runs out)
 // this reader stops at the file and line; a scene Tachyon renders, it renders.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +29,8 @@ namespace {
 constexpr double kTachyonPi = 3.1415926;  // Tachyon's own, in degrees to radians
 // Vertices, triangles and points a statement may count: more than any file of 4 GiB holds.
 constexpr int kMaxVertices = 1 << 28;
+// A clip group's planes: a count past this is a typo, and is named as one.
+constexpr int kMaxClipPlanes = 1 << 16;
 
 bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
@@ -305,10 +308,10 @@ class TachyonReader {
         ReadFog(lex);
       } else if (k == "INCLUDE") {
         ReadInclude(lex);
-      } else if (k == "START_CLIPGROUP" || k == "END_CLIPGROUP") {
-        lex.Fail(t, std::string(t.text) +
-                        ": clip planes are not supported; remove the clip "
-                        "group to render the objects whole");
+      } else if (k == "START_CLIPGROUP") {
+        ReadClipGroup(lex);
+      } else if (k == "END_CLIPGROUP") {
+        EndClipGroup();
       } else if (k == "SCALARVOL") {
         lex.Fail(t, "SCALARVOL: volume rendering is not supported");
       } else if (k == "MGFFILE") {
@@ -1034,8 +1037,55 @@ class TachyonReader {
     std::fprintf(stderr, "warning: %s: %s\n", at.ToString().c_str(), message.c_str());
   }
 
+  // START_CLIPGROUP NUMPLANES n, then n planes "a b c d" keeping a x + b y + c z <= d: the
+  // objects that follow, until END_CLIPGROUP or the next group, are clipped by them.
+  void ReadClipGroup(Lexer& lex) {
+    EndClipGroup();
+    lex.Expect("NUMPLANES", "the clip group");
+    const int n = lex.Int("the clip group's plane count", 0, kMaxClipPlanes);
+    clip_.first_plane = static_cast<uint32_t>(scene_.clip_planes.size());
+    clip_.plane_count = static_cast<uint32_t>(n);
+    for (int i = 0; i < n; ++i) {
+      ClipPlane p;
+      p.normal = lex.Vector("a clip plane");
+      p.offset = lex.Number("a clip plane's offset");
+      scene_.clip_planes.push_back(p);
+    }
+    clip_.start = Counts();
+    clip_.open = n > 0;
+    mesh_of_.clear();  // the group's triangles gather in meshes of their own
+  }
+
+  void EndClipGroup() {
+    if (!clip_.open) return;
+    clip_.open = false;
+    mesh_of_.clear();
+    const std::array<uint32_t, 5> end = Counts();
+    for (size_t kind = 0; kind < end.size(); ++kind)
+      if (end[kind] > clip_.start[kind])
+        pending_clips_.push_back(
+            {kind, clip_.start[kind], end[kind], clip_.first_plane, clip_.plane_count});
+  }
+
+  // How many objects of each kind there are so far, in the order of their object numbers.
+  std::array<uint32_t, 5> Counts() const {
+    return {static_cast<uint32_t>(scene_.spheres.size()),
+            static_cast<uint32_t>(scene_.cones.size()),
+            static_cast<uint32_t>(pending_meshes_.size()),
+            static_cast<uint32_t>(scene_.discs.size()), static_cast<uint32_t>(scene_.boxes.size())};
+  }
+
   void Finish() {
+    EndClipGroup();
     for (TriangleMesh& m : pending_meshes_) scene_.meshes.push_back(std::move(m));
+    const uint32_t first_of_kind[5] = {0, scene_.FirstConeObject(), scene_.FirstMeshObject(),
+                                       scene_.FirstDiscObject(), scene_.FirstBoxObject()};
+    for (const PendingClip& c : pending_clips_)
+      scene_.clip_ranges.push_back({first_of_kind[c.kind] + c.first, first_of_kind[c.kind] + c.end,
+                                    c.first_plane, c.plane_count});
+    std::sort(
+        scene_.clip_ranges.begin(), scene_.clip_ranges.end(),
+        [](const ClipRange& a, const ClipRange& b) { return a.first_object < b.first_object; });
     if (degenerate_ > 0)
       std::fprintf(stderr, "warning: %s: skipped %zu triangle%s of zero area (this is the first)\n",
                    first_degenerate_.ToString().c_str(), degenerate_, degenerate_ == 1 ? "" : "s");
@@ -1049,6 +1099,17 @@ class TachyonReader {
   std::map<std::string, int32_t> images_;
   std::map<std::pair<MaterialId, int>, size_t> mesh_of_;
   std::vector<TriangleMesh> pending_meshes_;
+  // The open clip group, and the objects of closed ones by kind (Counts's order) and index.
+  struct {
+    bool open = false;
+    uint32_t first_plane = 0, plane_count = 0;
+    std::array<uint32_t, 5> start{};
+  } clip_;
+  struct PendingClip {
+    size_t kind;
+    uint32_t first, end, first_plane, plane_count;
+  };
+  std::vector<PendingClip> pending_clips_;
   std::vector<std::string> include_stack_;
   size_t degenerate_ = 0;
   FileLoc first_degenerate_;

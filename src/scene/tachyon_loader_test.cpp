@@ -163,6 +163,53 @@ TEST(TachyonReader, IncludesReadBesideTheScene) {
 }
 
 // Each bad file: one error at its file, line and column, never a crash or a hang.
+// Each group's objects, of every kind, form ranges of object numbers with the group's
+// planes; triangles inside a group gather in meshes of their own.
+TEST(TachyonReader, ClipGroupsClipTheObjectsBetweenTheirStartAndEnd) {
+  const std::string tex =
+      "TEXDEF t AMBIENT 0 DIFFUSE 1 SPECULAR 0 OPACITY 1 COLOR 1 1 1 TEXFUNC 0\n";
+  const Scene s = Load(kHead + tex + R"(
+sphere center 0 0 5 rad 1 t
+tri v0 0 0 0 v1 1 0 0 v2 0 1 0 t
+start_clipgroup numplanes 2  1 0 0 0.5  0 -1 0 2
+sphere center 0 0 6 rad 1 t
+tri v0 0 0 1 v1 1 0 1 v2 0 1 1 t
+box min -1 -1 -1 max 1 1 1 t
+start_clipgroup numplanes 1  0 0 1 3
+sphere center 0 0 7 rad 1 t
+end_clipgroup
+sphere center 0 0 8 rad 1 t
+tri v0 0 0 2 v1 1 0 2 v2 0 1 2 t
+END_SCENE
+)");
+  ASSERT_EQ(s.spheres.size(), 4u);
+  ASSERT_EQ(s.meshes.size(), 3u);  // before, inside, after the group
+  ASSERT_EQ(s.clip_planes.size(), 3u);
+  EXPECT_EQ(s.clip_planes[0].normal, Vec3f(1, 0, 0));
+  EXPECT_EQ(s.clip_planes[0].offset, 0.5f);
+  EXPECT_EQ(s.clip_planes[1].normal, Vec3f(0, -1, 0));
+  EXPECT_EQ(s.clip_planes[2].offset, 3.0f);
+  auto planes_of = [&](uint32_t object) -> std::pair<uint32_t, uint32_t> {
+    const ClipRange* r = s.ClipOf(object);
+    return r ? std::pair{r->first_plane, r->plane_count} : std::pair{0u, 0u};
+  };
+  EXPECT_EQ(planes_of(0), std::pair(0u, 0u));  // before the groups
+  EXPECT_EQ(planes_of(1), std::pair(0u, 2u));
+  EXPECT_EQ(planes_of(2), std::pair(2u, 1u));  // the second group replaced the first
+  EXPECT_EQ(planes_of(3), std::pair(0u, 0u));  // after END_CLIPGROUP
+  EXPECT_EQ(planes_of(s.FirstMeshObject()), std::pair(0u, 0u));
+  EXPECT_EQ(planes_of(s.FirstMeshObject() + 1), std::pair(0u, 2u));
+  EXPECT_EQ(planes_of(s.FirstMeshObject() + 2), std::pair(0u, 0u));
+  EXPECT_EQ(planes_of(s.FirstBoxObject()), std::pair(0u, 2u));
+  EXPECT_TRUE(s.ClippedAway(*s.ClipOf(1), Vec3f(0.6f, 0, 0)));
+  EXPECT_TRUE(s.ClippedAway(*s.ClipOf(1), Vec3f(0, -2.5f, 0)));
+  EXPECT_FALSE(s.ClippedAway(*s.ClipOf(1), Vec3f(0.5f, -2, 0)));
+  EXPECT_EQ(ErrorOf(kHead + "start_clipgroup planes 1\n"),
+            "s.dat:4:17: the clip group: expected NUMPLANES, found 'planes'");
+  EXPECT_EQ(ErrorOf(kHead + "start_clipgroup numplanes 2 1 0 0 1 0 1\n"),
+            "s.dat:5:1: the file ends where a clip plane should be");
+}
+
 TEST(TachyonReader, HostileInputIsAnErrorAtItsLine) {
   EXPECT_EQ(ErrorOf("RESOLUTION 10 10\n"),
             "s.dat:1:1: a Tachyon scene begins with BEGIN_SCENE, not 'RESOLUTION' (only # "
