@@ -8,7 +8,7 @@ WERROR ?= OFF
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 
-.PHONY: all build deps run test test-loaded test-slurm test-corpus test-sanitize install deb bench bench-peers fuzz format format-check clean
+.PHONY: all build deps run test test-loaded test-slurm test-corpus test-tachyon test-sanitize install deb bench bench-peers fuzz format format-check clean
 
 all: build
 
@@ -49,6 +49,12 @@ test-slurm: build
 test-corpus: build
 	@scripts/install-deps.sh corpus
 	@cd $(BUILD) && ctest --output-on-failure -R '^cli\.obj_corpus$$'
+
+# tests/tachyon_examples.sh renders every example scene of Debian's tachyon-doc with both
+# rowtrace and Tachyon (it skips without them, as in `make test`); this installs them first.
+test-tachyon: build
+	@scripts/install-deps.sh tachyon
+	@cd $(BUILD) && ctest --output-on-failure -R '^cli\.tachyon_examples$$'
 
 # make install PREFIX=DIR: the binary, scenes, job scripts, docs and man page.
 PREFIX ?= /usr/local

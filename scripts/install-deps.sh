@@ -14,7 +14,8 @@ packages=(
 )
 # Extra groups on request: `install-deps.sh bench` adds plotting, `fuzz` adds clang,
 # `slurm` a Slurm for tests/slurm.sh, `format` clang-format, `corpus` the OBJ files of
-# assimp's tests for tests/obj_corpus.sh, `video` the ffmpeg binary that `-o NAME.mp4`
+# assimp's tests for tests/obj_corpus.sh, `tachyon` Tachyon and its example scenes for
+# tests/tachyon_examples.sh, `video` the ffmpeg binary that `-o NAME.mp4`
 # pipes an animation's frames to, `loaded` stress-ng for `make test-loaded`.
 for group in "$@"; do
   case "$group" in
@@ -24,9 +25,10 @@ for group in "$@"; do
     slurm) packages+=(slurm-wlm munge) ;;
     format) packages+=(clang-format) ;;
     corpus) packages+=(assimp-testmodels) ;;
+    tachyon) packages+=(tachyon-bin-nox tachyon-doc) ;;
     video) packages+=(ffmpeg) ;;
     loaded) packages+=(stress-ng) ;;
-    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format, corpus, video, loaded)" >&2; exit 2 ;;
+    *) echo "install-deps.sh: unknown group '$group' (known: bench, fuzz, peers, slurm, format, corpus, tachyon, video, loaded)" >&2; exit 2 ;;
   esac
 done
 
