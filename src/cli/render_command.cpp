@@ -390,12 +390,16 @@ void BuildAccel(const Cluster& cluster, LoadProgress* progress, LoadedScene* loa
 void WarnOfDeepRayTrees(const Scene& scene, const Accel& accel, const RenderSettings& render,
                         const Cluster& cluster) {
   if (render.max_depth <= kProbeDepth) return;
-  const RayTreeEstimate e = EstimateRayTree(scene, accel, render);
   const int cpus = std::max(1, AllowedCpus());
   const double threads = static_cast<double>(cluster.size()) *
                          std::max(1, cpus / std::max(1, cluster.ranks_sharing_cpus()));
   const double samples = static_cast<double>(render.width) * render.height *
                          (render.adaptive_max > 0 ? render.adaptive_min : render.samples_per_pixel);
+  // The cold pace first, in a millisecond: only a render it puts past the bound is worth
+  // the warm passes' tens of milliseconds.
+  RayTreeEstimate e = EstimateRayTree(scene, accel, render, false);
+  if (!(e.rays_per_sample * samples * e.seconds_per_ray / threads > 600)) return;
+  e = EstimateRayTree(scene, accel, render, true);
   const double seconds = e.rays_per_sample * samples * e.seconds_per_ray / threads;
   if (!(seconds > 600)) return;
   const double hours = seconds / 3600;

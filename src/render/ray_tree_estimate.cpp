@@ -7,7 +7,7 @@
 namespace rowtrace {
 
 RayTreeEstimate EstimateRayTree(const Scene& scene, const Accel& accel,
-                                const RenderSettings& settings) {
+                                const RenderSettings& settings, bool precise) {
   RayTreeEstimate e;
   const int top = std::min(settings.max_depth, kProbeDepth);
   e.probe_depth = top;
@@ -28,9 +28,14 @@ RayTreeEstimate EstimateRayTree(const Scene& scene, const Accel& accel,
                               (2 * j + 1) * settings.height / (2 * kGrid), stats);
     };
     RayStats stats;
+    const auto cold = std::chrono::steady_clock::now();
     trace_grid(&stats);
     rays[k] = static_cast<double>(stats.Total()) / (kGrid * kGrid);
     if (k < 2) continue;
+    e.seconds_per_ray =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - cold).count() /
+        std::max<double>(1, static_cast<double>(stats.Total()));
+    if (!precise) continue;
     // The deepest probe, again, timed: the first pass paid for cold caches. The fastest of
     // a few passes, each a few milliseconds at least, stands for the render's pace.
     for (int pass = 0; pass < 5; ++pass) {

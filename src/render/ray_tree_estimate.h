@@ -18,9 +18,11 @@ struct RayTreeEstimate {
 
 // Probes an 8 x 8 grid of pixels, one sample each, at the three depths up to
 // min(settings.max_depth, kProbeDepth), and extends the last level's growth geometrically
-// to settings.max_depth (a growth under 1 sums to a bound; over 1 it compounds).
+// to settings.max_depth (a growth under 1 sums to a bound; over 1 it compounds). The pace
+// is the deepest probe's, taken once from cold caches (which only overstates it), or with
+// `precise`, the fastest of a few warm passes of some milliseconds each.
 RayTreeEstimate EstimateRayTree(const Scene& scene, const Accel& accel,
-                                const RenderSettings& settings);
+                                const RenderSettings& settings, bool precise);
 constexpr int kProbeDepth = 12;
 
 }  // namespace rowtrace
