@@ -40,7 +40,13 @@ endif()
 
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
+# The C API only: the MPI-2 C++ bindings (libmpi_cxx) would cost every start a library.
+set(MPI_CXX_SKIP_MPICXX ON)
 find_package(MPI REQUIRED COMPONENTS CXX)
+# No run path: Debian's loader finds libmpi by its cache, while the path CMake would add
+# for OpenMPI's development directory (and an empty entry, the working directory) sends
+# every start through some 180 failed opens.
+set(CMAKE_SKIP_BUILD_RPATH ON)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(zstd REQUIRED)
