@@ -117,10 +117,10 @@ TEST(TachyonShading, MirrorAddsTheReflectedColourAndFogBlendsToItsColour) {
       "COLOR 1 1 1 TEXFUNC 0\n"));
   EXPECT_NEAR(mirror[kMiddle].b, Tachyon8(0.2 + 0.5 * 0.6), 1);
   // Linear fog from 0 to 10: at distance 5 the colour is half the fog's.
-  const auto fogged = Render(Scene9(
-      "FOG LINEAR START 0 END 10 DENSITY 1 COLOR 1 1 1\n"
-      "PLANE CENTER 0 0 5 NORMAL 0 0 -1 TEXTURE AMBIENT 1 DIFFUSE 0 SPECULAR 0 OPACITY 1 "
-      "COLOR 0 0 0 TEXFUNC 0\n"));
+  const auto fogged = Render(
+      Scene9("FOG LINEAR START 0 END 10 DENSITY 1 COLOR 1 1 1\n"
+             "PLANE CENTER 0 0 5 NORMAL 0 0 -1 TEXTURE AMBIENT 1 DIFFUSE 0 SPECULAR 0 OPACITY 1 "
+             "COLOR 0 0 0 TEXFUNC 0\n"));
   EXPECT_NEAR(fogged[kMiddle].r, Tachyon8(0.5), 2);
 }
 

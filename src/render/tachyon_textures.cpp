@@ -157,9 +157,7 @@ RGB TachyonTextures::ColorAt(const Material& material, const Vec3f& point, doubl
     case TextureFunction::kConstant:
       return base;
     case TextureFunction::kChecker: {
-      auto q = [](double p, double c) {
-        return static_cast<long>(std::abs(p - c) * 3 + 0.5) % 2;
-      };
+      auto q = [](double p, double c) { return static_cast<long>(std::abs(p - c) * 3 + 0.5) % 2; };
       return (q(px, cx) + q(py, cy) + q(pz, cz)) % 2 ? kCheckerOdd : kCheckerEven;
     }
     case TextureFunction::kGrit: {
@@ -176,7 +174,8 @@ RGB TachyonTextures::ColorAt(const Material& material, const Vec3f& point, doubl
     case TextureFunction::kMarble: {
       double d = px + 0.0006 * TachyonNoise(px, py, pz);
       d = d * (static_cast<int>(d) % 25);
-      const double i = std::clamp(0.1 * std::abs(d - 10.0 - 20.0 * (static_cast<int>(d) * 0.05)), 0.0, 1.0);
+      const double i =
+          std::clamp(0.1 * std::abs(d - 10.0 - 20.0 * (static_cast<int>(d) * 0.05)), 0.0, 1.0);
       return RGB(static_cast<float>((1 + std::sin(6.28 * i)) / 2),
                  static_cast<float>((1 + std::sin(16.28 * i)) / 2),
                  static_cast<float>((1 + std::cos(30.28 * i)) / 2));
@@ -190,14 +189,16 @@ RGB TachyonTextures::ColorAt(const Material& material, const Vec3f& point, doubl
       return grain < 40 ? RGB(0.8f, 1.0f, 0.2f) : RGB(0);
     }
     case TextureFunction::kGradient: {
-      const double f = std::clamp(static_cast<double>(TachyonNoise(px - cx, py - cy, pz - cz)), 0.01, 1.0);
+      const double f =
+          std::clamp(static_cast<double>(TachyonNoise(px - cx, py - cy, pz - cz)), 0.01, 1.0);
       return base * static_cast<float>(f);
     }
     case TextureFunction::kCylinderChecker: {
       const double qx = px - cx, qy = py - cy, qz = pz - cz;
       double u = std::acos(qx / std::sqrt(qx * qx + qy * qy)) / kTwoPi;
       if (qy < 0) u = 1 - u;
-      const long a = static_cast<long>(std::abs(u) * 18) % 2, b = static_cast<long>(std::abs(qz) * 10) % 2;
+      const long a = static_cast<long>(std::abs(u) * 18) % 2,
+                 b = static_cast<long>(std::abs(qz) * 10) % 2;
       return (a + b) % 2 ? kCheckerOdd : kCheckerEven;
     }
     case TextureFunction::kCylinderImage:
