@@ -5,6 +5,7 @@
 
 #include "core/hash_rng.h"
 #include "render/render_internal.h"
+#include "render/specular_power.h"
 
 namespace rowtrace {
 namespace {
@@ -54,13 +55,33 @@ class Kiss93 {
 
 float MaxAbs(const Vec3f& p) { return std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}); }
 
-// Tachyon's display value (its 8-bit file truncates c 255) as the linear light whose 8-bit
-// sRGB code, rounded, is that value: the rest of the pipeline works in linear light.
+// Tachyon's display value as linear light: its 8-bit file truncates c 255 (a float
+// product), so the byte b is taken as Tachyon takes it, and the fraction past b placed
+// strictly inside b's bin of the sRGB code, which the rest of the pipeline rounds back to
+// b. Colours on a bin's edge (0.2, the background of many a scene) are exact so. Within a
+// bin the curve is taken as straight; its ends come from SpecularPower, whose bits do not
+// depend on the CPU as libm's do.
+struct DisplayBins {
+  float low[256], high[256];  // the linear light 0.499 of a step inside each bin's ends
+  DisplayBins() {
+    auto linear = [](float w) {
+      if (!(w > 0)) return 0.0f;
+      return w <= 0.04045f ? w / 12.92f : SpecularPower((w + 0.055f) / 1.055f, 2.4f);
+    };
+    for (int b = 0; b < 256; ++b) {
+      low[b] = linear((static_cast<float>(b) - 0.499f) / 255.0f);
+      high[b] = linear((static_cast<float>(b) + 0.499f) / 255.0f);
+    }
+  }
+};
+
 RGB DisplayToLinear(const RGB& c) {
+  static const DisplayBins bins;
   auto one = [](float v) {
-    return SrgbToLinear(std::clamp(v, 0.0f, 1.0f) - 0.5f / 255.0f < 0
-                            ? 0.0f
-                            : std::clamp(v, 0.0f, 1.0f) - 0.5f / 255.0f);
+    const float scaled = std::clamp(v, 0.0f, 1.0f) * 255.0f;
+    const float byte = std::floor(scaled);
+    const int b = static_cast<int>(byte);
+    return bins.low[b] + (bins.high[b] - bins.low[b]) * (scaled - byte);
   };
   return RGB(one(c.r), one(c.g), one(c.b));
 }
@@ -273,8 +294,7 @@ void TachyonIntegrator::DirectLight(const Surface* surf, int count, RGB* diffuse
       const Vec3f h = to_light[i] - s.d;
       const float c = Dot(s.n, h);
       if (!(c > kMinContribution)) continue;
-      const float power =
-          std::pow(c / Length(h), m.shininess) * look.light_scale * m.specular;
+      const float power = SpecularPower(c / Length(h), m.shininess) * look.light_scale * m.specular;
       highlight[lane[i]] += (m.phong_metal ? s.color : light.color) * power;
     }
   }
@@ -313,8 +333,7 @@ void TachyonIntegrator::Occlusion(const Surface* surf, int count, int level, RGB
 }
 
 void TachyonIntegrator::Shade(const Ray* rays, const Hit* hits, const RayState* states, int count,
-                              int level, uint64_t* signatures, RGB* colors,
-                              RayStats* stats) const {
+                              int level, uint64_t* signatures, RGB* colors, RayStats* stats) const {
   const TachyonLook& look = scene_.look;
   BatchArray<Surface, kShadeBatch> surf;
   // Tachyon counts depth down from RAYDEPTH: at 1, a reflected or transmitted ray sees the
@@ -368,8 +387,8 @@ void TachyonIntegrator::Shade(const Ray* rays, const Hit* hits, const RayState* 
   bool sub_reflected[kMax];
   int nsub = 0;
   BatchArray<float, kShadeBatch> alpha;
-  BatchArray<uint8_t, kShadeBatch> blends;  // 1: the surface's light scaled by its opacity
-  BatchArray<uint8_t, kShadeBatch> fogged;  // a surface lit here, fogged at the end
+  BatchArray<uint8_t, kShadeBatch> blends;    // 1: the surface's light scaled by its opacity
+  BatchArray<uint8_t, kShadeBatch> fogged;    // a surface lit here, fogged at the end
   BatchArray<RGB, kShadeBatch> seen_through;  // at the last level: the background, unscaled
   for (int k = 0; k < count; ++k) {
     Surface& s = surf[k];
@@ -437,8 +456,7 @@ void TachyonIntegrator::Shade(const Ray* rays, const Hit* hits, const RayState* 
       const int m = std::min(int{kShadeBatch}, nsub - i0);
       BatchArray<Hit, kShadeBatch> sub_hits;
       Intersect(&sub[i0], m, sub_hits, &sub_left[i0]);
-      Shade(&sub[i0], sub_hits, &sub_state[i0], m, level + 1, &sub_sig[i0], &sub_color[i0],
-            stats);
+      Shade(&sub[i0], sub_hits, &sub_state[i0], m, level + 1, &sub_sig[i0], &sub_color[i0], stats);
     }
   }
   for (int i = 0; i < nsub; ++i)
@@ -450,9 +468,9 @@ void TachyonIntegrator::Shade(const Ray* rays, const Hit* hits, const RayState* 
   for (int i = 0; i < nsub; ++i) {
     const int k = sub_lane[i];
     if (!sub_reflected[i]) colors[k] += sub_factor[i] * sub_color[i];
-    signatures[k] = MixSignature(Mix64(signatures[k]) ^ sub_sig[i],
-                                 sub_reflected[i] ? 0x5245464cu : 0x52465241u,
-                                 static_cast<uint32_t>(level));
+    signatures[k] =
+        MixSignature(Mix64(signatures[k]) ^ sub_sig[i],
+                     sub_reflected[i] ? 0x5245464cu : 0x52465241u, static_cast<uint32_t>(level));
   }
   for (int k = 0; k < count; ++k)
     if (fogged[k]) colors[k] = Fog(rays[k], states[k], surf[k].t, colors[k]);
