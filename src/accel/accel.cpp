@@ -569,6 +569,9 @@ struct Accel::Impl {
   std::vector<std::array<float, 9>> instance_linear;
   std::unique_ptr<FlatIntersector> flat;  // instead of Embree, for tiny scenes
   const EmbreePackets* packets = nullptr;
+  // Discs too wide to bound (Tachyon's planes), unclipped, met outside Embree: in its BVH
+  // such a disc's box holds everything, and every ray would call back into it.
+  std::vector<uint32_t> far_discs;
 
   ~Impl() {
     if (top) rtcReleaseScene(top);
@@ -642,7 +645,13 @@ Accel::Accel(const Scene& scene, Intersector intersector, int build_threads, Isa
   // must run the same one.
   impl_->packets = &EmbreePacketsFor(isa);
   impl_->device = NewDevice(isa);
-  impl_->own.Build(impl_->device, scene, Selection::All(scene), build_threads);
+  Selection selection = Selection::All(scene);
+  std::erase_if(selection.discs, [&](uint32_t i) {
+    const bool far = scene.discs[i].outer >= kFarDisc && !scene.ClipOf(scene.FirstDiscObject() + i);
+    if (far) impl_->far_discs.push_back(i);
+    return far;
+  });
+  impl_->own.Build(impl_->device, scene, selection, build_threads);
 }
 
 Accel::Accel(const Scene& scene, std::shared_ptr<const AccelParts> parts,
@@ -707,6 +716,22 @@ void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits, const LeftTri
         impl_->WorldNormal(inst, Vec3f(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
     if (info.kind == GeomKind::kSpheres) RefineSphereHit(scene_.spheres[hit.object], rays[i], &hit);
   }
+  for (uint32_t di : impl_->far_discs) {
+    const Disc& d = scene_.discs[di];
+    for (int i = 0; i < count; ++i) {
+      float t;
+      Vec3f n;
+      // Nearer than what Embree found, as Embree would have taken it.
+      if (!IntersectDisc(d, rays[i].org, rays[i].dir, rays[i].tnear,
+                         hits[i].valid() ? hits[i].t : rays[i].tfar, &t, &n))
+        continue;
+      hits[i] = Hit{};
+      hits[i].t = t;
+      hits[i].object = scene_.FirstDiscObject() + di;
+      hits[i].material = d.material;
+      hits[i].geometric_normal = n;
+    }
+  }
 }
 
 RGB Accel::Transmittance(const Ray& ray) const {
@@ -730,6 +755,26 @@ void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out,
   alignas(32) RTCRay8 r;
   impl_->packets->ray8(rays, count, valid, &r);
   rtcOccluded8(valid, impl_->root(), &ctx.base, &r);
+  for (uint32_t di : impl_->far_discs) {
+    const Disc& d = scene_.discs[di];
+    const Material& m = scene_.materials[d.material];
+    for (int i = 0; i < count; ++i) {
+      float t;
+      Vec3f n;
+      if (r.tfar[i] == -INFINITY ||
+          !IntersectDisc(d, rays[i].org, rays[i].dir, rays[i].tnear, rays[i].tfar, &t, &n))
+        continue;
+      // As AbsorbShadowHit.
+      double* tr = ctx.transmittance[i];
+      if (m.Transmissive()) {
+        tr[0] *= m.transmission.r;
+        tr[1] *= m.transmission.g;
+        tr[2] *= m.transmission.b;
+      }
+      if (!m.Transmissive() || std::max(tr[0], std::max(tr[1], tr[2])) < kOpaqueEnough)
+        r.tfar[i] = -INFINITY;
+    }
+  }
   for (int i = 0; i < count; ++i) {
     if (r.tfar[i] == -INFINITY) {
       out[i] = RGB(0);

@@ -321,6 +321,36 @@ TEST(AccelDiscAndBox, HitsHolesInsidesAndShadows) {
   EXPECT_EQ(accel.Transmittance(Ray{{1.5f, 0, 0}, {0, 0, 1}, 0, 20}), RGB(0));
 }
 
+// A plane (a disc of radius kFarDisc) is met outside Embree's tree, by the same rules: the
+// nearest hit wins whichever side found it, and a glass plane dims a shadow once.
+TEST(AccelDiscAndBox, PlanesMeetRaysLikeAnyOtherObject) {
+  Scene s;
+  Material glass;
+  glass.transmission = RGB(0.5f);
+  s.AddMaterial(Material{});
+  s.AddMaterial(glass);
+  s.spheres.push_back(Sphere{{0, 0, 3}, 1, 0});                    // before the plane
+  s.spheres.push_back(Sphere{{5, 0, 12}, 1, 0});                   // behind it
+  s.discs.push_back(Disc{{0, 0, 8}, {0, 0, -1}, 0, kFarDisc, 1});  // a glass plane z = 8
+  const Accel accel(s);
+  Hit hit;
+  ASSERT_TRUE(accel.Intersect(Ray{{0, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 2, 1e-5f);
+  EXPECT_EQ(hit.object, 0u);
+  ASSERT_TRUE(accel.Intersect(Ray{{5, 0, 0}, {0, 0, 1}}, &hit));
+  EXPECT_NEAR(hit.t, 8, 1e-4f);
+  EXPECT_EQ(hit.object, s.FirstDiscObject());
+  EXPECT_EQ(hit.material, 1u);
+  EXPECT_NEAR(std::abs(hit.geometric_normal.z), 1, 1e-6f);
+  ASSERT_TRUE(accel.Intersect(Ray{{1e6f, -3e6f, 20}, {0, 0, -1}}, &hit));  // far out, from behind
+  EXPECT_NEAR(hit.t, 12, 1e-3f);
+  EXPECT_FALSE(accel.Intersect(Ray{{5, 0, 0}, {0, 0, 1}, 0, 7.5f}, &hit));  // stops short
+  EXPECT_FALSE(accel.Intersect(Ray{{5, 0, 0}, {1, 0, 0}}, &hit));           // along it
+  EXPECT_NEAR(accel.Transmittance(Ray{{5, 0, 0}, {0, 0, 1}, 0, 10}).g, 0.5f, 1e-6f);
+  EXPECT_EQ(accel.Transmittance(Ray{{5, 0, 0}, {0, 0, 1}, 0, 20}), RGB(0));  // and the sphere
+  EXPECT_EQ(accel.Transmittance(Ray{{-5, 0, 0}, {0, 0, 1}, 0, 7}), RGB(1));
+}
+
 // A clip group keeps x <= 0.5 of a sphere, a box and a mesh, each in the path of rays
 // along +z: a ray at x > 0.5 passes the cut-away front and meets the inside of what is
 // left, or nothing; unclipped objects after the group are whole. Shadows: a cut-away
