@@ -74,7 +74,10 @@ MemoryRoom AvailableMemory() {
   while (std::getline(groups, line)) {
     const size_t a = line.find(':'), b = line.find(':', a + 1);
     if (a == std::string::npos || b == std::string::npos) continue;
-    const std::string controllers = "," + line.substr(a + 1, b - a - 1) + ",";
+    // Appended, not concatenated: GCC 12 -Wrestrict misreads "," + substr.
+    std::string controllers(1, ',');
+    controllers.append(line, a + 1, b - a - 1);
+    controllers.push_back(',');
     const std::string path = line.substr(b + 1);
     if (controllers == ",,")
       ConsiderCgroups(&room, "/sys/fs/cgroup", path, "memory.max", "memory.current");
