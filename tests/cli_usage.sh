@@ -217,6 +217,22 @@ sys.exit(0 if s["parse"] > 0 and s["broadcast"] == 0 and s["build"] > 0 and s["p
          and 1 < j["peak_memory_mb"] < 4096 else 1)' "$tmp/parts.json" ||
   { echo "FAIL the report's load parts or peak memory:"; cat "$tmp/parts.json"; fail=1; }
 
+# Tachyon's habits: -res W H -format ppm -o FILE is --size WxH into a PPM; without -o,
+# --format names the default file's extension; a -format that disagrees with -o's
+# extension, or one rowtrace does not write, is exit 2 with no file.
+"$rowtrace" render pyramid -res 10 6 -aasamples 3 -format PPM -q -o "$tmp/tachyon.ppm" &&
+  [[ $(head -c 9 "$tmp/tachyon.ppm" | tr '\n' ' ') == "P6 10 6 2" ]] ||
+  { echo "FAIL Tachyon's -res and -format"; fail=1; }
+(cd "$tmp" && "$rowtrace" render pyramid --size 4x4 --format ppm -q && [[ -s pyramid.ppm && ! -e pyramid.png ]]) ||
+  { echo "FAIL --format ppm without -o writes pyramid.ppm"; fail=1; }
+for bad in "--format ppm -o $tmp/mismatch.png" "-format TGA -o $tmp/mismatch.png" "-res 8 -o $tmp/mismatch.png"; do
+  # shellcheck disable=SC2086
+  "$rowtrace" render pyramid --size 4x4 -q $bad 2>"$tmp/err"
+  rc=$?
+  [[ $rc == 2 && ! -e $tmp/mismatch.png && $(wc -l <"$tmp/err") == 1 ]] ||
+    { echo "FAIL '$bad': exit $rc, $(cat "$tmp/err")"; fail=1; }
+done
+
 # --koef is the paper's name for --threshold: the same image, and not the image of another value.
 for t in "--koef 12" "--threshold 12" "--threshold 0"; do
   # shellcheck disable=SC2086

@@ -13,6 +13,7 @@
 #include "cli/info.h"
 #include "cli/render_command.h"
 #include "cli/simulate_command.h"
+#include "cli/tachyon_options.h"
 #include "cluster/launch.h"
 #include "core/error.h"
 #include "core/interrupt_cleanup.h"
@@ -64,8 +65,19 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
+    // Tachyon's habits (-res W H, -aasamples N, ...) become rowtrace's options.
+    std::vector<std::string> args(argv + 1, argv + argc);
     try {
-      app.parse(argc, argv);
+      if (!args.empty() && args[0] == "render") args = TranslateTachyonOptions(args);
+    } catch (const UsageError& e) {
+      if (LaunchRank() == 0)
+        std::fprintf(stderr, "error: %s (see rowtrace render --help)\n", e.what());
+      return 2;
+    }
+    std::reverse(args.begin(), args.end());  // CLI11 takes a vector back to front
+    app.name(argv[0]);
+    try {
+      app.parse(args);
     } catch (const CLI::CallForHelp& e) {
       return app.exit(e);
     } catch (const CLI::CallForAllHelp& e) {

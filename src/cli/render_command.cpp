@@ -66,7 +66,7 @@ std::string FormatDefault(double v) {
 void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("scene", o.scene,
                  "A built-in or shipped scene's name (`rowtrace scenes` lists them) or a .json, "
-                 ".nff or .obj file")
+                 ".nff, .obj or Tachyon .dat file")
       ->capture_default_str();
   CLI::Option* output =
       AddFileOption(app, "-o,--output", o.output,
@@ -74,6 +74,9 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_flag("--no-image", o.no_image,
                "Write no image: render for --report, --profile or --traced-map only")
       ->excludes(output);
+  app.add_option("--format", o.format,
+                 "Image format: png|ppm|pfm|exr; the default output's, and it must agree with "
+                 "-o's extension (Tachyon's -format)");
   app.add_option("--size", o.size, "Image size WIDTHxHEIGHT (default: the scene's own)");
   CLI::Option* aa = AddWholeOption(
       app, "--aa", o.aa, 1, kMaxSamplesPerPixel,
@@ -476,13 +479,13 @@ std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
   return text;
 }
 
-std::string DefaultOutputName(const std::string& scene) {
+std::string DefaultOutputName(const std::string& scene, const std::string& format) {
   std::string name = scene.substr(scene.find_last_of('/') + 1);
   const size_t dot = name.find_last_of('.');
   if (dot != std::string::npos && dot > 0) name.resize(dot);
   for (char& c : name)
     if (c == ':') c = '-';
-  return (name.empty() ? std::string("image") : name) + ".png";
+  return (name.empty() ? std::string("image") : name) + "." + (format.empty() ? "png" : format);
 }
 
 int RunRender(const RenderOptions& options) {
@@ -495,7 +498,26 @@ int RunRender(const RenderOptions& options) {
   }
   RenderOptions o = options;
   const bool default_output = o.output.empty() && !o.no_image;
-  if (default_output) o.output = DefaultOutputName(o.scene);
+  if (!o.format.empty()) {
+    if (o.format != "png" && o.format != "ppm" && o.format != "pfm" && o.format != "exr") {
+      if (LaunchRank() == 0)
+        std::fprintf(stderr, "error: --format %s: rowtrace writes png, ppm, pfm or exr\n",
+                     o.format.c_str());
+      return 2;
+    }
+    const size_t dot = o.output.find_last_of('.');
+    std::string ext = dot == std::string::npos ? "" : o.output.substr(dot + 1);
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!o.output.empty() && ext != o.format) {
+      if (LaunchRank() == 0)
+        std::fprintf(stderr,
+                     "error: --format %s disagrees with -o %s: the extension names the "
+                     "format\n",
+                     o.format.c_str(), o.output.c_str());
+      return 2;
+    }
+  }
+  if (default_output) o.output = DefaultOutputName(o.scene, o.format);
   bool replaces_file = false;
   int failed = 0;
   std::string why;

@@ -1,6 +1,7 @@
 // `rowtrace render`: options, and the run from scene to image file and report.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -18,6 +19,7 @@ struct RenderOptions {
   std::string scene = "whitted";
   std::string output;         // image file; empty writes DefaultOutputName(scene) here
   bool no_image = false;      // render for the report, timings or maps only
+  std::string format;         // png|ppm|pfm|exr: the default output's; must agree with -o's
   std::string size;           // "WxH"; empty keeps the scene's own
   std::optional<int> aa;      // unset: the scene's own (Tachyon's ANTIALIASING), else 1
   std::optional<int> aa_max;  // adaptive sampling, when set
@@ -53,8 +55,8 @@ struct RenderOptions {
 void AddRenderOptions(CLI::App& app, RenderOptions& options);
 // Where an image goes when no -o is given, as POV-Ray and Tachyon have a default: the
 // scene's name (a file's base name, a built-in's name with ':' as '-') plus .png, in the
-// current folder.
-std::string DefaultOutputName(const std::string& scene);
+// current folder. `format` (png when empty) is its extension.
+std::string DefaultOutputName(const std::string& scene, const std::string& format = "");
 int RunRender(const RenderOptions& options);
 
 // The options resolved against each other and the scene.

@@ -601,8 +601,9 @@ SequencePlan PlanSequence(const RenderOptions& o, const Animation& animation, bo
   plan.frames = ParseFrames(o.frames.empty() ? "all" : o.frames, animation.frames);
   plan.output = o.output;
   if (default_output && plan.frames.size() > 1) {
-    const std::string name = DefaultOutputName(o.scene);
-    plan.output = name.substr(0, name.size() - 4) + "-%04d.png";
+    const std::string ext = o.format.empty() ? "png" : o.format;
+    const std::string name = DefaultOutputName(o.scene, ext);
+    plan.output = name.substr(0, name.size() - ext.size() - 1) + "-%04d." + ext;
   }
   // A pattern takes any number of frames, one included: a render farm gives each task the
   // job's one pattern and a chunk of frames, often a single one.
