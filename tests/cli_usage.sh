@@ -214,7 +214,7 @@ fi
   { echo "FAIL render pyramid for the load's parts"; fail=1; }
 python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); s=j["seconds"]
 sys.exit(0 if s["parse"] > 0 and s["broadcast"] == 0 and s["build"] > 0 and s["parse"] + s["build"] <= s["load"]
-         and 1 < j["peak_memory_mb"] < 4096 else 1)' "$tmp/parts.json" ||
+         and 1 < j["peak_memory_mb"] < 4096 and j["scene_bytes"] == 0 else 1)' "$tmp/parts.json" ||
   { echo "FAIL the report's load parts or peak memory:"; cat "$tmp/parts.json"; fail=1; }
 
 # Tachyon's habits: -res W H -format ppm -o FILE is --size WxH into a PPM; without -o,

@@ -324,6 +324,7 @@ void LoadFromFiles(const RenderOptions& o, bool distributed, LoadedScene* out) {
   if (distributed) {
     t = WallSeconds();
     out->bytes = EncodeScene(*out->scene, out->hash);
+    out->times.scene_bytes = out->bytes.size();
     out->animation_bytes = EncodeAnimation(out->animation);
     out->times.broadcast = WallSeconds() - t;
   }

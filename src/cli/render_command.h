@@ -71,6 +71,7 @@ struct ResolvedRender {
 // and decoding the loaded scene (under MPI), building the BVH.
 struct LoadTimes {
   double parse = 0, broadcast = 0, build = 0;
+  uint64_t scene_bytes = 0;  // the encoded scene rank 0 sends (0 in one process)
 };
 
 // --profile's CSV: each band's rows, render seconds and wire bytes.

@@ -51,6 +51,7 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
       {"broadcast", times.broadcast},     {"build", times.build},           {"render", render_s},
       {"startup", frame.startup_seconds}, {"write", t.written - t.rendered}};
   j["peak_memory_mb"] = PeakMemoryMb();  // rank 0's
+  j["scene_bytes"] = times.scene_bytes;  // the binary scene broadcast, under MPI
   j["pixels"] = static_cast<uint64_t>(settings.render.width) * settings.render.height;
   j["primary_samples"] = frame.stats.rays.primary;
   j["rays"] = rays;
