@@ -101,8 +101,9 @@ std::vector<std::string> TranslateTachyonOptions(const std::vector<std::string>&
       i += 1;
     } else if (name == "-format") {
       if (i + 1 >= args.size())
-        throw UsageError(a + ": needs an image format after it (Tachyon's option; rowtrace: "
-                             "--format png|ppm|pfm|exr)");
+        throw UsageError(a +
+                         ": needs an image format after it (Tachyon's option; rowtrace: "
+                         "--format png|ppm|pfm|exr)");
       const std::string format = Lower(args[i + 1]);
       if (format != "png" && format != "ppm" && format != "pfm" && format != "exr")
         throw UsageError(a + " " + args[i + 1] +
@@ -113,8 +114,8 @@ std::vector<std::string> TranslateTachyonOptions(const std::vector<std::string>&
     } else if (name == "-nosave") {
       out.push_back("--no-image");
     } else if (auto it = Refused().find(name); it != Refused().end()) {
-      throw UsageError(a + " is Tachyon's option, which rowtrace does not take; instead: " +
-                       it->second);
+      throw UsageError(
+          a + " is Tachyon's option, which rowtrace does not take; instead: " + it->second);
     } else {
       out.push_back(a);
     }
