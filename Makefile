@@ -97,10 +97,11 @@ bench-peers: build
 	@bench/assemble.sh
 
 # Each harness runs FUZZ_SECONDS on one core, seeded with fuzz/seeds and the SPD scenes;
-# new inputs go to build-fuzz/corpus, crashes to build-fuzz/crash-*. texture decodes image
+# new inputs go to build-fuzz/corpus, crashes to build-fuzz/crash-*. tachyon takes
+# tachyon-doc's example scenes as seeds too, where they are installed. texture decodes image
 # files, scene_wire the scene message that workers receive.
 FUZZ_SECONDS ?= 60
-FUZZ_HARNESSES ?= nff obj json texture scene_wire
+FUZZ_HARNESSES ?= nff obj json tachyon texture scene_wire
 fuzz:
 	@scripts/install-deps.sh fuzz
 	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
@@ -109,6 +110,8 @@ fuzz:
 	@set -e; for h in $(FUZZ_HARNESSES); do \
 	  mkdir -p build-fuzz/corpus/$$h; \
 	  seeds="fuzz/seeds/$$h"; if [ $$h = nff ]; then seeds="$$seeds scenes/spd"; fi; \
+	  tachyon_scenes=/usr/share/doc/tachyon/examples/scenes; \
+	  if [ $$h = tachyon ] && [ -d $$tachyon_scenes ]; then seeds="$$seeds $$tachyon_scenes"; fi; \
 	  echo "fuzz_$$h: $(FUZZ_SECONDS) s"; \
 	  build-fuzz/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
 	    -max_len=262144 -print_final_stats=1 -artifact_prefix=build-fuzz/crash-$$h- \

@@ -24,7 +24,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/stb_image_impl.cpp PROPE
   COMPILE_OPTIONS "-w;-fno-sanitize=nonnull-attribute")
 target_link_libraries(rowtrace_fuzz_lib PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB)
 
-foreach(name nff obj json texture scene_wire)
+foreach(name nff obj json tachyon texture scene_wire)
   add_executable(fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE rowtrace_fuzz_lib)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
