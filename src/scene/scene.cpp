@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 
@@ -106,50 +107,73 @@ void Check(bool ok, const std::string& what) {
 bool Finite(float v) { return std::isfinite(v); }
 
 // Walks every field Fields lists and names the first number that is not finite, as
-// "spheres[3].center": no NaN or infinity reaches the intersectors or the shading.
+// "spheres[3].center": no NaN or infinity reaches the intersectors or the shading. The
+// path is kept as steps and spelt out only for a bad number: scenes hold millions.
 class FiniteCheck {
  public:
   template <typename T>
   void Field(const char* name, const T& x) {
     if (!bad_.empty()) return;
-    const size_t mark = path_.size();
-    if (*name) path_ += path_.empty() ? name : std::string(".") + name;
+    const bool named = *name;
+    if (named) Push(Step{name, 0});
     Visit(x);
-    path_.resize(mark);
+    if (named) --depth_;
   }
   const std::string& bad() const { return bad_; }
 
  private:
+  struct Step {
+    const char* name;  // null: an index
+    size_t index;
+  };
+
   template <typename T>
   void Visit(const T& x) {
     if constexpr (std::is_same_v<T, float>) {
-      if (!std::isfinite(x)) bad_ = path_;
+      if (!std::isfinite(x)) Bad();
     } else if constexpr (std::is_same_v<T, Vec3f> || std::is_same_v<T, RGB>) {
-      if (!IsFiniteAll(x)) bad_ = path_;
+      if (!IsFiniteAll(x)) Bad();
     } else if constexpr (IsOptional<T>::value) {
       if (x) Visit(*x);
     } else if constexpr (IsVector<T>::value) {
       using E = typename T::value_type;
       if constexpr (!std::is_integral_v<E>)
         for (size_t i = 0; i < x.size() && bad_.empty(); ++i) {
-          const size_t mark = path_.size();
-          path_.push_back('[');
-          path_.append(std::to_string(i));
-          path_.push_back(']');
+          Push(Step{nullptr, i});
           Visit(x[i]);
-          path_.resize(mark);
+          --depth_;
         }
     } else if constexpr (HasFields<T>) {
       Fields(*this, x);
     } else if constexpr (std::is_same_v<T, std::array<float, 8>>) {
       for (float f : x)
-        if (!std::isfinite(f)) bad_ = path_;
+        if (!std::isfinite(f)) Bad();
     }
+  }
+  void Push(const Step& step) {
+    if (depth_ == path_.size()) throw std::logic_error("FiniteCheck: fields nest too deep");
+    path_[depth_++] = step;
+  }
+  void Bad() {
+    for (size_t d = 0; d < depth_; ++d) {
+      const Step& step = path_[d];
+      if (!step.name) {
+        bad_ += '[';
+        bad_ += std::to_string(step.index);
+        bad_ += ']';
+        continue;
+      }
+      if (!bad_.empty()) bad_ += '.';
+      bad_ += step.name;
+    }
+    if (bad_.empty()) bad_ = "a number";
   }
   static bool IsFiniteAll(const Vec3f& v) { return IsFinite(v); }
   static bool IsFiniteAll(const RGB& c) { return c.IsFinite(); }
 
-  std::string path_, bad_;
+  std::array<Step, 32> path_;  // path_[0, depth_): where the walk is
+  size_t depth_ = 0;
+  std::string bad_;
 };
 
 }  // namespace
@@ -169,21 +193,24 @@ void Scene::Validate() const {
         name + "': camera up is parallel to the view direction");
   Check(camera.fov_degrees > 0 && camera.fov_degrees < 180,
         name + "': field of view must be in (0, 180) degrees");
+  // Per object, the message is made only for a bad one: VMD's scenes hold millions.
   for (size_t i = 0; i < spheres.size(); ++i) {
     const auto& s = spheres[i];
-    Check(IsFinite(s.center) && Finite(s.radius) && s.radius > 0,
-          name + "': sphere " + std::to_string(i) + " has a bad centre or radius");
-    Check(s.material < nmat, name + "': sphere " + std::to_string(i) + " material out of range");
+    if (!(IsFinite(s.center) && Finite(s.radius) && s.radius > 0))
+      Check(false, name + "': sphere " + std::to_string(i) + " has a bad centre or radius");
+    if (s.material >= nmat)
+      Check(false, name + "': sphere " + std::to_string(i) + " material out of range");
   }
   for (size_t i = 0; i < cones.size(); ++i) {
     const auto& c = cones[i];
-    Check(IsFinite(c.base) && IsFinite(c.apex) && Finite(c.base_radius) && Finite(c.apex_radius) &&
-              c.base_radius >= 0 && c.apex_radius >= 0 &&
-              (c.base_radius > 0 || c.apex_radius > 0) && Length(c.apex - c.base) > 0,
-          name + "': cone " + std::to_string(i) + " is degenerate");
+    if (!(IsFinite(c.base) && IsFinite(c.apex) && Finite(c.base_radius) && Finite(c.apex_radius) &&
+          c.base_radius >= 0 && c.apex_radius >= 0 && (c.base_radius > 0 || c.apex_radius > 0) &&
+          Length(c.apex - c.base) > 0))
+      Check(false, name + "': cone " + std::to_string(i) + " is degenerate");
     const std::string flat = ConeTooFlat(c.base, c.apex, c.base_radius, c.apex_radius);
-    Check(flat.empty(), name + "': cone " + std::to_string(i) + ": " + flat);
-    Check(c.material < nmat, name + "': cone " + std::to_string(i) + " material out of range");
+    if (!flat.empty()) Check(false, name + "': cone " + std::to_string(i) + ": " + flat);
+    if (c.material >= nmat)
+      Check(false, name + "': cone " + std::to_string(i) + " material out of range");
   }
   for (const auto& m : meshes) {
     Check(m.indices.size() % 3 == 0,
@@ -239,19 +266,22 @@ void Scene::Validate() const {
           name + "': texture '" + t.name + "' has the wrong number of texels");
   for (size_t i = 0; i < discs.size(); ++i) {
     const Disc& d = discs[i];
-    Check(std::abs(Length(d.normal) - 1) < 1e-3f && d.inner >= 0 && d.outer > d.inner,
-          name + "': disc " + std::to_string(i) + " needs a unit normal and inner < outer");
-    Check(BallWithinRange(d.center, d.outer),
-          name + "': disc " + std::to_string(i) + " reaches" + kBeyondRange);
-    Check(d.material < nmat, name + "': disc " + std::to_string(i) + " material out of range");
+    if (!(std::abs(Length(d.normal) - 1) < 1e-3f && d.inner >= 0 && d.outer > d.inner))
+      Check(false,
+            name + "': disc " + std::to_string(i) + " needs a unit normal and inner < outer");
+    if (!(BallWithinRange(d.center, d.outer)))
+      Check(false, name + "': disc " + std::to_string(i) + " reaches" + kBeyondRange);
+    if (d.material >= nmat)
+      Check(false, name + "': disc " + std::to_string(i) + " material out of range");
   }
   for (size_t i = 0; i < boxes.size(); ++i) {
     const Box& b = boxes[i];
-    Check(b.min.x <= b.max.x && b.min.y <= b.max.y && b.min.z <= b.max.z,
-          name + "': box " + std::to_string(i) + " has a corner past its other");
-    Check(WithinCoordinateRange(b.min) && WithinCoordinateRange(b.max),
-          name + "': box " + std::to_string(i) + " reaches" + kBeyondRange);
-    Check(b.material < nmat, name + "': box " + std::to_string(i) + " material out of range");
+    if (!(b.min.x <= b.max.x && b.min.y <= b.max.y && b.min.z <= b.max.z))
+      Check(false, name + "': box " + std::to_string(i) + " has a corner past its other");
+    if (!(WithinCoordinateRange(b.min) && WithinCoordinateRange(b.max)))
+      Check(false, name + "': box " + std::to_string(i) + " reaches" + kBeyondRange);
+    if (b.material >= nmat)
+      Check(false, name + "': box " + std::to_string(i) + " material out of range");
   }
   for (const auto& mat : materials)
     Check(
