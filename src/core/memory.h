@@ -4,6 +4,7 @@
 // the memory is touched, so a render that cannot fit must be refused before it starts.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -18,5 +19,11 @@ MemoryRoom AvailableMemory();
 
 // "27.3 GB", "512 MB": decimal units, three significant digits.
 std::string FormatBytes(double bytes);
+
+// Asks the kernel for huge pages under [data, data + bytes), before it is first touched:
+// fresh memory costs a page fault per 4 KiB page, which on some virtual machines takes
+// longer than filling it (0.3 s of reading a 140 MB file's 0.45 s). Nothing where the
+// kernel gives them only on request and refuses, or the range is small.
+void AdviseHugePages(void* data, size_t bytes);
 
 }  // namespace rowtrace

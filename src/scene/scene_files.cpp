@@ -1,12 +1,14 @@
 #include "scene/scene_files.h"
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace rowtrace {
 
@@ -33,7 +35,11 @@ const std::string& SceneFiles::Read(const std::string& path, const std::string& 
   if (!ec && size > (uint64_t{4} << 30)) throw InputError(where + ": file larger than 4 GiB");
   // Straight into one string of the file's size: a big mesh is read without regrowing.
   std::string bytes;
-  if (!ec) bytes.resize(size);
+  if (!ec) {
+    bytes.reserve(size);
+    AdviseHugePages(bytes.data(), size);
+    bytes.resize(size);
+  }
   in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (in.bad() || static_cast<uint64_t>(in.gcount()) != bytes.size())
     throw InputError(where + ": read error");
