@@ -32,7 +32,9 @@ std::vector<std::pair<std::string, std::string>> ListShippedScenes();
 Scene LoadJsonScene(const std::string& path, SceneFiles& files);
 Scene LoadNffScene(const std::string& path, SceneFiles& files);
 Scene LoadObjScene(const std::string& path, SceneFiles& files);
-// Tachyon's scene language (.dat): docs/scene-format.md, "Tachyon".
-Scene LoadTachyonScene(const std::string& path, SceneFiles& files);
+// Tachyon's scene language (.dat): docs/scene-format.md, "Tachyon". A file of more than two
+// `chunk_bytes` (0: 4 MiB) has its spheres and cylinders read ahead in chunks of about that
+// size on every CPU; the scene is the same to the bit.
+Scene LoadTachyonScene(const std::string& path, SceneFiles& files, size_t chunk_bytes = 0);
 
 }  // namespace rowtrace

@@ -1,22 +1,32 @@
 // Tachyon's scene language (.dat), as Tachyon 0.99 reads it, VMD's and Jmol's exports among
 // its writers: keywords case-insensitive and separated by blanks, `#` comments between
 // statements, INCLUDE, textures by definition or inline, and every object, light and
-// setting of its manual but SCALARVOL and clip groups (docs/scene-format.md, "Tachyon").
+// setting of its manual but SCALARVOL (docs/scene-format.md, "Tachyon"). A big file's
+// spheres and cylinders are read on all cores, ahead of the statement-by-statement reading,
+// which takes each chunk's objects where it finds the chunk begins a statement.
 // Where Tachyon shrugs at a mistake (a word where a number belongs, a count that runs out)
 // this reader stops at the file and line; a scene Tachyon renders, it renders.
+#include <sched.h>
+
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <set>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "core/numbers.h"
 #include "core/text.h"
 #include "scene/load_scene.h"
@@ -32,9 +42,14 @@ constexpr int kMaxVertices = 1 << 28;
 // A clip group's planes: a count past this is a typo, and is named as one.
 constexpr int kMaxClipPlanes = 1 << 16;
 
-bool IsSpace(char c) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
-}
+// C's isspace in the "C" locale, as a table: the lexer asks it of every byte.
+constexpr std::array<bool, 256> kSpaces = [] {
+  std::array<bool, 256> t{};
+  for (unsigned char c : {' ', '\t', '\n', '\r', '\f', '\v'}) t[c] = true;
+  return t;
+}();
+
+bool IsSpace(char c) { return kSpaces[static_cast<unsigned char>(c)]; }
 
 char Upper(char c) { return c >= 'a' && c <= 'z' ? static_cast<char>(c - 'a' + 'A') : c; }
 
@@ -57,27 +72,65 @@ struct Token {
   int line = 0, column = 0;
 };
 
+// What a token is, for messages: "the sphere", or "the sphere's center" (a keyword's
+// value). The words are joined only when a message is made: files hold millions of values.
+struct What {
+  What(const char* what) : what(what) {}  // NOLINT: a plain phrase converts
+  What(const char* what, std::string_view key) : what(what), key(key) {}
+  std::string Text() const {
+    std::string text(what);
+    if (key.empty()) return text;
+    text += "'s ";
+    for (char c : key) text.push_back(c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c);
+    return text;
+  }
+  const char* what;
+  std::string_view key;
+};
+
 // Blank-separated tokens of one file, with their lines and columns.
 class Lexer {
  public:
-  Lexer(std::string path, std::string_view text) : path_(std::move(path)), text_(text) {}
+  Lexer(std::string path, std::string_view text, size_t start = 0)
+      : path_(std::move(path)), text_(text), pos_(start), line_start_(start) {}
 
   const std::string& path() const { return path_; }
   bool AtEnd() {
     SkipBlanks();
     return pos_ >= text_.size();
   }
-  Token Next(const char* what) {
+  Token Next(What what) {
     SkipBlanks();
     if (pos_ >= text_.size())
-      throw InputError(EndLoc(), std::string("the file ends where ") + what + " should be");
+      throw InputError(EndLoc(), "the file ends where " + what.Text() + " should be");
     Token t;
     t.line = line_;
     t.column = static_cast<int>(pos_ - line_start_) + 1;
     const size_t start = pos_;
-    while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
+    const char* const text = text_.data();
+    const size_t size = text_.size();
+    size_t pos = pos_;
+    while (pos < size && !IsSpace(text[pos])) ++pos;
+    pos_ = pos;
     t.text = text_.substr(start, pos_ - start);
     return t;
+  }
+  // Where the next token begins (the end of the text, if none does).
+  size_t Position() {
+    SkipBlanks();
+    return pos_;
+  }
+  // Goes on at `to`, ahead, counting the lines passed.
+  void JumpTo(size_t to) {
+    const char* const from = text_.data() + pos_;
+    const char* const end = text_.data() + to;
+    const auto lines = std::count(from, end, '\n');
+    if (lines > 0) {
+      line_ += static_cast<int>(lines);
+      line_start_ = static_cast<size_t>(static_cast<const char*>(memrchr(from, '\n', end - from)) -
+                                        text_.data() + 1);
+    }
+    pos_ = to;
   }
   // The rest of the line after a `#`.
   void SkipLine() {
@@ -97,14 +150,14 @@ class Lexer {
            std::string(what) + ": expected " + std::string(keyword) + ", found " + Quoted(t.text));
     return t;
   }
-  float Number(const char* what) {
+  float Number(What what) {
     const Token t = Next(what);
     float v;
     if (!ParseFloat(t.text, &v)) {
       double d;
       if (ParseDouble(t.text, &d))
-        Fail(t, std::string(what) + " is too large for a float: " + Quoted(t.text));
-      Fail(t, std::string(what) + ": expected a number, found " + Quoted(t.text));
+        Fail(t, what.Text() + " is too large for a float: " + Quoted(t.text));
+      Fail(t, what.Text() + ": expected a number, found " + Quoted(t.text));
     }
     return v;
   }
@@ -118,50 +171,49 @@ class Lexer {
                   std::to_string(hi) + ", not " + std::to_string(v));
     return v;
   }
-  Vec3f Vector(const char* what) {
+  Vec3f Vector(What what) {
     const float x = Number(what), y = Number(what), z = Number(what);
     return {x, y, z};
   }
   // A position held to the coordinates rowtrace renders; the error names its first number.
-  Vec3f Point(const char* what) {
+  Vec3f Point(What what) {
     SkipBlanks();
     const Token at{std::string_view(), line_, static_cast<int>(pos_ - line_start_) + 1};
     const Vec3f p = Vector(what);
-    if (!WithinCoordinateRange(p)) Fail(at, std::string(what) + " lies" + kBeyondRange);
+    if (!WithinCoordinateRange(p)) Fail(at, what.Text() + " lies" + kBeyondRange);
     return p;
   }
-  RGB Color(const char* what) {
+  RGB Color(What what) {
     const float r = Number(what), g = Number(what), b = Number(what);
     return RGB(r, g, b);
   }
   // The keyword, then a number, named in messages as "the sphere's center".
   float Keyed(std::string_view keyword, const char* what) {
     Expect(keyword, what);
-    return Number(Of(what, keyword).c_str());
+    return Number(What(what, keyword));
   }
   Vec3f KeyedPoint(std::string_view keyword, const char* what) {
     Expect(keyword, what);
-    return Point(Of(what, keyword).c_str());
+    return Point(What(what, keyword));
   }
   Vec3f KeyedVector(std::string_view keyword, const char* what) {
     Expect(keyword, what);
-    return Vector(Of(what, keyword).c_str());
-  }
-  static std::string Of(const char* what, std::string_view keyword) {
-    std::string name(keyword);
-    for (char& c : name) c = c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
-    return std::string(what) + "'s " + name;
+    return Vector(What(what, keyword));
   }
 
  private:
   void SkipBlanks() {
-    while (pos_ < text_.size() && IsSpace(text_[pos_])) {
-      if (text_[pos_] == '\n') {
+    const char* const text = text_.data();
+    const size_t size = text_.size();
+    size_t pos = pos_;
+    while (pos < size && IsSpace(text[pos])) {
+      if (text[pos] == '\n') {
         ++line_;
-        line_start_ = pos_ + 1;
+        line_start_ = pos + 1;
       }
-      ++pos_;
+      ++pos;
     }
+    pos_ = pos;
   }
 
   std::string path_;
@@ -198,7 +250,9 @@ enum class TriangleKind { kFlat, kSmooth, kColored };
 
 class TachyonReader {
  public:
-  TachyonReader(const std::string& path, SceneFiles& files) : path_(path), files_(files) {}
+  TachyonReader(const std::string& path, SceneFiles& files, size_t chunk_bytes)
+      : path_(path), files_(files), chunk_bytes_(chunk_bytes ? chunk_bytes : kReadAheadChunk) {}
+  ~TachyonReader() { StopReadAhead(); }
 
   Scene Load() {
     scene_.name = std::filesystem::path(path_).stem().string();
@@ -217,7 +271,9 @@ class TachyonReader {
     Lexer lex(path_, text);
     ReadHeader(lex);
     include_stack_.push_back(Canonical(path_));
+    StartReadAhead(text, lex.Position());
     ReadStatements(lex, /*top=*/true);
+    StopReadAhead();
     Finish();
     return std::move(scene_);
   }
@@ -245,7 +301,9 @@ class TachyonReader {
   // Statements until END_SCENE or the end of the file (an included file's END_SCENE ends it
   // alone, as in Tachyon).
   void ReadStatements(Lexer& lex, bool top) {
-    while (!lex.AtEnd()) {
+    for (;;) {
+      if (top) TakeReadAhead(lex);
+      if (lex.AtEnd()) return;
       const Token t = lex.Next("a statement");
       const std::string k = UpperCase(t.text);
       if (k == "#") {
@@ -354,7 +412,9 @@ class TachyonReader {
     return it->second;
   }
 
-  TextureBody ReadTextureBody(Lexer& lex, bool vertex_colors) {
+  // `ahead`: read ahead of the reading proper, on another thread, which warns of nothing
+  // and opens no file: such a body is left to the reading proper (Bail).
+  TextureBody ReadTextureBody(Lexer& lex, bool vertex_colors, bool ahead = false) {
     TextureBody b;
     b.ambient = lex.Keyed("AMBIENT", "the texture");
     b.diffuse = lex.Keyed("DIFFUSE", "the texture");
@@ -394,6 +454,7 @@ class TachyonReader {
     if (!ParseInt(number.text, &f))
       lex.Fail(number, "TEXFUNC: expected a whole number, found " + Quoted(number.text));
     ProceduralTexture& p = b.procedural;
+    if (ahead && (f < 0 || f >= 7)) throw Bail{};
     if (f < 0 || f > 10) {
       Warn(lex.Loc(number), "TEXFUNC " + std::to_string(f) +
                                 " is no texture function; the colour is used, as Tachyon does");
@@ -1091,8 +1152,214 @@ class TachyonReader {
                    first_degenerate_.ToString().c_str(), degenerate_, degenerate_ == 1 ? "" : "s");
   }
 
+  // ---- a big file's spheres and cylinders, read ahead on all cores ----
+
+  // One stretch of the file read ahead: its statements [begin, end), all spheres and finite
+  // cylinders, their materials indices into `textures` (each a TEXDEF name, or else an inline
+  // body), in the order of their first use.
+  struct Chunk {
+    size_t begin = 0, end = 0;
+    std::vector<Sphere> spheres;
+    std::vector<Cone> cones;
+    struct Texture {
+      std::string_view name;
+      TextureBody body;
+    };
+    std::vector<Texture> textures;
+    bool done = false;  // under read_mutex_
+  };
+  struct Bail {};  // a statement read ahead that the reading proper must read
+
+  static constexpr size_t kReadAheadChunk = size_t{4} << 20;
+
+  static bool StartsObject(std::string_view text, size_t at) {
+    for (std::string_view keyword : {std::string_view("SPHERE"), std::string_view("FCYLINDER")}) {
+      const size_t end = at + keyword.size();
+      if (end < text.size() && IsSpace(text[end]) && Is(text.substr(at, keyword.size()), keyword))
+        return true;
+    }
+    return false;
+  }
+
+  // Chunks begin at a line whose first word is SPHERE or FCYLINDER, one every chunk_bytes_
+  // or so after `from`. Whether such a line begins a statement (and not a texture named
+  // Sphere, say) is for the reading proper to find when it gets there.
+  void StartReadAhead(std::string_view text, size_t from) {
+    if (text.size() - from < 2 * chunk_bytes_) return;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    const int cpus = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+    if (cpus < 2 && chunk_bytes_ == kReadAheadChunk) return;
+    constexpr size_t kLookFor = 1 << 16;  // bytes past a cut to look for such a line
+    for (size_t cut = from + chunk_bytes_; cut < text.size();
+         cut = std::max(cut, chunks_.empty() ? 0 : chunks_.back().begin) + chunk_bytes_) {
+      for (size_t line = text.find('\n', cut);
+           line != std::string_view::npos && line < cut + kLookFor;
+           line = text.find('\n', line + 1)) {
+        size_t at = line + 1;
+        while (at < text.size() && (text[at] == ' ' || text[at] == '\t' || text[at] == '\r')) ++at;
+        if (StartsObject(text, at)) {
+          chunks_.emplace_back().begin = at;
+          break;
+        }
+      }
+    }
+    if (chunks_.empty()) return;
+    read_text_ = text;
+    const size_t threads = std::min(chunks_.size(), static_cast<size_t>(std::max(1, cpus)));
+    read_ahead_limit_ = 4 * threads;
+    for (size_t t = 0; t < threads; ++t) readers_.emplace_back([this] { ReadChunks(); });
+  }
+
+  // A reader thread: the next chunk not taken, while the reading proper is not too far
+  // behind (so that chunks waiting to be taken hold little memory).
+  void ReadChunks() {
+    for (;;) {
+      const size_t i = next_read_++;
+      if (i >= chunks_.size()) return;
+      {
+        std::unique_lock<std::mutex> lock(read_mutex_);
+        read_cv_.wait(lock, [&] { return stop_reading_ || i < taken_ + read_ahead_limit_; });
+        if (stop_reading_) return;
+      }
+      Chunk& c = chunks_[i];
+      const size_t stop = i + 1 < chunks_.size() ? chunks_[i + 1].begin : read_text_.size();
+      ReadChunk(c, stop);
+      std::lock_guard<std::mutex> lock(read_mutex_);
+      c.done = true;
+      read_cv_.notify_all();
+    }
+  }
+
+  // Spheres and finite cylinders from c.begin to the first statement at or past `stop`, or
+  // to the first other statement, or to the first that fails to read: there the reading
+  // proper goes on, and says what is wrong.
+  void ReadChunk(Chunk& c, size_t stop) {
+    Lexer lex(path_, read_text_, c.begin);
+    std::map<std::string_view, uint32_t> named;
+    std::map<decltype(TextureBody{}.Key()), uint32_t> bodies;
+    auto texture = [&](Lexer& lex) -> uint32_t {
+      const Token t = lex.Next("the object's texture");
+      if (!Is(t.text, "TEXTURE")) {
+        const auto [it, added] = named.emplace(t.text, static_cast<uint32_t>(c.textures.size()));
+        if (added) c.textures.push_back({t.text, TextureBody{}});
+        return it->second;
+      }
+      TextureBody body = ReadTextureBody(lex, false, /*ahead=*/true);
+      const auto [it, added] = bodies.emplace(body.Key(), static_cast<uint32_t>(c.textures.size()));
+      if (added) c.textures.push_back({std::string_view(), std::move(body)});
+      return it->second;
+    };
+    for (;;) {
+      c.end = lex.Position();
+      if (c.end >= stop || c.end >= read_text_.size()) return;
+      try {
+        const Token t = lex.Next("a statement");
+        if (t.text == "#") {
+          lex.SkipLine();
+        } else if (Is(t.text, "SPHERE")) {
+          Sphere s;
+          s.center = lex.KeyedPoint("CENTER", "the sphere");
+          s.radius = Radius(lex, "the sphere");
+          s.material = texture(lex);
+          c.spheres.push_back(s);
+        } else if (Is(t.text, "FCYLINDER")) {
+          const Vec3f base = lex.KeyedPoint("BASE", "the cylinder");
+          const Vec3f apex = lex.KeyedPoint("APEX", "the cylinder");
+          const float r = Radius(lex, "the cylinder");
+          const uint32_t material = texture(lex);
+          if (Length(apex - base) > 0) c.cones.push_back(Cone{base, r, apex, r, material, false});
+        } else {
+          return;
+        }
+      } catch (const InputError&) {
+        return;
+      } catch (const Bail&) {
+        return;
+      }
+    }
+  }
+
+  // Where the reading proper has come to a chunk's beginning, at a statement, it takes the
+  // chunk's objects and goes on where the chunk ends; a chunk it has passed is dropped.
+  void TakeReadAhead(Lexer& lex) {
+    while (taken_ < chunks_.size()) {
+      Chunk& c = chunks_[taken_];
+      const size_t at = lex.Position();
+      if (at < c.begin) return;
+      {
+        std::unique_lock<std::mutex> lock(read_mutex_);
+        read_cv_.wait(lock, [&] { return c.done; });
+      }
+      if (at == c.begin && Take(c)) lex.JumpTo(c.end);
+      c = Chunk{};  // its memory back
+      std::lock_guard<std::mutex> lock(read_mutex_);
+      ++taken_;
+      read_cv_.notify_all();
+    }
+  }
+
+  // The chunk's objects, with its textures made the materials the reading proper would
+  // have made, in the same order; false (nothing taken) where a name is not defined yet.
+  bool Take(const Chunk& c) {
+    std::vector<MaterialId> ids(c.textures.size());
+    for (size_t i = 0; i < c.textures.size(); ++i) {
+      if (c.textures[i].name.empty()) continue;
+      const auto it = texdefs_.find(std::string(c.textures[i].name));
+      if (it == texdefs_.end()) return false;
+      ids[i] = it->second;
+    }
+    for (size_t i = 0; i < c.textures.size(); ++i)
+      if (c.textures[i].name.empty()) ids[i] = MaterialFor(c.textures[i].body);
+    if (!reserved_) {
+      // Room for as many more objects as this chunk's share of the rest of the file holds.
+      reserved_ = true;
+      const double scale = 1.05 * static_cast<double>(read_text_.size() - c.begin) /
+                           static_cast<double>(std::max<size_t>(1, c.end - c.begin));
+      ReserveHuge(scene_.spheres,
+                  scene_.spheres.size() + static_cast<size_t>(c.spheres.size() * scale));
+      ReserveHuge(scene_.cones, scene_.cones.size() + static_cast<size_t>(c.cones.size() * scale));
+    }
+    const size_t spheres = scene_.spheres.size(), cones = scene_.cones.size();
+    scene_.spheres.insert(scene_.spheres.end(), c.spheres.begin(), c.spheres.end());
+    scene_.cones.insert(scene_.cones.end(), c.cones.begin(), c.cones.end());
+    for (size_t i = spheres; i < scene_.spheres.size(); ++i)
+      scene_.spheres[i].material = ids[scene_.spheres[i].material];
+    for (size_t i = cones; i < scene_.cones.size(); ++i)
+      scene_.cones[i].material = ids[scene_.cones[i].material];
+    return true;
+  }
+
+  template <typename T>
+  static void ReserveHuge(std::vector<T>& v, size_t n) {
+    if (n <= v.capacity()) return;
+    v.reserve(n);
+    AdviseHugePages(v.data(), n * sizeof(T));
+  }
+
+  void StopReadAhead() {
+    {
+      std::lock_guard<std::mutex> lock(read_mutex_);
+      stop_reading_ = true;
+      read_cv_.notify_all();
+    }
+    for (std::thread& t : readers_) t.join();
+    readers_.clear();
+  }
+
   const std::string& path_;
   SceneFiles& files_;
+  const size_t chunk_bytes_;
+  std::vector<Chunk> chunks_;
+  std::string_view read_text_;
+  std::vector<std::thread> readers_;
+  std::atomic<size_t> next_read_{0};
+  std::mutex read_mutex_;
+  std::condition_variable read_cv_;
+  size_t read_ahead_limit_ = 0;  // chunks read ahead of the reading proper, at most
+  size_t taken_ = 0;  // chunks the reading proper has taken or dropped; under read_mutex_
+  bool stop_reading_ = false;
+  bool reserved_ = false;  // room made for the objects the chunks hold
   Scene scene_;
   std::map<std::string, MaterialId> texdefs_;
   std::map<decltype(TextureBody{}.Key()), MaterialId> materials_;
@@ -1246,8 +1513,8 @@ void TachyonReader::ReadTpolyFile(Lexer& lex, const Token& at) {
 
 }  // namespace
 
-Scene LoadTachyonScene(const std::string& path, SceneFiles& files) {
-  return TachyonReader(path, files).Load();
+Scene LoadTachyonScene(const std::string& path, SceneFiles& files, size_t chunk_bytes) {
+  return TachyonReader(path, files, chunk_bytes).Load();
 }
 
 }  // namespace rowtrace

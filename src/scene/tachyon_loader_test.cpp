@@ -242,5 +242,101 @@ TEST(TachyonReader, HostileInputIsAnErrorAtItsLine) {
             "s.dat:4:1: SCALARVOL: volume rendering is not supported");
 }
 
+// A big file's spheres and cylinders are read ahead in chunks; the scene, and any error,
+// must be the reading's without them: here with chunks of a few statements, so that
+// statements cross the cuts, a texture named Sphere stands at a line's start, TEXDEFs,
+// comments, a clip group, triangles and inline textures come between, and a name is used
+// before it is defined (an error the reading proper must report at its line).
+std::string BigScene(int n, bool undefined_name) {
+  std::string text =
+      kHead + "TEXDEF Sphere AMBIENT 0 DIFFUSE 0.5 SPECULAR 0 OPACITY 1 COLOR 0 1 0 TEXFUNC 0\n";
+  for (int i = 0; i < n; ++i) {
+    const std::string x = std::to_string(i % 97) + "." + std::to_string(i % 7);
+    switch (i % 9) {
+      case 0:
+        text += "SPHERE CENTER " + x + " 1 2 RAD 0.5 Sphere\n";
+        break;
+      case 1:
+        text += "Sphere\n  Center 1 " + x +
+                " 2\n  Rad 0.25\nTexture\n  Ambient 0 Diffuse 0.65 "
+                "Specular 0 Opacity 1\n  Phong Plastic 0.5 Phong_size 40 Color 0." +
+                std::to_string(i % 5) + " 0.5 0.5 TexFunc 0\n";
+        break;
+      case 2:
+        text += "FCYLINDER BASE 0 0 " + x + " APEX 1 1 " + x + " RAD 0.1\n  Sphere\n";
+        break;
+      case 3:
+        text += "# FCYLINDER in a comment\nfcylinder base 1 1 1 apex 1 1 1 rad 0.1 Sphere\n";
+        break;
+      case 4:
+        text += "TEXDEF t" + std::to_string(i) +
+                " AMBIENT 0 DIFFUSE 0.5 SPECULAR 0 OPACITY 1 COLOR 1 0 " + x +
+                " TEXFUNC 3 CENTER 0 0 0 ROTATE 0 0 0 SCALE 1 1 1\nSPHERE CENTER 0 0 " + x +
+                " RAD 1 t" + std::to_string(i) + "\n";
+        break;
+      case 5:
+        text += i % 2 ? "START_CLIPGROUP NUMPLANES 1 1 0 0 " + x + "\n" : "END_CLIPGROUP\n";
+        break;
+      case 6:
+        text += "TRI V0 0 0 " + x + " V1 1 0 0 V2 0 1 0 Sphere\n";
+        break;
+      default:
+        text += "SPHERE CENTER " + x + " " + x + " 0 RAD 0.75 " + kTexture;
+    }
+  }
+  if (undefined_name) text += "SPHERE CENTER 0 0 0 RAD 1 later\nTEXDEF later " + kTexture;
+  for (int i = 0; i < n / 4; ++i)
+    text += "SPHERE CENTER 3 3 " + std::to_string(i) + " RAD 1 Sphere\n";
+  return text;
+}
+
+TEST(TachyonReader, ChunksReadAheadGiveTheSceneOfTheWholeReading) {
+  const std::string text = BigScene(600, false);
+  auto load = [&](size_t chunk) {
+    SceneFiles files({{"s.dat", text}});
+    return LoadTachyonScene("s.dat", files, chunk);
+  };
+  const Scene whole = load(size_t{1} << 40);  // never read ahead
+  ASSERT_GT(whole.spheres.size(), 300u);
+  for (size_t chunk : {size_t{40}, size_t{333}, size_t{4000}}) {
+    SCOPED_TRACE(chunk);
+    const Scene s = load(chunk);
+    ASSERT_EQ(s.spheres.size(), whole.spheres.size());
+    for (size_t i = 0; i < s.spheres.size(); ++i) {
+      EXPECT_EQ(s.spheres[i].center, whole.spheres[i].center) << i;
+      EXPECT_EQ(s.spheres[i].radius, whole.spheres[i].radius) << i;
+      EXPECT_EQ(s.spheres[i].material, whole.spheres[i].material) << i;
+    }
+    ASSERT_EQ(s.cones.size(), whole.cones.size());
+    for (size_t i = 0; i < s.cones.size(); ++i) {
+      EXPECT_EQ(s.cones[i].base, whole.cones[i].base) << i;
+      EXPECT_EQ(s.cones[i].apex, whole.cones[i].apex) << i;
+      EXPECT_EQ(s.cones[i].material, whole.cones[i].material) << i;
+    }
+    ASSERT_EQ(s.materials.size(), whole.materials.size());
+    for (size_t i = 0; i < s.materials.size(); ++i)
+      EXPECT_EQ(s.materials[i].pigment.color, whole.materials[i].pigment.color) << i;
+    ASSERT_EQ(s.meshes.size(), whole.meshes.size());
+    ASSERT_EQ(s.clip_ranges.size(), whole.clip_ranges.size());
+    for (size_t i = 0; i < s.clip_ranges.size(); ++i) {
+      EXPECT_EQ(s.clip_ranges[i].first_object, whole.clip_ranges[i].first_object);
+      EXPECT_EQ(s.clip_ranges[i].end_object, whole.clip_ranges[i].end_object);
+    }
+  }
+  // The error of a name used before its TEXDEF, at its line, chunks or not.
+  const std::string bad = BigScene(600, true);
+  std::string errors[2];
+  for (int k = 0; k < 2; ++k) {
+    SceneFiles files({{"s.dat", bad}});
+    try {
+      LoadTachyonScene("s.dat", files, k ? 50 : size_t{1} << 40);
+    } catch (const InputError& e) {
+      errors[k] = e.what();
+    }
+  }
+  EXPECT_NE(errors[0].find("no texture named 'later'"), std::string::npos) << errors[0];
+  EXPECT_EQ(errors[1], errors[0]);
+}
+
 }  // namespace
 }  // namespace rowtrace
