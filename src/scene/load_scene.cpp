@@ -100,7 +100,7 @@ AnimatedScene LoadAnimatedScene(const std::string& given, SceneFiles& files) {
     if (ext.empty() && !std::filesystem::exists(spec, ec))
       throw UsageError("unknown scene '" + spec +
                        "' (`rowtrace scenes` lists the built-in and shipped ones)");
-    throw UsageError(spec + ": unknown scene format '" + ext + "' (known: .json .nff .obj)");
+    throw UsageError(spec + ": unknown scene format '" + ext + "' (known: .json .nff .obj .dat)");
   }
   scene.Validate();
   return out;
