@@ -46,6 +46,27 @@ for sched in paper interleaved dynamic; do
     --similar color --schedule $sched --threads 2 -q -o "$WORK/out.pfm"
 done
 
+# A Tachyon scene, shaded as Tachyon shades it (its own 8-bit rule, fog, clip group,
+# textures), is split the same way: one process against 2 and 3 ranks, every schedule,
+# plain and interpolated, and with the scene's file sent as its binary scene.
+for mode in "--step 1" "--step 2 --interp block"; do
+  # shellcheck disable=SC2086
+  "$BIN" render molecule --size 96x72 --aa 4 $mode -q -o "$WORK/tref.png" ||
+    { echo "FAIL: one process, molecule.dat ($mode)"; exit 1; }
+  for sched in paper interleaved dynamic; do
+    for np in 2 3; do
+      # shellcheck disable=SC2086
+      if ! timeout 120 "${MPIRUN[@]}" -np $np "$BIN" render molecule --size 96x72 --aa 4 $mode \
+          --schedule $sched --threads 1 -q -o "$WORK/tout.png" >"$WORK/log" 2>&1; then
+        echo "FAIL: molecule.dat $sched -np $np: mpirun exited non-zero"; sed 's/^/  | /' "$WORK/log" | tail; fail=1
+      elif ! cmp -s "$WORK/tout.png" "$WORK/tref.png"; then
+        echo "FAIL: molecule.dat $sched -np $np $mode: image differs from one process"; fail=1
+      fi
+    done
+  done
+  echo "ok: molecule.dat ($mode), every schedule, 2 and 3 ranks"
+done
+
 # Every wire gives the file of one process, byte for byte, for 8-bit and float files
 # alike (--wire auto picks png, rgb8 and float for these three).
 for ext in png ppm pfm; do
