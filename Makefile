@@ -86,7 +86,7 @@ format-check:
 	@clang-format --dry-run -Werror $(FORMAT_FILES) && echo "format: $(words $(FORMAT_FILES)) files as .clang-format says"
 
 bench: build
-	@scripts/install-deps.sh bench
+	@scripts/install-deps.sh bench tachyon
 	@bench/run-benchmarks.sh $(BUILD)
 
 # rowtrace against Tachyon and POV-Ray, side by side (docs/bench/peers.md); PEERS_FLAGS=--quick to try it.
