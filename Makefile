@@ -119,4 +119,4 @@ fuzz:
 	done
 
 clean:
-	rm -rf $(BUILD) build-sanitize build-fuzz build-deb
+	rm -rf $(BUILD) build-sanitize build-fuzz build-deb build-peers

@@ -24,6 +24,8 @@ run bench/paper.sh "$build" "${quick[@]}"
 run bench/simulate-check.sh "$build" "${quick[@]}"
 run bench/wire.sh "$build" "${quick[@]}"
 run bench/shaped-link.sh "$build" "${quick[@]}"
+# Tachyon's own MPI build, made from Debian's source package, over the same shaped link.
+run bench/tachyon-mpi.sh "$build" "${quick[@]}"
 run bench/quality.sh "$build" "${quick[@]}"
 run bench/animation.sh "$build" "${quick[@]}"
 # ANIMATION_BASELINE=PATH/rowtrace: a binary that rebuilds a moving mesh's BVH every frame

@@ -19,7 +19,7 @@ packages=(
 # pipes an animation's frames to, `loaded` stress-ng for `make test-loaded`.
 for group in "$@"; do
   case "$group" in
-    bench) packages+=(python3 python3-matplotlib) ;;
+    bench) packages+=(python3 python3-matplotlib dpkg-dev) ;;
     fuzz) packages+=(clang libclang-rt-dev) ;;
     peers) packages+=(tachyon tachyon-bin-nox libtachyon-mt-0 povray hyperfine time python3) ;;
     slurm) packages+=(slurm-wlm munge) ;;
