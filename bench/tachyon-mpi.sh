@@ -21,6 +21,7 @@ tachyon=${bench_opt[--tachyon]:-}
 scene_dir=/usr/share/doc/tachyon/examples/scenes
 [[ -d $scene_dir ]] || { echo "tachyon-mpi.sh: needs tachyon-doc (scripts/install-deps.sh tachyon)" >&2; exit 2; }
 mkdir -p "$out" docs/bench
+out=$(realpath "$out")  # the runs go on from the scenes' folder
 work=$(mktemp -d)
 # shellcheck source=tests/lib/netns_hosts.sh
 source tests/lib/netns_hosts.sh
