@@ -146,6 +146,30 @@ for f in "$SCENES"/*.dat; do
   grep -q "^$(basename "$f")|" <<<"$EXPECTED" || { echo "FAIL $(basename "$f"): not listed"; fail=1; }
 done
 
+# Our own scenes written as VMD's TachyonDisplayDevice and as Tachyon users write them
+# (tests/data/tachyon/vmd-export.dat: Perspective_DoF FocalDist, AO, Background_Gradient,
+# Fog Exp2, a clip group, capped FCylinders, a coloured VertexArray with TriMesh and
+# TriStrip, STri, VCSTri; scenes/examples/molecule.dat), against Tachyon. Tachyon 0.99b6
+# knows FocalDist as FocalLength (VMD writes the newer name); with antialiasing off both
+# give the pinhole's image.
+if [[ -z ${TACHYON_EXAMPLES_ONLY:-} ]]; then
+  for own in "$ROOT/tests/data/tachyon/vmd-export.dat" "$ROOT/scenes/examples/molecule.dat"; do
+    name=$(basename "$own" .dat)
+    sed 's/FocalDist/FocalLength/' "$own" >"$WORK/$name.dat"
+    "$TACHYON" "$WORK/$name.dat" -aasamples 0 -numthreads 2 -format PPM -o "$WORK/$name.ppm" >/dev/null 2>&1
+    if ! "$BIN" render "$own" --aa 1 -q -o "$WORK/$name.png" 2>"$WORK/$name.log" || [[ ! -s $WORK/$name.ppm ]]; then
+      echo "FAIL $name.dat: did not render in both: $(tail -1 "$WORK/$name.log")"; fail=1; continue
+    fi
+    eval "$(compare "$WORK/$name.ppm" "$WORK/$name.png")"
+    [[ $psnr == null ]] && psnr=1000
+    if awk -v p="$psnr" 'BEGIN { exit !(p < 40) }'; then
+      echo "FAIL $name.dat: PSNR $psnr dB against Tachyon's image (want >= 40)"; fail=1
+    else
+      echo "ok   $name.dat: PSNR $(printf '%.1f' "$psnr") dB"
+    fi
+  done
+fi
+
 if ((${#psnrs[@]} > 0)); then
   median=$(printf '%s\n' "${psnrs[@]}" | sed 's/^inf$/1000/' | sort -g |
     awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }')
