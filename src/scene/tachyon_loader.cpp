@@ -1272,9 +1272,7 @@ class TachyonReader {
         } else {
           return;
         }
-      } catch (const InputError&) {
-        return;
-      } catch (const Bail&) {
+      } catch (...) {  // an error, a Bail, or no memory: the reading proper meets it too
         return;
       }
     }
@@ -1311,14 +1309,15 @@ class TachyonReader {
     }
     for (size_t i = 0; i < c.textures.size(); ++i)
       if (c.textures[i].name.empty()) ids[i] = MaterialFor(c.textures[i].body);
-    if (!reserved_) {
-      // Room for as many more objects as this chunk's share of the rest of the file holds.
+    if (!reserved_ && c.end - c.begin >= chunk_bytes_ / 2) {
+      // Room for as many more objects as this chunk's share of the rest of the file holds,
+      // and never more than the rest could hold (a statement takes 24 bytes at least).
       reserved_ = true;
-      const double scale = 1.05 * static_cast<double>(read_text_.size() - c.begin) /
-                           static_cast<double>(std::max<size_t>(1, c.end - c.begin));
-      ReserveHuge(scene_.spheres,
-                  scene_.spheres.size() + static_cast<size_t>(c.spheres.size() * scale));
-      ReserveHuge(scene_.cones, scene_.cones.size() + static_cast<size_t>(c.cones.size() * scale));
+      const size_t rest = read_text_.size() - c.begin;
+      const double scale = 1.05 * static_cast<double>(rest) / static_cast<double>(c.end - c.begin);
+      auto more = [&](size_t n) { return std::min(static_cast<size_t>(n * scale), rest / 24); };
+      ReserveHuge(scene_.spheres, scene_.spheres.size() + more(c.spheres.size()));
+      ReserveHuge(scene_.cones, scene_.cones.size() + more(c.cones.size()));
     }
     const size_t spheres = scene_.spheres.size(), cones = scene_.cones.size();
     scene_.spheres.insert(scene_.spheres.end(), c.spheres.begin(), c.spheres.end());
