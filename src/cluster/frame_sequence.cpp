@@ -80,6 +80,7 @@ class SequenceRoot {
       watch_.Check();
     }
     NoteFrozenRanks(cluster_, watch_.frozen());
+    watch_.SendRelease();
   }
 
  private:

@@ -70,6 +70,13 @@ void WorkerWatch::SendFinish() {
       MPI_Send(nullptr, 0, MPI_BYTE, static_cast<int>(r), kTagFinish, MPI_COMM_WORLD);
 }
 
+void WorkerWatch::SendRelease() {
+  if (!frozen_.empty()) return;
+  for (size_t r = 1; r < state_.size(); ++r)
+    if (state_[r] == kGone)
+      MPI_Send(nullptr, 0, MPI_BYTE, static_cast<int>(r), kTagRelease, MPI_COMM_WORLD);
+}
+
 void NoteFrozenRanks(Cluster& cluster, const std::vector<int>& frozen) {
   if (frozen.empty()) return;
   std::string names;
@@ -108,11 +115,21 @@ void SendFinalReport(const RenderLanes& lanes, const Outgoing& out, int64_t rows
     if (flag) {
       MPI_Recv(nullptr, 0, MPI_BYTE, 0, kTagFinish, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       MPI_Send(nullptr, 0, MPI_BYTE, 0, kTagGoodbye, MPI_COMM_WORLD);
-      return;
+      break;
     }
     if (WallSeconds() - last_sent > kHeartbeatSeconds) {
       MPI_Send(nullptr, 0, MPI_BYTE, 0, kTagHeartbeat, MPI_COMM_WORLD);
       last_sent = WallSeconds();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  // Where another rank froze, the root's MPI_Abort ends this process here.
+  for (;;) {
+    int flag = 0;
+    MPI_Iprobe(0, kTagRelease, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
+    if (flag) {
+      MPI_Recv(nullptr, 0, MPI_BYTE, 0, kTagRelease, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      return;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }

@@ -51,6 +51,11 @@ class WorkerWatch {
   // is seen too, and named, before the job ends.
   void SendFinish();
   void SaidGoodbye(int worker);
+  // Once every worker said goodbye and none froze, lets them into MPI_Finalize
+  // (kTagRelease). Where one froze the root ends the job with MPI_Abort instead, and the
+  // others must not be in MPI_Finalize then: Open MPI's mpirun can hang on that race,
+  // after every process is gone.
+  void SendRelease();
   // Every worker that reported has said goodbye or froze.
   bool AllGone() const { return gone_ == static_cast<int>(state_.size()) - 1; }
   const std::vector<int>& frozen() const { return frozen_; }
@@ -71,7 +76,7 @@ void NoteFrozenRanks(Cluster& cluster, const std::vector<int>& frozen);
 // the root cannot, the worker ends it after 10 s. `failure` keeps the first failure.
 void StopOnLaneFailure(Cluster& cluster, RenderLanes& lanes, std::string* failure, int* code);
 // A worker's last message, its RankReport of `rows` sent; then it waits for the root's
-// kTagFinish, sending heartbeats meanwhile, and says goodbye.
+// kTagFinish, sending heartbeats meanwhile, says goodbye, and waits for kTagRelease.
 void SendFinalReport(const RenderLanes& lanes, const Outgoing& out, int64_t rows);
 
 }  // namespace rowtrace

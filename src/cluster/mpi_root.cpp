@@ -79,6 +79,7 @@ class Root {
       watch_.Check();
     }
     NoteFrozenRanks(cluster_, watch_.frozen());
+    watch_.SendRelease();
     progress_.Finish();
     Report();
   }

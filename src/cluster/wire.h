@@ -22,6 +22,7 @@ enum WireTag : int {
   kTagHeartbeat = 7,  // worker -> root: alive; no payload
   kTagFinish = 10,    // root -> worker: every row is in; the job ends; no payload
   kTagGoodbye = 11,   // worker -> root: leaving, after kTagFinish; no payload
+  kTagRelease = 12,   // root -> worker: no rank froze; finalize; no payload
   // A sequence (frame_sequence.cpp):
   kTagFrameChunk = 8,  // root -> worker: FrameSpan; an empty span means no more work
   kTagFrameBands = 9,  // worker -> root: a frame's index, then its finished bands
