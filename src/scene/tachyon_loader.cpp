@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -602,11 +603,28 @@ class TachyonReader {
   // ---- objects ----
 
   void ReadSphere(Lexer& lex) {
+    scene_.spheres.push_back(ParseSphere(lex, [&](Lexer& l) { return TextureRef(l); }));
+  }
+
+  // SPHERE's and FCYLINDER's arguments, the material from texture(lex): the reading proper
+  // and the read-ahead share them.
+  template <typename TextureOf>
+  Sphere ParseSphere(Lexer& lex, TextureOf&& texture) {
     Sphere s;
     s.center = lex.KeyedPoint("CENTER", "the sphere");
     s.radius = Radius(lex, "the sphere");
-    s.material = TextureRef(lex);
-    scene_.spheres.push_back(s);
+    s.material = texture(lex);
+    return s;
+  }
+  // Empty where the axis has no length: nothing to see (Tachyon's too).
+  template <typename TextureOf>
+  std::optional<Cone> ParseFiniteCylinder(Lexer& lex, TextureOf&& texture) {
+    const Vec3f base = lex.KeyedPoint("BASE", "the cylinder");
+    const Vec3f apex = lex.KeyedPoint("APEX", "the cylinder");
+    const float r = Radius(lex, "the cylinder");
+    const MaterialId material = texture(lex);
+    if (!(Length(apex - base) > 0)) return std::nullopt;
+    return Cone{base, r, apex, r, material, false};
   }
 
   float Radius(Lexer& lex, const char* what) {
@@ -627,10 +645,8 @@ class TachyonReader {
   }
 
   void ReadFiniteCylinder(Lexer& lex) {
-    const Vec3f base = lex.KeyedPoint("BASE", "the cylinder");
-    const Vec3f apex = lex.KeyedPoint("APEX", "the cylinder");
-    const float r = Radius(lex, "the cylinder");
-    AddCylinder(base, apex, r, TextureRef(lex));
+    if (auto c = ParseFiniteCylinder(lex, [&](Lexer& l) { return TextureRef(l); }))
+      scene_.cones.push_back(*c);
   }
 
   // A direction after `keyword`, of some length, made a unit one.
@@ -1258,17 +1274,9 @@ class TachyonReader {
         if (t.text == "#") {
           lex.SkipLine();
         } else if (Is(t.text, "SPHERE")) {
-          Sphere s;
-          s.center = lex.KeyedPoint("CENTER", "the sphere");
-          s.radius = Radius(lex, "the sphere");
-          s.material = texture(lex);
-          c.spheres.push_back(s);
+          c.spheres.push_back(ParseSphere(lex, texture));
         } else if (Is(t.text, "FCYLINDER")) {
-          const Vec3f base = lex.KeyedPoint("BASE", "the cylinder");
-          const Vec3f apex = lex.KeyedPoint("APEX", "the cylinder");
-          const float r = Radius(lex, "the cylinder");
-          const uint32_t material = texture(lex);
-          if (Length(apex - base) > 0) c.cones.push_back(Cone{base, r, apex, r, material, false});
+          if (auto cone = ParseFiniteCylinder(lex, texture)) c.cones.push_back(*cone);
         } else {
           return;
         }
