@@ -157,8 +157,13 @@ expect_out_of_memory() {  # label, what the line must name, then the command
     echo "FAIL $what: took $((SECONDS - t0)) s to refuse"; fail=1
   fi
 }
-(ulimit -v 1500000 && expect_out_of_memory "ulimit -v" "RLIMIT_AS" \
-  "$rowtrace" render whitted --size 16000x16000 -o "$tmp/out.pfm" && exit $fail) || fail=1
+# AddressSanitizer reserves terabytes of shadow address space, which no ulimit -v allows.
+if "$rowtrace" info | grep -q '^build .*sanitizers'; then
+  echo "note: a sanitizer build cannot run under ulimit -v; the address-space limit is not tried"
+else
+  (ulimit -v 1500000 && expect_out_of_memory "ulimit -v" "RLIMIT_AS" \
+    "$rowtrace" render whitted --size 16000x16000 -o "$tmp/out.pfm" && exit $fail) || fail=1
+fi
 group=/sys/fs/cgroup/memory/rowtrace-test-$$
 if mkdir "$group" 2>/dev/null && echo 300000000 >"$group/memory.limit_in_bytes" 2>/dev/null; then
   sh -c 'echo $$ >"$1/cgroup.procs" && shift && exec "$@"' sh "$group" bash -c "$(declare -f expect_out_of_memory)

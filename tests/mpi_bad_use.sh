@@ -53,7 +53,10 @@ done
 # Each rank holds its own buffers to what it may take: rank 0, which gathers the frame,
 # refuses a frame too large for an address-space limit, before any rank renders: exit 1,
 # one line, no image, no abort.
-if [ $have_mpirun = 1 ]; then
+# AddressSanitizer reserves terabytes of shadow address space, which no ulimit -v allows.
+if "$BIN" info | grep -q '^build .*sanitizers'; then
+  echo "note: a sanitizer build cannot run under ulimit -v; the address-space limit is not tried"
+elif [ $have_mpirun = 1 ]; then
   rm -f "$WORK/big.pfm"
   (ulimit -v 3000000 && timeout 60 "${MPIRUN[@]}" "$BIN" render whitted --size 16000x16000 \
     -o "$WORK/big.pfm") >"$WORK/log" 2>&1
