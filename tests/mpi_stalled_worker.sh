@@ -99,6 +99,13 @@ stall() {  # label, output, then rowtrace arguments
   wait $mp
   local rc=$?
   kill -9 "$victim" 2>/dev/null
+  # On a loaded machine rank 1 may have sent its last band before the stop: then rank 0
+  # rightly writes the whole image and ends with exit 3 (tests/mpi_frozen_end.sh), but
+  # nothing was stopped mid-render, which is this test's case: again.
+  if [[ $rc == 3 ]] && grep -q "^error: rank 1 on node1 stopped answering after its last band" "$WORK/log"; then
+    echo "note: $label: rank 1 had sent its last band when it was stopped; again"
+    result=early; return
+  fi
   # A sequence may have written the frames finished before the stop; a frame, nothing.
   if [[ $rc == 0 ]] || ! grep -q "^error: rank 1 on node1 stopped answering" "$WORK/log" ||
       [[ -e $WORK/out.png ]]; then
@@ -112,13 +119,13 @@ stall() {  # label, output, then rowtrace arguments
 
 trial() {  # label, output, then rowtrace arguments; retries a stop that came too late
   local _
-  for _ in 1 2 3; do
+  for _ in 1 2 3 4 5; do
     stall "$@"
     [[ $result == early ]] || break
   done
   case $result in
     ok) ;;
-    early) echo "FAIL: $1: the render always ended before rank 1 could be stopped"; fail=1 ;;
+    early) echo "FAIL: $1: rank 1 was never stopped mid-render in 5 tries"; fail=1 ;;
     *) fail=1 ;;
   esac
 }
