@@ -154,7 +154,7 @@ if command -v mpirun >/dev/null; then
   until [ -e stop/f-2.pfm ] || [ $waited -gt 3000 ]; do sleep 0.02; waited=$((waited + 1)); done
   victim=
   for c in $(pgrep -P $BG); do
-    tr '\0' '\n' </proc/"$c"/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1" && victim=$c
+    tr '\0' '\n' 2>/dev/null </proc/"$c"/environ | grep -qx "OMPI_COMM_WORLD_RANK=1" && victim=$c
   done
   [ -n "$victim" ] && kill -STOP "$victim"
   n=0

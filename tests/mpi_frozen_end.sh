@@ -48,7 +48,7 @@ ARGS=(render "$WORK/bands.json" --size 256x32 --aa 1024 --threads 1)
 rank_pid() {  # mpirun pid, rank
   local c
   for c in $(pgrep -P "$1"); do
-    if tr '\0' '\n' </proc/"$c"/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$2"; then echo "$c"; return; fi
+    if tr '\0' '\n' 2>/dev/null </proc/"$c"/environ | grep -qx "OMPI_COMM_WORLD_RANK=$2"; then echo "$c"; return; fi
   done
 }
 

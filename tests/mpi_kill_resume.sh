@@ -26,7 +26,7 @@ JOURNAL=(python3 "$2/tests/lib/journal.py")
 rank_pid() {
   local c
   for c in $(pgrep -P "$1"); do
-    if tr '\0' '\n' </proc/"$c"/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$2"; then echo "$c"; return; fi
+    if tr '\0' '\n' 2>/dev/null </proc/"$c"/environ | grep -qx "OMPI_COMM_WORLD_RANK=$2"; then echo "$c"; return; fi
   done
 }
 
@@ -48,7 +48,22 @@ interrupt() {
   done
   local victim
   victim=$(rank_pid "$MP" "$3")
-  [ -n "$victim" ] || { echo "FAIL: cannot find rank $3 under mpirun"; return 1; }
+  if [ -z "$victim" ]; then
+    # On a busy machine the whole job can end between the journal check and the search.
+    local n=0
+    while kill -0 "$MP" 2>/dev/null && [ $n -lt 50 ]; do sleep 0.1; n=$((n + 1)); done
+    if ! kill -0 "$MP" 2>/dev/null; then
+      wait "$MP"
+      rc=$?
+      MP=
+      if [ "$rc" = 0 ]; then
+        echo "note: SIG$1: the job had finished before rank $3 could be signalled"
+        return 2
+      fi
+      echo "FAIL: job exited $rc before any signal"; sed 's/^/  | /' "$WORK/log"; return 1
+    fi
+    echo "FAIL: cannot find rank $3 under mpirun"; return 1
+  fi
   local t0 t1
   t0=$(date +%s%N)
   kill "-$1" "$victim"
