@@ -56,8 +56,19 @@ std::string RenderReportJson(const RenderOptions& o, const ResolvedRender& setti
   j["primary_samples"] = frame.stats.rays.primary;
   j["rays"] = rays;
   j["shadow_rays"] = frame.stats.rays.shadow;
+  j["light_sample_rays"] = frame.stats.rays.light_sample;
+  j["occlusion_rays"] = frame.stats.rays.occlusion;
   j["secondary_rays"] = frame.stats.rays.secondary;
   j["rays_per_second"] = render_s > 0 ? static_cast<double>(rays) / render_s : 0.0;
+  // Mrays/s by kind, over the render's seconds (the kinds share them).
+  const auto per_second = [&](uint64_t n) {
+    return render_s > 0 ? static_cast<double>(n) / render_s / 1e6 : 0.0;
+  };
+  j["mrays_per_second"] = {{"primary", per_second(frame.stats.rays.primary)},
+                           {"shadow", per_second(frame.stats.rays.shadow)},
+                           {"light_sample", per_second(frame.stats.rays.light_sample)},
+                           {"occlusion", per_second(frame.stats.rays.occlusion)},
+                           {"secondary", per_second(frame.stats.rays.secondary)}};
   j["intersector"] = intersector;
   j["isa"] = IsaName(isa);  // every rank's: a job runs the lowest its ranks share
   j["step"] = settings.interp.step;

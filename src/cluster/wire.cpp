@@ -93,11 +93,13 @@ namespace {
 // The report's fields in wire order, written once for both directions.
 template <class Report, class Visit>
 void VisitReport(Report& report, Visit visit) {
-  static_assert(sizeof(BandStats) == (8 + Renderer::kMaxRounds) * sizeof(uint64_t),
+  static_assert(sizeof(BandStats) == (10 + Renderer::kMaxRounds) * sizeof(uint64_t),
                 "every BandStats field must travel in the report");
   visit(report.rows);
   visit(report.stats.rays.primary);
   visit(report.stats.rays.shadow);
+  visit(report.stats.rays.light_sample);
+  visit(report.stats.rays.occlusion);
   visit(report.stats.rays.secondary);
   visit(report.stats.rays.non_finite);
   visit(report.stats.rays.first_non_finite);

@@ -15,6 +15,7 @@
 #include "core/hash_rng.h"
 #include "core/interrupt_cleanup.h"
 #include "core/progress.h"
+#include "core/sobol.h"
 #include "core/text.h"
 #include "core/vec.h"
 
@@ -242,6 +243,48 @@ TEST(FirstLineOf, SkipsBlankLinesAndTrailingBlanks) {
   EXPECT_EQ(FirstLineOf(path), "[libx264 @ 0x1] bad size");
   std::remove(path.c_str());
   EXPECT_EQ(FirstLineOf(path), "");
+}
+
+}  // namespace
+}  // namespace rowtrace
+
+namespace rowtrace {
+namespace {
+
+// Any 2^k first points of a scrambled Sobol sequence are a (0, k, 2)-net: each of the 2^k
+// boxes of any shape 2^-a by 2^-(k-a) holds one of them, whatever the seed.
+TEST(ScrambledSobol, EveryPowerOfTwoPrefixIsANet) {
+  for (uint64_t seed : {0ull, 1ull, 0x1234567890abcdefull}) {
+    for (int k : {2, 5, 8}) {
+      const uint32_t n = 1u << k;
+      for (int a = 0; a <= k; ++a) {
+        std::vector<int> boxes(n, 0);
+        for (uint32_t i = 0; i < n; ++i) {
+          const UnitPoint2 p = ScrambledSobol2D(seed, i);
+          ASSERT_GE(p.u, 0.0f);
+          ASSERT_LT(p.u, 1.0f);
+          const uint32_t bx = static_cast<uint32_t>(p.u * static_cast<float>(1u << a));
+          const uint32_t by = static_cast<uint32_t>(p.v * static_cast<float>(1u << (k - a)));
+          ++boxes[(bx << (k - a)) | by];
+        }
+        for (uint32_t b = 0; b < n; ++b)
+          ASSERT_EQ(boxes[b], 1) << "seed " << seed << ", 2^" << k << " points, box " << b;
+      }
+    }
+  }
+}
+
+TEST(ScrambledSobol, SeedsGiveOtherPoints) {
+  int same = 0;
+  for (uint32_t i = 0; i < 64; ++i) {
+    const UnitPoint2 p = ScrambledSobol2D(1, i), q = ScrambledSobol2D(2, i);
+    same += p.u == q.u && p.v == q.v;
+  }
+  EXPECT_LT(same, 2);
+  EXPECT_EQ(SobolDimension1(0), 0u);
+  EXPECT_EQ(SobolDimension1(1), 1u << 31);
+  EXPECT_EQ(ReverseBits32(1), 1u << 31);
+  EXPECT_EQ(OwenScramble(0, 0) >> 31, OwenScramble(1u << 30, 0) >> 31);  // the top bit's flip
 }
 
 }  // namespace

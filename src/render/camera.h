@@ -52,6 +52,8 @@ class CameraModel {
     return projection_ == Projection::kPinhole ||
            (projection_ == Projection::kPerspective && aperture_ == 0);
   }
+  // Whether rays leave a lens, and GenerateRay reads (lens_u, lens_v).
+  bool HasLens() const { return aperture_ > 0; }
 
   // Where point `p` appears on the film, as GenerateRay's (fx, fy); false when `p` does not
   // lie in front of the eye, or the camera has no CentralProjection.

@@ -62,6 +62,7 @@ void Renderer::TracePixelsUniform(int y, const int* xs, int count, PixelResult* 
       count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed)
                 : 0;
   int sample_of[kShadeBatch];
+  SampleKey keys[kShadeBatch];
   while (next < total) {
     const int n = static_cast<int>(std::min<long>(kShadeBatch, total - next));
     for (int k = 0; k < n; ++k) {
@@ -69,7 +70,8 @@ void Renderer::TracePixelsUniform(int y, const int* xs, int count, PixelResult* 
       const SampleOffset o =
           sampler_.Uniform(pixel_hash, static_cast<uint32_t>(sample), static_cast<uint32_t>(cell_x),
                            static_cast<uint32_t>(cell_y));
-      rays[k] = camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
+      keys[k] = SampleKey{pixel_hash, static_cast<uint32_t>(sample)};
+      rays[k] = SampleRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy, keys[k]);
       owner[k] = pixel;
       sample_of[k] = sample;
       if (++cell_x == grid) {
@@ -86,7 +88,7 @@ void Renderer::TracePixelsUniform(int y, const int* xs, int count, PixelResult* 
     }
     uint64_t sigs[kShadeBatch];
     BatchArray<RGB, kShadeBatch> colors;
-    integrator_->TracePrimary(rays, n, hits, sigs, colors, stats);
+    integrator_->TracePrimary(rays, keys, n, hits, sigs, colors, stats);
     for (int k = 0; k < n; ++k) {
       PixelResult& px = out[owner[k]];
       const RGB c = SanitizeSample(colors[k], xs[owner[k]], y, stats);
@@ -116,11 +118,19 @@ void Renderer::TracePixelsUniform(int y, const int* xs, int count, PixelResult* 
 
 Ray Renderer::FirstSampleRay(int x, int y) const {
   // Adaptive sampling starts from the pixel's top-left corner.
-  if (Adaptive()) return camera_.GenerateRay(static_cast<float>(x), static_cast<float>(y));
+  if (Adaptive()) return SampleRay(static_cast<float>(x), static_cast<float>(y), CornerKey(x, y));
   const uint64_t hash =
       PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed);
   const SampleOffset o = sampler_.Uniform(hash, 0, 0, 0);
-  return camera_.GenerateRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy);
+  return SampleRay(static_cast<float>(x) + o.dx, static_cast<float>(y) + o.dy, SampleKey{hash, 0});
+}
+
+SampleKey Renderer::CornerKey(int x, int y) const {
+  // Salted apart from the pixel's own samples, which share its hash.
+  return SampleKey{
+      Mix64(PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed) ^
+            0xc0a7e125ULL),
+      0};
 }
 
 // What one sample saw, as adaptive sampling compares samples.
@@ -187,12 +197,12 @@ struct Renderer::AdaptivePixel {
   }
 };
 
-void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views,
-                            RayStats* stats, Hit* hits_out) const {
+void Renderer::ShadeSamples(int y, const Ray* rays, const SampleKey* keys, const int* xs_of, int n,
+                            SampleView* views, RayStats* stats, Hit* hits_out) const {
   BatchArray<Hit, kShadeBatch> hits;
   uint64_t sigs[kShadeBatch];
   BatchArray<RGB, kShadeBatch> colors;
-  integrator_->TracePrimary(rays, n, hits, sigs, colors, stats);
+  integrator_->TracePrimary(rays, keys, n, hits, sigs, colors, stats);
   for (int k = 0; k < n; ++k) {
     const RGB c = SanitizeSample(colors[k], xs_of[k], y, stats);
     views[k].Set(c, sigs[k], rays[k], hits[k]);
@@ -203,13 +213,14 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, Sam
 void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px,
                            PixelResult* out, RayStats* stats) const {
   BatchArray<Ray, kShadeBatch> rays;
+  SampleKey keys[kShadeBatch];
   int owner[kShadeBatch], sample_of[kShadeBatch];
   int n = 0;
   auto shade = [&] {
     BatchArray<SampleView, kShadeBatch> views;
     int x_of[kShadeBatch];
     for (int k = 0; k < n; ++k) x_of[k] = xs[owner[k]];
-    ShadeSamples(y, rays, x_of, n, views, stats, nullptr);
+    ShadeSamples(y, rays, keys, x_of, n, views, stats, nullptr);
     for (int k = 0; k < n; ++k) {
       PixelResult& r = out[owner[k]];
       px[owner[k]].Add(views[k]);
@@ -222,7 +233,8 @@ void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, Ada
     const int i = todo[t];
     for (int sample = px[i].taken; sample < px[i].target; ++sample) {
       const SampleOffset o = sampler_.AdaptiveInner(px[i].hash, sample);
-      rays[n] = camera_.GenerateRay(static_cast<float>(xs[i]) + o.dx, static_cast<float>(y) + o.dy);
+      keys[n] = SampleKey{px[i].hash, static_cast<uint32_t>(sample)};
+      rays[n] = SampleRay(static_cast<float>(xs[i]) + o.dx, static_cast<float>(y) + o.dy, keys[n]);
       owner[n] = i;
       sample_of[n] = sample;
       if (++n == kShadeBatch) shade();
@@ -270,6 +282,7 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
   BatchArray<Ray, kMaxCorners> rays;
   BatchArray<Hit, kMaxCorners> hits;
   BatchArray<SampleView, kMaxCorners> views;
+  BatchArray<SampleKey, kMaxCorners> keys;
   int row_of[kMaxCorners], x_of[kMaxCorners];
   int n = 0;
   for (int row = 0; row < 2; ++row)
@@ -277,14 +290,15 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
       for (int cx = xs[i]; cx <= xs[i] + 1; ++cx) {
         if (rows[row].known[cx]) continue;
         rows[row].known[cx] = 1;
-        rays[n] = camera_.GenerateRay(static_cast<float>(cx), static_cast<float>(y + row));
+        keys[n] = CornerKey(cx, y + row);
+        rays[n] = SampleRay(static_cast<float>(cx), static_cast<float>(y + row), keys[n]);
         row_of[n] = row;
         x_of[n++] = cx;
       }
   // Every corner keeps its hit: a later call for the same rows may ask for first samples.
   for (int k0 = 0; k0 < n; k0 += kShadeBatch)
-    ShadeSamples(y, rays + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0, stats,
-                 hits + k0);
+    ShadeSamples(y, rays + k0, keys + k0, x_of + k0, std::min(kShadeBatch, n - k0), views + k0,
+                 stats, hits + k0);
   for (int k = 0; k < n; ++k) {
     rows[row_of[k]].views[x_of[k]] = views[k];
     rows[row_of[k]].hits[x_of[k]] = hits[k];

@@ -88,8 +88,17 @@ class Renderer {
   void CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px,
                    PixelResult* out, RayStats* stats) const;
   // Traces and shades n <= kShadeBatch primary rays; `hits_out` (may be null) gets their hits.
-  void ShadeSamples(int y, const Ray* rays, const int* xs_of, int n, SampleView* views,
-                    RayStats* stats, Hit* hits_out) const;
+  void ShadeSamples(int y, const Ray* rays, const SampleKey* keys, const int* xs_of, int n,
+                    SampleView* views, RayStats* stats, Hit* hits_out) const;
+  // The ray of film position (fx, fy) for sample `key`: through its point of the lens, when
+  // the camera has one.
+  Ray SampleRay(float fx, float fy, const SampleKey& key) const {
+    if (!camera_.HasLens()) return camera_.GenerateRay(fx, fy);
+    const UnitPoint2 lens = SamplePoint(key, SampleDimension::kLens, 0, 1, 0);
+    return camera_.GenerateRay(fx, fy, lens.u, lens.v);
+  }
+  // The key of the sample adaptive sampling casts at lattice point (x, y).
+  SampleKey CornerKey(int x, int y) const;
 
   const Scene& scene_;
   const Accel& accel_;

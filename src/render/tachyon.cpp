@@ -123,8 +123,8 @@ void TachyonIntegrator::Intersect(const Ray* rays, int count, Hit* hits,
                            left ? left + i0 : nullptr);
 }
 
-void TachyonIntegrator::TracePrimary(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
-                                     RGB* colors, RayStats* stats) const {
+void TachyonIntegrator::TracePrimary(const Ray* rays, const SampleKey*, int count, Hit* hits,
+                                     uint64_t* signatures, RGB* colors, RayStats* stats) const {
   Intersect(rays, count, hits, nullptr);
   stats->primary += static_cast<uint64_t>(count);
   BatchArray<RayState, kShadeBatch> states;
@@ -327,7 +327,7 @@ void TachyonIntegrator::Occlusion(const Surface* surf, int count, int level, RGB
       accel_.TransmittancePacket(rays, m, passed, left);
       for (int j = 0; j < m; ++j) inten += cosines[j] * passed[j].r;
     }
-    stats->shadow += static_cast<uint64_t>(samples);
+    stats->occlusion += static_cast<uint64_t>(samples);
     ambient[k] = scene_.look.ao_color * (inten * 2.0f / static_cast<float>(samples));
   }
 }

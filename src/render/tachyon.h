@@ -20,8 +20,8 @@ class TachyonIntegrator : public Integrator {
  public:
   TachyonIntegrator(const Scene& scene, const Accel& accel, const RenderSettings& settings);
 
-  void TracePrimary(const Ray* rays, int count, Hit* hits, uint64_t* signatures, RGB* colors,
-                    RayStats* stats) const override;
+  void TracePrimary(const Ray* rays, const SampleKey* keys, int count, Hit* hits,
+                    uint64_t* signatures, RGB* colors, RayStats* stats) const override;
 #ifdef ROWTRACE_RAY_LOG
   void RecordRays(RayLog*) override {}
 #endif

@@ -16,10 +16,10 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Accel& accel,
   for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));
 }
 
-void WhittedIntegrator::TracePrimary(const Ray* rays, int count, Hit* hits, uint64_t* signatures,
-                                     RGB* colors, RayStats* stats) const {
+void WhittedIntegrator::TracePrimary(const Ray* rays, const SampleKey* keys, int count, Hit* hits,
+                                     uint64_t* signatures, RGB* colors, RayStats* stats) const {
   ForIsa(accel_.isa(), [&](auto isa) {
-    TracePrimaryBatch<decltype(isa)::value>(rays, count, hits, signatures, colors, stats);
+    TracePrimaryBatch<decltype(isa)::value>(rays, keys, count, hits, signatures, colors, stats);
   });
 }
 

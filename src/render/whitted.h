@@ -18,16 +18,16 @@ class WhittedIntegrator : public Integrator {
  public:
   WhittedIntegrator(const Scene& scene, const Accel& accel, const RenderSettings& settings);
 
-  void TracePrimary(const Ray* rays, int count, Hit* hits, uint64_t* signatures, RGB* colors,
-                    RayStats* stats) const override;
+  void TracePrimary(const Ray* rays, const SampleKey* keys, int count, Hit* hits,
+                    uint64_t* signatures, RGB* colors, RayStats* stats) const override;
 #ifdef ROWTRACE_RAY_LOG
   void RecordRays(RayLog* log) override { log_ = log; }
 #endif
 
   // The ISA builds' entry: TracePrimary in the Accel's ISA.
   template <Isa I>
-  void TracePrimaryBatch(const Ray* rays, int count, Hit* hits, uint64_t* signatures, RGB* colors,
-                         RayStats* stats) const;
+  void TracePrimaryBatch(const Ray* rays, const SampleKey* keys, int count, Hit* hits,
+                         uint64_t* signatures, RGB* colors, RayStats* stats) const;
 
  private:
   // `left` (null: none) names the triangle each ray leaves.
@@ -37,10 +37,11 @@ class WhittedIntegrator : public Integrator {
   // shadow rays, then reflected and refracted rays as packets one level deeper. `signatures`
   // receives each ray's path signature, a hash of what it and every ray below it hit, built
   // from the bottom up. Each lane's colour and signature depend on that lane alone.
-  // `weights` (null: all 1) are the rays' weights, for the min_weight cut-off.
+  // `weights` (null: all 1) are the rays' weights, for the min_weight cut-off; `keys` name
+  // the samples the rays belong to.
   template <Isa I>
-  void ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth, const float* weights,
-                  uint64_t* signatures, RGB* colors, RayStats* stats) const;
+  void ShadeBatch(const Ray* rays, const SampleKey* keys, const Hit* hits, int count, int depth,
+                  const float* weights, uint64_t* signatures, RGB* colors, RayStats* stats) const;
   struct Surface;
   // ShadeBatch's stages: each hit's point, normals, pigment and ambient term (the
   // background for a miss); the lights' share; the mirror and refracted rays' share.
@@ -50,11 +51,11 @@ class WhittedIntegrator : public Integrator {
   RGB MeshPigment(const TriangleMesh& mesh, const Material& m, const Ray& ray, const Hit& hit,
                   RGB pigment) const;
   template <Isa I>
-  void AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
-                      RayStats* stats) const;
+  void AddDirectLight(const Hit* hits, const SampleKey* keys, int count, int depth,
+                      const Surface* surf, RGB* colors, RayStats* stats) const;
   template <Isa I>
-  void FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
-                      const Surface* surf, uint64_t* signatures, RGB* colors,
+  void FollowSpecular(const Hit* hits, const SampleKey* keys, int count, int depth,
+                      const float* weights, const Surface* surf, uint64_t* signatures, RGB* colors,
                       RayStats* stats) const;
   // The largest coordinate's magnitude on the sphere or cone `hit` struck: a hit point's
   // rounding scales with it, and secondary rays start kOffsetPerMagnitude of it off the

@@ -49,14 +49,14 @@ void WhittedIntegrator::IntersectBatch(const Ray* rays, int count, Hit* hits,
 }
 
 template <Isa I>
-void WhittedIntegrator::ShadeBatch(const Ray* rays, const Hit* hits, int count, int depth,
-                                   const float* weights, uint64_t* signatures, RGB* colors,
-                                   RayStats* stats) const {
+void WhittedIntegrator::ShadeBatch(const Ray* rays, const SampleKey* keys, const Hit* hits,
+                                   int count, int depth, const float* weights, uint64_t* signatures,
+                                   RGB* colors, RayStats* stats) const {
   BatchArray<Surface, kShadeBatch> surf;
   SetUpSurfaces<I>(rays, hits, count, depth, signatures, surf, colors);
-  AddDirectLight<I>(hits, count, surf, colors, stats);
+  AddDirectLight<I>(hits, keys, count, depth, surf, colors, stats);
   if (depth >= max_depth_) return;
-  FollowSpecular<I>(hits, count, depth, weights, surf, signatures, colors, stats);
+  FollowSpecular<I>(hits, keys, count, depth, weights, surf, signatures, colors, stats);
 }
 
 template <Isa I>
@@ -138,7 +138,8 @@ void WhittedIntegrator::SetUpSurfaces(const Ray* rays, const Hit* hits, int coun
 }
 
 template <Isa I>
-void WhittedIntegrator::AddDirectLight(const Hit* hits, int count, const Surface* surf, RGB* colors,
+void WhittedIntegrator::AddDirectLight(const Hit* hits, const SampleKey* /*keys*/, int count,
+                                       int /*depth*/, const Surface* surf, RGB* colors,
                                        RayStats* stats) const {
   // The batch's shadow rays to each light, packed into packets. A surface's light is worked
   // out first: where it is black (a glass face away from its highlight) no shadow ray could
@@ -188,9 +189,9 @@ void WhittedIntegrator::AddDirectLight(const Hit* hits, int count, const Surface
 }
 
 template <Isa I>
-void WhittedIntegrator::FollowSpecular(const Hit* hits, int count, int depth, const float* weights,
-                                       const Surface* surf, uint64_t* signatures, RGB* colors,
-                                       RayStats* stats) const {
+void WhittedIntegrator::FollowSpecular(const Hit* hits, const SampleKey* keys, int count, int depth,
+                                       const float* weights, const Surface* surf,
+                                       uint64_t* signatures, RGB* colors, RayStats* stats) const {
   // The batch's reflected rays, then its refracted ones, go one level deeper as one list, so
   // that rays below a batch share packets whatever path led to them. Chains in glass and
   // between mirrors thin out level by level, and as separate lists of each kind they would
@@ -237,7 +238,11 @@ void WhittedIntegrator::FollowSpecular(const Hit* hits, int count, int depth, co
   }
   stats->secondary += static_cast<uint64_t>(n);
   BatchArray<LeftTriangle, kMax> sub_left;
-  for (int i = 0; i < n; ++i) sub_left[i] = surf[lane[i]].left;
+  BatchArray<SampleKey, kMax> sub_keys;
+  for (int i = 0; i < n; ++i) {
+    sub_left[i] = surf[lane[i]].left;
+    sub_keys[i] = keys[lane[i]];
+  }
   BatchArray<RGB, kMax> sub_color;
   uint64_t sub_sig[kMax];
   for (int i0 = 0; i0 < n; i0 += kShadeBatch) {
@@ -246,8 +251,8 @@ void WhittedIntegrator::FollowSpecular(const Hit* hits, int count, int depth, co
     const int m = std::min(int{kShadeBatch}, n - i0);
     BatchArray<Hit, kShadeBatch> sub_hits;
     IntersectBatch<I>(&sub[i0], m, sub_hits, &sub_left[i0]);
-    ShadeBatch<I>(&sub[i0], sub_hits, m, depth + 1, &sub_weight[i0], &sub_sig[i0], &sub_color[i0],
-                  stats);
+    ShadeBatch<I>(&sub[i0], &sub_keys[i0], sub_hits, m, depth + 1, &sub_weight[i0], &sub_sig[i0],
+                  &sub_color[i0], stats);
   }
   // Each lane adds its reflection before its refraction, as a recursive tracer would.
   for (int i = 0; i < n; ++i) {
@@ -260,15 +265,16 @@ void WhittedIntegrator::FollowSpecular(const Hit* hits, int count, int depth, co
 }
 
 template <Isa I>
-void WhittedIntegrator::TracePrimaryBatch(const Ray* rays, int count, Hit* hits,
-                                          uint64_t* signatures, RGB* colors,
+void WhittedIntegrator::TracePrimaryBatch(const Ray* rays, const SampleKey* keys, int count,
+                                          Hit* hits, uint64_t* signatures, RGB* colors,
                                           RayStats* stats) const {
   IntersectBatch<I>(rays, count, hits, nullptr);
   stats->primary += static_cast<uint64_t>(count);
-  ShadeBatch<I>(rays, hits, count, 1, nullptr, signatures, colors, stats);
+  ShadeBatch<I>(rays, keys, hits, count, 1, nullptr, signatures, colors, stats);
 }
 
-template void WhittedIntegrator::TracePrimaryBatch<ROWTRACE_RENDER_ISA>(const Ray*, int, Hit*,
+template void WhittedIntegrator::TracePrimaryBatch<ROWTRACE_RENDER_ISA>(const Ray*,
+                                                                        const SampleKey*, int, Hit*,
                                                                         uint64_t*, RGB*,
                                                                         RayStats*) const;
 
