@@ -67,6 +67,28 @@ for mode in "--step 1" "--step 2 --interp block"; do
   echo "ok: molecule.dat ($mode), every schedule, 2 and 3 ranks"
 done
 
+# The sampled effects (area lights, ambient occlusion, depth of field) draw every number from
+# the pixel, the sample and the bounce: the same image on any ranks, schedules and threads,
+# uniform and adaptive, plain and interpolated.
+SOFT=("$2/scenes/examples/soft.json" --size 64x40)
+for mode in "--aa 4 --step 1" "--aa 4 --step 3 --koef 3" "--aa-max 16 --aa-threshold 4 --step 1"; do
+  # shellcheck disable=SC2086
+  "$BIN" render "${SOFT[@]}" $mode --threads 2 -q -o "$WORK/sref.pfm" ||
+    { echo "FAIL: one process, soft.json ($mode)"; exit 1; }
+  for sched in paper interleaved dynamic; do
+    for np in 2 3; do
+      # shellcheck disable=SC2086
+      if ! timeout 120 "${MPIRUN[@]}" -np $np "$BIN" render "${SOFT[@]}" $mode \
+          --schedule $sched --threads $((np - 1)) -q -o "$WORK/sout.pfm" >"$WORK/log" 2>&1; then
+        echo "FAIL: soft.json $sched -np $np: mpirun exited non-zero"; sed 's/^/  | /' "$WORK/log" | tail; fail=1
+      elif ! cmp -s "$WORK/sout.pfm" "$WORK/sref.pfm"; then
+        echo "FAIL: soft.json $sched -np $np $mode: image differs from one process"; fail=1
+      fi
+    done
+  done
+  echo "ok: soft.json ($mode), every schedule, 2 and 3 ranks"
+done
+
 # Every wire gives the file of one process, byte for byte, for 8-bit and float files
 # alike (--wire auto picks png, rgb8 and float for these three).
 for ext in png ppm pfm; do

@@ -226,6 +226,8 @@ class ChangeOneField {
             x = value;
             break;
           }
+      } else if constexpr (std::is_floating_point_v<T>) {
+        x = x * 2 + 1;  // + 1 alone is lost on a large default (1e30)
       } else if constexpr (std::is_arithmetic_v<T>) {
         x = static_cast<T>(x + 1);
       } else {

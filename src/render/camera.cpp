@@ -18,6 +18,10 @@ CameraModel::CameraModel(const Camera& camera, int width, int height)
     // the top and bottom rows (one pixel less).
     const double span = camera.fov_between_pixel_centres ? std::max(1, height - 1) : height;
     pixel_size_ = static_cast<float>(2.0 * std::tan(half_angle) / span);
+    aperture_ = camera.aperture;
+    focal_distance_ = camera.focal_distance;
+    lens_x_ = right_ * (0.5f * camera.aperture);  // the lens's radius along right and up
+    lens_y_ = up_ * (0.5f * camera.aperture);
     return;
   }
   // Tachyon's image plane: the window at distance 1, 1 / zoom high, or the frustum given.

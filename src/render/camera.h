@@ -24,7 +24,12 @@ class CameraModel {
       case Projection::kPinhole: {
         const float sx = (fx - half_width_) * pixel_size_;
         const float sy = (half_height_ - fy) * pixel_size_;
-        return Ray{eye_, forward_ + right_ * sx + up_ * sy, 0.0f, INFINITY};
+        const Vec3f through = forward_ + right_ * sx + up_ * sy;  // at distance 1
+        if (aperture_ == 0) return Ray{eye_, through, 0.0f, INFINITY};
+        // A round lens: the point (lens_u, lens_v) maps to, area for area.
+        const float r = std::sqrt(lens_u), phi = 6.28318531f * lens_v;
+        const Vec3f org = eye_ + lens_x_ * (r * std::cos(phi)) + lens_y_ * (r * std::sin(phi));
+        return Ray{org, eye_ + through * focal_distance_ - org, 0.0f, INFINITY};
       }
       case Projection::kPerspective: {
         const Vec3f through = corner_ + step_x_ * fx + step_y_ * fy;  // at distance 1
@@ -49,8 +54,8 @@ class CameraModel {
   // Whether every ray leaves one eye along a straight projection of the film (pinhole and
   // perspective without a lens), which Project inverts.
   bool CentralProjection() const {
-    return projection_ == Projection::kPinhole ||
-           (projection_ == Projection::kPerspective && aperture_ == 0);
+    return (projection_ == Projection::kPinhole || projection_ == Projection::kPerspective) &&
+           aperture_ == 0;
   }
   // Whether rays leave a lens, and GenerateRay reads (lens_u, lens_v).
   bool HasLens() const { return aperture_ > 0; }
@@ -58,6 +63,7 @@ class CameraModel {
   // Where point `p` appears on the film, as GenerateRay's (fx, fy); false when `p` does not
   // lie in front of the eye, or the camera has no CentralProjection.
   bool Project(const Vec3f& p, float* fx, float* fy) const {
+    if (!CentralProjection()) return false;
     const Vec3f v = p - eye_;
     const float depth = Dot(v, forward_);
     if (!(depth > 0)) return false;
@@ -66,7 +72,6 @@ class CameraModel {
       *fy = half_height_ - Dot(v, up_) / (depth * pixel_size_);
       return true;
     }
-    if (!CentralProjection()) return false;
     // The point on the plane at distance 1, then the film position whose ray passes it.
     const Vec3f q = v * (1.0f / depth) - corner_;
     *fx = Dot(q, step_x_) / Dot(step_x_, step_x_);
@@ -83,7 +88,7 @@ class CameraModel {
   // Tachyon's: the ray (or, orthographic, its origin) through film position (fx, fy) is
   // corner_ + fx step_x_ + fy step_y_, the fisheye's angles likewise.
   Vec3f corner_, step_x_, step_y_;
-  Vec3f lens_x_, lens_y_;  // the lens's sides
+  Vec3f lens_x_, lens_y_;  // kPerspective: the lens's sides; kPinhole: its radii
   float aperture_ = 0, focal_distance_ = 1;
   float angle_x_ = 0, angle_y_ = 0, angle_step_x_ = 0, angle_step_y_ = 0;
 };

@@ -21,6 +21,7 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
       id_(NextInstanceId()),
       camera_(scene.camera, settings.width, settings.height),
       sampler_(settings),
+      sample_lens_(camera_.HasLens() && (sampler_.Adaptive() || settings.samples_per_pixel > 1)),
       integrator_(MakeIntegrator(scene, accel, settings)) {}
 
 Renderer::~Renderer() = default;

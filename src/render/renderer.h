@@ -91,9 +91,10 @@ class Renderer {
   void ShadeSamples(int y, const Ray* rays, const SampleKey* keys, const int* xs_of, int n,
                     SampleView* views, RayStats* stats, Hit* hits_out) const;
   // The ray of film position (fx, fy) for sample `key`: through its point of the lens, when
-  // the camera has one.
+  // the camera has one and a pixel takes more than one sample. One sample a pixel is the
+  // pixel's centre seen through the lens's centre, as Tachyon renders without antialiasing.
   Ray SampleRay(float fx, float fy, const SampleKey& key) const {
-    if (!camera_.HasLens()) return camera_.GenerateRay(fx, fy);
+    if (!sample_lens_) return camera_.GenerateRay(fx, fy);
     const UnitPoint2 lens = SamplePoint(key, SampleDimension::kLens, 0, 1, 0);
     return camera_.GenerateRay(fx, fy, lens.u, lens.v);
   }
@@ -106,6 +107,7 @@ class Renderer {
   uint64_t id_;  // unique to this renderer: names the corner rows a thread keeps
   CameraModel camera_;
   Sampler sampler_;
+  bool sample_lens_;
   std::unique_ptr<Integrator> integrator_;
 };
 

@@ -53,6 +53,15 @@ class WhittedIntegrator : public Integrator {
   template <Isa I>
   void AddDirectLight(const Hit* hits, const SampleKey* keys, int count, int depth,
                       const Surface* surf, RGB* colors, RayStats* stats) const;
+  // An area light's share, over `light.samples` shadow rays to points of it.
+  template <Isa I>
+  void AddAreaLight(const Light& light, uint32_t light_index, const Hit* hits,
+                    const SampleKey* keys, int count, int depth, const Surface* surf, RGB* colors,
+                    RayStats* stats) const;
+  // Ambient occlusion's sky light (scene.h's AmbientOcclusion).
+  template <Isa I>
+  void AddOcclusion(const Hit* hits, const SampleKey* keys, int count, int depth,
+                    const Surface* surf, RGB* colors, RayStats* stats) const;
   template <Isa I>
   void FollowSpecular(const Hit* hits, const SampleKey* keys, int count, int depth,
                       const float* weights, const Surface* surf, uint64_t* signatures, RGB* colors,

@@ -55,6 +55,7 @@ void WhittedIntegrator::ShadeBatch(const Ray* rays, const SampleKey* keys, const
   BatchArray<Surface, kShadeBatch> surf;
   SetUpSurfaces<I>(rays, hits, count, depth, signatures, surf, colors);
   AddDirectLight<I>(hits, keys, count, depth, surf, colors, stats);
+  if (scene_.occlusion.samples > 0) AddOcclusion<I>(hits, keys, count, depth, surf, colors, stats);
   if (depth >= max_depth_) return;
   FollowSpecular<I>(hits, keys, count, depth, weights, surf, signatures, colors, stats);
 }
@@ -138,13 +139,19 @@ void WhittedIntegrator::SetUpSurfaces(const Ray* rays, const Hit* hits, int coun
 }
 
 template <Isa I>
-void WhittedIntegrator::AddDirectLight(const Hit* hits, const SampleKey* /*keys*/, int count,
-                                       int /*depth*/, const Surface* surf, RGB* colors,
-                                       RayStats* stats) const {
+void WhittedIntegrator::AddDirectLight(const Hit* hits, const SampleKey* keys, int count, int depth,
+                                       const Surface* surf, RGB* colors, RayStats* stats) const {
   // The batch's shadow rays to each light, packed into packets. A surface's light is worked
   // out first: where it is black (a glass face away from its highlight) no shadow ray could
   // add anything, and none is cast.
-  for (const Light& light : scene_.lights) {
+  const float scale = scene_.occlusion.direct_scale;
+  for (uint32_t li = 0; li < scene_.lights.size(); ++li) {
+    const Light& light = scene_.lights[li];
+    if (light.Area()) {
+      AddAreaLight<I>(light, li, hits, keys, count, depth, surf, colors, stats);
+      continue;
+    }
+    const RGB light_color = light.color * scale;  // times 1 exactly without occlusion
     BatchArray<Ray, kShadeBatch> shadow;
     BatchArray<RGB, kShadeBatch> local_of;
     BatchArray<LeftTriangle, kShadeBatch> left;
@@ -184,7 +191,148 @@ void WhittedIntegrator::AddDirectLight(const Hit* hits, const SampleKey* /*keys*
 #endif
     }
     for (int i = 0; i < n; ++i)
-      if (!passed[i].IsBlack()) colors[lane[i]] += light.color * passed[i] * local_of[i];
+      if (!passed[i].IsBlack()) colors[lane[i]] += light_color * passed[i] * local_of[i];
+  }
+}
+
+namespace {
+
+// Two unit vectors that make a right-handed frame with unit `n` (Duff et al., "Building an
+// Orthonormal Basis, Revisited", 2017).
+void FrameAbout(const Vec3f& n, Vec3f* a, Vec3f* b) {
+  const float sign = std::copysign(1.0f, n.z);
+  const float p = -1.0f / (sign + n.z);
+  const float q = n.x * n.y * p;
+  *a = Vec3f(1.0f + sign * n.x * n.x * p, sign * q, -sign * n.x);
+  *b = Vec3f(q, sign + n.y * n.y * p, -n.y);
+}
+
+// The point (u, v) of the unit square maps to on the unit disc, area for area.
+void OnUnitDisc(UnitPoint2 p, float* x, float* y) {
+  const float r = std::sqrt(p.u), phi = 6.28318531f * p.v;
+  *x = r * std::cos(phi);
+  *y = r * std::sin(phi);
+}
+
+}  // namespace
+
+template <Isa I>
+void WhittedIntegrator::AddAreaLight(const Light& light, uint32_t light_index, const Hit* hits,
+                                     const SampleKey* keys, int count, int depth,
+                                     const Surface* surf, RGB* colors, RayStats* stats) const {
+  const uint32_t samples = static_cast<uint32_t>(light.samples);
+  const RGB light_color =
+      light.color * (scene_.occlusion.direct_scale / static_cast<float>(samples));
+  const uint32_t stream = SampleStream(depth, light_index);
+  for (uint32_t j = 0; j < samples; ++j) {
+    BatchArray<Ray, kShadeBatch> shadow;
+    BatchArray<RGB, kShadeBatch> local_of;
+    BatchArray<LeftTriangle, kShadeBatch> left;
+    int lane[kShadeBatch];
+    int n = 0;
+    for (int k = 0; k < count; ++k) {
+      if (!hits[k].valid()) continue;
+      const Surface& s = surf[k];
+      const UnitPoint2 sp = SamplePoint(keys[k], SampleDimension::kLight, stream, samples, j);
+      Vec3f point;
+      if (light.kind == LightKind::kSphere) {
+        Vec3f a, b;
+        const Vec3f toward = light.position - s.p;
+        const float d = Length(toward);
+        if (!(d > light.radius)) continue;  // inside the light: it shines on nothing there
+        FrameAbout(toward * (1.0f / d), &a, &b);
+        float x, y;
+        OnUnitDisc(sp, &x, &y);
+        point = light.position + a * (light.radius * x) + b * (light.radius * y);
+      } else {
+        point = light.position + light.edge1 * (sp.u - 0.5f) + light.edge2 * (sp.v - 0.5f);
+      }
+      Vec3f to_light = point - s.p;
+      const float dist = Length(to_light);
+      to_light = to_light * (1.0f / dist);
+      const float ndl = Dot(s.n, to_light);
+      if (ndl <= 0 || Dot(s.ng, to_light) <= 0) continue;
+      const Material& m = scene_.materials[hits[k].material];
+      RGB local = (m.diffuse * ndl) * s.pigment;
+      if (m.specular > 0) {
+        const float r_dot_v = -Dot(Reflect(-to_light, s.n), s.dir);
+        if (r_dot_v > phong_floor_[hits[k].material])
+          local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
+      }
+      if (local.IsBlack()) continue;
+      shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};
+      local_of[n] = local;
+      left[n] = s.left;
+      lane[n++] = k;
+    }
+    if (n == 0) continue;
+    stats->light_sample += static_cast<uint64_t>(n);
+    BatchArray<RGB, kShadeBatch> passed;
+    for (int i0 = 0; i0 < n; i0 += kPacketSize) {
+      const int m = std::min(kPacketSize, n - i0);
+      accel_.TransmittancePacket(shadow + i0, m, passed + i0, left + i0);
+#ifdef ROWTRACE_RAY_LOG
+      if (log_) log_->Add(RayLog::kShadow, shadow + i0, m);
+#endif
+    }
+    for (int i = 0; i < n; ++i)
+      if (!passed[i].IsBlack()) colors[lane[i]] += light_color * passed[i] * local_of[i];
+  }
+}
+
+template <Isa I>
+void WhittedIntegrator::AddOcclusion(const Hit* hits, const SampleKey* keys, int count, int depth,
+                                     const Surface* surf, RGB* colors, RayStats* stats) const {
+  const AmbientOcclusion& ao = scene_.occlusion;
+  const uint32_t samples = static_cast<uint32_t>(ao.samples);
+  const uint32_t stream = SampleStream(depth);
+  // Each lane's rays, in order, in runs of up to kShadeBatch across lanes; a lane's light is
+  // summed in its rays' order, whichever runs they fell in.
+  BatchArray<RGB, kShadeBatch> open_sky;  // per lane: the sum of what its rays let through
+  for (int k = 0; k < count; ++k) open_sky[k] = RGB(0);
+  int k = 0;
+  uint32_t j = 0;  // the next ray: lane k's ray j
+  Vec3f a, b;      // lane k's frame
+  for (;;) {
+    BatchArray<Ray, kShadeBatch> rays;
+    BatchArray<LeftTriangle, kShadeBatch> left;
+    int lane[kShadeBatch];
+    int n = 0;
+    while (n < kShadeBatch && k < count) {
+      if (j == samples || !hits[k].valid() || !(scene_.materials[hits[k].material].diffuse > 0)) {
+        ++k;
+        j = 0;
+        continue;
+      }
+      const Surface& s = surf[k];
+      if (j == 0) FrameAbout(s.n, &a, &b);
+      // Cosine-distributed about the shading normal: the fraction of rays that find the sky
+      // is the surface's share of it. Rays below the true surface count as blocked.
+      float x, y;
+      OnUnitDisc(SamplePoint(keys[k], SampleDimension::kOcclusion, stream, samples, j++), &x, &y);
+      const Vec3f dir = a * x + b * y + s.n * std::sqrt(std::max(0.0f, 1.0f - x * x - y * y));
+      if (!(Dot(dir, s.ng) > 0)) continue;
+      rays[n] = Ray{s.p + s.ng * s.epsilon, dir, 0.0f, ao.distance};
+      left[n] = s.left;
+      lane[n++] = k;
+    }
+    if (n == 0) break;
+    stats->occlusion += static_cast<uint64_t>(n);
+    BatchArray<RGB, kShadeBatch> passed;
+    for (int i0 = 0; i0 < n; i0 += kPacketSize) {
+      const int m = std::min(kPacketSize, n - i0);
+      accel_.TransmittancePacket(rays + i0, m, passed + i0, left + i0);
+#ifdef ROWTRACE_RAY_LOG
+      if (log_) log_->Add(RayLog::kShadow, rays + i0, m);
+#endif
+    }
+    for (int i = 0; i < n; ++i) open_sky[lane[i]] += passed[i];
+  }
+  const float inv = 1.0f / static_cast<float>(samples);
+  for (int i = 0; i < count; ++i) {
+    if (open_sky[i].IsBlack()) continue;
+    const Material& m = scene_.materials[hits[i].material];
+    colors[i] += ao.color * (m.diffuse * inv) * open_sky[i] * surf[i].pigment;
   }
 }
 

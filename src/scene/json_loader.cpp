@@ -52,9 +52,11 @@ constexpr int kMaxFrames = 1000000;
 const std::vector<JsonObjectKeys> kSchema = {
     {"scene",
      {"name", "width", "height", "max_depth", "camera", "background", "ambient", "lights",
-      "materials", "objects", "frames", "fps"}},
-    {"camera", {"eye", "look_at", "up", "fov", "fov_between", "handedness"}},
-    {"light", {"position", "color"}},
+      "ambient_occlusion", "materials", "objects", "frames", "fps"}},
+    {"camera",
+     {"eye", "look_at", "up", "fov", "fov_between", "handedness", "aperture", "focal_distance"}},
+    {"light", {"position", "color", "radius", "edges", "samples"}},
+    {"ambient_occlusion", {"samples", "distance", "color", "direct_scale"}},
     {"material",
      {"name", "color", "checker", "ambient", "diffuse", "specular", "shininess", "reflection",
       "transmission", "ior", "fresnel", "image"}},
@@ -319,6 +321,7 @@ class Loader {
   // Fails at the track or 'animate' that takes a light or object out of range at some frame.
   void CheckFramesInRange(const Scene& scene) const;
   Light ReadLight(uint32_t node, int index) const;
+  AmbientOcclusion ReadOcclusion(uint32_t node) const;
   Material ReadMaterial(uint32_t node, Scene& scene) const;
   void ReadImage(uint32_t node, Material& mat, Scene& scene) const;
   void ReadObject(uint32_t node, Scene& scene) const;
@@ -371,8 +374,28 @@ Camera Loader::ReadCamera(uint32_t node) const {
         Choice(*v, "fov_between", {"edges", "pixel_centres", "pixel_centers"}) != "edges";
   if (auto v = m.Get("handedness"))
     c.left_handed = Choice(*v, "handedness", {"left", "right"}) == "left";
+  if (auto v = m.Get("aperture")) c.aperture = Float(*v, "aperture", kNonNegative);
+  if (auto v = m.Get("focal_distance")) {
+    if (!(c.aperture > 0)) Fail(*v, "camera 'focal_distance' needs an 'aperture' above 0");
+    c.focal_distance = Float(*v, "focal_distance", kPositive);
+  } else if (c.aperture > 0) {
+    c.focal_distance = Length(c.look_at - c.eye);  // in focus at what it looks at
+  }
   CheckCameraFrames(node, c);
   return c;
+}
+
+AmbientOcclusion Loader::ReadOcclusion(uint32_t node) const {
+  Members m(*this, node, "'ambient_occlusion'");
+  m.Check("ambient_occlusion");
+  AmbientOcclusion o;
+  o.samples =
+      Int(m.Require("samples"), "ambient_occlusion 'samples'", 0, AmbientOcclusion::kMaxSamples);
+  if (auto v = m.Get("distance")) o.distance = Float(*v, "ambient_occlusion 'distance'", kPositive);
+  if (auto v = m.Get("color")) o.color = Color(*v, "ambient_occlusion 'color'", kBrightness);
+  if (auto v = m.Get("direct_scale"))
+    o.direct_scale = Float(*v, "ambient_occlusion 'direct_scale'", kBrightness);
+  return o;
 }
 
 Vec3f Loader::AnimatedVec3(uint32_t node, const std::string& what, TrackTarget target,
@@ -493,6 +516,32 @@ Light Loader::ReadLight(uint32_t node, int index) const {
   if (!WithinCoordinateRange(l.position))
     Fail(position, "light 'position' lies" + std::string(kBeyondRange));
   if (auto v = m.Get("color")) l.color = Color(*v, "color", kBrightness);
+  const auto radius = m.Get("radius"), edges = m.Get("edges");
+  if (radius && edges)
+    Fail(*edges, "a light has a 'radius' (a sphere) or 'edges' (a quad), not both");
+  if (radius) {
+    l.kind = LightKind::kSphere;
+    l.radius = Float(*radius, "light 'radius'", kPositive);
+    if (!BallWithinRange(l.position, l.radius))
+      Fail(*radius, "light 'radius' reaches" + std::string(kBeyondRange));
+  }
+  if (edges) {
+    const std::vector<Vec3f> e = Points(*edges, "light 'edges'");
+    if (e.size() != 2)
+      Fail(*edges, "light 'edges': expected 2 vectors, found " + std::to_string(e.size()));
+    if (!(Length(Cross(e[0], e[1])) > 0)) Fail(*edges, "light 'edges' are parallel or zero");
+    l.kind = LightKind::kQuad;
+    l.edge1 = e[0];
+    l.edge2 = e[1];
+    if (!WithinCoordinateRange(l.position + e[0]) || !WithinCoordinateRange(l.position + e[1]))
+      Fail(*edges, "light 'edges' reach" + std::string(kBeyondRange));
+  }
+  if (auto v = m.Get("samples")) {
+    if (!l.Area()) Fail(*v, "light 'samples' needs a 'radius' or 'edges'");
+    l.samples = Int(*v, "light 'samples'", 1, Light::kMaxSamples);
+  } else if (l.Area()) {
+    l.samples = 16;
+  }
   return l;
 }
 
@@ -835,6 +884,7 @@ Scene Loader::Load() {
   s.camera = ReadCamera(top.Require("camera"));
   if (auto v = top.Get("background")) s.background = Color(*v, "background", kBrightness);
   if (auto v = top.Get("ambient")) s.ambient = Color(*v, "ambient", kBrightness);
+  if (auto v = top.Get("ambient_occlusion")) s.occlusion = ReadOcclusion(*v);
   if (auto v = top.Get("lights")) {
     Expect(*v, JsonKind::kArray, "lights");
     ForEach(*v,

@@ -472,7 +472,8 @@ TEST(JsonErrors, SyntaxError) {
 TEST(JsonErrors, ColumnsCountCharactersNotBytes) {
   EXPECT_EQ(ErrorOf("{\"comment\": \"\xC3\xA9\xC3\xA9\", \"x\": 1}"),
             "dir/scene.json:1:19: unknown key 'x' in scene (known: name, width, height, max_depth, "
-            "camera, background, ambient, lights, materials, objects, frames, fps)");
+            "camera, background, ambient, lights, ambient_occlusion, materials, objects, frames, "
+            "fps)");
 }
 
 TEST(JsonErrors, EmptyAndTruncatedFiles) {
@@ -491,7 +492,7 @@ TEST(JsonErrors, UnknownKey) {
   EXPECT_EQ(
       ErrorOf("{\n  \"camera\": {\"eye\": [0, 0, 0], \"look_at\": [0, 0, 1], \"fvo\": 40}\n}"),
       "dir/scene.json:2:54: unknown key 'fvo' in camera; did you mean 'fov'? (known: eye, "
-      "look_at, up, fov, fov_between, handedness)");
+      "look_at, up, fov, fov_between, handedness, aperture, focal_distance)");
   EXPECT_EQ(
       ErrorOf(WithObjects(
           R"({"type": "sphere", "center": [0,0,3], "radius": 1, "material": "m", "color": 1})")),
@@ -666,9 +667,12 @@ const char* kEveryKey = R"({
   "comment": "every key",
   "name": "all", "width": 64, "height": 48, "max_depth": 3, "frames": 3, "fps": 24,
   "camera": {"eye": [0, 2, -8], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": 50,
-             "fov_between": "edges", "handedness": "left"},
+             "fov_between": "edges", "handedness": "left", "aperture": 0.1, "focal_distance": 8},
   "background": 0.2, "ambient": [1, 1, 1],
-  "lights": [{"position": [5, 5, -5], "color": 0.9}],
+  "ambient_occlusion": {"samples": 8, "distance": 4, "color": 0.8, "direct_scale": 0.7},
+  "lights": [{"position": [5, 5, -5], "color": 0.9},
+             {"position": [0, 5, 0], "radius": 0.5, "samples": 4},
+             {"position": [0, 6, 0], "edges": [[1, 0, 0], [0, 0, 1]]}],
   "materials": [
     {"name": "a", "color": 0.5, "checker": {"color": 0.1, "cell": 2}, "ambient": 0.1,
      "diffuse": 0.6, "specular": 0.3, "shininess": 20, "reflection": 0.2,
@@ -721,6 +725,62 @@ TEST(JsonKeys, EveryKeyIsDocumented) {
     for (const auto& key : kind.keys)
       EXPECT_NE(doc.find("`" + key + "`"), std::string::npos) << kind.kind << "." << key;
   EXPECT_NE(doc.find("`comment`"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rowtrace
+
+namespace rowtrace {
+namespace {
+
+constexpr const char* kCameraOnly = R"("camera": {"eye": [0, 0, -5], "look_at": [0, 0, 0]})";
+
+// The message's tail: what is wrong, after "file:line:column: ".
+std::string WhatOf(const std::string& more) {
+  const std::string e = ErrorOf(std::string("{") + kCameraOnly + ", " + more + "}");
+  const size_t colon = e.find(": ");
+  return colon == std::string::npos ? e : e.substr(colon + 2);
+}
+
+TEST(JsonEffects, AreaLightsAmbientOcclusionAndTheLensAreRead) {
+  const Scene s = Load(std::string("{") +
+                       R"("camera": {"eye": [0, 0, -5], "look_at": [0, 0, 0], "aperture": 0.2},
+      "ambient_occlusion": {"samples": 12, "color": [0.5, 0.6, 0.7]},
+      "lights": [{"position": [0, 5, 0], "radius": 0.5},
+                 {"position": [0, 6, 0], "edges": [[1, 0, 0], [0, 0, 2]], "samples": 9}]})");
+  EXPECT_EQ(s.camera.aperture, 0.2f);
+  EXPECT_EQ(s.camera.focal_distance, 5.0f);  // at look_at, by default
+  EXPECT_EQ(s.occlusion.samples, 12);
+  EXPECT_EQ(s.occlusion.color, RGB(0.5f, 0.6f, 0.7f));
+  EXPECT_EQ(s.occlusion.direct_scale, 1.0f);
+  ASSERT_EQ(s.lights.size(), 2u);
+  EXPECT_EQ(s.lights[0].kind, LightKind::kSphere);
+  EXPECT_EQ(s.lights[0].samples, 16);
+  EXPECT_EQ(s.lights[1].kind, LightKind::kQuad);
+  EXPECT_EQ(s.lights[1].edge2, Vec3f(0, 0, 2));
+  EXPECT_EQ(s.lights[1].samples, 9);
+}
+
+TEST(JsonEffects, ImpossibleEffectsAreRefusedWithTheirPlace) {
+  EXPECT_EQ(WhatOf(R"("lights": [{"position": [0, 5, 0], "samples": 4}])"),
+            "light 'samples' needs a 'radius' or 'edges'");
+  EXPECT_EQ(
+      WhatOf(R"("lights": [{"position": [0, 5, 0], "radius": 1, "edges": [[1,0,0],[0,1,0]]}])"),
+      "a light has a 'radius' (a sphere) or 'edges' (a quad), not both");
+  EXPECT_EQ(WhatOf(R"("lights": [{"position": [0, 5, 0], "edges": [[1,0,0],[2,0,0]]}])"),
+            "light 'edges' are parallel or zero");
+  EXPECT_EQ(WhatOf(R"("lights": [{"position": [0, 5, 0], "edges": [[1,0,0]]}])"),
+            "light 'edges': expected 2 vectors, found 1");
+  EXPECT_EQ(WhatOf(R"("lights": [{"position": [0, 5, 0], "radius": 0}])").substr(0, 15),
+            "light 'radius' ");
+  EXPECT_EQ(WhatOf(R"("ambient_occlusion": {"distance": 3})").substr(0, 30),
+            "ambient_occlusion: missing req");
+  EXPECT_NE(WhatOf(R"("ambient_occlusion": {"samples": 5000})").find("4096"), std::string::npos);
+  EXPECT_EQ(WhatOf(R"("ambient_occlusion": {"samples": 4, "distance": 0})").substr(0, 32),
+            "ambient_occlusion 'distance' mus");
+  EXPECT_EQ(
+      ErrorOf(R"({"camera": {"eye": [0, 0, -5], "look_at": [0, 0, 0], "focal_distance": 3}})"),
+      "dir/scene.json:1:72: camera 'focal_distance' needs an 'aperture' above 0");
 }
 
 }  // namespace

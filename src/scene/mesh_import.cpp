@@ -79,7 +79,10 @@ void AppendScene(Scene& into, const Scene& from, const Transform& t) {
 
 void AppendLights(Scene& into, const Scene& from, const Transform& t) {
   for (Light l : from.lights) {
+    const Vec3f corner1 = t.Point(l.position + l.edge1), corner2 = t.Point(l.position + l.edge2);
     l.position = t.Point(l.position);
+    l.edge1 = corner1 - l.position;
+    l.edge2 = corner2 - l.position;
     into.lights.push_back(l);
   }
 }

@@ -244,7 +244,23 @@ void Scene::Validate() const {
   for (const auto& l : lights) {
     Check(IsFinite(l.position) && l.color.IsFinite(), name + "': light has a non-finite value");
     Check(WithinCoordinateRange(l.position), name + "': a light lies" + kBeyondRange);
+    Check(IsNamed(l.kind), name + "': a light of no known kind");
+    Check(l.samples >= 1 && l.samples <= Light::kMaxSamples,
+          name + "': a light's samples must be from 1 to " + std::to_string(Light::kMaxSamples));
+    if (l.kind == LightKind::kSphere)
+      Check(l.radius > 0 && BallWithinRange(l.position, l.radius),
+            name + "': a sphere light needs a radius above 0, within range");
+    if (l.kind == LightKind::kQuad)
+      Check(Length(Cross(l.edge1, l.edge2)) > 0 && WithinCoordinateRange(l.position + l.edge1) &&
+                WithinCoordinateRange(l.position + l.edge2),
+            name + "': a quad light needs two edges that span a parallelogram, within range");
   }
+  Check(occlusion.samples >= 0 && occlusion.samples <= AmbientOcclusion::kMaxSamples,
+        name + "': ambient occlusion samples must be from 0 to " +
+            std::to_string(AmbientOcclusion::kMaxSamples));
+  Check(occlusion.distance > 0 && occlusion.direct_scale >= 0 &&
+            std::min({occlusion.color.r, occlusion.color.g, occlusion.color.b}) >= 0,
+        name + "': ambient occlusion needs a distance above 0 and no negative scale or colour");
   const std::string outside = FirstOutOfRange(*this, 0, 0, 0);
   Check(outside.empty(), name + "': " + outside + " reaches" + kBeyondRange);
   Check(WithinCoordinateRange(camera.eye) && WithinCoordinateRange(camera.look_at),

@@ -50,21 +50,26 @@ struct Camera {
   float zoom = 1, aspect = 1;
   bool frustum = false;
   std::array<float, 4> window{-0.5f, 0.5f, -0.5f, 0.5f};  // left, right, bottom, top
-  // Depth of field (kPerspective): a square lens of this size, relative to the window, in
-  // focus on the plane `focal_distance` along the view; the window stays at distance 1.
-  // (Tachyon 0.99b6 reads FOCALLENGTH and then focuses at 1 whatever it says; rowtrace
-  // honours it, as later Tachyons do VMD's FOCALDIST.)
+  // Depth of field, in focus on the plane `focal_distance` along the view. kPinhole: a round
+  // lens `aperture` across, in scene units. kPerspective: a square lens of this size,
+  // relative to the window, which stays at distance 1. (Tachyon 0.99b6 reads FOCALLENGTH and
+  // then focuses at 1 whatever it says; rowtrace honours it, as later Tachyons do VMD's
+  // FOCALDIST.)
   float aperture = 0;
   float focal_distance = 1;
 };
 
-enum class LightKind : uint8_t { kPoint, kSpot, kDirectional };
+// kSphere and kQuad are area lights, which Whitted's shading samples (`samples` shadow rays
+// to points of the light, for soft shadows); Tachyon's shading lights them as points.
+enum class LightKind : uint8_t { kPoint, kSpot, kDirectional, kSphere, kQuad };
 template <>
 struct EnumNames<LightKind> {
   static constexpr std::pair<LightKind, std::string_view> kTable[] = {
       {LightKind::kPoint, "point"},
       {LightKind::kSpot, "spot"},
-      {LightKind::kDirectional, "directional"}};
+      {LightKind::kDirectional, "directional"},
+      {LightKind::kSphere, "sphere"},
+      {LightKind::kQuad, "quad"}};
 };
 
 struct Light {
@@ -78,6 +83,27 @@ struct Light {
   Vec3f direction{0, 0, 1};
   float spot_inner = 0, spot_outer = 0;
   std::array<float, 3> attenuation{1, 0, 0};
+  // Area lights, of the same total light as a point at `position`: kSphere, a ball of
+  // `radius` about it, sampled as the disc it shows each point it lights (POV-Ray's
+  // circular, oriented area_light); kQuad, the parallelogram position + s edge1 + t edge2
+  // for s, t in [-1/2, 1/2].
+  float radius = 0;
+  Vec3f edge1{0, 0, 0}, edge2{0, 0, 0};
+  int32_t samples = 1;  // shadow rays a shaded point sends to an area light
+  static constexpr int kMaxSamples = 4096;
+  bool Area() const { return kind == LightKind::kSphere || kind == LightKind::kQuad; }
+};
+
+// Ambient occlusion as Tachyon has it (its SHADER_MODE's AMBIENT_OCCLUSION, for Whitted's
+// shading): a sky of `color` lights each diffuse surface from the hemisphere its normal
+// faces, as far as `samples` cosine-distributed rays, each `distance` long, find it open; the
+// other lights' share is scaled by `direct_scale` (RESCALE_DIRECT). Off at 0 samples.
+struct AmbientOcclusion {
+  int32_t samples = 0;
+  float distance = 1e30f;
+  RGB color{1, 1, 1};
+  float direct_scale = 1;
+  static constexpr int kMaxSamples = 4096;
 };
 
 // A texture coordinate: OBJ's `vt`, (0, 0) the image's lower left corner.
@@ -354,6 +380,7 @@ struct Scene {
   RGB background{0, 0, 0};
   RGB ambient{1, 1, 1};  // multiplied by each material's `ambient`
   std::vector<Light> lights;
+  AmbientOcclusion occlusion;  // ShadingModel::kWhitted
   std::vector<Material> materials;
   std::vector<Sphere> spheres;
   std::vector<Cone> cones;

@@ -53,6 +53,18 @@ void Fields(V& v, S& l) {
   v.Field("spot_inner", l.spot_inner);
   v.Field("spot_outer", l.spot_outer);
   v.Field("attenuation", l.attenuation);
+  v.Field("radius", l.radius);
+  v.Field("edge1", l.edge1);
+  v.Field("edge2", l.edge2);
+  v.Field("samples", l.samples);
+}
+
+template <typename V, SceneStruct<AmbientOcclusion> S>
+void Fields(V& v, S& o) {
+  v.Field("samples", o.samples);
+  v.Field("distance", o.distance);
+  v.Field("color", o.color);
+  v.Field("direct_scale", o.direct_scale);
 }
 
 template <typename V, SceneStruct<Pigment> S>
@@ -205,6 +217,7 @@ void Fields(V& v, S& s) {
   v.Field("background", s.background);
   v.Field("ambient", s.ambient);
   v.Field("lights", s.lights);
+  v.Field("occlusion", s.occlusion);
   v.Field("materials", s.materials);
   v.Field("spheres", s.spheres);
   v.Field("cones", s.cones);
@@ -235,10 +248,12 @@ concept HasFields = requires(FieldProbe& probe, T& t) {
 // The structs that travel as bytes, and their sizes when Fields above was written: a field
 // added to one must be added to its Fields too, and the size here then.
 static_assert(sizeof(Camera) == 80, "a field of Camera is missing from Fields(Camera)");
-static_assert(sizeof(Light) == 60, "a field of Light is missing from Fields(Light)");
+static_assert(sizeof(Light) == 92, "a field of Light is missing from Fields(Light)");
 static_assert(sizeof(Disc) == 36, "a field of Disc is missing from Fields(Disc)");
 static_assert(sizeof(ClipPlane) == 16, "a field of ClipPlane is missing from Fields(ClipPlane)");
 static_assert(sizeof(ClipRange) == 16, "a field of ClipRange is missing from Fields(ClipRange)");
+static_assert(sizeof(AmbientOcclusion) == 24,
+              "a field of AmbientOcclusion is missing from its Fields");
 static_assert(sizeof(Box) == 28, "a field of Box is missing from Fields(Box)");
 static_assert(sizeof(TachyonLook) == 108, "a field of TachyonLook is missing from its Fields");
 static_assert(sizeof(ProceduralTexture) == 80, "a field is missing from Fields(ProceduralTexture)");
