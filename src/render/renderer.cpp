@@ -63,7 +63,7 @@ void Renderer::TracePixelsUniform(int y, const int* xs, int count, PixelResult* 
       count > 0 ? PixelHash(static_cast<uint32_t>(xs[0]), static_cast<uint32_t>(y), settings_.seed)
                 : 0;
   int sample_of[kShadeBatch];
-  SampleKey keys[kShadeBatch];
+  BatchArray<SampleKey, kShadeBatch> keys;
   while (next < total) {
     const int n = static_cast<int>(std::min<long>(kShadeBatch, total - next));
     for (int k = 0; k < n; ++k) {
@@ -214,7 +214,7 @@ void Renderer::ShadeSamples(int y, const Ray* rays, const SampleKey* keys, const
 void Renderer::CastSamples(int y, const int* xs, const int* todo, int ntodo, AdaptivePixel* px,
                            PixelResult* out, RayStats* stats) const {
   BatchArray<Ray, kShadeBatch> rays;
-  SampleKey keys[kShadeBatch];
+  BatchArray<SampleKey, kShadeBatch> keys;
   int owner[kShadeBatch], sample_of[kShadeBatch];
   int n = 0;
   auto shade = [&] {

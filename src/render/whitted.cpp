@@ -1,5 +1,7 @@
 #include "render/whitted.h"
 
+#include <algorithm>
+
 #include "render/isa_dispatch.h"
 #include "render/specular_power.h"
 #include "render/tachyon.h"
@@ -11,6 +13,8 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Accel& accel,
     : scene_(scene),
       accel_(accel),
       max_depth_(settings.max_depth),
+      sampled_(scene.occlusion.samples > 0 || std::any_of(scene.lights.begin(), scene.lights.end(),
+                                                          [](const Light& l) { return l.Area(); })),
       min_weight_(settings.min_weight),
       cells_in_signatures_(settings.adaptive_max > 0) {
   for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));

@@ -38,7 +38,7 @@ class WhittedIntegrator : public Integrator {
   // receives each ray's path signature, a hash of what it and every ray below it hit, built
   // from the bottom up. Each lane's colour and signature depend on that lane alone.
   // `weights` (null: all 1) are the rays' weights, for the min_weight cut-off; `keys` name
-  // the samples the rays belong to.
+  // the samples the rays belong to (null when nothing in the scene is sampled).
   template <Isa I>
   void ShadeBatch(const Ray* rays, const SampleKey* keys, const Hit* hits, int count, int depth,
                   const float* weights, uint64_t* signatures, RGB* colors, RayStats* stats) const;
@@ -86,6 +86,7 @@ class WhittedIntegrator : public Integrator {
   const Scene& scene_;
   const Accel& accel_;
   const int max_depth_;
+  const bool sampled_;  // an area light or ambient occlusion: rays carry their sample's key
   const float min_weight_;
   // Adaptive sampling also tells checker cells apart along the path, such as those seen
   // through glass; interpolation's signatures stay as they were.

@@ -387,10 +387,9 @@ void WhittedIntegrator::FollowSpecular(const Hit* hits, const SampleKey* keys, i
   stats->secondary += static_cast<uint64_t>(n);
   BatchArray<LeftTriangle, kMax> sub_left;
   BatchArray<SampleKey, kMax> sub_keys;
-  for (int i = 0; i < n; ++i) {
-    sub_left[i] = surf[lane[i]].left;
-    sub_keys[i] = keys[lane[i]];
-  }
+  for (int i = 0; i < n; ++i) sub_left[i] = surf[lane[i]].left;
+  if (keys)
+    for (int i = 0; i < n; ++i) sub_keys[i] = keys[lane[i]];
   BatchArray<RGB, kMax> sub_color;
   uint64_t sub_sig[kMax];
   for (int i0 = 0; i0 < n; i0 += kShadeBatch) {
@@ -399,8 +398,8 @@ void WhittedIntegrator::FollowSpecular(const Hit* hits, const SampleKey* keys, i
     const int m = std::min(int{kShadeBatch}, n - i0);
     BatchArray<Hit, kShadeBatch> sub_hits;
     IntersectBatch<I>(&sub[i0], m, sub_hits, &sub_left[i0]);
-    ShadeBatch<I>(&sub[i0], &sub_keys[i0], sub_hits, m, depth + 1, &sub_weight[i0], &sub_sig[i0],
-                  &sub_color[i0], stats);
+    ShadeBatch<I>(&sub[i0], keys ? &sub_keys[i0] : nullptr, sub_hits, m, depth + 1, &sub_weight[i0],
+                  &sub_sig[i0], &sub_color[i0], stats);
   }
   // Each lane adds its reflection before its refraction, as a recursive tracer would.
   for (int i = 0; i < n; ++i) {
@@ -418,7 +417,9 @@ void WhittedIntegrator::TracePrimaryBatch(const Ray* rays, const SampleKey* keys
                                           RayStats* stats) const {
   IntersectBatch<I>(rays, count, hits, nullptr);
   stats->primary += static_cast<uint64_t>(count);
-  ShadeBatch<I>(rays, keys, hits, count, 1, nullptr, signatures, colors, stats);
+  // Without a sampled effect no ray reads its key, and none is carried down.
+  ShadeBatch<I>(rays, sampled_ ? keys : nullptr, hits, count, 1, nullptr, signatures, colors,
+                stats);
 }
 
 template void WhittedIntegrator::TracePrimaryBatch<ROWTRACE_RENDER_ISA>(const Ray*,
