@@ -37,6 +37,10 @@ if(ROWTRACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# DCHECKs (core/check.h) in the builds that hunt bugs; release renders pay nothing for them.
+if(ROWTRACE_SANITIZE OR CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_compile_definitions(ROWTRACE_DCHECKS)
+endif()
 
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)

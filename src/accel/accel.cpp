@@ -12,6 +12,7 @@
 #include "accel/flat_intersector.h"
 #include "accel/parallel.h"
 #include "accel/shapes.h"
+#include "core/check.h"
 #include "core/error.h"
 
 namespace rowtrace {
@@ -683,6 +684,7 @@ bool Accel::Intersect(const Ray& ray, Hit* hit) const {
 }
 
 void Accel::IntersectPacket(const Ray* rays, int count, Hit* hits, const LeftTriangle* left) const {
+  DCHECK_LE(count, kPacketSize);
   if (impl_->flat) {
     impl_->flat->IntersectPacket(rays, count, hits, left);
     return;
@@ -742,6 +744,7 @@ RGB Accel::Transmittance(const Ray& ray) const {
 
 void Accel::TransmittancePacket(const Ray* rays, int count, RGB* out,
                                 const LeftTriangle* left) const {
+  DCHECK_LE(count, kPacketSize);
   if (impl_->flat) {
     impl_->flat->TransmittancePacket(rays, count, out, left);
     return;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/check.h"
 #include "core/color.h"
 #include "core/error.h"
 #include "core/hash_rng.h"
@@ -285,6 +286,26 @@ TEST(ScrambledSobol, SeedsGiveOtherPoints) {
   EXPECT_EQ(SobolDimension1(1), 1u << 31);
   EXPECT_EQ(ReverseBits32(1), 1u << 31);
   EXPECT_EQ(OwenScramble(0, 0) >> 31, OwenScramble(1u << 30, 0) >> 31);  // the top bit's flip
+}
+
+}  // namespace
+}  // namespace rowtrace
+
+namespace rowtrace {
+namespace {
+
+TEST(CheckDeathTest, AFailedCheckNamesItsPlaceAndValuesAndAborts) {
+  const int batch = 65;
+  EXPECT_DEATH(CHECK_LE(batch, 64),
+               "internal error: .*core_test.cpp:[0-9]+: check failed: "
+               "batch <= 64 \\(65 vs 64\\)");
+  EXPECT_DEATH(CHECK(batch == 1), "check failed: batch == 1");
+  CHECK_LE(64, 64);  // holds: nothing happens
+#ifdef ROWTRACE_DCHECKS
+  EXPECT_DEATH(DCHECK_LT(1.5, 0.5), "1.5 vs 0.5");
+#else
+  DCHECK_LT(1.5, 0.5);  // compiled out
+#endif
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <limits>
 #include <new>
 
+#include "core/check.h"
 #include "core/hash_rng.h"
 #include "core/instance_id.h"
 #include "render/render_internal.h"
@@ -291,6 +292,7 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
       for (int cx = xs[i]; cx <= xs[i] + 1; ++cx) {
         if (rows[row].known[cx]) continue;
         rows[row].known[cx] = 1;
+        DCHECK_LT(n, kMaxCorners);
         keys[n] = CornerKey(cx, y + row);
         rays[n] = SampleRay(static_cast<float>(cx), static_cast<float>(y + row), keys[n]);
         row_of[n] = row;

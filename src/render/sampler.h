@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/check.h"
 #include "core/hash_rng.h"
 #include "render/render_settings.h"
 
@@ -27,6 +28,7 @@ class Sampler {
   // Uniform sampling: the sample in cell (cx, cy) = (sample % grid, sample / grid), which a
   // caller walking the samples in order keeps itself.
   SampleOffset Uniform(uint64_t pixel_hash, uint32_t sample, uint32_t cx, uint32_t cy) const {
+    DCHECK(cx < static_cast<uint32_t>(grid_) && cy < static_cast<uint32_t>(grid_));
     return StratifiedSampleInCell(pixel_hash, sample, cx, cy, static_cast<uint32_t>(grid_));
   }
   // Adaptive sampling: inner sample `sample` of a refined pixel.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/check.h"
 #include "core/hash_rng.h"
 #include "render/render_internal.h"
 #include "render/specular_power.h"
@@ -125,6 +126,7 @@ void TachyonIntegrator::Intersect(const Ray* rays, int count, Hit* hits,
 
 void TachyonIntegrator::TracePrimary(const Ray* rays, const SampleKey*, int count, Hit* hits,
                                      uint64_t* signatures, RGB* colors, RayStats* stats) const {
+  DCHECK_LE(count, kShadeBatch);
   Intersect(rays, count, hits, nullptr);
   stats->primary += static_cast<uint64_t>(count);
   BatchArray<RayState, kShadeBatch> states;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/check.h"
 #include "core/hash_rng.h"
 #include "render/render_internal.h"
 #include "render/specular_power.h"
@@ -52,6 +53,7 @@ template <Isa I>
 void WhittedIntegrator::ShadeBatch(const Ray* rays, const SampleKey* keys, const Hit* hits,
                                    int count, int depth, const float* weights, uint64_t* signatures,
                                    RGB* colors, RayStats* stats) const {
+  DCHECK_LE(count, kShadeBatch);
   BatchArray<Surface, kShadeBatch> surf;
   SetUpSurfaces<I>(rays, hits, count, depth, signatures, surf, colors);
   AddDirectLight<I>(hits, keys, count, depth, surf, colors, stats);
