@@ -438,16 +438,29 @@ TEST(ObjLoader, NumbersAndStatementsAreChecked) {
   EXPECT_EQ(ErrorOf({{"m.obj", tri + "\x89PNG\n"}}), "m.obj:5: not OBJ text: '\\x89PNG'");
 }
 
-TEST(ObjLoader, BinaryGarbageDoesNotCrash) {
+// Binary garbage is refused as not being text, at its first NUL byte's line; the same bytes
+// with the NULs made blanks are text, and whatever they hold is either read or refused with
+// its place, never a crash or an unlocated message.
+TEST(ObjLoader, BinaryGarbageIsRefusedWithItsPlace) {
   std::string garbage;
   for (int i = 0; i < 4096; ++i) garbage += static_cast<char>((i * 7919 + 13) & 0xff);
+  const size_t nul = garbage.find('\0');
+  ASSERT_NE(nul, std::string::npos);
+  int line = 1;  // lines end at LF, CR LF or a lone CR
+  for (size_t i = 0; i < nul; ++i)
+    line += garbage[i] == '\n' || (garbage[i] == '\r' && garbage[i + 1] != '\n');
+  EXPECT_EQ(ErrorOf({{"g.obj", garbage}}, "g.obj"),
+            "g.obj:" + std::to_string(line) + ": not OBJ text: a NUL byte");
+  std::replace(garbage.begin(), garbage.end(), '\0', ' ');
   SceneFiles files({{"g.obj", garbage}});
   try {
     std::vector<std::string> warnings;
     ImportOptions o;
     o.warnings = &warnings;
     ImportObj("g.obj", files, o).Validate();
-  } catch (const InputError&) {
+    for (const std::string& w : warnings) EXPECT_EQ(w.rfind("g.obj:", 0), 0u) << w;
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("g.obj", 0), 0u) << e.what();
   }
 }
 
