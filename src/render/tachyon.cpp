@@ -108,11 +108,19 @@ TachyonIntegrator::TachyonIntegrator(const Scene& scene, const Accel& accel,
       textures_(scene) {
   view_ = Normalize(scene.camera.look_at - scene.camera.eye);
   // The same directions for every pixel, as Tachyon's generator restarts at each pixel; a
-  // deeper hit takes the next ones, as Tachyon's carries on down the ray tree.
-  const int n = scene.look.ao_samples;
+  // deeper hit, and the pixel's next sample, take the next ones, as Tachyon's carries on
+  // down the ray tree and on to the pixel's next sample. (Tachyon's next sample starts
+  // where the last one's tree left off; here each level has its place, so that a sample's
+  // directions do not hang on what its ray tree met.)
+  const size_t n = static_cast<size_t>(scene.look.ao_samples);
   if (n > 0) {
+    const size_t per_sample = n * static_cast<size_t>(std::max(1, max_depth_));
+    const size_t samples =
+        static_cast<size_t>(std::max({1, settings.samples_per_pixel, settings.adaptive_max}));
+    constexpr size_t kMaxDirections = size_t{1} << 20;  // 12 MB
+    const size_t kept = std::max<size_t>(1, std::min(samples, kMaxDirections / per_sample));
     Kiss93 kiss;
-    ao_dirs_.resize(static_cast<size_t>(n) * static_cast<size_t>(std::max(1, max_depth_)));
+    ao_dirs_.resize(per_sample * kept);
     for (Vec3f& d : ao_dirs_) d = kiss.Direction();
   }
 }
@@ -124,7 +132,7 @@ void TachyonIntegrator::Intersect(const Ray* rays, int count, Hit* hits,
                            left ? left + i0 : nullptr);
 }
 
-void TachyonIntegrator::TracePrimary(const Ray* rays, const SampleKey*, int count, Hit* hits,
+void TachyonIntegrator::TracePrimary(const Ray* rays, const SampleKey* keys, int count, Hit* hits,
                                      uint64_t* signatures, RGB* colors, RayStats* stats) const {
   DCHECK_LE(count, kShadeBatch);
   Intersect(rays, count, hits, nullptr);
@@ -133,6 +141,7 @@ void TachyonIntegrator::TracePrimary(const Ray* rays, const SampleKey*, int coun
   for (int k = 0; k < count; ++k) {
     states[k] = RayState{};
     states[k].surfaces = scene_.look.trans_max_surfaces;
+    states[k].sample = keys[k].sample;
   }
   Shade(rays, hits, states, count, 1, signatures, colors, stats);
   for (int k = 0; k < count; ++k) colors[k] = DisplayToLinear(colors[k]);
@@ -302,11 +311,17 @@ void TachyonIntegrator::DirectLight(const Surface* surf, int count, RGB* diffuse
   }
 }
 
-void TachyonIntegrator::Occlusion(const Surface* surf, int count, int level, RGB* ambient,
-                                  RayStats* stats) const {
+void TachyonIntegrator::Occlusion(const Surface* surf, const RayState* states, int count, int level,
+                                  RGB* ambient, RayStats* stats) const {
   const int samples = scene_.look.ao_samples;
-  const int offset = std::min(level - 1, std::max(0, max_depth_ - 1)) * samples;
+  const size_t per_sample =
+      static_cast<size_t>(samples) * static_cast<size_t>(std::max(1, max_depth_));
+  const size_t level_offset =
+      static_cast<size_t>(std::min(level - 1, std::max(0, max_depth_ - 1))) *
+      static_cast<size_t>(samples);
   for (int k = 0; k < count; ++k) {
+    const size_t offset =
+        states[k].sample % (ao_dirs_.size() / per_sample) * per_sample + level_offset;
     ambient[k] = RGB(0);
     const Surface& s = surf[k];
     if (!s.m || s.m->emissive) continue;
@@ -318,7 +333,7 @@ void TachyonIntegrator::Occlusion(const Surface* surf, int count, int level, RGB
       LeftTriangle left[kPacketSize];
       float cosines[kPacketSize];
       for (int j = 0; j < m; ++j) {
-        Vec3f d = ao_dirs_[static_cast<size_t>(offset + j0 + j)];
+        Vec3f d = ao_dirs_[offset + static_cast<size_t>(j0 + j)];
         float c = Dot(s.n, d);
         if (c < 0) d = -d, c = -c;
         rays[j] = Ray{s.p, d, s.eps, kFar};
@@ -374,7 +389,7 @@ void TachyonIntegrator::Shade(const Ray* rays, const Hit* hits, const RayState* 
   if (any_lit) {
     DirectLight(surf, count, diffuse, highlight, stats);
     if (look.ao_samples > 0 && look.shader == TachyonShader::kFull)
-      Occlusion(surf, count, level, ambient, stats);
+      Occlusion(surf, states, count, level, ambient, stats);
     else
       for (int k = 0; k < count; ++k) ambient[k] = RGB(0);
   }

@@ -33,6 +33,7 @@ class TachyonIntegrator : public Integrator {
     int surfaces = 0;     // transparent surfaces it may still be seen through
     bool primary = true;  // a camera ray (VMD's planar fog)
     float weight = 1;     // the product of the factors along its path (--min-weight)
+    uint32_t sample = 0;  // which of its pixel's samples it belongs to
   };
   struct Surface;
 
@@ -47,7 +48,8 @@ class TachyonIntegrator : public Integrator {
   void DirectLight(const Surface* surf, int count, RGB* diffuse, RGB* highlight,
                    RayStats* stats) const;
   // Ambient occlusion: the sky's light over each surface's hemisphere, at `level`.
-  void Occlusion(const Surface* surf, int count, int level, RGB* ambient, RayStats* stats) const;
+  void Occlusion(const Surface* surf, const RayState* states, int count, int level, RGB* ambient,
+                 RayStats* stats) const;
   RGB Background(const Ray& ray) const;
   RGB Fog(const Ray& ray, const RayState& state, float t, RGB color) const;
 
@@ -56,8 +58,10 @@ class TachyonIntegrator : public Integrator {
   const int max_depth_;
   const float min_weight_;
   TachyonTextures textures_;
-  Vec3f view_;                  // the camera's view direction, for VMD's fog
-  std::vector<Vec3f> ao_dirs_;  // Tachyon's directions for ambient occlusion, level by level
+  Vec3f view_;  // the camera's view direction, for VMD's fog
+  // Tachyon's directions for ambient occlusion: by sample, then level, each sample's
+  // `ao_samples` in a row; a sample past the end starts again from the first.
+  std::vector<Vec3f> ao_dirs_;
 };
 
 }  // namespace rowtrace

@@ -126,3 +126,44 @@ TEST(TachyonShading, MirrorAddsTheReflectedColourAndFogBlendsToItsColour) {
 
 }  // namespace
 }  // namespace rowtrace
+
+namespace rowtrace {
+namespace {
+
+// The middle pixel's colour at `spp` samples a pixel.
+RGB MiddleAt(const std::string& text, int spp) {
+  SceneFiles files({{"s.dat", text}});
+  const Scene scene = LoadTachyonScene("s.dat", files);
+  scene.Validate();
+  const Accel accel(scene, Intersector::kAuto);
+  RenderSettings rs;
+  rs.width = scene.width;
+  rs.height = scene.height;
+  rs.samples_per_pixel = spp;
+  rs.max_depth = scene.max_depth;
+  const Renderer renderer(scene, accel, rs);
+  RayStats stats;
+  return renderer.TracePixel(4, 4, &stats).color;
+}
+
+// An open plane under Tachyon's ambient occlusion sees the whole sky of AMBIENT_COLOR. Four
+// directions a sample estimate it roughly, the same four in every pixel, as Tachyon's;
+// each further sample of a pixel takes the next four, as Tachyon's does, so the pixel's
+// mean converges on the sky. The sky is dim, so that every sample stays on the straight
+// part of the display curve (v / 12.92 below 0.04045), where a mean is a mean; Tachyon's
+// 8-bit truncation takes half a step off on average.
+TEST(TachyonShading, AmbientOcclusionTakesNewDirectionsForEachSampleOfAPixel) {
+  const std::string scene = Scene9(
+      "SHADER_MODE FULL AMBIENT_OCCLUSION AMBIENT_COLOR 0.02 0.02 0.02 RESCALE_DIRECT 1 "
+      "SAMPLES 4 END_SHADER_MODE\n"
+      "PLANE CENTER 0 0 5 NORMAL 0 0 -1 "
+      "TEXTURE AMBIENT 0 DIFFUSE 1 SPECULAR 0 OPACITY 1 COLOR 1 1 1 TEXFUNC 0\n");
+  const double sky = (0.02 * 255 - 0.5) / (255 * 12.92);
+  const double one = MiddleAt(scene, 1).r;
+  const double many = MiddleAt(scene, 256).r;
+  EXPECT_GT(std::abs(one - sky), 0.06 * sky) << one;  // four directions: a rough estimate
+  EXPECT_LT(std::abs(many - sky), 0.03 * sky) << many;
+}
+
+}  // namespace
+}  // namespace rowtrace
