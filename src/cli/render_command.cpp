@@ -118,10 +118,13 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
                  "paper's; bisect: traced at its middle, its halves tested again) or over KxK "
                  "blocks: row|bisect|block")
       ->capture_default_str();
-  app.add_option("--similar", o.similar, "Similarity test: color (the paper's) or object")
+  app.add_option("--similar", o.similar,
+                 "Similarity test: color (the paper's), object (colour and surfaces) or surface "
+                 "(surfaces alone, for noisy images: occlusion, area lights, a lens)")
       ->capture_default_str();
-  app.add_option("--thin-guard", o.thin_guard,
-                 "Guard against losing thin objects: on|off|auto (auto: on with object)")
+  app.add_option(
+         "--thin-guard", o.thin_guard,
+         "Guard against losing thin objects: on|off|auto (auto: on with object and surface)")
       ->capture_default_str();
   app.add_option(
          "--intersector", o.intersector,
@@ -238,10 +241,12 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
     r.interp.similar = Similarity::kColor;
   else if (o.similar == "object")
     r.interp.similar = Similarity::kObject;
+  else if (o.similar == "surface")
+    r.interp.similar = Similarity::kSurface;
   else
-    throw UsageError("--similar: expected color or object, not '" + o.similar + "'");
+    throw UsageError("--similar: expected color, object or surface, not " + Quoted(o.similar));
   if (o.thin_guard == "auto")
-    r.interp.thin_guard = r.interp.similar == Similarity::kObject;
+    r.interp.thin_guard = r.interp.similar != Similarity::kColor;
   else if (o.thin_guard == "on")
     r.interp.thin_guard = true;
   else if (o.thin_guard == "off")

@@ -82,6 +82,23 @@ TEST(InterpSimilarity, ColorTestIsPerChannelOnDisplayValues) {
   EXPECT_TRUE(EndsSimilar(a, c, s));
 }
 
+// Surface mode is object mode's surface test alone: ends of one surface are similar
+// however their noisy colours differ, and ends of two surfaces are not, however alike.
+TEST(InterpSimilarity, SurfaceTestIgnoresColourAndDemandsOneSurface) {
+  const InterpSettings s = Settings(3, InterpMode::kRow, Similarity::kSurface);
+  const PixelResult a = Surface(RGB(0.5f), 1);
+  PixelResult b = a;
+  b.color = RGB(0.1f, 0.9f, 0.3f);
+  EXPECT_TRUE(EndsSimilar(a, b, s));
+  EXPECT_FALSE(EndsSimilar(a, b, Settings(3, InterpMode::kRow, Similarity::kObject)));
+  b = a;
+  b.object = 2;
+  EXPECT_FALSE(EndsSimilar(a, b, s));
+  b = a;
+  b.signature = kMixedSignature;
+  EXPECT_FALSE(EndsSimilar(a, b, s));
+}
+
 TEST(InterpSimilarity, ObjectTestDemandsOneSurfaceAndPath) {
   const InterpSettings s = Settings(3, InterpMode::kRow, Similarity::kObject);
   const PixelResult a = Surface(RGB(0.5f), 1);

@@ -23,7 +23,9 @@ std::string ToString(InterpMode mode) {
   }
   return "row";
 }
-std::string ToString(Similarity s) { return s == Similarity::kColor ? "color" : "object"; }
+std::string ToString(Similarity s) {
+  return s == Similarity::kColor ? "color" : s == Similarity::kObject ? "object" : "surface";
+}
 
 // ---- the renderer as a pixel source ----
 

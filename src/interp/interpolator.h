@@ -19,7 +19,10 @@ namespace rowtrace {
 // traces its middle pixel instead and tests the two halves again, level by level. kBlock
 // works over KxK blocks.
 enum class InterpMode { kRow, kBisect, kBlock };
-enum class Similarity { kColor, kObject };
+// kSurface compares what the ends' rays hit alone, not their colours: for images whose
+// colours differ by noise (ambient occlusion, area lights, a lens), where the colour test
+// reads noise as an edge. It does not see a point light's hard shadow edge.
+enum class Similarity { kColor, kObject, kSurface };
 
 struct InterpSettings {
   int step = 1;  // distance between key pixels; 1 traces every pixel
@@ -27,7 +30,7 @@ struct InterpSettings {
       3;  // the paper's koef: largest per-channel difference of the ends, in 8-bit display units
   InterpMode mode = InterpMode::kRow;
   Similarity similar = Similarity::kObject;
-  bool thin_guard = true;  // guard against thin objects between key pixels (object mode)
+  bool thin_guard = true;  // guard against thin objects between key pixels (object, surface)
 };
 
 std::string ToString(InterpMode mode);

@@ -40,6 +40,7 @@ bool SurfacesSimilar(const PixelResult* const* ends, int count) {
 
 bool EndsSimilar(const Display8* displays, const PixelResult* const* ends, int count,
                  const InterpSettings& settings) {
+  if (settings.similar == Similarity::kSurface) return SurfacesSimilar(ends, count);
   if (!DisplaysSimilar(displays, count, settings.threshold)) return false;
   return settings.similar == Similarity::kColor || SurfacesSimilar(ends, count);
 }

@@ -18,7 +18,8 @@ constexpr float kMaxNormalAngleDegrees = 10.0f;
 //   `threshold` (the paper's koef) of the others' (for two ends: |a - b| <= threshold per
 //   channel);
 // - object mode adds one object and material at every end, normals within
-//   kMaxNormalAngleDegrees of each other, and one path signature, mixed at no end.
+//   kMaxNormalAngleDegrees of each other, and one path signature, mixed at no end;
+// - surface mode is object mode's test of the surfaces without the colours.
 bool EndsSimilar(const Display8* displays, const PixelResult* const* ends, int count,
                  const InterpSettings& settings);
 
