@@ -15,6 +15,7 @@ render=(render whitted --size 8x8 -q --no-image)
 adaptive=(render whitted --size 8x8 -q --no-image --aa-max 1024)
 simulate=(simulate --profile profile.csv --workers 1-2 --schedule dynamic)
 compare=(compare ref.png ref.png)
+ao=(render whitted --size 8x8 -q --no-image --ao 1)
 
 refused() {  # option value command...
   local option=$1 value=$2
@@ -55,6 +56,8 @@ table=(
   "render --min-weight 0 1 real"
   "render --seed 0 4294967295 whole"
   "render --threads 1 4096 whole"
+  "render --ao 0 4096 whole"
+  "ao --ao-distance 0 1e30 real-open"
   "render --step 1 16 whole"
   "render --koef 0 255 whole"
   "render --threshold 0 255 whole"
@@ -100,6 +103,13 @@ for row in "${table[@]}"; do
   refused "$option" "4x" "${run[@]}"
   unset -n cmd
 done
+
+# --ao turns ambient occlusion on for a scene without it; a distance alone has nothing to limit.
+refused --ao-distance 2 "$rowtrace" "${render[@]}"
+if ! "$rowtrace" render whitted --size 16x8 -q -o ao.png --ao 8 || cmp -s ao.png ref.png; then
+  echo "FAIL --ao 8 did not render, or left the image as it was"; fail=1
+fi
+rm -f ao.png
 
 ((fail == 0)) && echo "numeric options: all $checked checks passed"
 exit $fail

@@ -100,6 +100,12 @@ void AddRenderOptions(CLI::App& app, RenderOptions& o) {
                 "Cast no reflected or refracted ray whose weight (product of the factors along its "
                 "path) is below "
                 "this; 0 follows every ray to --depth (default 1/255, POV-Ray's adc_bailout)");
+  AddWholeOption(app, "--ao", o.ao, 0, AmbientOcclusion::kMaxSamples,
+                 "Ambient occlusion: rays each shaded point sends over its hemisphere, on any "
+                 "scene (0: off; default: the scene's own)");
+  AddRealOption(app, "--ao-distance", o.ao_distance, 0, 1e30, true,
+                "Ambient occlusion: how far its rays look for what blocks the sky (default: the "
+                "scene's, else unlimited)");
   AddWholeOption(app, "--seed", o.seed, 0, kMaxSeed, "Seed of the sample jitter");
   AddWholeOption(app, "--threads", o.threads, 1, kMaxThreads,
                  "Threads per process (default: cores per rank on the host)");
@@ -226,6 +232,10 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
   ResolveAdaptive(o, &r.render);
   r.render.max_depth = o.depth.value_or(scene.max_depth);
   r.render.min_weight = static_cast<float>(o.min_weight.value_or(kDefaultMinWeight));
+  r.render.occlusion_samples = o.ao.value_or(-1);
+  r.render.occlusion_distance = static_cast<float>(o.ao_distance.value_or(0));
+  if (o.ao_distance && OcclusionOf(scene, r.render).samples == 0)
+    throw UsageError("--ao-distance: the scene has no ambient occlusion; give --ao too");
   r.render.seed = o.seed;
   r.interp.step = o.step;
   r.interp.threshold = o.threshold;
@@ -476,6 +486,11 @@ std::string SettingsLine(const ResolvedRender& r, uint64_t scene_hash) {
   std::snprintf(line, sizeof line, " min_weight=%.9g", static_cast<double>(r.render.min_weight));
   text += line;
   text += " build=" + BuildId();
+  if (r.render.occlusion_samples >= 0 || r.render.occlusion_distance > 0) {
+    std::snprintf(line, sizeof line, " ao=%d ao_distance=%.9g", r.render.occlusion_samples,
+                  static_cast<double>(r.render.occlusion_distance));
+    text += line;
+  }
   if (r.render.adaptive_max > 0) {
     std::snprintf(line, sizeof line, " aa_max=%d aa_min=%d aa_threshold=%.9g",
                   r.render.adaptive_max, r.render.adaptive_min,

@@ -27,6 +27,8 @@ struct RenderOptions {
   std::optional<double> aa_threshold;
   std::optional<int> depth;          // unset keeps the scene's own
   std::optional<double> min_weight;  // unset: kDefaultMinWeight
+  std::optional<int> ao;             // ambient occlusion's samples; unset keeps the scene's
+  std::optional<double> ao_distance;
   uint64_t seed = 0;
   std::optional<int> threads;  // unset: cores per rank on the host
   std::string report;          // JSON report file

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "scene/scene.h"
+
 namespace rowtrace {
 
 struct RenderSettings {
@@ -23,6 +25,21 @@ struct RenderSettings {
   int adaptive_max = 0;  // a perfect square
   int adaptive_min = 2;
   float adaptive_threshold = 1.0f;  // standard error of the mean, 8-bit display units
+  // Ambient occlusion (--ao, --ao-distance): rays a shaded point sends, and how far they
+  // look; -1 and 0 keep the scene's own.
+  int occlusion_samples = -1;
+  float occlusion_distance = 0;
 };
+
+// The scene's ambient occlusion with the settings' overrides.
+inline AmbientOcclusion OcclusionOf(const Scene& scene, const RenderSettings& settings) {
+  AmbientOcclusion o = scene.shading == ShadingModel::kTachyon
+                           ? AmbientOcclusion{scene.look.ao_samples, 1e30f, scene.look.ao_color,
+                                              scene.look.light_scale}
+                           : scene.occlusion;
+  if (settings.occlusion_samples >= 0) o.samples = settings.occlusion_samples;
+  if (settings.occlusion_distance > 0) o.distance = settings.occlusion_distance;
+  return o;
+}
 
 }  // namespace rowtrace

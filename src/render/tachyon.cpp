@@ -105,6 +105,7 @@ TachyonIntegrator::TachyonIntegrator(const Scene& scene, const Accel& accel,
       accel_(accel),
       max_depth_(settings.max_depth),
       min_weight_(settings.min_weight),
+      occlusion_(OcclusionOf(scene, settings)),
       textures_(scene) {
   view_ = Normalize(scene.camera.look_at - scene.camera.eye);
   // The same directions for every pixel, as Tachyon's generator restarts at each pixel; a
@@ -112,7 +113,7 @@ TachyonIntegrator::TachyonIntegrator(const Scene& scene, const Accel& accel,
   // down the ray tree and on to the pixel's next sample. (Tachyon's next sample starts
   // where the last one's tree left off; here each level has its place, so that a sample's
   // directions do not hang on what its ray tree met.)
-  const size_t n = static_cast<size_t>(scene.look.ao_samples);
+  const size_t n = static_cast<size_t>(occlusion_.samples);
   if (n > 0) {
     const size_t per_sample = n * static_cast<size_t>(std::max(1, max_depth_));
     const size_t samples =
@@ -313,7 +314,7 @@ void TachyonIntegrator::DirectLight(const Surface* surf, int count, RGB* diffuse
 
 void TachyonIntegrator::Occlusion(const Surface* surf, const RayState* states, int count, int level,
                                   RGB* ambient, RayStats* stats) const {
-  const int samples = scene_.look.ao_samples;
+  const int samples = occlusion_.samples;
   const size_t per_sample =
       static_cast<size_t>(samples) * static_cast<size_t>(std::max(1, max_depth_));
   const size_t level_offset =
@@ -336,7 +337,7 @@ void TachyonIntegrator::Occlusion(const Surface* surf, const RayState* states, i
         Vec3f d = ao_dirs_[offset + static_cast<size_t>(j0 + j)];
         float c = Dot(s.n, d);
         if (c < 0) d = -d, c = -c;
-        rays[j] = Ray{s.p, d, s.eps, kFar};
+        rays[j] = Ray{s.p, d, s.eps, occlusion_.distance < kFar ? occlusion_.distance : kFar};
         left[j] = s.left;
         cosines[j] = c;
       }
@@ -388,7 +389,7 @@ void TachyonIntegrator::Shade(const Ray* rays, const Hit* hits, const RayState* 
   BatchArray<RGB, kShadeBatch> diffuse, highlight, ambient;
   if (any_lit) {
     DirectLight(surf, count, diffuse, highlight, stats);
-    if (look.ao_samples > 0 && look.shader == TachyonShader::kFull)
+    if (occlusion_.samples > 0 && look.shader == TachyonShader::kFull)
       Occlusion(surf, states, count, level, ambient, stats);
     else
       for (int k = 0; k < count; ++k) ambient[k] = RGB(0);

@@ -57,6 +57,7 @@ class TachyonIntegrator : public Integrator {
   const Accel& accel_;
   const int max_depth_;
   const float min_weight_;
+  const AmbientOcclusion occlusion_;  // the scene's, with --ao and --ao-distance
   TachyonTextures textures_;
   Vec3f view_;  // the camera's view direction, for VMD's fog
   // Tachyon's directions for ambient occlusion: by sample, then level, each sample's

@@ -13,8 +13,9 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Accel& accel,
     : scene_(scene),
       accel_(accel),
       max_depth_(settings.max_depth),
-      sampled_(scene.occlusion.samples > 0 || std::any_of(scene.lights.begin(), scene.lights.end(),
-                                                          [](const Light& l) { return l.Area(); })),
+      occlusion_(OcclusionOf(scene, settings)),
+      sampled_(occlusion_.samples > 0 || std::any_of(scene.lights.begin(), scene.lights.end(),
+                                                     [](const Light& l) { return l.Area(); })),
       min_weight_(settings.min_weight),
       cells_in_signatures_(settings.adaptive_max > 0) {
   for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));

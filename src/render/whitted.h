@@ -86,6 +86,7 @@ class WhittedIntegrator : public Integrator {
   const Scene& scene_;
   const Accel& accel_;
   const int max_depth_;
+  const AmbientOcclusion occlusion_;  // the scene's, with --ao and --ao-distance
   const bool sampled_;  // an area light or ambient occlusion: rays carry their sample's key
   const float min_weight_;
   // Adaptive sampling also tells checker cells apart along the path, such as those seen

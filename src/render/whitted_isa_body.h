@@ -57,7 +57,7 @@ void WhittedIntegrator::ShadeBatch(const Ray* rays, const SampleKey* keys, const
   BatchArray<Surface, kShadeBatch> surf;
   SetUpSurfaces<I>(rays, hits, count, depth, signatures, surf, colors);
   AddDirectLight<I>(hits, keys, count, depth, surf, colors, stats);
-  if (scene_.occlusion.samples > 0) AddOcclusion<I>(hits, keys, count, depth, surf, colors, stats);
+  if (occlusion_.samples > 0) AddOcclusion<I>(hits, keys, count, depth, surf, colors, stats);
   if (depth >= max_depth_) return;
   FollowSpecular<I>(hits, keys, count, depth, weights, surf, signatures, colors, stats);
 }
@@ -146,7 +146,7 @@ void WhittedIntegrator::AddDirectLight(const Hit* hits, const SampleKey* keys, i
   // The batch's shadow rays to each light, packed into packets. A surface's light is worked
   // out first: where it is black (a glass face away from its highlight) no shadow ray could
   // add anything, and none is cast.
-  const float scale = scene_.occlusion.direct_scale;
+  const float scale = occlusion_.direct_scale;
   for (uint32_t li = 0; li < scene_.lights.size(); ++li) {
     const Light& light = scene_.lights[li];
     if (light.Area()) {
@@ -223,8 +223,7 @@ void WhittedIntegrator::AddAreaLight(const Light& light, uint32_t light_index, c
                                      const SampleKey* keys, int count, int depth,
                                      const Surface* surf, RGB* colors, RayStats* stats) const {
   const uint32_t samples = static_cast<uint32_t>(light.samples);
-  const RGB light_color =
-      light.color * (scene_.occlusion.direct_scale / static_cast<float>(samples));
+  const RGB light_color = light.color * (occlusion_.direct_scale / static_cast<float>(samples));
   const uint32_t stream = SampleStream(depth, light_index);
   for (uint32_t j = 0; j < samples; ++j) {
     BatchArray<Ray, kShadeBatch> shadow;
@@ -285,7 +284,7 @@ void WhittedIntegrator::AddAreaLight(const Light& light, uint32_t light_index, c
 template <Isa I>
 void WhittedIntegrator::AddOcclusion(const Hit* hits, const SampleKey* keys, int count, int depth,
                                      const Surface* surf, RGB* colors, RayStats* stats) const {
-  const AmbientOcclusion& ao = scene_.occlusion;
+  const AmbientOcclusion& ao = occlusion_;
   const uint32_t samples = static_cast<uint32_t>(ao.samples);
   const uint32_t stream = SampleStream(depth);
   // Each lane's rays, in order, in runs of up to kShadeBatch across lanes; a lane's light is
