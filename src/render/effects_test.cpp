@@ -238,3 +238,37 @@ TEST(DepthOfField, BlursWhatLiesOffThePlaneInFocusAndNotThreads) {
 
 }  // namespace
 }  // namespace rowtrace
+
+namespace rowtrace {
+namespace {
+
+// Adaptive sampling on a noisy image: corners that agree say nothing of the occlusion's
+// noise inside a pixel, so every pixel takes its first round, and its error estimate
+// decides; without occlusion the same flat floor stops at its corners.
+TEST(Occlusion, AdaptiveSamplingRefinesEveryPixelOfANoisyImage) {
+  Scene s = DarkFloor();
+  s.lights = {Light{}};
+  s.lights[0].position = {0, 10, 0};
+  const auto rounds = [&](const Scene& scene) {
+    const Accel accel(scene);
+    RenderSettings rs;
+    rs.width = 16;
+    rs.height = 12;
+    rs.adaptive_max = 16;
+    rs.adaptive_min = 2;
+    rs.adaptive_threshold = 4;
+    const Renderer renderer(scene, accel, rs);
+    int refined = 0;
+    RayStats stats;
+    for (int y = 0; y < rs.height; ++y)
+      for (int x = 0; x < rs.width; ++x) refined += renderer.TracePixel(x, y, &stats).round > 0;
+    return refined;
+  };
+  EXPECT_LT(rounds(s), 16 * 12 * 3 / 4);
+  s.meshes.push_back(Quad("wall", {0, 0, -50}, {0, 50, 0}, {0, 0, 100}, 0));
+  s.occlusion.samples = 4;
+  EXPECT_EQ(rounds(s), 16 * 12);
+}
+
+}  // namespace
+}  // namespace rowtrace

@@ -61,6 +61,10 @@ class Integrator {
   virtual void TracePrimary(const Ray* rays, const SampleKey* keys, int count, Hit* hits,
                             uint64_t* signatures, RGB* colors, RayStats* stats) const = 0;
 
+  // Whether the light it brings back is sampled (area lights, ambient occlusion), and so
+  // varies from one sample of a pixel to the next where the hits do not.
+  virtual bool Sampled() const = 0;
+
 #ifdef ROWTRACE_RAY_LOG
   // Records every ray packet sent to the intersector from now on (nullptr stops); single
   // thread only.

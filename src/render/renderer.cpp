@@ -23,7 +23,8 @@ Renderer::Renderer(const Scene& scene, const Accel& accel, const RenderSettings&
       camera_(scene.camera, settings.width, settings.height),
       sampler_(settings),
       sample_lens_(camera_.HasLens() && (sampler_.Adaptive() || settings.samples_per_pixel > 1)),
-      integrator_(MakeIntegrator(scene, accel, settings)) {}
+      integrator_(MakeIntegrator(scene, accel, settings)),
+      noisy_(sample_lens_ || integrator_->Sampled()) {}
 
 Renderer::~Renderer() = default;
 
@@ -132,7 +133,7 @@ SampleKey Renderer::CornerKey(int x, int y) const {
   return SampleKey{
       Mix64(PixelHash(static_cast<uint32_t>(x), static_cast<uint32_t>(y), settings_.seed) ^
             0xc0a7e125ULL),
-      0};
+      SampleKey::kCornerSample | static_cast<uint32_t>((x & 1) + 2 * (y & 1))};
 }
 
 // What one sample saw, as adaptive sampling compares samples.
@@ -329,7 +330,9 @@ int Renderer::SampleCorners(int y, const int* xs, int count, AdaptivePixel* px, 
       hits_differ = hits_differ || c[0]->HitsDiffer(*v);
     }
     if (hits_differ) r.signature = kMixedSignature;
-    bool calm = !hits_differ;
+    // Where the light is sampled, corners that agree say nothing of the noise inside: every
+    // pixel takes its first round, and its error estimate decides.
+    bool calm = !hits_differ && !noisy_;
     for (int ch = 0; ch < 3; ++ch) calm = calm && hi[ch] - lo[ch] <= span;
     if (calm) continue;
     // Only a refined pixel needs its sums: most pixels are calm, and clearing this scratch

@@ -109,6 +109,7 @@ class Renderer {
   Sampler sampler_;
   bool sample_lens_;
   std::unique_ptr<Integrator> integrator_;
+  bool noisy_;  // a lens or sampled light: a pixel's samples differ where its hits do not
 };
 
 }  // namespace rowtrace

@@ -18,7 +18,11 @@ enum class SampleDimension : uint32_t { kLens = 1, kLight = 2, kOcclusion = 3 };
 // Which sample of which pixel a primary ray carries; the rays below it carry it on.
 struct SampleKey {
   uint64_t pixel_hash = 0;  // PixelHash, salted apart for the corners adaptive sampling casts
+  // The sample's index in its pixel; a corner that adaptive sampling casts (and its four
+  // pixels share) has kCornerSample plus its lattice point's parity, (x & 1) + 2 (y & 1),
+  // so that a pixel's four corners differ.
   uint32_t sample = 0;
+  static constexpr uint32_t kCornerSample = 0x80000000u;
 };
 
 // Point `j` of the `count` that sample `key` draws in `dimension`'s stream `stream`.

@@ -106,6 +106,7 @@ TachyonIntegrator::TachyonIntegrator(const Scene& scene, const Accel& accel,
       max_depth_(settings.max_depth),
       min_weight_(settings.min_weight),
       occlusion_(OcclusionOf(scene, settings)),
+      adaptive_(settings.adaptive_max > 0),
       textures_(scene) {
   view_ = Normalize(scene.camera.look_at - scene.camera.eye);
   // The same directions for every pixel, as Tachyon's generator restarts at each pixel; a
@@ -117,7 +118,7 @@ TachyonIntegrator::TachyonIntegrator(const Scene& scene, const Accel& accel,
   if (n > 0) {
     const size_t per_sample = n * static_cast<size_t>(std::max(1, max_depth_));
     const size_t samples =
-        static_cast<size_t>(std::max({1, settings.samples_per_pixel, settings.adaptive_max}));
+        static_cast<size_t>(std::max({1, settings.samples_per_pixel, settings.adaptive_max + 4}));
     constexpr size_t kMaxDirections = size_t{1} << 20;  // 12 MB
     const size_t kept = std::max<size_t>(1, std::min(samples, kMaxDirections / per_sample));
     Kiss93 kiss;
@@ -321,8 +322,12 @@ void TachyonIntegrator::Occlusion(const Surface* surf, const RayState* states, i
       static_cast<size_t>(std::min(level - 1, std::max(0, max_depth_ - 1))) *
       static_cast<size_t>(samples);
   for (int k = 0; k < count; ++k) {
-    const size_t offset =
-        states[k].sample % (ao_dirs_.size() / per_sample) * per_sample + level_offset;
+    // Under adaptive sampling a pixel's four corners take blocks 0 to 3, its own samples
+    // the blocks after them.
+    const uint32_t sample = states[k].sample;
+    const size_t block = sample & SampleKey::kCornerSample ? size_t{sample & 3u}
+                                                           : size_t{sample} + (adaptive_ ? 4 : 0);
+    const size_t offset = block % (ao_dirs_.size() / per_sample) * per_sample + level_offset;
     ambient[k] = RGB(0);
     const Surface& s = surf[k];
     if (!s.m || s.m->emissive) continue;

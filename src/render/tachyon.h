@@ -22,6 +22,7 @@ class TachyonIntegrator : public Integrator {
 
   void TracePrimary(const Ray* rays, const SampleKey* keys, int count, Hit* hits,
                     uint64_t* signatures, RGB* colors, RayStats* stats) const override;
+  bool Sampled() const override { return occlusion_.samples > 0; }
 #ifdef ROWTRACE_RAY_LOG
   void RecordRays(RayLog*) override {}
 #endif
@@ -58,6 +59,7 @@ class TachyonIntegrator : public Integrator {
   const int max_depth_;
   const float min_weight_;
   const AmbientOcclusion occlusion_;  // the scene's, with --ao and --ao-distance
+  const bool adaptive_;
   TachyonTextures textures_;
   Vec3f view_;  // the camera's view direction, for VMD's fog
   // Tachyon's directions for ambient occlusion: by sample, then level, each sample's

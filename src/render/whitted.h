@@ -20,6 +20,7 @@ class WhittedIntegrator : public Integrator {
 
   void TracePrimary(const Ray* rays, const SampleKey* keys, int count, Hit* hits,
                     uint64_t* signatures, RGB* colors, RayStats* stats) const override;
+  bool Sampled() const override { return sampled_; }
 #ifdef ROWTRACE_RAY_LOG
   void RecordRays(RayLog* log) override { log_ = log; }
 #endif
