@@ -255,6 +255,8 @@ ResolvedRender Resolve(const RenderOptions& o, const Scene& scene) {
     r.interp.similar = Similarity::kSurface;
   else
     throw UsageError("--similar: expected color, object or surface, not " + Quoted(o.similar));
+  // Without the colours, a checker's edge is seen only in the signatures.
+  r.render.checker_cells_in_signatures = r.interp.similar == Similarity::kSurface;
   if (o.thin_guard == "auto")
     r.interp.thin_guard = r.interp.similar != Similarity::kColor;
   else if (o.thin_guard == "on")

@@ -272,3 +272,34 @@ TEST(Occlusion, AdaptiveSamplingRefinesEveryPixelOfANoisyImage) {
 
 }  // namespace
 }  // namespace rowtrace
+
+namespace rowtrace {
+namespace {
+
+// --similar surface compares signatures alone, so they must tell a checker's cells apart.
+TEST(Signatures, TellCheckerCellsApartWhenAskedTo) {
+  Scene s = DarkFloor();
+  s.materials[0].pigment.checker_other = RGB(0.2f);
+  s.materials[0].pigment.cell = 1;
+  const Accel accel(s);
+  const auto signature = [&](bool cells, float x) {
+    RenderSettings rs;
+    rs.max_depth = 1;
+    rs.checker_cells_in_signatures = cells;
+    const auto integrator = MakeIntegrator(s, accel, rs);
+    const Ray ray{{x, 3, 0.5f}, {0, -1, 0}, 0.0f, INFINITY};
+    const SampleKey key;
+    Hit hit;
+    uint64_t sig;
+    RGB color;
+    RayStats stats;
+    integrator->TracePrimary(&ray, &key, 1, &hit, &sig, &color, &stats);
+    return sig;
+  };
+  EXPECT_EQ(signature(false, 0.5f), signature(false, 1.5f));
+  EXPECT_NE(signature(true, 0.5f), signature(true, 1.5f));
+  EXPECT_EQ(signature(true, 0.5f), signature(true, 0.25f));  // one cell
+}
+
+}  // namespace
+}  // namespace rowtrace

@@ -29,6 +29,9 @@ struct RenderSettings {
   // look; -1 and 0 keep the scene's own.
   int occlusion_samples = -1;
   float occlusion_distance = 0;
+  // Path signatures also tell a checker's cells apart (always so under adaptive sampling),
+  // for a caller that compares signatures and not colours.
+  bool checker_cells_in_signatures = false;
 };
 
 // The scene's ambient occlusion with the settings' overrides.

@@ -17,7 +17,7 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Accel& accel,
       sampled_(occlusion_.samples > 0 || std::any_of(scene.lights.begin(), scene.lights.end(),
                                                      [](const Light& l) { return l.Area(); })),
       min_weight_(settings.min_weight),
-      cells_in_signatures_(settings.adaptive_max > 0) {
+      cells_in_signatures_(settings.adaptive_max > 0 || settings.checker_cells_in_signatures) {
   for (const Material& m : scene.materials) phong_floor_.push_back(SpecularPowerFloor(m.shininess));
 }
 

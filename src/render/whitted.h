@@ -90,8 +90,9 @@ class WhittedIntegrator : public Integrator {
   const AmbientOcclusion occlusion_;  // the scene's, with --ao and --ao-distance
   const bool sampled_;  // an area light or ambient occlusion: rays carry their sample's key
   const float min_weight_;
-  // Adaptive sampling also tells checker cells apart along the path, such as those seen
-  // through glass; interpolation's signatures stay as they were.
+  // Adaptive sampling (and --similar surface) also tells checker cells apart along the
+  // path, such as those seen through glass; the other similarity tests' signatures stay as
+  // they were.
   const bool cells_in_signatures_;
   std::vector<float> phong_floor_;  // by material: SpecularPowerFloor of its shininess
 #ifdef ROWTRACE_RAY_LOG
