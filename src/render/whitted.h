@@ -54,11 +54,9 @@ class WhittedIntegrator : public Integrator {
   template <Isa I>
   void AddDirectLight(const Hit* hits, const SampleKey* keys, int count, int depth,
                       const Surface* surf, RGB* colors, RayStats* stats) const;
-  // An area light's share, over `light.samples` shadow rays to points of it.
+  // Transmittance of `count` shadow rays, in packets.
   template <Isa I>
-  void AddAreaLight(const Light& light, uint32_t light_index, const Hit* hits,
-                    const SampleKey* keys, int count, int depth, const Surface* surf, RGB* colors,
-                    RayStats* stats) const;
+  void TraceTransmittance(const Ray* rays, int count, const LeftTriangle* left, RGB* passed) const;
   // Ambient occlusion's sky light (scene.h's AmbientOcclusion).
   template <Isa I>
   void AddOcclusion(const Hit* hits, const SampleKey* keys, int count, int depth,

@@ -10,6 +10,9 @@
 #include "core/check.h"
 #include "core/hash_rng.h"
 #include "render/render_internal.h"
+#ifdef ROWTRACE_RAY_LOG
+#include "render/ray_log.h"
+#endif
 #include "render/specular_power.h"
 #include "render/whitted.h"
 #include "scene/checker.h"
@@ -140,63 +143,6 @@ void WhittedIntegrator::SetUpSurfaces(const Ray* rays, const Hit* hits, int coun
   }
 }
 
-template <Isa I>
-void WhittedIntegrator::AddDirectLight(const Hit* hits, const SampleKey* keys, int count, int depth,
-                                       const Surface* surf, RGB* colors, RayStats* stats) const {
-  // The batch's shadow rays to each light, packed into packets. A surface's light is worked
-  // out first: where it is black (a glass face away from its highlight) no shadow ray could
-  // add anything, and none is cast.
-  const float scale = occlusion_.direct_scale;
-  for (uint32_t li = 0; li < scene_.lights.size(); ++li) {
-    const Light& light = scene_.lights[li];
-    if (light.Area()) {
-      AddAreaLight<I>(light, li, hits, keys, count, depth, surf, colors, stats);
-      continue;
-    }
-    const RGB light_color = light.color * scale;  // times 1 exactly without occlusion
-    BatchArray<Ray, kShadeBatch> shadow;
-    BatchArray<RGB, kShadeBatch> local_of;
-    BatchArray<LeftTriangle, kShadeBatch> left;
-    int lane[kShadeBatch];
-    int n = 0;
-    for (int k = 0; k < count; ++k) {
-      if (!hits[k].valid()) continue;
-      const Surface& s = surf[k];
-      Vec3f to_light = light.position - s.p;
-      const float dist = Length(to_light);
-      to_light = to_light * (1.0f / dist);
-      const float ndl = Dot(s.n, to_light);
-      // No shadow ray where the surface faces away from the light (the SPD protocol).
-      if (ndl <= 0 || Dot(s.ng, to_light) <= 0) continue;
-      const Material& m = scene_.materials[hits[k].material];
-      RGB local = (m.diffuse * ndl) * s.pigment;
-      if (m.specular > 0) {
-        const float r_dot_v = -Dot(Reflect(-to_light, s.n), s.dir);
-        // At or below the floor the power is 0, and adding it would change nothing.
-        if (r_dot_v > phong_floor_[hits[k].material])
-          local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
-      }
-      if (local.IsBlack()) continue;
-      shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};
-      local_of[n] = local;
-      left[n] = s.left;
-      lane[n++] = k;
-    }
-    if (n == 0) continue;
-    stats->shadow += static_cast<uint64_t>(n);
-    BatchArray<RGB, kShadeBatch> passed;
-    for (int i0 = 0; i0 < n; i0 += kPacketSize) {
-      const int m = std::min(kPacketSize, n - i0);
-      accel_.TransmittancePacket(shadow + i0, m, passed + i0, left + i0);
-#ifdef ROWTRACE_RAY_LOG
-      if (log_) log_->Add(RayLog::kShadow, shadow + i0, m);
-#endif
-    }
-    for (int i = 0; i < n; ++i)
-      if (!passed[i].IsBlack()) colors[lane[i]] += light_color * passed[i] * local_of[i];
-  }
-}
-
 namespace {
 
 // Two unit vectors that make a right-handed frame with unit `n` (Duff et al., "Building an
@@ -216,68 +162,93 @@ void OnUnitDisc(UnitPoint2 p, float* x, float* y) {
   *y = r * std::sin(phi);
 }
 
+// The point of area light `light` that sample point `sp` names, as seen from `from`; false
+// where `from` lies inside a sphere light, which shines on nothing there.
+bool PointOnLight(const Light& light, const Vec3f& from, UnitPoint2 sp, Vec3f* point) {
+  if (light.kind == LightKind::kQuad) {
+    *point = light.position + light.edge1 * (sp.u - 0.5f) + light.edge2 * (sp.v - 0.5f);
+    return true;
+  }
+  const Vec3f toward = light.position - from;
+  const float d = Length(toward);
+  if (!(d > light.radius)) return false;
+  Vec3f a, b;
+  FrameAbout(toward * (1.0f / d), &a, &b);
+  float x, y;
+  OnUnitDisc(sp, &x, &y);
+  *point = light.position + a * (light.radius * x) + b * (light.radius * y);
+  return true;
+}
+
 }  // namespace
 
 template <Isa I>
-void WhittedIntegrator::AddAreaLight(const Light& light, uint32_t light_index, const Hit* hits,
-                                     const SampleKey* keys, int count, int depth,
-                                     const Surface* surf, RGB* colors, RayStats* stats) const {
-  const uint32_t samples = static_cast<uint32_t>(light.samples);
-  const RGB light_color = light.color * (occlusion_.direct_scale / static_cast<float>(samples));
-  const uint32_t stream = SampleStream(depth, light_index);
-  for (uint32_t j = 0; j < samples; ++j) {
-    BatchArray<Ray, kShadeBatch> shadow;
-    BatchArray<RGB, kShadeBatch> local_of;
-    BatchArray<LeftTriangle, kShadeBatch> left;
-    int lane[kShadeBatch];
-    int n = 0;
-    for (int k = 0; k < count; ++k) {
-      if (!hits[k].valid()) continue;
-      const Surface& s = surf[k];
-      const UnitPoint2 sp = SamplePoint(keys[k], SampleDimension::kLight, stream, samples, j);
-      Vec3f point;
-      if (light.kind == LightKind::kSphere) {
-        Vec3f a, b;
-        const Vec3f toward = light.position - s.p;
-        const float d = Length(toward);
-        if (!(d > light.radius)) continue;  // inside the light: it shines on nothing there
-        FrameAbout(toward * (1.0f / d), &a, &b);
-        float x, y;
-        OnUnitDisc(sp, &x, &y);
-        point = light.position + a * (light.radius * x) + b * (light.radius * y);
-      } else {
-        point = light.position + light.edge1 * (sp.u - 0.5f) + light.edge2 * (sp.v - 0.5f);
-      }
-      Vec3f to_light = point - s.p;
-      const float dist = Length(to_light);
-      to_light = to_light * (1.0f / dist);
-      const float ndl = Dot(s.n, to_light);
-      if (ndl <= 0 || Dot(s.ng, to_light) <= 0) continue;
-      const Material& m = scene_.materials[hits[k].material];
-      RGB local = (m.diffuse * ndl) * s.pigment;
-      if (m.specular > 0) {
-        const float r_dot_v = -Dot(Reflect(-to_light, s.n), s.dir);
-        if (r_dot_v > phong_floor_[hits[k].material])
-          local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
-      }
-      if (local.IsBlack()) continue;
-      shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};
-      local_of[n] = local;
-      left[n] = s.left;
-      lane[n++] = k;
-    }
-    if (n == 0) continue;
-    stats->light_sample += static_cast<uint64_t>(n);
-    BatchArray<RGB, kShadeBatch> passed;
-    for (int i0 = 0; i0 < n; i0 += kPacketSize) {
-      const int m = std::min(kPacketSize, n - i0);
-      accel_.TransmittancePacket(shadow + i0, m, passed + i0, left + i0);
+void WhittedIntegrator::TraceTransmittance(const Ray* rays, int count, const LeftTriangle* left,
+                                           RGB* passed) const {
+  for (int i0 = 0; i0 < count; i0 += kPacketSize) {
+    const int m = std::min(kPacketSize, count - i0);
+    accel_.TransmittancePacket(rays + i0, m, passed + i0, left + i0);
 #ifdef ROWTRACE_RAY_LOG
-      if (log_) log_->Add(RayLog::kShadow, shadow + i0, m);
+    if (log_) log_->Add(RayLog::kShadow, rays + i0, m);
 #endif
+  }
+}
+
+template <Isa I>
+void WhittedIntegrator::AddDirectLight(const Hit* hits, const SampleKey* keys, int count, int depth,
+                                       const Surface* surf, RGB* colors, RayStats* stats) const {
+  // The batch's shadow rays to each light (to each of an area light's sample points in
+  // turn), packed into packets. A surface's light is worked out first: where it is black (a
+  // glass face away from its highlight) no shadow ray could add anything, and none is cast.
+  const float scale = occlusion_.direct_scale;
+  for (uint32_t li = 0; li < scene_.lights.size(); ++li) {
+    const Light& light = scene_.lights[li];
+    const bool area = light.Area();
+    const uint32_t samples = area ? static_cast<uint32_t>(light.samples) : 1;
+    // A point light's colour times exactly the scale (1 without occlusion).
+    const RGB light_color = light.color * (scale / static_cast<float>(samples));
+    const uint32_t stream = SampleStream(depth, li);
+    for (uint32_t j = 0; j < samples; ++j) {
+      BatchArray<Ray, kShadeBatch> shadow;
+      BatchArray<RGB, kShadeBatch> local_of;
+      BatchArray<LeftTriangle, kShadeBatch> left;
+      int lane[kShadeBatch];
+      int n = 0;
+      for (int k = 0; k < count; ++k) {
+        if (!hits[k].valid()) continue;
+        const Surface& s = surf[k];
+        Vec3f point = light.position;
+        if (area && !PointOnLight(light, s.p,
+                                  SamplePoint(keys[k], SampleDimension::kLight, stream, samples, j),
+                                  &point))
+          continue;
+        Vec3f to_light = point - s.p;
+        const float dist = Length(to_light);
+        to_light = to_light * (1.0f / dist);
+        const float ndl = Dot(s.n, to_light);
+        // No shadow ray where the surface faces away from the light (the SPD protocol).
+        if (ndl <= 0 || Dot(s.ng, to_light) <= 0) continue;
+        const Material& m = scene_.materials[hits[k].material];
+        RGB local = (m.diffuse * ndl) * s.pigment;
+        if (m.specular > 0) {
+          const float r_dot_v = -Dot(Reflect(-to_light, s.n), s.dir);
+          // At or below the floor the power is 0, and adding it would change nothing.
+          if (r_dot_v > phong_floor_[hits[k].material])
+            local += RGB(m.specular * SpecularPower(r_dot_v, m.shininess));
+        }
+        if (local.IsBlack()) continue;
+        shadow[n] = Ray{s.p + s.ng * s.epsilon, to_light, 0.0f, dist - s.epsilon};
+        local_of[n] = local;
+        left[n] = s.left;
+        lane[n++] = k;
+      }
+      if (n == 0) continue;
+      (area ? stats->light_sample : stats->shadow) += static_cast<uint64_t>(n);
+      BatchArray<RGB, kShadeBatch> passed;
+      TraceTransmittance<I>(shadow, n, left, passed);
+      for (int i = 0; i < n; ++i)
+        if (!passed[i].IsBlack()) colors[lane[i]] += light_color * passed[i] * local_of[i];
     }
-    for (int i = 0; i < n; ++i)
-      if (!passed[i].IsBlack()) colors[lane[i]] += light_color * passed[i] * local_of[i];
   }
 }
 
@@ -320,13 +291,7 @@ void WhittedIntegrator::AddOcclusion(const Hit* hits, const SampleKey* keys, int
     if (n == 0) break;
     stats->occlusion += static_cast<uint64_t>(n);
     BatchArray<RGB, kShadeBatch> passed;
-    for (int i0 = 0; i0 < n; i0 += kPacketSize) {
-      const int m = std::min(kPacketSize, n - i0);
-      accel_.TransmittancePacket(rays + i0, m, passed + i0, left + i0);
-#ifdef ROWTRACE_RAY_LOG
-      if (log_) log_->Add(RayLog::kShadow, rays + i0, m);
-#endif
-    }
+    TraceTransmittance<I>(rays, n, left, passed);
     for (int i = 0; i < n; ++i) open_sky[lane[i]] += passed[i];
   }
   const float inv = 1.0f / static_cast<float>(samples);
