@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
   echo "Written by \`make bench\` (\`bench/run-benchmarks.sh\`) and \`make bench-peers\`; each"
   echo "section by its own script, which its heading names. This machine is shared and"
   echo "noisy: medians, with the runs listed where there are several."
-  for section in core embree isa interp quality guard scaling paper simulate wire shaped-link load animation animation-mesh tachyon tachyon-mpi peers peers-quality decisions; do
+  for section in core embree isa interp quality guard scaling paper simulate wire shaped-link load animation animation-mesh tachyon tachyon-mpi sampled peers peers-quality decisions; do
     if [[ ! -f docs/bench/$section.md ]]; then
       echo "assemble.sh: no docs/bench/$section.md yet; its section is left out" >&2
       continue

@@ -26,13 +26,14 @@ out=$out/embree.md
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-scenes=(whitted "$spd/balls-4.nff" "$spd/teapot-3.nff")
+# soft.json: area lights and ambient occlusion, whose rays are nearly all shadow queries.
+scenes=(whitted "$spd/balls-4.nff" "$spd/teapot-3.nff" scenes/examples/soft.json)
 for scene in "${scenes[@]}"; do
   name=$(basename "$scene" .nff)
   "$raylog/embree_replay_bench" --scene "$scene" --size "$size" --aa 4 \
     --benchmark_repetitions=$reps --benchmark_min_time=$min_time --benchmark_report_aggregates_only=true \
     --benchmark_format=json >"$work/$name.json" 2>"$work/$name.log"
-  if command -v perf >/dev/null && perf record -q -o "$work/$name.perf" "$ROWTRACE" render "$scene" --size "$size" \
+  if command -v perf >/dev/null && perf record -q -o "$work/$name.perf" "$ROWTRACE" render "$scene" -o "$work/$name.png" --size "$size" \
     --aa 4 --threads 1 --quiet >/dev/null 2>&1; then
     perf report -i "$work/$name.perf" --no-children --sort dso --stdio 2>/dev/null >"$work/$name.dso" || true
     perf report -i "$work/$name.perf" --no-children --sort sym --stdio 2>/dev/null >"$work/$name.sym" || true

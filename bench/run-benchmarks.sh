@@ -33,6 +33,7 @@ run bench/animation.sh "$build" "${quick[@]}"
 run bench/animation-mesh.sh "$build" "${quick[@]}" ${ANIMATION_BASELINE:+--baseline "$ANIMATION_BASELINE"}
 run bench/guard.sh "$build" "${quick[@]}"
 run bench/tachyon.sh "$build" "${quick[@]}"
+run bench/sampled.sh "$build" "${quick[@]}"
 # LOAD_BASELINE=PATH/rowtrace adds another binary's loads, alternating with these.
 run bench/load.sh "$build" "${quick[@]}" ${LOAD_BASELINE:+--baseline "$LOAD_BASELINE"}
 bench/assemble.sh
