@@ -26,9 +26,18 @@ class CameraModel {
         const float sy = (half_height_ - fy) * pixel_size_;
         const Vec3f through = forward_ + right_ * sx + up_ * sy;  // at distance 1
         if (aperture_ == 0) return Ray{eye_, through, 0.0f, INFINITY};
-        // A round lens: the point (lens_u, lens_v) maps to, area for area.
-        const float r = std::sqrt(lens_u), phi = 6.28318531f * lens_v;
-        const Vec3f org = eye_ + lens_x_ * (r * std::cos(phi)) + lens_y_ * (r * std::sin(phi));
+        // A round lens, by Shirley and Chiu's concentric map: area for area, strata kept,
+        // and (0.5, 0.5) the centre.
+        const float a = 2 * lens_u - 1, b = 2 * lens_v - 1;
+        float lx = 0, ly = 0;
+        if (a != 0 || b != 0) {
+          const bool outer_a = std::abs(a) > std::abs(b);
+          const float r = outer_a ? a : b;
+          const float phi = outer_a ? 0.78539816f * (b / a) : 1.57079633f - 0.78539816f * (a / b);
+          lx = r * std::cos(phi);
+          ly = r * std::sin(phi);
+        }
+        const Vec3f org = eye_ + lens_x_ * lx + lens_y_ * ly;
         return Ray{org, eye_ + through * focal_distance_ - org, 0.0f, INFINITY};
       }
       case Projection::kPerspective: {

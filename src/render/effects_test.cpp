@@ -182,6 +182,10 @@ TEST(DepthOfField, LensRaysMeetOnThePlaneInFocus) {
   const CameraModel through(pinhole, 64, 48);
   const Ray centre = through.GenerateRay(10.5f, 40.25f);
   const Vec3f focus = centre.org + centre.dir * 6.0f;  // dir is 1 long along the view
+  // The lens's centre is the pinhole's ray: one sample a pixel takes it.
+  const Ray middle = cam.GenerateRay(10.5f, 40.25f, 0.5f, 0.5f);
+  EXPECT_EQ(middle.org, c.eye);
+  EXPECT_NEAR(Length(Normalize(middle.dir) - Normalize(centre.dir)), 0.0f, 1e-6f);
   for (auto [u, v] : {std::pair{0.0f, 0.0f}, std::pair{0.9f, 0.3f}, std::pair{0.5f, 0.99f}}) {
     const Ray r = cam.GenerateRay(10.5f, 40.25f, u, v);
     EXPECT_NEAR(Length(r.org + r.dir - focus), 0.0f, 1e-4f);
@@ -189,6 +193,9 @@ TEST(DepthOfField, LensRaysMeetOnThePlaneInFocus) {
     EXPECT_NEAR(r.org.z, 3.0f, 1e-6f);
     EXPECT_LE(Length(r.org - c.eye), 0.25f + 1e-6f);
   }
+  // The square's edge maps to the disc's rim, so the lens is used whole.
+  EXPECT_NEAR(Length(cam.GenerateRay(10.5f, 40.25f, 1.0f, 0.5f).org - c.eye), 0.25f, 1e-6f);
+  EXPECT_NEAR(Length(cam.GenerateRay(10.5f, 40.25f, 0.5f, 0.0f).org - c.eye), 0.25f, 1e-6f);
 }
 
 Image Render(const Scene& scene, int spp, int threads) {
