@@ -20,6 +20,7 @@
 #include "cluster/scene_hash.h"
 #include "core/build_id.h"
 #include "core/error.h"
+#include "core/numbers.h"
 #include "core/progress.h"
 #include "image/image_io.h"
 #include "interp/lost_objects.h"
@@ -31,18 +32,18 @@ namespace rowtrace {
 
 void ParseSize(const std::string& text, int* width, int* height) {
   const size_t x = text.find_first_of("xX");
+  const std::string malformed =
+      "--size: expected WIDTHxHEIGHT such as 800x600, not " + Quoted(text);
   auto parse = [&](const std::string& part) {
-    if (part.empty() || part.size() > 6 ||
-        part.find_first_not_of("0123456789") != std::string::npos)
-      throw UsageError("--size: expected WIDTHxHEIGHT such as 800x600, not '" + text + "'");
-    return std::stoi(part);
+    int v = 0;
+    if (!ParseInt(part, &v)) throw UsageError(malformed);
+    return v;
   };
-  if (x == std::string::npos)
-    throw UsageError("--size: expected WIDTHxHEIGHT such as 800x600, not '" + text + "'");
+  if (x == std::string::npos) throw UsageError(malformed);
   *width = parse(text.substr(0, x));
   *height = parse(text.substr(x + 1));
   if (*width < 1 || *height < 1 || *width > 32768 || *height > 32768)
-    throw UsageError("--size: each side must be from 1 to 32768 pixels, not '" + text + "'");
+    throw UsageError("--size: each side must be from 1 to 32768 pixels, not " + Quoted(text));
 }
 
 namespace {

@@ -29,6 +29,7 @@
 #include "core/error.h"
 #include "core/fnv1a.h"
 #include "core/interrupt_cleanup.h"
+#include "core/numbers.h"
 #include "core/progress.h"
 #include "core/text.h"
 #include "image/image_io.h"
@@ -87,9 +88,10 @@ std::string Lower(std::string s) {
 }
 
 int ParseFrameNumber(const std::string& text, const std::string& all) {
-  if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos)
-    throw UsageError("--frames: expected all, K or A-B (frame numbers from 1), not '" + all + "'");
-  return std::stoi(text);
+  int v = 0;
+  if (!ParseInt(text, &v) || v < 0)
+    throw UsageError("--frames: expected all, K or A-B (frame numbers from 1), not " + Quoted(all));
+  return v;
 }
 
 // The frame log beside a sequence's row journal: a header, then "done K" for each frame

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/numbers.h"
 
 namespace rowtrace::sim {
 
@@ -94,12 +95,10 @@ std::vector<int> ParseWorkers(const std::string& text) {
     return UsageError("expected N, A-B or a list such as 1,2,4-8, not '" + text + "'");
   };
   auto number = [&](const std::string& part) {
-    if (part.empty() || part.size() > 4 ||
-        part.find_first_not_of("0123456789") != std::string::npos)
-      throw bad();
-    const int v = std::stoi(part);
+    int v = 0;
+    if (!ParseInt(part, &v)) throw bad();
     if (v < 1 || v > 4096)
-      throw UsageError("rank counts must be from 1 to 4096, not '" + text + "'");
+      throw UsageError("rank counts must be from 1 to 4096, not " + Quoted(text));
     return v;
   };
   std::vector<int> out;
