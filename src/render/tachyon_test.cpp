@@ -17,17 +17,29 @@
 namespace rowtrace {
 namespace {
 
-// The scene's image as 8-bit display values, one sample a pixel, without interpolation.
-std::vector<Display8> Render(const std::string& text) {
+// The scene of Tachyon text `text`, checked.
+Scene CheckedScene(const std::string& text) {
   SceneFiles files({{"s.dat", text}});
-  const Scene scene = LoadTachyonScene("s.dat", files);
+  Scene scene = LoadTachyonScene("s.dat", files);
   scene.Validate();
-  const Accel accel(scene, Intersector::kAuto);
+  return scene;
+}
+
+// The scene's own size and depth, at `spp` samples a pixel.
+RenderSettings SettingsOf(const Scene& scene, int spp) {
   RenderSettings rs;
   rs.width = scene.width;
   rs.height = scene.height;
-  rs.samples_per_pixel = 1;
+  rs.samples_per_pixel = spp;
   rs.max_depth = scene.max_depth;
+  return rs;
+}
+
+// The scene's image as 8-bit display values, one sample a pixel, without interpolation.
+std::vector<Display8> Render(const std::string& text) {
+  const Scene scene = CheckedScene(text);
+  const Accel accel(scene, Intersector::kAuto);
+  const RenderSettings rs = SettingsOf(scene, 1);
   const Renderer renderer(scene, accel, rs);
   InterpSettings interp;
   interp.step = 1;
@@ -132,16 +144,9 @@ namespace {
 
 // The middle pixel's colour at `spp` samples a pixel.
 RGB MiddleAt(const std::string& text, int spp) {
-  SceneFiles files({{"s.dat", text}});
-  const Scene scene = LoadTachyonScene("s.dat", files);
-  scene.Validate();
+  const Scene scene = CheckedScene(text);
   const Accel accel(scene, Intersector::kAuto);
-  RenderSettings rs;
-  rs.width = scene.width;
-  rs.height = scene.height;
-  rs.samples_per_pixel = spp;
-  rs.max_depth = scene.max_depth;
-  const Renderer renderer(scene, accel, rs);
+  const Renderer renderer(scene, accel, SettingsOf(scene, spp));
   RayStats stats;
   return renderer.TracePixel(4, 4, &stats).color;
 }
